@@ -1,0 +1,12 @@
+//! mavplan: risk-minimal, terrain-following UAV missions, planned with the maximum principle
+//! (Andreev, Miller, Miller, Stepanyan 2012) and delivered to autopilots over MAVLink.
+//!
+//! The modules follow the pipeline, each a function from data to data:
+//! [`spec`] → [`risk`] → [`plan`] → [`path3d`] → [`waypoints`] → [`mission`] → [`formats`] | [`link`].
+//! Only [`link`] does network I/O; only [`formats`] and the binary touch files.
+
+pub mod geo;
+pub mod mission;
+pub mod risk;
+pub mod spec;
+pub mod terrain;
