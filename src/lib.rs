@@ -7,6 +7,8 @@
 
 pub mod geo;
 pub mod mission;
+pub mod plan;
 pub mod risk;
 pub mod spec;
+pub mod summary;
 pub mod terrain;

@@ -1,0 +1,480 @@
+//! The boundary problem of the maximum principle for one V̄ (paper §3.4), solved by shooting.
+//!
+//! State z = (x, y, ψx, ψy) on s ∈ [0, 1]:
+//!   x' = V̄ ψ/|ψ|        (3.3 closed by the optimal control 3.6: the heading points along ψ)
+//!   ψ' = ∇f(x)          (3.5)
+//! with x(0) = A and either x(1) = B (exact) or ψ(1) = −k (x(1) − B) (the paper's penalty).
+//! H = V̄|ψ| − f is constant along an extremal; its drift measures the integration error.
+//!
+//! The unknown ψ(0) is found by Newton's method on the variational equations
+//! Φ' = (∂F/∂z) Φ. For robustness the first solve is a multiple-shooting one (Bock): the path is
+//! cut into segments whose starting states are unknowns too, seeded from a lattice path, which
+//! widens Newton's basin from a sliver to the whole corridor. The answer is then polished by
+//! plain single shooting on ψ(0) at the fine step, so that one integration from A reaches B.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::risk::Field;
+
+/// How the terminal condition is imposed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Terminal {
+    /// x(1) = B.
+    Exact,
+    /// ψ(1) = −k (x(1) − B), the paper's penalised criterion.
+    Penalty(f64),
+}
+
+/// The fixed data of one boundary problem.
+#[derive(Debug, Clone, Copy)]
+pub struct Problem<'a> {
+    /// The hazard field.
+    pub field: &'a Field,
+    /// Start A.
+    pub start: [f64; 2],
+    /// Goal B.
+    pub goal: [f64; 2],
+    /// The modified speed V̄, i.e. the path length (map units).
+    pub vbar: f64,
+    /// How x(1) is tied to B.
+    pub terminal: Terminal,
+}
+
+/// One state z = (x, y, ψx, ψy).
+pub type State = [f64; 4];
+type Mat4 = [[f64; 4]; 4];
+
+/// Why an integration or a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PmpError {
+    /// |ψ| reached zero: the heading is undefined (the extremal is singular there).
+    #[error("the costate vanished at s = {0:.4}; the heading is undefined")]
+    CostateVanished(f64),
+    /// Newton did not bring the residual down.
+    #[error("Newton stalled with residual {0:.3e}")]
+    Stalled(f64),
+    /// A state became NaN or infinite.
+    #[error("the integration blew up")]
+    BlewUp,
+}
+
+/// An integrated segment: end state, sensitivity Φ = ∂z(s1)/∂z(s0), ∫ f ds, H range.
+#[derive(Debug, Clone)]
+pub struct Segment {
+    /// z at the end.
+    pub end: State,
+    /// Φ (only when asked for).
+    pub phi: Mat4,
+    /// ∫ f ds over the segment (J_aux's share).
+    pub j: f64,
+    /// Least and greatest H seen.
+    pub h_range: [f64; 2],
+}
+
+#[inline]
+fn rhs(field: &Field, vbar: f64, z: &State, phi: Option<&Mat4>) -> Result<(State, Mat4, f64, f64), ()> {
+    let jet = field.jet([z[0], z[1]]);
+    let n = z[2].hypot(z[3]);
+    if n < 1e-300 || !n.is_finite() {
+        return Err(());
+    }
+    let (ux, uy) = (z[2] / n, z[3] / n);
+    let dz = [vbar * ux, vbar * uy, jet.grad[0], jet.grad[1]];
+    let mut dphi = [[0.0; 4]; 4];
+    if let Some(phi) = phi {
+        // ∂x'/∂ψ = V̄ (I − u uᵀ) / |ψ|;  ∂ψ'/∂x = Hess f.
+        let s = vbar / n;
+        let p = [[s * (1.0 - ux * ux), -s * ux * uy], [-s * ux * uy, s * (1.0 - uy * uy)]];
+        let hs = [[jet.hess[0], jet.hess[1]], [jet.hess[1], jet.hess[2]]];
+        for c in 0..4 {
+            dphi[0][c] = p[0][0] * phi[2][c] + p[0][1] * phi[3][c];
+            dphi[1][c] = p[1][0] * phi[2][c] + p[1][1] * phi[3][c];
+            dphi[2][c] = hs[0][0] * phi[0][c] + hs[0][1] * phi[1][c];
+            dphi[3][c] = hs[1][0] * phi[0][c] + hs[1][1] * phi[1][c];
+        }
+    }
+    Ok((dz, dphi, jet.f, vbar * n - jet.f))
+}
+
+fn axpy4(a: &State, h: f64, b: &State) -> State {
+    [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2], a[3] + h * b[3]]
+}
+
+fn axpy44(a: &Mat4, h: f64, b: &Mat4) -> Mat4 {
+    let mut r = *a;
+    for i in 0..4 {
+        for j in 0..4 {
+            r[i][j] += h * b[i][j];
+        }
+    }
+    r
+}
+
+const IDENTITY: Mat4 = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+
+/// Integrates the canonical system from `z0` over `[s0, s1]` with `n` RK4 steps, optionally with
+/// the variational equations, pushing every state into `record` when given.
+pub fn integrate(
+    field: &Field,
+    vbar: f64,
+    z0: State,
+    (s0, s1): (f64, f64),
+    n: usize,
+    variational: bool,
+    mut record: Option<&mut Vec<State>>,
+) -> Result<Segment, PmpError> {
+    let h = (s1 - s0) / n as f64;
+    let mut z = z0;
+    let mut phi = IDENTITY;
+    let mut j = 0.0;
+    let mut h_range = [f64::INFINITY, f64::NEG_INFINITY];
+    if let Some(r) = record.as_deref_mut() {
+        r.push(z);
+    }
+    let var = |p: &Mat4| if variational { Some(*p) } else { None };
+    for i in 0..n {
+        let s = s0 + i as f64 * h;
+        let fail = |_| PmpError::CostateVanished(s);
+        let (k1, p1, f1, h1) = rhs(field, vbar, &z, var(&phi).as_ref()).map_err(fail)?;
+        let (k2, p2, f2, _) = rhs(field, vbar, &axpy4(&z, h / 2.0, &k1), var(&axpy44(&phi, h / 2.0, &p1)).as_ref()).map_err(fail)?;
+        let (k3, p3, f3, _) = rhs(field, vbar, &axpy4(&z, h / 2.0, &k2), var(&axpy44(&phi, h / 2.0, &p2)).as_ref()).map_err(fail)?;
+        let (k4, p4, f4, _) = rhs(field, vbar, &axpy4(&z, h, &k3), var(&axpy44(&phi, h, &p3)).as_ref()).map_err(fail)?;
+        h_range = [h_range[0].min(h1), h_range[1].max(h1)];
+        for c in 0..4 {
+            z[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
+        }
+        if variational {
+            for r in 0..4 {
+                for c in 0..4 {
+                    phi[r][c] += h / 6.0 * (p1[r][c] + 2.0 * p2[r][c] + 2.0 * p3[r][c] + p4[r][c]);
+                }
+            }
+        }
+        j += h / 6.0 * (f1 + 2.0 * f2 + 2.0 * f3 + f4);
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(PmpError::BlewUp);
+        }
+        if let Some(r) = record.as_deref_mut() {
+            r.push(z);
+        }
+    }
+    let (_, _, _, h_end) = rhs(field, vbar, &z, None).map_err(|_| PmpError::CostateVanished(s1))?;
+    h_range = [h_range[0].min(h_end), h_range[1].max(h_end)];
+    Ok(Segment { end: z, phi, j, h_range })
+}
+
+/// A converged extremal of the boundary problem for one V̄.
+#[derive(Debug, Clone)]
+pub struct Extremal {
+    /// V̄ (the path length).
+    pub vbar: f64,
+    /// The costate at the start, ψ(0).
+    pub psi0: [f64; 2],
+    /// States at s = i / steps, i = 0..=steps.
+    pub states: Vec<State>,
+    /// J_aux = ∫₀¹ f ds.
+    pub j_aux: f64,
+    /// |x(1) − B|.
+    pub terminal_miss: f64,
+    /// max H − min H along the extremal.
+    pub h_drift: f64,
+    /// The (constant) Hamiltonian, the multiplier of the length constraint.
+    pub hamiltonian: f64,
+    /// Newton iterations spent (multiple and single shooting together).
+    pub iterations: usize,
+}
+
+impl Extremal {
+    /// V̄ · J_aux = ∫ f dℓ, the paper's criterion.
+    pub fn risk_integral(&self) -> f64 {
+        self.vbar * self.j_aux
+    }
+
+    /// The path as points (x, y).
+    pub fn points(&self) -> Vec<[f64; 2]> {
+        self.states.iter().map(|z| [z[0], z[1]]).collect()
+    }
+}
+
+/// Starting guesses for multiple shooting: the states at s = k / M, k = 0..M (z[0] holds A).
+#[derive(Debug, Clone)]
+pub struct Guess {
+    /// Node states; node 0's position must be A.
+    pub nodes: Vec<State>,
+}
+
+fn terminal_residual(p: &Problem, end: &State) -> [f64; 2] {
+    match p.terminal {
+        Terminal::Exact => [end[0] - p.goal[0], end[1] - p.goal[1]],
+        Terminal::Penalty(k) => [end[2] + k * (end[0] - p.goal[0]), end[3] + k * (end[1] - p.goal[1])],
+    }
+}
+
+fn terminal_rows(p: &Problem, phi: &Mat4) -> [[f64; 4]; 2] {
+    match p.terminal {
+        Terminal::Exact => [phi[0], phi[1]],
+        Terminal::Penalty(k) => {
+            let mut r = [[0.0; 4]; 2];
+            for c in 0..4 {
+                r[0][c] = phi[2][c] + k * phi[0][c];
+                r[1][c] = phi[3][c] + k * phi[1][c];
+            }
+            r
+        }
+    }
+}
+
+/// Unknowns: ψ(0) (2), then the full states of nodes 1..M (4 each).
+fn ms_residual(p: &Problem, nodes: &[State], steps_per_seg: usize, jac: bool) -> Result<(DVector<f64>, Option<DMatrix<f64>>, f64), PmpError> {
+    let m = nodes.len();
+    let n = 2 + 4 * (m - 1);
+    let mut r = DVector::zeros(n);
+    let mut jm = if jac { Some(DMatrix::zeros(n, n)) } else { None };
+    let mut j_aux = 0.0;
+    for k in 0..m {
+        let s0 = k as f64 / m as f64;
+        let seg = integrate(p.field, p.vbar, nodes[k], (s0, s0 + 1.0 / m as f64), steps_per_seg, jac, None)?;
+        j_aux += seg.j;
+        // Column offset of node k's unknowns; node 0 only has ψ (columns 0..2 ↔ state rows 2..4).
+        let (col, first) = if k == 0 { (0, 2) } else { (2 + 4 * (k - 1), 0) };
+        if k + 1 < m {
+            let row = 4 * k;
+            for i in 0..4 {
+                r[row + i] = seg.end[i] - nodes[k + 1][i];
+            }
+            if let Some(j) = jm.as_mut() {
+                for i in 0..4 {
+                    for c in first..4 {
+                        j[(row + i, col + c - first)] = seg.phi[i][c];
+                    }
+                    j[(row + i, 2 + 4 * k + i)] = -1.0;
+                }
+            }
+        } else {
+            let row = 4 * (m - 1);
+            let t = terminal_residual(p, &seg.end);
+            r[row] = t[0];
+            r[row + 1] = t[1];
+            if let Some(j) = jm.as_mut() {
+                let rows = terminal_rows(p, &seg.phi);
+                for (i, rr) in rows.iter().enumerate() {
+                    for c in first..4 {
+                        j[(row + i, col + c - first)] = rr[c];
+                    }
+                }
+            }
+        }
+    }
+    Ok((r, jm, j_aux))
+}
+
+fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
+    let mut out = nodes.to_vec();
+    out[0][2] -= alpha * delta[0];
+    out[0][3] -= alpha * delta[1];
+    for k in 1..nodes.len() {
+        for i in 0..4 {
+            out[k][i] -= alpha * delta[2 + 4 * (k - 1) + i];
+        }
+    }
+    out
+}
+
+/// Damped Newton on the multiple-shooting system; returns the converged nodes and the
+/// iterations spent.
+pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: f64, max_iter: usize) -> Result<(Vec<State>, usize), PmpError> {
+    let mut nodes = guess.nodes.clone();
+    nodes[0][0] = p.start[0];
+    nodes[0][1] = p.start[1];
+    let (mut r, mut jm, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
+    let mut norm = r.amax();
+    for it in 0..max_iter {
+        if norm < tol {
+            return Ok((nodes, it));
+        }
+        let delta = match jm.take().and_then(|j| j.lu().solve(&r)) {
+            Some(d) => d,
+            None => return Err(PmpError::Stalled(norm)),
+        };
+        let mut alpha = 1.0;
+        loop {
+            let trial = apply(&nodes, &delta, alpha);
+            if let Ok((tr, _, _)) = ms_residual(p, &trial, steps_per_seg, false) {
+                let tn = tr.amax();
+                if tn.is_finite() && tn < (1.0 - 0.25 * alpha) * norm {
+                    nodes = trial;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+            if alpha < 1.0 / 256.0 {
+                return Err(PmpError::Stalled(norm));
+            }
+        }
+        let (nr, nj, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
+        r = nr;
+        jm = nj;
+        norm = r.amax();
+    }
+    if norm < tol {
+        Ok((nodes, max_iter))
+    } else {
+        Err(PmpError::Stalled(norm))
+    }
+}
+
+/// Single shooting on ψ(0): Newton on x(1) = B (or the penalty condition) with the 2 × 2
+/// Jacobian from the variational equations; `steps` RK4 steps over [0, 1].
+pub fn single_shooting(p: &Problem, psi0: [f64; 2], steps: usize, tol: f64, max_iter: usize) -> Result<([f64; 2], usize), PmpError> {
+    let mut psi = psi0;
+    let z0 = |psi: [f64; 2]| [p.start[0], p.start[1], psi[0], psi[1]];
+    let resid = |psi: [f64; 2], var: bool| -> Result<([f64; 2], Mat4), PmpError> {
+        let seg = integrate(p.field, p.vbar, z0(psi), (0.0, 1.0), steps, var, None)?;
+        Ok((terminal_residual(p, &seg.end), seg.phi))
+    };
+    let (mut r, mut phi) = resid(psi, true)?;
+    let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
+    for it in 0..max_iter {
+        if norm(&r) < tol {
+            return Ok((psi, it));
+        }
+        let rows = terminal_rows(p, &phi);
+        let (a, b, c, d) = (rows[0][2], rows[0][3], rows[1][2], rows[1][3]);
+        let det = a * d - b * c;
+        if det == 0.0 || !det.is_finite() {
+            return Err(PmpError::Stalled(norm(&r)));
+        }
+        let step = [(d * r[0] - b * r[1]) / det, (-c * r[0] + a * r[1]) / det];
+        let mut alpha = 1.0;
+        loop {
+            let trial = [psi[0] - alpha * step[0], psi[1] - alpha * step[1]];
+            if let Ok((tr, _)) = resid(trial, false) {
+                if norm(&tr) < (1.0 - 0.25 * alpha) * norm(&r) {
+                    psi = trial;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+            if alpha < 1.0 / 64.0 {
+                return Err(PmpError::Stalled(norm(&r)));
+            }
+        }
+        (r, phi) = resid(psi, true)?;
+    }
+    if norm(&r) < tol {
+        Ok((psi, max_iter))
+    } else {
+        Err(PmpError::Stalled(norm(&r)))
+    }
+}
+
+/// A converged multiple-shooting solution at a coarse step: cheap enough to compare corridors
+/// and to continue from, before the fine polish.
+#[derive(Debug, Clone)]
+pub struct Coarse {
+    /// Node states at s = k/M.
+    pub nodes: Vec<State>,
+    /// J_aux at the coarse step.
+    pub j_aux: f64,
+    /// Newton iterations spent.
+    pub iterations: usize,
+}
+
+/// RK4 steps per segment for the coarse stage, for `steps` fine steps over M segments.
+pub fn coarse_steps(steps: usize, segments: usize) -> usize {
+    (steps / 8).max(16 * segments) / segments
+}
+
+/// Multiple shooting at the coarse step from a guess.
+pub fn solve_coarse(p: &Problem, guess: &Guess, steps: usize) -> Result<Coarse, PmpError> {
+    let per = coarse_steps(steps, guess.nodes.len());
+    let (nodes, iterations) = multiple_shooting(p, guess, per, 1e-9, 40)?;
+    let (_, _, j_aux) = ms_residual(p, &nodes, per, false)?;
+    Ok(Coarse { nodes, j_aux, iterations })
+}
+
+/// Polishes a coarse solution at `steps` RK4 steps: single shooting on ψ(0) (one integration
+/// from A must land on B), falling back to multiple shooting at the fine step when a single
+/// integration is too sensitive; then records the extremal.
+pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, PmpError> {
+    let nodes = &coarse.nodes;
+    let m = nodes.len();
+    let fine_tol = 1e-11;
+    let (states, it) = match single_shooting(p, [nodes[0][2], nodes[0][3]], steps, fine_tol, 12) {
+        Ok((psi, it)) => {
+            let mut states = Vec::with_capacity(steps + 1);
+            integrate(p.field, p.vbar, [p.start[0], p.start[1], psi[0], psi[1]], (0.0, 1.0), steps, false, Some(&mut states))?;
+            (states, it)
+        }
+        Err(_) => {
+            let per = steps.div_ceil(m);
+            let (nodes, it) = multiple_shooting(p, &Guess { nodes: nodes.clone() }, per, fine_tol, 12)?;
+            let mut states = Vec::with_capacity(per * m + 1);
+            for (k, z) in nodes.iter().enumerate() {
+                let s0 = k as f64 / m as f64;
+                let mut seg = Vec::with_capacity(per + 1);
+                integrate(p.field, p.vbar, *z, (s0, s0 + 1.0 / m as f64), per, false, Some(&mut seg))?;
+                if k > 0 {
+                    seg.remove(0);
+                }
+                states.extend(seg);
+            }
+            (states, it)
+        }
+    };
+    finish(p, states, coarse.iterations + it)
+}
+
+/// Solves the boundary problem from a multiple-shooting guess: coarse, then polished.
+pub fn solve(p: &Problem, guess: &Guess, steps: usize) -> Result<Extremal, PmpError> {
+    polish(p, &solve_coarse(p, guess, steps)?, steps)
+}
+
+/// The extremal through recorded states: J_aux by Simpson on the uniform s grid (the RK4
+/// states are O(h⁴) accurate, so is Simpson), miss and Hamiltonian drift.
+fn finish(p: &Problem, states: Vec<State>, iterations: usize) -> Result<Extremal, PmpError> {
+    let n = states.len() - 1;
+    let fs: Vec<f64> = states.iter().map(|z| p.field.value([z[0], z[1]])).collect();
+    let hs: Vec<f64> = states.iter().zip(&fs).map(|(z, f)| p.vbar * z[2].hypot(z[3]) - f).collect();
+    let h = 1.0 / n as f64;
+    let j_aux = if n % 2 == 0 {
+        let mut s = fs[0] + fs[n];
+        for (i, f) in fs.iter().enumerate().take(n).skip(1) {
+            s += if i % 2 == 1 { 4.0 * f } else { 2.0 * f };
+        }
+        s * h / 3.0
+    } else {
+        fs.windows(2).map(|w| 0.5 * h * (w[0] + w[1])).sum()
+    };
+    let end = states[n];
+    let hmin = hs.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hmax = hs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    Ok(Extremal {
+        vbar: p.vbar,
+        psi0: [states[0][2], states[0][3]],
+        j_aux,
+        terminal_miss: (end[0] - p.goal[0]).hypot(end[1] - p.goal[1]),
+        h_drift: hmax - hmin,
+        hamiltonian: hs[0],
+        iterations,
+        states,
+    })
+}
+
+/// The straight segment A → B: the only admissible path when V̄ equals |B − A|.
+pub fn straight(p: &Problem, steps: usize) -> Extremal {
+    let (dx, dy) = (p.goal[0] - p.start[0], p.goal[1] - p.start[1]);
+    let len = dx.hypot(dy);
+    let states: Vec<State> = (0..=steps)
+        .map(|i| {
+            let t = i as f64 / steps as f64;
+            [p.start[0] + t * dx, p.start[1] + t * dy, dx / len, dy / len]
+        })
+        .collect();
+    let j_aux = p.field.path_integral(&[p.start, p.goal]) / len;
+    let mut e = finish(p, states, 0).expect("a straight line has states");
+    e.j_aux = j_aux;
+    e.vbar = len;
+    e.h_drift = 0.0;
+    e
+}

@@ -1,0 +1,298 @@
+//! The global initial guess (DESIGN §5): shortest paths on a fine lattice with edge cost
+//! ∫ (f + λ) dℓ.
+//!
+//! Minimising ∫ f dℓ over paths of length V̄ is minimising ∫ (f + λ) dℓ with a multiplier λ
+//! for the length; along an extremal λ is the Hamiltonian H = V̄|ψ| − f, so |ψ| = (λ + f)/V̄.
+//! A lattice geodesic for λ therefore gives both a corridor between the hazards (globally,
+//! by Dijkstra, where Newton alone only finds the corridor it starts in) and a costate to start
+//! the shooting from. Larger λ gives shorter paths; λ → −min f lets them wander.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use super::pmp::{Guess, State};
+use crate::risk::Field;
+
+/// 16-neighbour stencil: headings every 26.6° at most, paths within ~2.7 % of the true length.
+const STENCIL: [(i32, i32); 16] = [
+    (1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1),
+    (2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -1),
+];
+
+/// The lattice over the ellipse of all paths from A to B no longer than the longest V̄.
+pub struct Lattice {
+    nx: usize,
+    ny: usize,
+    origin: [f64; 2],
+    h: f64,
+    /// Whether a node lies inside the ellipse.
+    active: Vec<bool>,
+    /// ∫ f dℓ along each node's 16 edges (NaN where the edge leaves the ellipse).
+    edge_f: Vec<[f64; 16]>,
+    edge_len: [f64; 16],
+    /// Extra edges from A (node `nx*ny`) and into B (node `nx*ny + 1`): (node, ∫f, length).
+    start_edges: Vec<(usize, f64, f64)>,
+    goal_edges: Vec<(usize, f64, f64)>,
+    start: [f64; 2],
+    goal: [f64; 2],
+    /// Least f over the active nodes: λ must stay above −f_min for Dijkstra.
+    pub f_min: f64,
+    /// Mean f over the active nodes: the scale of λ.
+    pub f_mean: f64,
+}
+
+/// A lattice geodesic for one λ.
+#[derive(Debug, Clone)]
+pub struct LatticePath {
+    /// The multiplier λ it was found for.
+    pub lambda: f64,
+    /// A, the lattice nodes, B.
+    pub points: Vec<[f64; 2]>,
+    /// Its length.
+    pub length: f64,
+}
+
+#[derive(PartialEq)]
+struct Entry(f64, usize);
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+fn simpson_edge(field: &Field, p: [f64; 2], q: [f64; 2]) -> (f64, f64) {
+    let len = (q[0] - p[0]).hypot(q[1] - p[1]);
+    let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+    (len * (field.value(p) + 4.0 * field.value(m) + field.value(q)) / 6.0, len)
+}
+
+impl Lattice {
+    /// A lattice of about `n` nodes along the longer side of the ellipse |p − A| + |p − B| ≤ L.
+    pub fn new(field: &Field, start: [f64; 2], goal: [f64; 2], longest: f64, n: usize) -> Self {
+        let chord = (goal[0] - start[0]).hypot(goal[1] - start[1]);
+        let a = 0.5 * longest.max(chord * 1.0001) * 1.02;
+        let b = (a * a - 0.25 * chord * chord).max(0.0).sqrt();
+        let th = (goal[1] - start[1]).atan2(goal[0] - start[0]);
+        let wx = (a * a * th.cos().powi(2) + b * b * th.sin().powi(2)).sqrt();
+        let wy = (a * a * th.sin().powi(2) + b * b * th.cos().powi(2)).sqrt();
+        let c = [0.5 * (start[0] + goal[0]), 0.5 * (start[1] + goal[1])];
+        let h = 2.0 * wx.max(wy) / (n - 1) as f64;
+        let (nx, ny) = ((2.0 * wx / h).ceil() as usize + 1, (2.0 * wy / h).ceil() as usize + 1);
+        let origin = [c[0] - wx, c[1] - wy];
+        let pos = |i: usize, j: usize| [origin[0] + i as f64 * h, origin[1] + j as f64 * h];
+        let inside = |p: [f64; 2]| (p[0] - start[0]).hypot(p[1] - start[1]) + (p[0] - goal[0]).hypot(p[1] - goal[1]) <= 2.0 * a;
+        let mut active = vec![false; nx * ny];
+        let (mut f_min, mut f_sum, mut count) = (f64::INFINITY, 0.0, 0usize);
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = pos(i, j);
+                if inside(p) {
+                    active[j * nx + i] = true;
+                    let f = field.value(p);
+                    f_min = f_min.min(f);
+                    f_sum += f;
+                    count += 1;
+                }
+            }
+        }
+        let edge_len = STENCIL.map(|(di, dj)| h * ((di * di + dj * dj) as f64).sqrt());
+        let mut edge_f = vec![[f64::NAN; 16]; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                if !active[j * nx + i] {
+                    continue;
+                }
+                for (d, &(di, dj)) in STENCIL.iter().enumerate() {
+                    let (ti, tj) = (i as i32 + di, j as i32 + dj);
+                    if ti < 0 || tj < 0 || ti >= nx as i32 || tj >= ny as i32 || !active[tj as usize * nx + ti as usize] {
+                        continue;
+                    }
+                    edge_f[j * nx + i][d] = simpson_edge(field, pos(i, j), pos(ti as usize, tj as usize)).0;
+                }
+            }
+        }
+        // A and B join the lattice through every active node within 2.5 h.
+        let near = |p: [f64; 2]| {
+            let mut out = Vec::new();
+            let (ci, cj) = (((p[0] - origin[0]) / h).round() as i64, ((p[1] - origin[1]) / h).round() as i64);
+            for dj in -3..=3 {
+                for di in -3..=3 {
+                    let (i, j) = (ci + di, cj + dj);
+                    if i < 0 || j < 0 || i >= nx as i64 || j >= ny as i64 {
+                        continue;
+                    }
+                    let (i, j) = (i as usize, j as usize);
+                    let q = pos(i, j);
+                    if active[j * nx + i] && (q[0] - p[0]).hypot(q[1] - p[1]) <= 2.5 * h {
+                        let (fi, len) = simpson_edge(field, p, q);
+                        out.push((j * nx + i, fi, len));
+                    }
+                }
+            }
+            out
+        };
+        let start_edges = near(start);
+        let goal_edges = near(goal);
+        Lattice {
+            nx,
+            ny,
+            origin,
+            h,
+            active,
+            edge_f,
+            edge_len,
+            start_edges,
+            goal_edges,
+            start,
+            goal,
+            f_min: if count > 0 { f_min } else { 0.0 },
+            f_mean: if count > 0 { f_sum / count as f64 } else { 0.0 },
+        }
+    }
+
+    fn pos(&self, k: usize) -> [f64; 2] {
+        [self.origin[0] + (k % self.nx) as f64 * self.h, self.origin[1] + (k / self.nx) as f64 * self.h]
+    }
+
+    /// The lattice geodesic of ∫ (f + λ) dℓ from A to B (λ > −f_min), by Dijkstra.
+    pub fn geodesic(&self, lambda: f64) -> Option<LatticePath> {
+        let n = self.nx * self.ny;
+        let (src, dst) = (n, n + 1);
+        let mut dist = vec![f64::INFINITY; n + 2];
+        let mut prev = vec![usize::MAX; n + 2];
+        let mut goal_in = vec![None; n];
+        for &(k, fi, len) in &self.goal_edges {
+            goal_in[k] = Some(fi + lambda * len);
+        }
+        let mut heap = BinaryHeap::new();
+        dist[src] = 0.0;
+        // A straight A → B edge when the two are close enough to be joined directly.
+        for &(k, fi, len) in &self.start_edges {
+            let c = fi + lambda * len;
+            if c < dist[k] {
+                dist[k] = c;
+                prev[k] = src;
+                heap.push(Entry(c, k));
+            }
+        }
+        while let Some(Entry(d, k)) = heap.pop() {
+            if k == dst {
+                break;
+            }
+            if d > dist[k] {
+                continue;
+            }
+            if let Some(c) = goal_in[k] {
+                if d + c < dist[dst] {
+                    dist[dst] = d + c;
+                    prev[dst] = k;
+                    heap.push(Entry(d + c, dst));
+                }
+            }
+            let (i, j) = ((k % self.nx) as i32, (k / self.nx) as i32);
+            for (e, &(di, dj)) in STENCIL.iter().enumerate() {
+                let fi = self.edge_f[k][e];
+                if fi.is_nan() {
+                    continue;
+                }
+                let t = ((j + dj) as usize) * self.nx + (i + di) as usize;
+                let c = d + fi + lambda * self.edge_len[e];
+                if c < dist[t] {
+                    dist[t] = c;
+                    prev[t] = k;
+                    heap.push(Entry(c, t));
+                }
+            }
+        }
+        if !dist[dst].is_finite() {
+            return None;
+        }
+        let mut points = vec![self.goal];
+        let mut k = prev[dst];
+        while k != src {
+            points.push(self.pos(k));
+            k = prev[k];
+        }
+        points.push(self.start);
+        points.reverse();
+        let length = points.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
+        Some(LatticePath { lambda, points, length })
+    }
+
+    /// Whether node `k` exists (for tests).
+    pub fn is_active(&self, k: usize) -> bool {
+        self.active.get(k).copied().unwrap_or(false)
+    }
+
+    /// The lattice spacing.
+    pub fn spacing(&self) -> f64 {
+        self.h
+    }
+}
+
+/// The point at arc length `l` along a polyline with cumulative lengths `cum`.
+fn at_length(points: &[[f64; 2]], cum: &[f64], l: f64) -> [f64; 2] {
+    let l = l.clamp(0.0, *cum.last().unwrap());
+    let i = cum.partition_point(|&c| c <= l).clamp(1, points.len() - 1);
+    let seg = cum[i] - cum[i - 1];
+    let t = if seg > 0.0 { (l - cum[i - 1]) / seg } else { 0.0 };
+    [points[i - 1][0] + t * (points[i][0] - points[i - 1][0]), points[i - 1][1] + t * (points[i][1] - points[i - 1][1])]
+}
+
+fn cumulative(points: &[[f64; 2]]) -> Vec<f64> {
+    let mut cum = vec![0.0];
+    for w in points.windows(2) {
+        cum.push(cum.last().unwrap() + (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]));
+    }
+    cum
+}
+
+/// Resamples a polyline at `n + 1` points evenly spaced in arc length and smooths away the
+/// lattice's zig-zag with a moving average `window` wide (ends stay put).
+pub fn smooth(points: &[[f64; 2]], n: usize, window: f64) -> Vec<[f64; 2]> {
+    let cum = cumulative(points);
+    let total = *cum.last().unwrap();
+    let even: Vec<[f64; 2]> = (0..=n).map(|i| at_length(points, &cum, total * i as f64 / n as f64)).collect();
+    let w = ((window / (total / n as f64)).round() as usize).max(1);
+    (0..=n)
+        .map(|i| {
+            if i == 0 || i == n {
+                return even[i];
+            }
+            let half = w.min(i).min(n - i);
+            let (mut sx, mut sy) = (0.0, 0.0);
+            for p in &even[i - half..=i + half] {
+                sx += p[0];
+                sy += p[1];
+            }
+            let c = (2 * half + 1) as f64;
+            [sx / c, sy / c]
+        })
+        .collect()
+}
+
+/// Multiple-shooting nodes for length `vbar` along a path with multiplier `lambda`: positions at
+/// s = k/M, headings along the path, |ψ| = (λ + f)/V̄.
+pub fn guess_from_path(field: &Field, points: &[[f64; 2]], lambda: f64, vbar: f64, segments: usize) -> Guess {
+    let cum = cumulative(points);
+    let total = *cum.last().unwrap();
+    let d = total / (8.0 * segments as f64);
+    let nodes = (0..segments)
+        .map(|k| {
+            let l = total * k as f64 / segments as f64;
+            let p = at_length(points, &cum, l);
+            let (a, b) = (at_length(points, &cum, (l - d).max(0.0)), at_length(points, &cum, l + d));
+            let (tx, ty) = (b[0] - a[0], b[1] - a[1]);
+            let tn = tx.hypot(ty).max(1e-300);
+            let mag = ((lambda + field.value(p)) / vbar).max(1e-9);
+            [p[0], p[1], mag * tx / tn, mag * ty / tn] as State
+        })
+        .collect();
+    Guess { nodes }
+}

@@ -1,0 +1,178 @@
+//! The V̄ sweep (paper §3.5): the boundary problem for every admissible V̄, in parallel.
+//!
+//! The paper's own table jumps between corridors because each V̄ was shot from a local guess.
+//! Here every V̄ first tries the lattice geodesics whose lengths are nearest (the corridors
+//! Dijkstra found globally), at a coarse step; then continuation passes hand each V̄'s best
+//! solution to its neighbours until no V̄ improves, so neighbouring V̄ end up on the best branch
+//! any of them found; only then is each polished at the fine step.
+
+use rayon::prelude::*;
+
+use super::pmp::{self, Coarse, Extremal, PmpError, Problem, Terminal};
+use super::seed::{guess_from_path, smooth, Lattice, LatticePath};
+use crate::risk::Field;
+
+/// Segments of the multiple-shooting stage.
+const SEGMENTS: usize = 8;
+
+/// What the sweep needs besides the V̄ values.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepInput<'a> {
+    /// The hazard field.
+    pub field: &'a Field,
+    /// A.
+    pub start: [f64; 2],
+    /// B.
+    pub goal: [f64; 2],
+    /// Exact or penalised terminal condition.
+    pub terminal: Terminal,
+    /// RK4 steps of the reported extremals.
+    pub steps: usize,
+    /// Lattice nodes along the longer side.
+    pub lattice: usize,
+}
+
+/// The lattice geodesics for a spread of λ, refined until every target length has a geodesic
+/// within `tol` of it or the λ bracket around it has closed (a jump between corridors).
+pub fn lattice_family(lat: &Lattice, targets: &[f64], tol: f64) -> Vec<LatticePath> {
+    // μ = λ + f_min > 0 spans six decades of the field's scale.
+    let scale = lat.f_mean.max(1e-12);
+    let lambda = |mu: f64| mu - lat.f_min;
+    let mut mus: Vec<f64> = (0..14).map(|i| scale * 10f64.powf(-3.0 + 6.0 * i as f64 / 13.0)).collect();
+    let mut family: Vec<(f64, LatticePath)> = mus.par_iter().filter_map(|&mu| lat.geodesic(lambda(mu)).map(|p| (mu, p))).collect();
+    for _round in 0..5 {
+        family.sort_by(|a, b| a.0.total_cmp(&b.0));
+        mus.clear();
+        // Lengths fall as μ grows; bisect (geometrically) the brackets that hold a target far
+        // from both of its ends.
+        for w in family.windows(2) {
+            let (long, short) = (&w[0].1, &w[1].1);
+            let needed = targets.iter().any(|&t| t <= long.length && t >= short.length && (long.length - t).min(t - short.length) > tol);
+            if needed && w[1].0 / w[0].0 > 1.0 + 1e-6 {
+                mus.push((w[0].0 * w[1].0).sqrt());
+            }
+        }
+        if mus.is_empty() {
+            break;
+        }
+        let more: Vec<(f64, LatticePath)> = mus.par_iter().filter_map(|&mu| lat.geodesic(lambda(mu)).map(|p| (mu, p))).collect();
+        family.extend(more);
+    }
+    family.sort_by(|a, b| a.0.total_cmp(&b.0));
+    family.into_iter().map(|(_, p)| p).collect()
+}
+
+/// The lattice paths to try for length `vbar`: the nearest longer and shorter ones.
+fn nearest(lengths: &[f64], vbar: f64) -> Vec<usize> {
+    let by_len = |a: &&usize, b: &&usize| lengths[**a].total_cmp(&lengths[**b]);
+    let idx: Vec<usize> = (0..lengths.len()).collect();
+    let longer = idx.iter().filter(|&&k| lengths[k] >= vbar).min_by(by_len);
+    let shorter = idx.iter().filter(|&&k| lengths[k] < vbar).max_by(by_len);
+    longer.into_iter().chain(shorter).copied().collect()
+}
+
+fn better(a: &Option<Coarse>, b: &Coarse) -> bool {
+    a.as_ref().is_none_or(|a| b.j_aux < a.j_aux * (1.0 - 1e-9))
+}
+
+/// Solves the boundary problem for every V̄ in `vbars`; `progress(done, total)` is called as
+/// polished extremals come in.
+pub fn run(input: &SweepInput, vbars: &[f64], progress: &(dyn Fn(usize, usize) + Sync)) -> Vec<Result<Extremal, PmpError>> {
+    let chord = (input.goal[0] - input.start[0]).hypot(input.goal[1] - input.start[1]);
+    let problem = |vbar: f64| Problem { field: input.field, start: input.start, goal: input.goal, vbar, terminal: input.terminal };
+    let longest = vbars.iter().cloned().fold(chord, f64::max);
+    let lat = Lattice::new(input.field, input.start, input.goal, longest, input.lattice);
+    let spacing = if vbars.len() > 1 { (vbars[vbars.len() - 1] - vbars[0]) / (vbars.len() - 1) as f64 } else { 0.0 };
+    let tol = (0.5 * spacing).max(0.01 * longest);
+    let family: Vec<(LatticePath, Vec<[f64; 2]>)> = lattice_family(&lat, vbars, tol)
+        .into_iter()
+        .map(|p| {
+            let s = smooth(&p.points, 400, 1.5 * lat.spacing());
+            (p, s)
+        })
+        .collect();
+    let lengths: Vec<f64> = family.iter().map(|f| f.0.length).collect();
+    let is_straight = |v: f64| v <= chord * (1.0 + 1e-9);
+
+    // Stage 1: each V̄ from its nearest lattice corridors, coarse.
+    let mut best: Vec<Option<Coarse>> = vbars
+        .par_iter()
+        .map(|&v| {
+            if is_straight(v) {
+                return None;
+            }
+            let p = problem(v);
+            let mut best: Option<Coarse> = None;
+            for k in nearest(&lengths, v) {
+                let (lp, smooth) = &family[k];
+                if let Ok(c) = pmp::solve_coarse(&p, &guess_from_path(input.field, smooth, lp.lambda, v, SEGMENTS), input.steps) {
+                    if better(&best, &c) {
+                        best = Some(c);
+                    }
+                }
+            }
+            best
+        })
+        .collect();
+
+    // Stage 2: continuation between neighbours until nothing improves.
+    let mut changed: Vec<bool> = vec![true; vbars.len()];
+    for _pass in 0..(2 * vbars.len()).min(64) {
+        let updates: Vec<Option<Coarse>> = (0..vbars.len())
+            .into_par_iter()
+            .map(|i| {
+                if is_straight(vbars[i]) {
+                    return None;
+                }
+                let p = problem(vbars[i]);
+                let mut mine = best[i].clone();
+                let mut improved = None;
+                for j in [i.wrapping_sub(1), i + 1] {
+                    if j >= vbars.len() || !changed[j] {
+                        continue;
+                    }
+                    let Some(nb) = &best[j] else { continue };
+                    // Same geometry, new length: |ψ| ∝ 1/V̄ at fixed H.
+                    let scale = vbars[j] / vbars[i];
+                    let nodes = nb.nodes.iter().map(|z| [z[0], z[1], z[2] * scale, z[3] * scale]).collect();
+                    if let Ok(c) = pmp::solve_coarse(&p, &pmp::Guess { nodes }, input.steps) {
+                        if better(&mine, &c) {
+                            mine = Some(c.clone());
+                            improved = Some(c);
+                        }
+                    }
+                }
+                improved
+            })
+            .collect();
+        changed = updates.iter().map(Option::is_some).collect();
+        if !changed.iter().any(|&c| c) {
+            break;
+        }
+        for (b, u) in best.iter_mut().zip(updates) {
+            if let Some(u) = u {
+                *b = Some(u);
+            }
+        }
+    }
+
+    // Stage 3: polish every V̄ at the fine step.
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    vbars
+        .par_iter()
+        .zip(best.par_iter())
+        .map(|(&v, c)| {
+            let p = problem(v);
+            let r = if is_straight(v) {
+                Ok(pmp::straight(&p, input.steps))
+            } else {
+                match c {
+                    Some(c) => pmp::polish(&p, c, input.steps),
+                    None => Err(PmpError::Stalled(f64::NAN)),
+                }
+            };
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, vbars.len());
+            r
+        })
+        .collect()
+}
