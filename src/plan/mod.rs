@@ -112,7 +112,10 @@ pub fn plan(spec: &MissionSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Res
         Method::Exact => Terminal::Exact,
         Method::Penalty => Terminal::Penalty(spec.solver.k),
     };
-    let input = sweep::SweepInput { field: &field, start: spec.start, goal: spec.goal, terminal, steps: spec.solver.steps, lattice: spec.solver.lattice };
+    // The sweep compares V̄ at a quarter of the steps (J_aux is good to ~1e-9 there: RK4 with
+    // smooth fields); the chosen V̄ is solved again at the full step count.
+    let sweep_steps = (spec.solver.steps / 4).max(128);
+    let input = sweep::SweepInput { field: &field, start: spec.start, goal: spec.goal, terminal, steps: sweep_steps, lattice: spec.solver.lattice };
     let results = if field.is_empty() {
         // f ≡ 0: every path is optimal and none is a normal extremal; fly the straight line.
         let p = pmp::Problem { field: &field, start: spec.start, goal: spec.goal, vbar: spec.chord(), terminal };
@@ -162,6 +165,16 @@ pub fn plan(spec: &MissionSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Res
             tried: sweep.len(),
             first: sweep.iter().find_map(|r| r.error.clone()).unwrap_or_default(),
         })?;
+    let best = if field.is_empty() || best.states.len() == spec.solver.steps + 1 {
+        best
+    } else {
+        let p = pmp::Problem { field: &field, start: spec.start, goal: spec.goal, vbar: best.vbar, terminal };
+        if best.h_drift == 0.0 && best.vbar <= spec.chord() * (1.0 + 1e-9) {
+            pmp::straight(&p, spec.solver.steps)
+        } else {
+            pmp::refine(&p, &best, sweep::SEGMENTS, spec.solver.steps).map_err(|e| PlanError::NoExtremal { tried: 1, first: format!("the chosen V̄ = {} did not refine: {e}", best.vbar) })?
+        }
+    };
     let timing = timing(spec, best.vbar * spec.frame.unit_m, best.j_aux);
     Ok(Plan2d { best, sweep, extremals, timing })
 }

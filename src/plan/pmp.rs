@@ -74,7 +74,7 @@ pub struct Segment {
 #[inline]
 fn rhs(field: &Field, vbar: f64, z: &State, phi: Option<&Mat4>) -> Result<(State, Mat4, f64, f64), ()> {
     let jet = field.jet([z[0], z[1]]);
-    let n = z[2].hypot(z[3]);
+    let n = (z[2] * z[2] + z[3] * z[3]).sqrt();
     if n < 1e-300 || !n.is_finite() {
         return Err(());
     }
@@ -280,41 +280,65 @@ fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
     out
 }
 
-/// Damped Newton on the multiple-shooting system; returns the converged nodes and the
-/// iterations spent.
+/// Newton on the multiple-shooting system, damped by a line search, with Levenberg–Marquardt
+/// steps where the Newton direction leads nowhere (a seed far from the extremal, a costate
+/// about to flip); returns the converged nodes and the iterations spent.
 pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: f64, max_iter: usize) -> Result<(Vec<State>, usize), PmpError> {
     let mut nodes = guess.nodes.clone();
     nodes[0][0] = p.start[0];
     nodes[0][1] = p.start[1];
-    let (mut r, mut jm, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
-    let mut norm = r.amax();
+    let (mut r, jm, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
+    let mut jm = jm.expect("asked for the Jacobian");
+    let mut norm = r.norm();
+    let mut mu = 1e-3;
+    let trial_norm = |trial: &[State]| match ms_residual(p, trial, steps_per_seg, false) {
+        Ok((tr, _, _)) if tr.norm().is_finite() => tr.norm(),
+        _ => f64::INFINITY,
+    };
     for it in 0..max_iter {
         if norm < tol {
             return Ok((nodes, it));
         }
-        let delta = match jm.take().and_then(|j| j.lu().solve(&r)) {
-            Some(d) => d,
-            None => return Err(PmpError::Stalled(norm)),
-        };
-        let mut alpha = 1.0;
-        loop {
-            let trial = apply(&nodes, &delta, alpha);
-            if let Ok((tr, _, _)) = ms_residual(p, &trial, steps_per_seg, false) {
-                let tn = tr.amax();
-                if tn.is_finite() && tn < (1.0 - 0.25 * alpha) * norm {
-                    nodes = trial;
+        let mut accepted = None;
+        if let Some(delta) = jm.clone().lu().solve(&r) {
+            let mut alpha = 1.0;
+            while alpha >= 0.25 {
+                let trial = apply(&nodes, &delta, alpha);
+                if trial_norm(&trial) < (1.0 - 0.25 * alpha) * norm {
+                    accepted = Some(trial);
                     break;
                 }
-            }
-            alpha *= 0.5;
-            if alpha < 1.0 / 256.0 {
-                return Err(PmpError::Stalled(norm));
+                alpha *= 0.5;
             }
         }
+        if accepted.is_none() {
+            // Levenberg–Marquardt: (JᵀJ + μ diag JᵀJ) δ = Jᵀ r, μ raised until the step helps.
+            let jtj = jm.transpose() * &jm;
+            let jtr = jm.transpose() * &r;
+            for _ in 0..16 {
+                let mut a = jtj.clone();
+                for i in 0..a.nrows() {
+                    a[(i, i)] += mu * jtj[(i, i)].max(1e-12);
+                }
+                if let Some(delta) = a.lu().solve(&jtr) {
+                    let trial = apply(&nodes, &delta, 1.0);
+                    if trial_norm(&trial) < norm {
+                        mu = (mu / 3.0).max(1e-9);
+                        accepted = Some(trial);
+                        break;
+                    }
+                }
+                mu *= 4.0;
+            }
+        }
+        let Some(next) = accepted else {
+            return Err(PmpError::Stalled(norm));
+        };
+        nodes = next;
         let (nr, nj, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
         r = nr;
-        jm = nj;
-        norm = r.amax();
+        jm = nj.expect("asked for the Jacobian");
+        norm = r.norm();
     }
     if norm < tol {
         Ok((nodes, max_iter))
@@ -324,19 +348,24 @@ pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: 
 }
 
 /// Single shooting on ψ(0): Newton on x(1) = B (or the penalty condition) with the 2 × 2
-/// Jacobian from the variational equations; `steps` RK4 steps over [0, 1].
-pub fn single_shooting(p: &Problem, psi0: [f64; 2], steps: usize, tol: f64, max_iter: usize) -> Result<([f64; 2], usize), PmpError> {
-    let mut psi = psi0;
-    let z0 = |psi: [f64; 2]| [p.start[0], p.start[1], psi[0], psi[1]];
-    let resid = |psi: [f64; 2], var: bool| -> Result<([f64; 2], Mat4), PmpError> {
-        let seg = integrate(p.field, p.vbar, z0(psi), (0.0, 1.0), steps, var, None)?;
-        Ok((terminal_residual(p, &seg.end), seg.phi))
+/// Jacobian from the variational equations; `steps` RK4 steps over [0, 1]. Returns ψ(0), the
+/// iterations and the states of the final integration. Every trial integrates the variational
+/// equations too, so an accepted trial is never integrated twice.
+pub fn single_shooting(p: &Problem, psi0: [f64; 2], steps: usize, tol: f64, max_iter: usize) -> Result<([f64; 2], usize, Vec<State>), PmpError> {
+    let eval = |psi: [f64; 2]| -> Result<([f64; 2], Mat4, Vec<State>), PmpError> {
+        let mut states = Vec::with_capacity(steps + 1);
+        let seg = integrate(p.field, p.vbar, [p.start[0], p.start[1], psi[0], psi[1]], (0.0, 1.0), steps, true, Some(&mut states))?;
+        Ok((terminal_residual(p, &seg.end), seg.phi, states))
     };
-    let (mut r, mut phi) = resid(psi, true)?;
-    let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
-    for it in 0..max_iter {
+    let norm = |r: &[f64; 2]| r[0].hypot(r[1]);
+    let mut psi = psi0;
+    let (mut r, mut phi, mut states) = eval(psi)?;
+    for it in 0..=max_iter {
         if norm(&r) < tol {
-            return Ok((psi, it));
+            return Ok((psi, it, states));
+        }
+        if it == max_iter {
+            break;
         }
         let rows = terminal_rows(p, &phi);
         let (a, b, c, d) = (rows[0][2], rows[0][3], rows[1][2], rows[1][3]);
@@ -348,24 +377,20 @@ pub fn single_shooting(p: &Problem, psi0: [f64; 2], steps: usize, tol: f64, max_
         let mut alpha = 1.0;
         loop {
             let trial = [psi[0] - alpha * step[0], psi[1] - alpha * step[1]];
-            if let Ok((tr, _)) = resid(trial, false) {
+            if let Ok((tr, tphi, tstates)) = eval(trial) {
                 if norm(&tr) < (1.0 - 0.25 * alpha) * norm(&r) {
-                    psi = trial;
+                    (psi, r, phi, states) = (trial, tr, tphi, tstates);
                     break;
                 }
             }
             alpha *= 0.5;
             if alpha < 1.0 / 64.0 {
-                return Err(PmpError::Stalled(norm(&r)));
+                // Rounding sets a floor under the residual; a floor this low is convergence.
+                return if norm(&r) < 1e3 * tol { Ok((psi, it, states)) } else { Err(PmpError::Stalled(norm(&r))) };
             }
         }
-        (r, phi) = resid(psi, true)?;
     }
-    if norm(&r) < tol {
-        Ok((psi, max_iter))
-    } else {
-        Err(PmpError::Stalled(norm(&r)))
-    }
+    Err(PmpError::Stalled(norm(&r)))
 }
 
 /// A converged multiple-shooting solution at a coarse step: cheap enough to compare corridors
@@ -382,7 +407,7 @@ pub struct Coarse {
 
 /// RK4 steps per segment for the coarse stage, for `steps` fine steps over M segments.
 pub fn coarse_steps(steps: usize, segments: usize) -> usize {
-    (steps / 8).max(16 * segments) / segments
+    (steps / 4).max(16 * segments) / segments
 }
 
 /// Multiple shooting at the coarse step from a guess.
@@ -401,11 +426,7 @@ pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, Pm
     let m = nodes.len();
     let fine_tol = 1e-11;
     let (states, it) = match single_shooting(p, [nodes[0][2], nodes[0][3]], steps, fine_tol, 12) {
-        Ok((psi, it)) => {
-            let mut states = Vec::with_capacity(steps + 1);
-            integrate(p.field, p.vbar, [p.start[0], p.start[1], psi[0], psi[1]], (0.0, 1.0), steps, false, Some(&mut states))?;
-            (states, it)
-        }
+        Ok((_, it, states)) => (states, it),
         Err(_) => {
             let per = steps.div_ceil(m);
             let (nodes, it) = multiple_shooting(p, &Guess { nodes: nodes.clone() }, per, fine_tol, 12)?;
@@ -423,6 +444,13 @@ pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, Pm
         }
     };
     finish(p, states, coarse.iterations + it)
+}
+
+/// Re-solves an extremal at another step count, starting from its own states.
+pub fn refine(p: &Problem, e: &Extremal, segments: usize, steps: usize) -> Result<Extremal, PmpError> {
+    let n = e.states.len() - 1;
+    let nodes = (0..segments).map(|k| e.states[k * n / segments]).collect();
+    polish(p, &Coarse { nodes, j_aux: e.j_aux, iterations: e.iterations }, steps)
 }
 
 /// Solves the boundary problem from a multiple-shooting guess: coarse, then polished.
@@ -477,4 +505,59 @@ pub fn straight(p: &Problem, steps: usize) -> Extremal {
     e.vbar = len;
     e.h_drift = 0.0;
     e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::{Shape, Source};
+
+    fn field() -> Field {
+        Field::new(vec![
+            Source::new([-1.3, -1.3], 4.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
+            Source::new([1.0, 0.5], 1.5, 0.5, 2.0, 0.5, 40.0, Shape::Gaussian),
+        ])
+    }
+
+    #[test]
+    fn variational_equations_match_finite_differences_of_the_flow() {
+        let f = field();
+        let z0 = [-3.0, -4.0, 0.05, 0.03];
+        let seg = integrate(&f, 12.0, z0, (0.0, 1.0), 4000, true, None).unwrap();
+        let h = 1e-7;
+        for c in 0..4 {
+            let (mut zp, mut zm) = (z0, z0);
+            zp[c] += h;
+            zm[c] -= h;
+            let ep = integrate(&f, 12.0, zp, (0.0, 1.0), 4000, false, None).unwrap().end;
+            let em = integrate(&f, 12.0, zm, (0.0, 1.0), 4000, false, None).unwrap().end;
+            for r in 0..4 {
+                let fd = (ep[r] - em[r]) / (2.0 * h);
+                let scale = seg.phi[r][c].abs().max(fd.abs()).max(1.0);
+                assert!((seg.phi[r][c] - fd).abs() < 1e-5 * scale, "Φ[{r}][{c}] = {} vs {fd}", seg.phi[r][c]);
+            }
+        }
+    }
+
+    #[test]
+    fn hamiltonian_is_conserved_along_the_flow() {
+        let f = field();
+        let seg = integrate(&f, 12.0, [-3.0, -4.0, 0.05, 0.03], (0.0, 1.0), 2000, false, None).unwrap();
+        assert!(seg.h_range[1] - seg.h_range[0] < 1e-9, "{:?}", seg.h_range);
+    }
+
+    #[test]
+    fn penalty_solution_satisfies_its_transversality_condition() {
+        let f = field();
+        let k = 50.0;
+        let p = Problem { field: &f, start: [-3.0, -4.0], goal: [3.0, 3.0], vbar: 11.0, terminal: Terminal::Penalty(k) };
+        let lat = crate::plan::seed::Lattice::new(&f, p.start, p.goal, 11.0, 81);
+        let lp = lat.geodesic(0.3).unwrap();
+        let g = crate::plan::seed::guess_from_path(&f, &lp.points, 0.3, 11.0, 8);
+        let e = solve(&p, &g, 2000).unwrap();
+        let end = e.states.last().unwrap();
+        // ψ(1) = −k (x(1) − B), so the miss is |ψ(1)| / k.
+        assert!((e.terminal_miss - end[2].hypot(end[3]) / k).abs() < 1e-9);
+        assert!(e.terminal_miss > 1e-5, "a penalty solution misses B a little");
+    }
 }

@@ -13,7 +13,7 @@ use super::seed::{guess_from_path, smooth, Lattice, LatticePath};
 use crate::risk::Field;
 
 /// Segments of the multiple-shooting stage.
-const SEGMENTS: usize = 8;
+pub const SEGMENTS: usize = 8;
 
 /// What the sweep needs besides the V̄ values.
 #[derive(Debug, Clone, Copy)]
@@ -71,6 +71,13 @@ fn nearest(lengths: &[f64], vbar: f64) -> Vec<usize> {
     longer.into_iter().chain(shorter).copied().collect()
 }
 
+/// Whether two node sets trace the same corridor: no node further from its twin than a quarter
+/// of a segment. Newton from one would land on the other, so the solve can be skipped.
+fn same_branch(a: &[pmp::State], b: &[pmp::State], vbar: f64) -> bool {
+    let limit = 0.25 * vbar / a.len() as f64;
+    a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) < limit)
+}
+
 fn better(a: &Option<Coarse>, b: &Coarse) -> bool {
     a.as_ref().is_none_or(|a| b.j_aux < a.j_aux * (1.0 - 1e-9))
 }
@@ -103,9 +110,15 @@ pub fn run(input: &SweepInput, vbars: &[f64], progress: &(dyn Fn(usize, usize) +
             }
             let p = problem(v);
             let mut best: Option<Coarse> = None;
+            let mut tried: Vec<pmp::Guess> = Vec::new();
             for k in nearest(&lengths, v) {
                 let (lp, smooth) = &family[k];
-                if let Ok(c) = pmp::solve_coarse(&p, &guess_from_path(input.field, smooth, lp.lambda, v, SEGMENTS), input.steps) {
+                let guess = guess_from_path(input.field, smooth, lp.lambda, v, SEGMENTS);
+                if tried.iter().any(|g| same_branch(&g.nodes, &guess.nodes, v)) {
+                    continue;
+                }
+                tried.push(guess.clone());
+                if let Ok(c) = pmp::solve_coarse(&p, &guess, input.steps) {
                     if better(&best, &c) {
                         best = Some(c);
                     }
@@ -132,6 +145,9 @@ pub fn run(input: &SweepInput, vbars: &[f64], progress: &(dyn Fn(usize, usize) +
                         continue;
                     }
                     let Some(nb) = &best[j] else { continue };
+                    if mine.as_ref().is_some_and(|m| same_branch(&m.nodes, &nb.nodes, vbars[i])) {
+                        continue;
+                    }
                     // Same geometry, new length: |ψ| ∝ 1/V̄ at fixed H.
                     let scale = vbars[j] / vbars[i];
                     let nodes = nb.nodes.iter().map(|z| [z[0], z[1], z[2] * scale, z[3] * scale]).collect();
