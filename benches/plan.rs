@@ -1,1 +1,61 @@
-fn main() {}
+//! The whole 2D plan of the paper's example (64 V̄), on all cores and, as the baseline in the
+//! same run, on one thread; plus the parts: the lattice seed and one boundary problem.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use mavplan::plan::pmp::{self, Problem, Terminal};
+use mavplan::plan::seed::{guess_from_path, Lattice};
+
+fn paper() -> mavplan::spec::MissionSpec {
+    mavplan::spec::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/missions/paper-fig2.toml"
+    )))
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let spec = paper();
+    let mut g = c.benchmark_group("paper-fig2");
+    g.sample_size(30);
+    g.bench_function("plan, 64 V̄, all cores", |b| {
+        b.iter(|| mavplan::plan::plan(&spec, &|_, _| {}).unwrap())
+    });
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    g.bench_function("plan, 64 V̄, one thread (baseline)", |b| {
+        b.iter(|| one.install(|| mavplan::plan::plan(&spec, &|_, _| {}).unwrap()))
+    });
+    let field = spec.field();
+    g.bench_function("lattice 81, one geodesic", |b| {
+        b.iter(|| {
+            Lattice::new(&field, spec.start, spec.goal, 14.56, 81)
+                .geodesic(0.3)
+                .unwrap()
+        })
+    });
+    let lat = Lattice::new(&field, spec.start, spec.goal, 14.56, 81);
+    let lp = lat.geodesic(0.3).unwrap();
+    let p = Problem {
+        field: &field,
+        start: spec.start,
+        goal: spec.goal,
+        vbar: 14.56,
+        terminal: Terminal::Exact,
+    };
+    g.bench_function("one boundary problem, 2000 steps", |b| {
+        b.iter(|| {
+            pmp::solve(
+                &p,
+                &guess_from_path(&field, &lp.points, 0.3, 14.56, 8),
+                2000,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -37,10 +37,16 @@ struct Failure {
 
 impl Failure {
     fn input(e: impl std::fmt::Display) -> Self {
-        Failure { code: 2, message: e.to_string() }
+        Failure {
+            code: 2,
+            message: e.to_string(),
+        }
     }
     fn other(e: impl std::fmt::Display) -> Self {
-        Failure { code: 1, message: e.to_string() }
+        Failure {
+            code: 1,
+            message: e.to_string(),
+        }
     }
 }
 
@@ -58,7 +64,10 @@ fn plan(mission: &std::path::Path, _out: &std::path::Path, json: bool) -> Result
     }
     let summary = mavplan::summary::Summary::new(&spec, &plan);
     if json {
-        println!("{}", serde_json::to_string_pretty(&summary).map_err(Failure::other)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(Failure::other)?
+        );
     } else {
         print!("{}", summary.sweep_table());
         let t = &summary.timing;
@@ -77,7 +86,11 @@ fn progress_bar(len: u64, what: &'static str) -> Option<indicatif::ProgressBar> 
         return None;
     }
     let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len}").ok()?.progress_chars("=> "));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len}")
+            .ok()?
+            .progress_chars("=> "),
+    );
     bar.set_message(what);
     Some(bar)
 }

@@ -313,7 +313,7 @@ mod tests {
         assert!((coarse - fine).abs() <= 1e-6 * coarse, "{coarse} vs {fine}");
         // And against an independent composite Simpson with 20 000 panels.
         let n = 20_000;
-        let len = ((b[0] - a[0]) as f64).hypot(b[1] - a[1]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
         let mut s = 0.0;
         for i in 0..=n {
             let t = i as f64 / n as f64;

@@ -201,7 +201,13 @@ fn default_lattice() -> usize {
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        SolverSpec { sweep: default_sweep(), steps: default_steps(), method: Method::Exact, k: default_k(), lattice: default_lattice() }
+        SolverSpec {
+            sweep: default_sweep(),
+            steps: default_steps(),
+            method: Method::Exact,
+            k: default_k(),
+            lattice: default_lattice(),
+        }
     }
 }
 
@@ -378,19 +384,73 @@ pub fn load(path: &Path) -> Result<MissionSpec, SpecError> {
 
 /// Parses and checks mission-file text; `path` names it in messages and anchors relative paths.
 pub fn parse(text: &str, path: &Path) -> Result<MissionSpec, SpecError> {
-    let err = |key: &str, message: String| SpecError { file: path.to_path_buf(), key: key.to_string(), message };
+    let err = |key: &str, message: String| SpecError {
+        file: path.to_path_buf(),
+        key: key.to_string(),
+        message,
+    };
     let raw: RawFile = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
     check(raw, path).map_err(|(k, m)| err(&k, m))
 }
 
 fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> SpecError {
     let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
-    let mut message = e.message().trim().to_string();
+    let mut message = e
+        .message()
+        .trim()
+        .replace("expected f64", "expected a number")
+        .replace("expected usize", "expected a whole number");
     if message.starts_with("data did not match any variant of untagged enum RawPoint") {
         message = "a point must be [east, north] in map units or { lat = .., lon = .. }".into();
     }
-    let key = if line > 0 { format!("line {line}, column {col}") } else { String::new() };
-    SpecError { file: path.to_path_buf(), key, message }
+    let key = match (line, e.span()) {
+        (0, _) | (_, None) => String::new(),
+        (_, Some(span)) => match key_at(text, span.start) {
+            Some(k) => format!("{k} (line {line}, column {col})"),
+            None => format!("line {line}, column {col}"),
+        },
+    };
+    SpecError {
+        file: path.to_path_buf(),
+        key,
+        message,
+    }
+}
+
+/// The dotted key at a byte offset: the table header above it (`hazard[2]` for the third
+/// `[[hazard]]`) and the bare key written there, when it is one.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let before = &text[..offset.min(text.len())];
+    let mut table = String::new();
+    let mut arrays: std::collections::HashMap<String, usize> = Default::default();
+    for l in before.lines() {
+        let t = l.trim();
+        if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            let name = name.trim().to_string();
+            let n = arrays.entry(name.clone()).or_insert(0);
+            table = format!("{name}[{n}]");
+            *n += 1;
+        } else if let Some(name) = t.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            table = name.trim().to_string();
+        }
+    }
+    let bare = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+    let rest = &text[offset.min(text.len())..];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let here: String = match before[line_start..].split_once('=') {
+        // The error is in a value: the key is the one this line assigns.
+        Some((k, _)) if k.trim().chars().all(bare) => k.trim().to_string(),
+        _ if rest.trim_start_matches(bare).trim_start().starts_with('=') => {
+            rest.chars().take_while(|&c| bare(c)).collect()
+        }
+        _ => String::new(),
+    };
+    match (table.is_empty(), here.is_empty()) {
+        (true, true) => None,
+        (true, false) => Some(here),
+        (false, true) => Some(table),
+        (false, false) => Some(format!("{table}.{here}")),
+    }
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -430,7 +490,10 @@ fn range(key: &str, r: [f64; 2]) -> Check<[f64; 2]> {
     let lo = positive(&format!("{key}[0]"), r[0])?;
     let hi = positive(&format!("{key}[1]"), r[1])?;
     if lo > hi {
-        return Err((key.into(), format!("is empty: the lower bound {lo} is above the upper bound {hi}")));
+        return Err((
+            key.into(),
+            format!("is empty: the lower bound {lo} is above the upper bound {hi}"),
+        ));
     }
     Ok([lo, hi])
 }
@@ -440,33 +503,64 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
     let lat = finite("frame.origin.lat", o.lat)?;
     let lon = finite("frame.origin.lon", o.lon)?;
     if !(-90.0..=90.0).contains(&lat) {
-        return Err(("frame.origin.lat".into(), format!("latitude {lat} is outside -90..90 degrees")));
+        return Err((
+            "frame.origin.lat".into(),
+            format!("latitude {lat} is outside -90..90 degrees"),
+        ));
     }
     if !(-180.0..=180.0).contains(&lon) {
-        return Err(("frame.origin.lon".into(), format!("longitude {lon} is outside -180..180 degrees")));
+        return Err((
+            "frame.origin.lon".into(),
+            format!("longitude {lon} is outside -180..180 degrees"),
+        ));
     }
     if lat.abs() > 89.0 {
-        return Err(("frame.origin.lat".into(), format!("latitude {lat} is too close to a pole for a local map")));
+        return Err((
+            "frame.origin.lat".into(),
+            format!("latitude {lat} is too close to a pole for a local map"),
+        ));
     }
     let alt = finite("frame.origin.alt_m", o.alt_m)?;
     let unit_m = positive("frame.unit_m", raw.frame.unit_m)?;
-    let frame = MapFrame { local: LocalFrame::new(Geodetic { lat_deg: lat, lon_deg: lon, alt_m: alt }), unit_m };
+    let frame = MapFrame {
+        local: LocalFrame::new(Geodetic {
+            lat_deg: lat,
+            lon_deg: lon,
+            alt_m: alt,
+        }),
+        unit_m,
+    };
 
     let point = |key: &str, p: &RawPoint| -> Check<[f64; 2]> {
         match p {
-            RawPoint::Map(xy) => Ok([finite(&format!("{key}[0]"), xy[0])?, finite(&format!("{key}[1]"), xy[1])?]),
+            RawPoint::Map(xy) => Ok([
+                finite(&format!("{key}[0]"), xy[0])?,
+                finite(&format!("{key}[1]"), xy[1])?,
+            ]),
             RawPoint::Geo(g) => {
                 let la = finite(&format!("{key}.lat"), g.lat)?;
                 let lo = finite(&format!("{key}.lon"), g.lon)?;
                 if !(-90.0..=90.0).contains(&la) {
-                    return Err((format!("{key}.lat"), format!("latitude {la} is outside -90..90 degrees")));
+                    return Err((
+                        format!("{key}.lat"),
+                        format!("latitude {la} is outside -90..90 degrees"),
+                    ));
                 }
                 if !(-180.0..=180.0).contains(&lo) {
-                    return Err((format!("{key}.lon"), format!("longitude {lo} is outside -180..180 degrees")));
+                    return Err((
+                        format!("{key}.lon"),
+                        format!("longitude {lo} is outside -180..180 degrees"),
+                    ));
                 }
                 let xy = frame.from_latlon(la, lo);
                 if xy[0].hypot(xy[1]) * unit_m > 500_000.0 {
-                    return Err((key.into(), format!("lies {:.0} km from the origin; a local map holds 500 km at most", xy[0].hypot(xy[1]) * unit_m / 1000.0)));
+                    return Err((
+                        key.into(),
+                        format!(
+                            "lies {:.0} km from the origin; a local map holds 500 km at most",
+                            xy[0].hypot(xy[1]) * unit_m / 1000.0
+                        ),
+                    ));
                 }
                 Ok(xy)
             }
@@ -476,7 +570,10 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
     let goal = point("route.goal", &raw.route.goal)?;
     let chord = (goal[0] - start[0]).hypot(goal[1] - start[1]);
     if chord <= 1e-9 * (1.0 + start[0].abs().max(start[1].abs())) {
-        return Err(("route.goal".into(), "is the same point as route.start; give two different points".into()));
+        return Err((
+            "route.goal".into(),
+            "is the same point as route.start; give two different points".into(),
+        ));
     }
 
     let l = &raw.limits;
@@ -497,7 +594,11 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
         (None, None, None) => return Err(("limits".into(), "give path_length = [min, max] (map units), or speed_mps = [min, max] and time_s = [min, max]".into())),
     };
     if lengths[1] < chord {
-        let what = if time_s.is_some() { "V_max · T_max" } else { "the longest admissible path" };
+        let what = if time_s.is_some() {
+            "V_max · T_max"
+        } else {
+            "the longest admissible path"
+        };
         return Err(("limits".into(), format!("{what} ({:.4} map units) is shorter than the straight line from start to goal ({chord:.4}): no path can reach the goal", lengths[1])));
     }
     let path_length = [lengths[0].max(chord), lengths[1]];
@@ -515,7 +616,10 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
         let d = non_negative(&k("d"), h.d)?;
         let rot = finite(&k("rotation_deg"), h.rotation_deg)?;
         let name = h.name.clone().unwrap_or_else(|| format!("hazard[{i}]"));
-        hazards.push(Hazard { source: Source::new(center, a, b, c, d, rot, h.shape), name });
+        hazards.push(Hazard {
+            source: Source::new(center, a, b, c, d, rot, h.shape),
+            name,
+        });
     }
     for (i, b) in raw.terrain.bump.iter().enumerate() {
         let k = |f: &str| format!("terrain.bump[{i}].{f}");
@@ -534,10 +638,18 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
     non_negative("altitude.clearance_m", alt.clearance_m)?;
     let climb = positive("altitude.max_climb_deg", alt.max_climb_deg)?;
     if climb >= 90.0 {
-        return Err(("altitude.max_climb_deg".into(), format!("must be below 90 degrees, not {climb}")));
+        return Err((
+            "altitude.max_climb_deg".into(),
+            format!("must be below 90 degrees, not {climb}"),
+        ));
     }
     match (alt.mode, alt.alt_m) {
-        (AltitudeMode::Fixed, None) => return Err(("altitude.alt_m".into(), "is required with mode = \"fixed\" (altitude AMSL in metres)".into())),
+        (AltitudeMode::Fixed, None) => {
+            return Err((
+                "altitude.alt_m".into(),
+                "is required with mode = \"fixed\" (altitude AMSL in metres)".into(),
+            ))
+        }
         (_, Some(a)) => {
             finite("altitude.alt_m", a)?;
         }
@@ -547,30 +659,53 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
     let tol = positive("waypoints.tolerance_m", wp.tolerance_m)?;
     let spacing = positive("waypoints.max_spacing_m", wp.max_spacing_m)?;
     if spacing < tol {
-        return Err(("waypoints.max_spacing_m".into(), format!("({spacing} m) must not be shorter than waypoints.tolerance_m ({tol} m)")));
+        return Err((
+            "waypoints.max_spacing_m".into(),
+            format!("({spacing} m) must not be shorter than waypoints.tolerance_m ({tol} m)"),
+        ));
     }
     non_negative("mission.takeoff_alt_m", raw.mission.takeoff_alt_m)?;
 
     let s = &raw.solver;
     if s.sweep == 0 {
-        return Err(("solver.sweep".into(), "must be at least 1 (how many V̄ values to try)".into()));
+        return Err((
+            "solver.sweep".into(),
+            "must be at least 1 (how many V̄ values to try)".into(),
+        ));
     }
     if s.sweep > 4096 {
-        return Err(("solver.sweep".into(), format!("{} is more V̄ values than useful; use at most 4096", s.sweep)));
+        return Err((
+            "solver.sweep".into(),
+            format!("{} is more V̄ values than useful; use at most 4096", s.sweep),
+        ));
     }
     if !(64..=200_000).contains(&s.steps) {
-        return Err(("solver.steps".into(), format!("must be between 64 and 200000, not {}", s.steps)));
+        return Err((
+            "solver.steps".into(),
+            format!("must be between 64 and 200000, not {}", s.steps),
+        ));
     }
     if !(11..=801).contains(&s.lattice) {
-        return Err(("solver.lattice".into(), format!("must be between 11 and 801, not {}", s.lattice)));
+        return Err((
+            "solver.lattice".into(),
+            format!("must be between 11 and 801, not {}", s.lattice),
+        ));
     }
     positive("solver.k", s.k)?;
 
     let name = match &raw.name {
         Some(n) if n.trim().is_empty() => return Err(("name".into(), "must not be empty".into())),
-        Some(n) if n.contains(['/', '\\', '\0']) => return Err(("name".into(), format!("{n:?} is used in file names and must not contain / or \\"))),
+        Some(n) if n.contains(['/', '\\', '\0']) => {
+            return Err((
+                "name".into(),
+                format!("{n:?} is used in file names and must not contain / or \\"),
+            ))
+        }
         Some(n) => n.clone(),
-        None => path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mission".into()),
+        None => path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "mission".into()),
     };
     Ok(MissionSpec {
         name,
@@ -578,7 +713,11 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
         frame,
         start,
         goal,
-        limits: Limits { path_length, speed_mps, time_s },
+        limits: Limits {
+            path_length,
+            speed_mps,
+            time_s,
+        },
         hazards,
         terrain: raw.terrain,
         altitude: raw.altitude,

@@ -61,11 +61,22 @@ impl Summary {
     pub fn sweep_table(&self) -> String {
         let mut out = String::from("      V̄        J_aux     V̄·J_aux   miss       H drift\n");
         for r in &self.sweep {
-            let mark = if r.vbar == self.path.length { " ◀ best" } else { "" };
-            if r.converged {
-                out += &format!("  {:>8.3}  {:>9.5}  {:>9.5}   {:<9.1e}  {:<9.1e}{mark}\n", r.vbar, r.j_aux, r.vbar_j_aux, r.terminal_miss, r.hamiltonian_drift);
+            let mark = if r.vbar == self.path.length {
+                " ◀ best"
             } else {
-                out += &format!("  {:>8.3}  not converged: {}\n", r.vbar, r.error.as_deref().unwrap_or("?"));
+                ""
+            };
+            if r.converged {
+                out += &format!(
+                    "  {:>8.3}  {:>9.5}  {:>9.5}   {:<9.1e}  {:<9.1e}{mark}\n",
+                    r.vbar, r.j_aux, r.vbar_j_aux, r.terminal_miss, r.hamiltonian_drift
+                );
+            } else {
+                out += &format!(
+                    "  {:>8.3}  not converged: {}\n",
+                    r.vbar,
+                    r.error.as_deref().unwrap_or("?")
+                );
             }
         }
         out

@@ -23,18 +23,34 @@ sweep = 8
 "#;
 
 fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mavplan")).args(args).current_dir(dir).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 /// Runs `plan` on `text` and checks: exit 2, one message naming the file and `key`, no output.
 fn refused(text: &str, key: &str, what: &str) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("bad.toml"), text).unwrap();
-    let (code, stdout, stderr) = mavplan(&["plan", "bad.toml", "--out", "out", "--json"], dir.path());
+    let (code, stdout, stderr) =
+        mavplan(&["plan", "bad.toml", "--out", "out", "--json"], dir.path());
     assert_eq!(code, 2, "{what}: exit code; stderr: {stderr}");
-    assert!(stderr.contains("bad.toml") && stderr.contains(key), "{what}: the message names the file and `{key}`: {stderr}");
-    assert_eq!(stderr.trim().lines().count(), 1, "{what}: one message: {stderr}");
+    assert!(
+        stderr.contains("bad.toml") && stderr.contains(key),
+        "{what}: the message names the file and `{key}`: {stderr}"
+    );
+    assert_eq!(
+        stderr.trim().lines().count(),
+        1,
+        "{what}: one message: {stderr}"
+    );
     assert!(stdout.is_empty(), "{what}: nothing on stdout: {stdout}");
     assert!(!dir.path().join("out").exists(), "{what}: nothing written");
 }
@@ -54,25 +70,71 @@ fn good_mission_plans() {
 #[test]
 fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
     refused("this is = = not toml", "line 1", "not TOML");
-    refused(&GOOD.replace("[route]", "[route]\nbogus = 1"), "unknown field `bogus`", "unknown key");
+    refused(
+        &GOOD.replace("[route]", "[route]\nbogus = 1"),
+        "unknown field `bogus`",
+        "unknown key",
+    );
     refused(&GOOD.replace("a = 4.0", "a = nan"), "hazard[0].a", "NaN");
     refused(&GOOD.replace("b = 1.0", "b = 0.0"), "hazard[0].b", "b = 0");
     refused(&GOOD.replace("b = 1.0", "b = -2"), "hazard[0].b", "b < 0");
-    refused(&GOOD.replace("goal = [3.0, 3.0]", "goal = [-3.0, -4.0]"), "route.goal", "start = goal");
-    refused(&GOOD.replace("[9.22, 14.56]", "[14.0, 10.0]"), "limits.path_length", "empty range");
-    refused(&GOOD.replace("[9.22, 14.56]", "[5.0, 9.0]"), "limits", "shorter than the straight line");
-    refused(&GOOD.replace("sweep = 8", "sweep = 0"), "solver.sweep", "sweep = 0");
-    refused(&GOOD.replace("lat = 47.397742", "lat = 97.0"), "frame.origin.lat", "latitude out of range");
-    refused(&GOOD.replace("start = [-3.0, -4.0]", "start = { lat = 91.0, lon = 8.5 }"), "route.start.lat", "route latitude");
-    refused(&GOOD.replace("unit_m = 100.0", "unit_m = -1"), "frame.unit_m", "negative unit");
-    refused(&GOOD.replace("[limits]\npath_length = [9.22, 14.56]", "[limits]\nspeed_mps = [10.0, 16.0]"), "limits.time_s", "speed without time");
-    refused(&GOOD.replace("start = [-3.0, -4.0]", "start = [-3.0]"), "line", "a point of one number");
+    refused(
+        &GOOD.replace("goal = [3.0, 3.0]", "goal = [-3.0, -4.0]"),
+        "route.goal",
+        "start = goal",
+    );
+    refused(
+        &GOOD.replace("[9.22, 14.56]", "[14.0, 10.0]"),
+        "limits.path_length",
+        "empty range",
+    );
+    refused(
+        &GOOD.replace("[9.22, 14.56]", "[5.0, 9.0]"),
+        "limits",
+        "shorter than the straight line",
+    );
+    refused(
+        &GOOD.replace("sweep = 8", "sweep = 0"),
+        "solver.sweep",
+        "sweep = 0",
+    );
+    refused(
+        &GOOD.replace("lat = 47.397742", "lat = 97.0"),
+        "frame.origin.lat",
+        "latitude out of range",
+    );
+    refused(
+        &GOOD.replace("start = [-3.0, -4.0]", "start = { lat = 91.0, lon = 8.5 }"),
+        "route.start.lat",
+        "route latitude",
+    );
+    refused(
+        &GOOD.replace("unit_m = 100.0", "unit_m = -1"),
+        "frame.unit_m",
+        "negative unit",
+    );
+    refused(
+        &GOOD.replace(
+            "[limits]\npath_length = [9.22, 14.56]",
+            "[limits]\nspeed_mps = [10.0, 16.0]",
+        ),
+        "limits.time_s",
+        "speed without time",
+    );
+    refused(
+        &GOOD.replace("start = [-3.0, -4.0]", "start = [-3.0]"),
+        "line",
+        "a point of one number",
+    );
 }
 
 #[test]
 fn integers_are_accepted_where_numbers_are_expected() {
     let dir = tempfile::tempdir().unwrap();
-    let text = GOOD.replace("a = 4.0", "a = 4").replace("start = [-3.0, -4.0]", "start = [-3, -4]").replace("unit_m = 100.0", "unit_m = 100");
+    let text = GOOD
+        .replace("a = 4.0", "a = 4")
+        .replace("start = [-3.0, -4.0]", "start = [-3, -4]")
+        .replace("unit_m = 100.0", "unit_m = 100");
     std::fs::write(dir.path().join("ints.toml"), text).unwrap();
     let (code, _, stderr) = mavplan(&["plan", "ints.toml", "--json"], dir.path());
     assert_eq!(code, 0, "{stderr}");
@@ -83,13 +145,25 @@ fn a_missing_file_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let (code, _, stderr) = mavplan(&["plan", "nowhere.toml"], dir.path());
     assert_eq!(code, 2);
-    assert!(stderr.contains("nowhere.toml") && stderr.contains("cannot read"), "{stderr}");
+    assert!(
+        stderr.contains("nowhere.toml") && stderr.contains("cannot read"),
+        "{stderr}"
+    );
 }
 
 #[test]
 fn the_table_reads_like_the_papers_figure_3() {
     let (code, stdout, stderr) = mavplan(&["plan", "missions/paper-fig2.toml"], &support::repo());
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("V̄·J_aux") && stdout.contains("◀ best"), "{stdout}");
-    assert_eq!(stdout.lines().filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit())).count(), 64);
+    assert!(
+        stdout.contains("V̄·J_aux") && stdout.contains("◀ best"),
+        "{stdout}"
+    );
+    assert_eq!(
+        stdout
+            .lines()
+            .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+            .count(),
+        64
+    );
 }

@@ -26,17 +26,39 @@ fn paper_example_finds_the_true_optimum_and_a_monotone_sweep() {
     assert_eq!(plan.sweep.len(), 64);
     assert!(plan.sweep.iter().all(|r| r.converged), "every V̄ converges");
     let best = plan.best.risk_integral();
-    assert!(best < 5.75, "best ∫f dℓ = {best} (the paper's table reached only 5.865)");
-    assert!(plan.best.terminal_miss < 1e-6, "miss {}", plan.best.terminal_miss);
+    assert!(
+        best < 5.75,
+        "best ∫f dℓ = {best} (the paper's table reached only 5.865)"
+    );
+    assert!(
+        plan.best.terminal_miss < 1e-6,
+        "miss {}",
+        plan.best.terminal_miss
+    );
     assert!(plan.best.h_drift < 1e-8, "H drift {}", plan.best.h_drift);
     for w in plan.sweep.windows(2) {
         let rise = w[1].vbar_j_aux / w[0].vbar_j_aux - 1.0;
-        assert!(rise <= 0.005, "V̄·J_aux rises by {:.3} % from V̄ = {} to {}", 100.0 * rise, w[0].vbar, w[1].vbar);
+        assert!(
+            rise <= 0.005,
+            "V̄·J_aux rises by {:.3} % from V̄ = {} to {}",
+            100.0 * rise,
+            w[0].vbar,
+            w[1].vbar
+        );
     }
     // The paper's table landed on poorer extremals at these V̄ (Fig. 3): 14.999 and 16.191.
     for (vbar, paper_value) in [(13.543, 14.999), (13.798, 16.191)] {
-        let row = plan.sweep.iter().min_by(|a, b| (a.vbar - vbar).abs().total_cmp(&(b.vbar - vbar).abs())).unwrap();
-        assert!(row.vbar_j_aux < 0.45 * paper_value, "at V̄ = {} we have {}", row.vbar, row.vbar_j_aux);
+        let row = plan
+            .sweep
+            .iter()
+            .min_by(|a, b| (a.vbar - vbar).abs().total_cmp(&(b.vbar - vbar).abs()))
+            .unwrap();
+        assert!(
+            row.vbar_j_aux < 0.45 * paper_value,
+            "at V̄ = {} we have {}",
+            row.vbar,
+            row.vbar_j_aux
+        );
     }
     // Paper §3.6: the risk in time is T* · J_aux and the speed V̄/T*.
     let t = plan.timing;
@@ -46,7 +68,9 @@ fn paper_example_finds_the_true_optimum_and_a_monotone_sweep() {
 
 #[test]
 fn no_hazards_gives_the_straight_line() {
-    let spec = mission("[route]\nstart = [-2.0, 1.0]\ngoal = [5.0, -3.0]\n[limits]\npath_length = [1.0, 20.0]\n");
+    let spec = mission(
+        "[route]\nstart = [-2.0, 1.0]\ngoal = [5.0, -3.0]\n[limits]\npath_length = [1.0, 20.0]\n",
+    );
     let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
     let (a, b) = (spec.start, spec.goal);
     let chord = spec.chord();
@@ -62,18 +86,47 @@ fn no_hazards_gives_the_straight_line() {
 
 #[test]
 fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
-    let field = Field::new(vec![Source::new([0.0, 0.0], 3.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational)]);
-    let p = Problem { field: &field, start: [-4.0, 0.0], goal: [4.0, 0.0], vbar: 10.0, terminal: Terminal::Exact };
+    let field = Field::new(vec![Source::new(
+        [0.0, 0.0],
+        3.0,
+        1.0,
+        1.0,
+        1.0,
+        0.0,
+        Shape::Rational,
+    )]);
+    let p = Problem {
+        field: &field,
+        start: [-4.0, 0.0],
+        goal: [4.0, 0.0],
+        vbar: 10.0,
+        terminal: Terminal::Exact,
+    };
     let lat = Lattice::new(&field, p.start, p.goal, 10.0, 81);
     let lp = lat.geodesic(0.1).unwrap();
     let mirrored: Vec<[f64; 2]> = lp.points.iter().map(|q| [q[0], -q[1]]).collect();
     let one = pmp::solve(&p, &guess_from_path(&field, &lp.points, 0.1, 10.0, 8), 2000).unwrap();
     let two = pmp::solve(&p, &guess_from_path(&field, &mirrored, 0.1, 10.0, 8), 2000).unwrap();
-    let bulge = one.states.iter().map(|z| z[1]).fold(0.0f64, |m, y| if y.abs() > m.abs() { y } else { m });
-    assert!(bulge.abs() > 1.0, "the extremal goes round the hazard (bulge {bulge})");
-    assert!((one.j_aux - two.j_aux).abs() < 1e-10 * one.j_aux, "{} vs {}", one.j_aux, two.j_aux);
+    let bulge = one
+        .states
+        .iter()
+        .map(|z| z[1])
+        .fold(0.0f64, |m, y| if y.abs() > m.abs() { y } else { m });
+    assert!(
+        bulge.abs() > 1.0,
+        "the extremal goes round the hazard (bulge {bulge})"
+    );
+    assert!(
+        (one.j_aux - two.j_aux).abs() < 1e-10 * one.j_aux,
+        "{} vs {}",
+        one.j_aux,
+        two.j_aux
+    );
     for (u, v) in one.states.iter().zip(&two.states) {
-        assert!((u[0] - v[0]).abs() < 1e-7 && (u[1] + v[1]).abs() < 1e-7, "{u:?} vs {v:?}");
+        assert!(
+            (u[0] - v[0]).abs() < 1e-7 && (u[1] + v[1]).abs() < 1e-7,
+            "{u:?} vs {v:?}"
+        );
     }
     assert!(one.terminal_miss < 1e-9 && two.terminal_miss < 1e-9);
 }
@@ -84,14 +137,28 @@ fn sweep_slope_is_minus_the_hamiltonian() {
     let spec = paper();
     let field = spec.field();
     let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
-    let e = plan.extremals.iter().min_by(|a, b| (a.vbar - 12.0).abs().total_cmp(&(b.vbar - 12.0).abs())).unwrap();
+    let e = plan
+        .extremals
+        .iter()
+        .min_by(|a, b| (a.vbar - 12.0).abs().total_cmp(&(b.vbar - 12.0).abs()))
+        .unwrap();
     let at = |vbar: f64| {
-        let p = Problem { field: &field, start: spec.start, goal: spec.goal, vbar, terminal: Terminal::Exact };
+        let p = Problem {
+            field: &field,
+            start: spec.start,
+            goal: spec.goal,
+            vbar,
+            terminal: Terminal::Exact,
+        };
         pmp::refine(&p, e, 8, 4000).unwrap()
     };
     let (d, mid) = (1e-3, at(e.vbar));
     let slope = (at(e.vbar + d).risk_integral() - at(e.vbar - d).risk_integral()) / (2.0 * d);
-    assert!((slope + mid.hamiltonian).abs() < 1e-5 * mid.hamiltonian.abs(), "dR/dV̄ = {slope}, H = {}", mid.hamiltonian);
+    assert!(
+        (slope + mid.hamiltonian).abs() < 1e-5 * mid.hamiltonian.abs(),
+        "dR/dV̄ = {slope}, H = {}",
+        mid.hamiltonian
+    );
 }
 
 #[test]
@@ -103,16 +170,44 @@ fn a_fine_lattice_finds_no_better_corridor() {
     let spec = paper();
     let field = spec.field();
     let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
-    let lat = Lattice::new(&field, spec.start, spec.goal, spec.limits.path_length[1] * 1.05, 321);
-    for e in plan.extremals.iter().filter(|e| e.vbar > 10.0).step_by(6).chain([&plan.best]) {
+    let lat = Lattice::new(
+        &field,
+        spec.start,
+        spec.goal,
+        spec.limits.path_length[1] * 1.05,
+        321,
+    );
+    for e in plan
+        .extremals
+        .iter()
+        .filter(|e| e.vbar > 10.0)
+        .step_by(6)
+        .chain([&plan.best])
+    {
         let h = e.hamiltonian;
         let pts = e.points();
         let ours = field.path_integral(&pts) + h * e.vbar;
         let lp = lat.geodesic(h).unwrap();
         let theirs = field.path_integral(&lp.points) + h * lp.length;
-        assert!(theirs > ours * 0.995, "V̄ = {}: lattice {theirs} vs extremal {ours}", e.vbar);
-        let far = lp.points.iter().map(|q| pts.iter().map(|p| (p[0] - q[0]).hypot(p[1] - q[1])).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max);
-        assert!(far < 0.3, "V̄ = {}: the lattice path strays {far} from the extremal", e.vbar);
+        assert!(
+            theirs > ours * 0.995,
+            "V̄ = {}: lattice {theirs} vs extremal {ours}",
+            e.vbar
+        );
+        let far = lp
+            .points
+            .iter()
+            .map(|q| {
+                pts.iter()
+                    .map(|p| (p[0] - q[0]).hypot(p[1] - q[1]))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max);
+        assert!(
+            far < 0.3,
+            "V̄ = {}: the lattice path strays {far} from the extremal",
+            e.vbar
+        );
     }
 }
 
@@ -121,13 +216,23 @@ fn risk_integral_does_not_depend_on_the_step() {
     let spec = paper();
     let field = spec.field();
     let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
-    let p = Problem { field: &field, start: spec.start, goal: spec.goal, vbar: plan.best.vbar, terminal: Terminal::Exact };
+    let p = Problem {
+        field: &field,
+        start: spec.start,
+        goal: spec.goal,
+        vbar: plan.best.vbar,
+        terminal: Terminal::Exact,
+    };
     let coarse = pmp::refine(&p, &plan.best, 8, 500).unwrap();
     let fine = pmp::refine(&p, &plan.best, 8, 8000).unwrap();
     assert!((coarse.j_aux - fine.j_aux).abs() < 1e-8 * fine.j_aux);
     // And the polyline through the states, integrated by adaptive quadrature, agrees.
     let poly = field.path_integral(&fine.points());
-    assert!((poly - fine.risk_integral()).abs() < 1e-6 * poly, "{poly} vs {}", fine.risk_integral());
+    assert!(
+        (poly - fine.risk_integral()).abs() < 1e-6 * poly,
+        "{poly} vs {}",
+        fine.risk_integral()
+    );
 }
 
 #[test]

@@ -85,7 +85,9 @@ pub fn vbar_grid(range: [f64; 2], n: usize) -> Vec<f64> {
     if n == 1 || range[1] <= range[0] {
         return vec![range[1]];
     }
-    (0..n).map(|i| range[0] + (range[1] - range[0]) * i as f64 / (n - 1) as f64).collect()
+    (0..n)
+        .map(|i| range[0] + (range[1] - range[0]) * i as f64 / (n - 1) as f64)
+        .collect()
 }
 
 /// T* and V for a path of `length_m` metres (paper §3.6): the least admissible time, i.e. the
@@ -100,12 +102,19 @@ pub fn timing(spec: &MissionSpec, length_m: f64, j_aux: f64) -> Timing {
         (Some(v), None) => (v[1], length_m / v[1]),
         _ => (DEFAULT_SPEED_MPS, length_m / DEFAULT_SPEED_MPS),
     };
-    Timing { speed_mps: speed, flight_time_s: time, risk: time * j_aux }
+    Timing {
+        speed_mps: speed,
+        flight_time_s: time,
+        risk: time * j_aux,
+    }
 }
 
 /// Plans the mission's 2D path: sweeps V̄ over the admissible range and keeps the least
 /// V̄ · J_aux (the shortest V̄ among ties). `progress(done, total)` follows the sweep.
-pub fn plan(spec: &MissionSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Plan2d, PlanError> {
+pub fn plan(
+    spec: &MissionSpec,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Plan2d, PlanError> {
     let field = spec.field();
     let vbars = vbar_grid(spec.limits.path_length, spec.solver.sweep);
     let terminal = match spec.solver.method {
@@ -115,17 +124,34 @@ pub fn plan(spec: &MissionSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Res
     // The sweep compares V̄ at a quarter of the steps (J_aux is good to ~1e-9 there: RK4 with
     // smooth fields); the chosen V̄ is solved again at the full step count.
     let sweep_steps = (spec.solver.steps / 4).max(128);
-    let input = sweep::SweepInput { field: &field, start: spec.start, goal: spec.goal, terminal, steps: sweep_steps, lattice: spec.solver.lattice };
+    let input = sweep::SweepInput {
+        field: &field,
+        start: spec.start,
+        goal: spec.goal,
+        terminal,
+        steps: sweep_steps,
+        lattice: spec.solver.lattice,
+    };
     let results = if field.is_empty() {
         // f ≡ 0: every path is optimal and none is a normal extremal; fly the straight line.
-        let p = pmp::Problem { field: &field, start: spec.start, goal: spec.goal, vbar: spec.chord(), terminal };
+        let p = pmp::Problem {
+            field: &field,
+            start: spec.start,
+            goal: spec.goal,
+            vbar: spec.chord(),
+            terminal,
+        };
         vec![Ok(pmp::straight(&p, spec.solver.steps))]
     } else {
         sweep::run(&input, &vbars, progress)
     };
     let sweep: Vec<SweepRow> = results
         .iter()
-        .zip(if field.is_empty() { vec![spec.chord()] } else { vbars.clone() })
+        .zip(if field.is_empty() {
+            vec![spec.chord()]
+        } else {
+            vbars.clone()
+        })
         .map(|(r, v)| match r {
             Ok(e) => SweepRow {
                 vbar: v,
@@ -149,7 +175,10 @@ pub fn plan(spec: &MissionSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Res
             },
         })
         .collect();
-    let extremals: Vec<Extremal> = results.iter().filter_map(|r| r.as_ref().ok().cloned()).collect();
+    let extremals: Vec<Extremal> = results
+        .iter()
+        .filter_map(|r| r.as_ref().ok().cloned())
+        .collect();
     let best = extremals
         .iter()
         .min_by(|a, b| {
@@ -163,18 +192,37 @@ pub fn plan(spec: &MissionSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Res
         .cloned()
         .ok_or_else(|| PlanError::NoExtremal {
             tried: sweep.len(),
-            first: sweep.iter().find_map(|r| r.error.clone()).unwrap_or_default(),
+            first: sweep
+                .iter()
+                .find_map(|r| r.error.clone())
+                .unwrap_or_default(),
         })?;
     let best = if field.is_empty() || best.states.len() == spec.solver.steps + 1 {
         best
     } else {
-        let p = pmp::Problem { field: &field, start: spec.start, goal: spec.goal, vbar: best.vbar, terminal };
+        let p = pmp::Problem {
+            field: &field,
+            start: spec.start,
+            goal: spec.goal,
+            vbar: best.vbar,
+            terminal,
+        };
         if best.h_drift == 0.0 && best.vbar <= spec.chord() * (1.0 + 1e-9) {
             pmp::straight(&p, spec.solver.steps)
         } else {
-            pmp::refine(&p, &best, sweep::SEGMENTS, spec.solver.steps).map_err(|e| PlanError::NoExtremal { tried: 1, first: format!("the chosen V̄ = {} did not refine: {e}", best.vbar) })?
+            pmp::refine(&p, &best, sweep::SEGMENTS, spec.solver.steps).map_err(|e| {
+                PlanError::NoExtremal {
+                    tried: 1,
+                    first: format!("the chosen V̄ = {} did not refine: {e}", best.vbar),
+                }
+            })?
         }
     };
     let timing = timing(spec, best.vbar * spec.frame.unit_m, best.j_aux);
-    Ok(Plan2d { best, sweep, extremals, timing })
+    Ok(Plan2d {
+        best,
+        sweep,
+        extremals,
+        timing,
+    })
 }

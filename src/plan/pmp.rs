@@ -72,7 +72,12 @@ pub struct Segment {
 }
 
 #[inline]
-fn rhs(field: &Field, vbar: f64, z: &State, phi: Option<&Mat4>) -> Result<(State, Mat4, f64, f64), ()> {
+fn rhs(
+    field: &Field,
+    vbar: f64,
+    z: &State,
+    phi: Option<&Mat4>,
+) -> Result<(State, Mat4, f64, f64), ()> {
     let jet = field.jet([z[0], z[1]]);
     let n = (z[2] * z[2] + z[3] * z[3]).sqrt();
     if n < 1e-300 || !n.is_finite() {
@@ -84,7 +89,10 @@ fn rhs(field: &Field, vbar: f64, z: &State, phi: Option<&Mat4>) -> Result<(State
     if let Some(phi) = phi {
         // ∂x'/∂ψ = V̄ (I − u uᵀ) / |ψ|;  ∂ψ'/∂x = Hess f.
         let s = vbar / n;
-        let p = [[s * (1.0 - ux * ux), -s * ux * uy], [-s * ux * uy, s * (1.0 - uy * uy)]];
+        let p = [
+            [s * (1.0 - ux * ux), -s * ux * uy],
+            [-s * ux * uy, s * (1.0 - uy * uy)],
+        ];
         let hs = [[jet.hess[0], jet.hess[1]], [jet.hess[1], jet.hess[2]]];
         for c in 0..4 {
             dphi[0][c] = p[0][0] * phi[2][c] + p[0][1] * phi[3][c];
@@ -97,7 +105,12 @@ fn rhs(field: &Field, vbar: f64, z: &State, phi: Option<&Mat4>) -> Result<(State
 }
 
 fn axpy4(a: &State, h: f64, b: &State) -> State {
-    [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2], a[3] + h * b[3]]
+    [
+        a[0] + h * b[0],
+        a[1] + h * b[1],
+        a[2] + h * b[2],
+        a[3] + h * b[3],
+    ]
 }
 
 fn axpy44(a: &Mat4, h: f64, b: &Mat4) -> Mat4 {
@@ -110,7 +123,12 @@ fn axpy44(a: &Mat4, h: f64, b: &Mat4) -> Mat4 {
     r
 }
 
-const IDENTITY: Mat4 = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+const IDENTITY: Mat4 = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
 
 /// Integrates the canonical system from `z0` over `[s0, s1]` with `n` RK4 steps, optionally with
 /// the variational equations, pushing every state into `record` when given.
@@ -136,9 +154,27 @@ pub fn integrate(
         let s = s0 + i as f64 * h;
         let fail = |_| PmpError::CostateVanished(s);
         let (k1, p1, f1, h1) = rhs(field, vbar, &z, var(&phi).as_ref()).map_err(fail)?;
-        let (k2, p2, f2, _) = rhs(field, vbar, &axpy4(&z, h / 2.0, &k1), var(&axpy44(&phi, h / 2.0, &p1)).as_ref()).map_err(fail)?;
-        let (k3, p3, f3, _) = rhs(field, vbar, &axpy4(&z, h / 2.0, &k2), var(&axpy44(&phi, h / 2.0, &p2)).as_ref()).map_err(fail)?;
-        let (k4, p4, f4, _) = rhs(field, vbar, &axpy4(&z, h, &k3), var(&axpy44(&phi, h, &p3)).as_ref()).map_err(fail)?;
+        let (k2, p2, f2, _) = rhs(
+            field,
+            vbar,
+            &axpy4(&z, h / 2.0, &k1),
+            var(&axpy44(&phi, h / 2.0, &p1)).as_ref(),
+        )
+        .map_err(fail)?;
+        let (k3, p3, f3, _) = rhs(
+            field,
+            vbar,
+            &axpy4(&z, h / 2.0, &k2),
+            var(&axpy44(&phi, h / 2.0, &p2)).as_ref(),
+        )
+        .map_err(fail)?;
+        let (k4, p4, f4, _) = rhs(
+            field,
+            vbar,
+            &axpy4(&z, h, &k3),
+            var(&axpy44(&phi, h, &p3)).as_ref(),
+        )
+        .map_err(fail)?;
         h_range = [h_range[0].min(h1), h_range[1].max(h1)];
         for c in 0..4 {
             z[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
@@ -160,7 +196,12 @@ pub fn integrate(
     }
     let (_, _, _, h_end) = rhs(field, vbar, &z, None).map_err(|_| PmpError::CostateVanished(s1))?;
     h_range = [h_range[0].min(h_end), h_range[1].max(h_end)];
-    Ok(Segment { end: z, phi, j, h_range })
+    Ok(Segment {
+        end: z,
+        phi,
+        j,
+        h_range,
+    })
 }
 
 /// A converged extremal of the boundary problem for one V̄.
@@ -206,7 +247,10 @@ pub struct Guess {
 fn terminal_residual(p: &Problem, end: &State) -> [f64; 2] {
     match p.terminal {
         Terminal::Exact => [end[0] - p.goal[0], end[1] - p.goal[1]],
-        Terminal::Penalty(k) => [end[2] + k * (end[0] - p.goal[0]), end[3] + k * (end[1] - p.goal[1])],
+        Terminal::Penalty(k) => [
+            end[2] + k * (end[0] - p.goal[0]),
+            end[3] + k * (end[1] - p.goal[1]),
+        ],
     }
 }
 
@@ -225,15 +269,35 @@ fn terminal_rows(p: &Problem, phi: &Mat4) -> [[f64; 4]; 2] {
 }
 
 /// Unknowns: ψ(0) (2), then the full states of nodes 1..M (4 each).
-fn ms_residual(p: &Problem, nodes: &[State], steps_per_seg: usize, jac: bool) -> Result<(DVector<f64>, Option<DMatrix<f64>>, f64), PmpError> {
+/// Residual, Jacobian (when asked for) and J_aux of the multiple-shooting system.
+type MsEval = (DVector<f64>, Option<DMatrix<f64>>, f64);
+
+fn ms_residual(
+    p: &Problem,
+    nodes: &[State],
+    steps_per_seg: usize,
+    jac: bool,
+) -> Result<MsEval, PmpError> {
     let m = nodes.len();
     let n = 2 + 4 * (m - 1);
     let mut r = DVector::zeros(n);
-    let mut jm = if jac { Some(DMatrix::zeros(n, n)) } else { None };
+    let mut jm = if jac {
+        Some(DMatrix::zeros(n, n))
+    } else {
+        None
+    };
     let mut j_aux = 0.0;
     for k in 0..m {
         let s0 = k as f64 / m as f64;
-        let seg = integrate(p.field, p.vbar, nodes[k], (s0, s0 + 1.0 / m as f64), steps_per_seg, jac, None)?;
+        let seg = integrate(
+            p.field,
+            p.vbar,
+            nodes[k],
+            (s0, s0 + 1.0 / m as f64),
+            steps_per_seg,
+            jac,
+            None,
+        )?;
         j_aux += seg.j;
         // Column offset of node k's unknowns; node 0 only has ψ (columns 0..2 ↔ state rows 2..4).
         let (col, first) = if k == 0 { (0, 2) } else { (2 + 4 * (k - 1), 0) };
@@ -283,7 +347,13 @@ fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
 /// Newton on the multiple-shooting system, damped by a line search, with Levenberg–Marquardt
 /// steps where the Newton direction leads nowhere (a seed far from the extremal, a costate
 /// about to flip); returns the converged nodes and the iterations spent.
-pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: f64, max_iter: usize) -> Result<(Vec<State>, usize), PmpError> {
+pub fn multiple_shooting(
+    p: &Problem,
+    guess: &Guess,
+    steps_per_seg: usize,
+    tol: f64,
+    max_iter: usize,
+) -> Result<(Vec<State>, usize), PmpError> {
     let mut nodes = guess.nodes.clone();
     nodes[0][0] = p.start[0];
     nodes[0][1] = p.start[1];
@@ -291,9 +361,10 @@ pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: 
     let mut jm = jm.expect("asked for the Jacobian");
     let mut norm = r.norm();
     let mut mu = 1e-3;
-    let trial_norm = |trial: &[State]| match ms_residual(p, trial, steps_per_seg, false) {
-        Ok((tr, _, _)) if tr.norm().is_finite() => tr.norm(),
-        _ => f64::INFINITY,
+    // Trials carry their Jacobian, so an accepted trial is not integrated twice.
+    let trial_eval = |trial: &[State]| match ms_residual(p, trial, steps_per_seg, true) {
+        Ok((tr, Some(tj), _)) if tr.norm().is_finite() => Some((tr, tj)),
+        _ => None,
     };
     for it in 0..max_iter {
         if norm < tol {
@@ -304,9 +375,11 @@ pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: 
             let mut alpha = 1.0;
             while alpha >= 0.25 {
                 let trial = apply(&nodes, &delta, alpha);
-                if trial_norm(&trial) < (1.0 - 0.25 * alpha) * norm {
-                    accepted = Some(trial);
-                    break;
+                if let Some((tr, tj)) = trial_eval(&trial) {
+                    if tr.norm() < (1.0 - 0.25 * alpha) * norm {
+                        accepted = Some((trial, tr, tj));
+                        break;
+                    }
                 }
                 alpha *= 0.5;
             }
@@ -322,22 +395,23 @@ pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: 
                 }
                 if let Some(delta) = a.lu().solve(&jtr) {
                     let trial = apply(&nodes, &delta, 1.0);
-                    if trial_norm(&trial) < norm {
-                        mu = (mu / 3.0).max(1e-9);
-                        accepted = Some(trial);
-                        break;
+                    if let Some((tr, tj)) = trial_eval(&trial) {
+                        if tr.norm() < norm {
+                            mu = (mu / 3.0).max(1e-9);
+                            accepted = Some((trial, tr, tj));
+                            break;
+                        }
                     }
                 }
                 mu *= 4.0;
             }
         }
-        let Some(next) = accepted else {
+        let Some((next, nr, nj)) = accepted else {
             return Err(PmpError::Stalled(norm));
         };
         nodes = next;
-        let (nr, nj, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
         r = nr;
-        jm = nj.expect("asked for the Jacobian");
+        jm = nj;
         norm = r.norm();
     }
     if norm < tol {
@@ -351,10 +425,24 @@ pub fn multiple_shooting(p: &Problem, guess: &Guess, steps_per_seg: usize, tol: 
 /// Jacobian from the variational equations; `steps` RK4 steps over [0, 1]. Returns ψ(0), the
 /// iterations and the states of the final integration. Every trial integrates the variational
 /// equations too, so an accepted trial is never integrated twice.
-pub fn single_shooting(p: &Problem, psi0: [f64; 2], steps: usize, tol: f64, max_iter: usize) -> Result<([f64; 2], usize, Vec<State>), PmpError> {
+pub fn single_shooting(
+    p: &Problem,
+    psi0: [f64; 2],
+    steps: usize,
+    tol: f64,
+    max_iter: usize,
+) -> Result<([f64; 2], usize, Vec<State>), PmpError> {
     let eval = |psi: [f64; 2]| -> Result<([f64; 2], Mat4, Vec<State>), PmpError> {
         let mut states = Vec::with_capacity(steps + 1);
-        let seg = integrate(p.field, p.vbar, [p.start[0], p.start[1], psi[0], psi[1]], (0.0, 1.0), steps, true, Some(&mut states))?;
+        let seg = integrate(
+            p.field,
+            p.vbar,
+            [p.start[0], p.start[1], psi[0], psi[1]],
+            (0.0, 1.0),
+            steps,
+            true,
+            Some(&mut states),
+        )?;
         Ok((terminal_residual(p, &seg.end), seg.phi, states))
     };
     let norm = |r: &[f64; 2]| r[0].hypot(r[1]);
@@ -386,7 +474,11 @@ pub fn single_shooting(p: &Problem, psi0: [f64; 2], steps: usize, tol: f64, max_
             alpha *= 0.5;
             if alpha < 1.0 / 64.0 {
                 // Rounding sets a floor under the residual; a floor this low is convergence.
-                return if norm(&r) < 1e3 * tol { Ok((psi, it, states)) } else { Err(PmpError::Stalled(norm(&r))) };
+                return if norm(&r) < 1e3 * tol {
+                    Ok((psi, it, states))
+                } else {
+                    Err(PmpError::Stalled(norm(&r)))
+                };
             }
         }
     }
@@ -415,7 +507,11 @@ pub fn solve_coarse(p: &Problem, guess: &Guess, steps: usize) -> Result<Coarse, 
     let per = coarse_steps(steps, guess.nodes.len());
     let (nodes, iterations) = multiple_shooting(p, guess, per, 1e-9, 40)?;
     let (_, _, j_aux) = ms_residual(p, &nodes, per, false)?;
-    Ok(Coarse { nodes, j_aux, iterations })
+    Ok(Coarse {
+        nodes,
+        j_aux,
+        iterations,
+    })
 }
 
 /// Polishes a coarse solution at `steps` RK4 steps: single shooting on ψ(0) (one integration
@@ -429,12 +525,28 @@ pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, Pm
         Ok((_, it, states)) => (states, it),
         Err(_) => {
             let per = steps.div_ceil(m);
-            let (nodes, it) = multiple_shooting(p, &Guess { nodes: nodes.clone() }, per, fine_tol, 12)?;
+            let (nodes, it) = multiple_shooting(
+                p,
+                &Guess {
+                    nodes: nodes.clone(),
+                },
+                per,
+                fine_tol,
+                12,
+            )?;
             let mut states = Vec::with_capacity(per * m + 1);
             for (k, z) in nodes.iter().enumerate() {
                 let s0 = k as f64 / m as f64;
                 let mut seg = Vec::with_capacity(per + 1);
-                integrate(p.field, p.vbar, *z, (s0, s0 + 1.0 / m as f64), per, false, Some(&mut seg))?;
+                integrate(
+                    p.field,
+                    p.vbar,
+                    *z,
+                    (s0, s0 + 1.0 / m as f64),
+                    per,
+                    false,
+                    Some(&mut seg),
+                )?;
                 if k > 0 {
                     seg.remove(0);
                 }
@@ -447,10 +559,23 @@ pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, Pm
 }
 
 /// Re-solves an extremal at another step count, starting from its own states.
-pub fn refine(p: &Problem, e: &Extremal, segments: usize, steps: usize) -> Result<Extremal, PmpError> {
+pub fn refine(
+    p: &Problem,
+    e: &Extremal,
+    segments: usize,
+    steps: usize,
+) -> Result<Extremal, PmpError> {
     let n = e.states.len() - 1;
     let nodes = (0..segments).map(|k| e.states[k * n / segments]).collect();
-    polish(p, &Coarse { nodes, j_aux: e.j_aux, iterations: e.iterations }, steps)
+    polish(
+        p,
+        &Coarse {
+            nodes,
+            j_aux: e.j_aux,
+            iterations: e.iterations,
+        },
+        steps,
+    )
 }
 
 /// Solves the boundary problem from a multiple-shooting guess: coarse, then polished.
@@ -463,7 +588,11 @@ pub fn solve(p: &Problem, guess: &Guess, steps: usize) -> Result<Extremal, PmpEr
 fn finish(p: &Problem, states: Vec<State>, iterations: usize) -> Result<Extremal, PmpError> {
     let n = states.len() - 1;
     let fs: Vec<f64> = states.iter().map(|z| p.field.value([z[0], z[1]])).collect();
-    let hs: Vec<f64> = states.iter().zip(&fs).map(|(z, f)| p.vbar * z[2].hypot(z[3]) - f).collect();
+    let hs: Vec<f64> = states
+        .iter()
+        .zip(&fs)
+        .map(|(z, f)| p.vbar * z[2].hypot(z[3]) - f)
+        .collect();
     let h = 1.0 / n as f64;
     let j_aux = if n % 2 == 0 {
         let mut s = fs[0] + fs[n];
@@ -529,12 +658,20 @@ mod tests {
             let (mut zp, mut zm) = (z0, z0);
             zp[c] += h;
             zm[c] -= h;
-            let ep = integrate(&f, 12.0, zp, (0.0, 1.0), 4000, false, None).unwrap().end;
-            let em = integrate(&f, 12.0, zm, (0.0, 1.0), 4000, false, None).unwrap().end;
+            let ep = integrate(&f, 12.0, zp, (0.0, 1.0), 4000, false, None)
+                .unwrap()
+                .end;
+            let em = integrate(&f, 12.0, zm, (0.0, 1.0), 4000, false, None)
+                .unwrap()
+                .end;
             for r in 0..4 {
                 let fd = (ep[r] - em[r]) / (2.0 * h);
                 let scale = seg.phi[r][c].abs().max(fd.abs()).max(1.0);
-                assert!((seg.phi[r][c] - fd).abs() < 1e-5 * scale, "Φ[{r}][{c}] = {} vs {fd}", seg.phi[r][c]);
+                assert!(
+                    (seg.phi[r][c] - fd).abs() < 1e-5 * scale,
+                    "Φ[{r}][{c}] = {} vs {fd}",
+                    seg.phi[r][c]
+                );
             }
         }
     }
@@ -542,7 +679,16 @@ mod tests {
     #[test]
     fn hamiltonian_is_conserved_along_the_flow() {
         let f = field();
-        let seg = integrate(&f, 12.0, [-3.0, -4.0, 0.05, 0.03], (0.0, 1.0), 2000, false, None).unwrap();
+        let seg = integrate(
+            &f,
+            12.0,
+            [-3.0, -4.0, 0.05, 0.03],
+            (0.0, 1.0),
+            2000,
+            false,
+            None,
+        )
+        .unwrap();
         assert!(seg.h_range[1] - seg.h_range[0] < 1e-9, "{:?}", seg.h_range);
     }
 
@@ -550,7 +696,13 @@ mod tests {
     fn penalty_solution_satisfies_its_transversality_condition() {
         let f = field();
         let k = 50.0;
-        let p = Problem { field: &f, start: [-3.0, -4.0], goal: [3.0, 3.0], vbar: 11.0, terminal: Terminal::Penalty(k) };
+        let p = Problem {
+            field: &f,
+            start: [-3.0, -4.0],
+            goal: [3.0, 3.0],
+            vbar: 11.0,
+            terminal: Terminal::Penalty(k),
+        };
         let lat = crate::plan::seed::Lattice::new(&f, p.start, p.goal, 11.0, 81);
         let lp = lat.geodesic(0.3).unwrap();
         let g = crate::plan::seed::guess_from_path(&f, &lp.points, 0.3, 11.0, 8);
@@ -558,6 +710,9 @@ mod tests {
         let end = e.states.last().unwrap();
         // ψ(1) = −k (x(1) − B), so the miss is |ψ(1)| / k.
         assert!((e.terminal_miss - end[2].hypot(end[3]) / k).abs() < 1e-9);
-        assert!(e.terminal_miss > 1e-5, "a penalty solution misses B a little");
+        assert!(
+            e.terminal_miss > 1e-5,
+            "a penalty solution misses B a little"
+        );
     }
 }

@@ -15,8 +15,22 @@ use crate::risk::Field;
 
 /// 16-neighbour stencil: headings every 26.6° at most, paths within ~2.7 % of the true length.
 const STENCIL: [(i32, i32); 16] = [
-    (1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1),
-    (2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -1),
+    (1, 0),
+    (0, 1),
+    (-1, 0),
+    (0, -1),
+    (1, 1),
+    (-1, 1),
+    (-1, -1),
+    (1, -1),
+    (2, 1),
+    (1, 2),
+    (-1, 2),
+    (-2, 1),
+    (-2, -1),
+    (-1, -2),
+    (1, -2),
+    (2, -1),
 ];
 
 /// The lattice over the ellipse of all paths from A to B no longer than the longest V̄.
@@ -69,7 +83,10 @@ impl Ord for Entry {
 fn simpson_edge(field: &Field, p: [f64; 2], q: [f64; 2]) -> (f64, f64) {
     let len = (q[0] - p[0]).hypot(q[1] - p[1]);
     let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
-    (len * (field.value(p) + 4.0 * field.value(m) + field.value(q)) / 6.0, len)
+    (
+        len * (field.value(p) + 4.0 * field.value(m) + field.value(q)) / 6.0,
+        len,
+    )
 }
 
 impl Lattice {
@@ -83,10 +100,16 @@ impl Lattice {
         let wy = (a * a * th.sin().powi(2) + b * b * th.cos().powi(2)).sqrt();
         let c = [0.5 * (start[0] + goal[0]), 0.5 * (start[1] + goal[1])];
         let h = 2.0 * wx.max(wy) / (n - 1) as f64;
-        let (nx, ny) = ((2.0 * wx / h).ceil() as usize + 1, (2.0 * wy / h).ceil() as usize + 1);
+        let (nx, ny) = (
+            (2.0 * wx / h).ceil() as usize + 1,
+            (2.0 * wy / h).ceil() as usize + 1,
+        );
         let origin = [c[0] - wx, c[1] - wy];
         let pos = |i: usize, j: usize| [origin[0] + i as f64 * h, origin[1] + j as f64 * h];
-        let inside = |p: [f64; 2]| (p[0] - start[0]).hypot(p[1] - start[1]) + (p[0] - goal[0]).hypot(p[1] - goal[1]) <= 2.0 * a;
+        let inside = |p: [f64; 2]| {
+            (p[0] - start[0]).hypot(p[1] - start[1]) + (p[0] - goal[0]).hypot(p[1] - goal[1])
+                <= 2.0 * a
+        };
         let mut active = vec![false; nx * ny];
         let (mut f_min, mut f_sum, mut count) = (f64::INFINITY, 0.0, 0usize);
         for j in 0..ny {
@@ -110,17 +133,26 @@ impl Lattice {
                 }
                 for (d, &(di, dj)) in STENCIL.iter().enumerate() {
                     let (ti, tj) = (i as i32 + di, j as i32 + dj);
-                    if ti < 0 || tj < 0 || ti >= nx as i32 || tj >= ny as i32 || !active[tj as usize * nx + ti as usize] {
+                    if ti < 0
+                        || tj < 0
+                        || ti >= nx as i32
+                        || tj >= ny as i32
+                        || !active[tj as usize * nx + ti as usize]
+                    {
                         continue;
                     }
-                    edge_f[j * nx + i][d] = simpson_edge(field, pos(i, j), pos(ti as usize, tj as usize)).0;
+                    edge_f[j * nx + i][d] =
+                        simpson_edge(field, pos(i, j), pos(ti as usize, tj as usize)).0;
                 }
             }
         }
         // A and B join the lattice through every active node within 2.5 h.
         let near = |p: [f64; 2]| {
             let mut out = Vec::new();
-            let (ci, cj) = (((p[0] - origin[0]) / h).round() as i64, ((p[1] - origin[1]) / h).round() as i64);
+            let (ci, cj) = (
+                ((p[0] - origin[0]) / h).round() as i64,
+                ((p[1] - origin[1]) / h).round() as i64,
+            );
             for dj in -3..=3 {
                 for di in -3..=3 {
                     let (i, j) = (ci + di, cj + dj);
@@ -157,7 +189,10 @@ impl Lattice {
     }
 
     fn pos(&self, k: usize) -> [f64; 2] {
-        [self.origin[0] + (k % self.nx) as f64 * self.h, self.origin[1] + (k / self.nx) as f64 * self.h]
+        [
+            self.origin[0] + (k % self.nx) as f64 * self.h,
+            self.origin[1] + (k / self.nx) as f64 * self.h,
+        ]
     }
 
     /// The lattice geodesic of ∫ (f + λ) dℓ from A to B (λ > −f_min), by Dijkstra.
@@ -221,8 +256,15 @@ impl Lattice {
         }
         points.push(self.start);
         points.reverse();
-        let length = points.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
-        Some(LatticePath { lambda, points, length })
+        let length = points
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum();
+        Some(LatticePath {
+            lambda,
+            points,
+            length,
+        })
     }
 
     /// Whether node `k` exists (for tests).
@@ -241,8 +283,15 @@ fn at_length(points: &[[f64; 2]], cum: &[f64], l: f64) -> [f64; 2] {
     let l = l.clamp(0.0, *cum.last().unwrap());
     let i = cum.partition_point(|&c| c <= l).clamp(1, points.len() - 1);
     let seg = cum[i] - cum[i - 1];
-    let t = if seg > 0.0 { (l - cum[i - 1]) / seg } else { 0.0 };
-    [points[i - 1][0] + t * (points[i][0] - points[i - 1][0]), points[i - 1][1] + t * (points[i][1] - points[i - 1][1])]
+    let t = if seg > 0.0 {
+        (l - cum[i - 1]) / seg
+    } else {
+        0.0
+    };
+    [
+        points[i - 1][0] + t * (points[i][0] - points[i - 1][0]),
+        points[i - 1][1] + t * (points[i][1] - points[i - 1][1]),
+    ]
 }
 
 fn cumulative(points: &[[f64; 2]]) -> Vec<f64> {
@@ -258,7 +307,9 @@ fn cumulative(points: &[[f64; 2]]) -> Vec<f64> {
 pub fn smooth(points: &[[f64; 2]], n: usize, window: f64) -> Vec<[f64; 2]> {
     let cum = cumulative(points);
     let total = *cum.last().unwrap();
-    let even: Vec<[f64; 2]> = (0..=n).map(|i| at_length(points, &cum, total * i as f64 / n as f64)).collect();
+    let even: Vec<[f64; 2]> = (0..=n)
+        .map(|i| at_length(points, &cum, total * i as f64 / n as f64))
+        .collect();
     let w = ((window / (total / n as f64)).round() as usize).max(1);
     (0..=n)
         .map(|i| {
@@ -279,7 +330,13 @@ pub fn smooth(points: &[[f64; 2]], n: usize, window: f64) -> Vec<[f64; 2]> {
 
 /// Multiple-shooting nodes for length `vbar` along a path with multiplier `lambda`: positions at
 /// s = k/M, headings along the path, |ψ| = (λ + f)/V̄.
-pub fn guess_from_path(field: &Field, points: &[[f64; 2]], lambda: f64, vbar: f64, segments: usize) -> Guess {
+pub fn guess_from_path(
+    field: &Field,
+    points: &[[f64; 2]],
+    lambda: f64,
+    vbar: f64,
+    segments: usize,
+) -> Guess {
     let cum = cumulative(points);
     let total = *cum.last().unwrap();
     let d = total / (8.0 * segments as f64);
@@ -287,7 +344,10 @@ pub fn guess_from_path(field: &Field, points: &[[f64; 2]], lambda: f64, vbar: f6
         .map(|k| {
             let l = total * k as f64 / segments as f64;
             let p = at_length(points, &cum, l);
-            let (a, b) = (at_length(points, &cum, (l - d).max(0.0)), at_length(points, &cum, l + d));
+            let (a, b) = (
+                at_length(points, &cum, (l - d).max(0.0)),
+                at_length(points, &cum, l + d),
+            );
             let (tx, ty) = (b[0] - a[0], b[1] - a[1]);
             let tn = tx.hypot(ty).max(1e-300);
             let mag = ((lambda + field.value(p)) / vbar).max(1e-9);

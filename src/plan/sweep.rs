@@ -38,8 +38,13 @@ pub fn lattice_family(lat: &Lattice, targets: &[f64], tol: f64) -> Vec<LatticePa
     // μ = λ + f_min > 0 spans six decades of the field's scale.
     let scale = lat.f_mean.max(1e-12);
     let lambda = |mu: f64| mu - lat.f_min;
-    let mut mus: Vec<f64> = (0..14).map(|i| scale * 10f64.powf(-3.0 + 6.0 * i as f64 / 13.0)).collect();
-    let mut family: Vec<(f64, LatticePath)> = mus.par_iter().filter_map(|&mu| lat.geodesic(lambda(mu)).map(|p| (mu, p))).collect();
+    let mut mus: Vec<f64> = (0..14)
+        .map(|i| scale * 10f64.powf(-3.0 + 6.0 * i as f64 / 13.0))
+        .collect();
+    let mut family: Vec<(f64, LatticePath)> = mus
+        .par_iter()
+        .filter_map(|&mu| lat.geodesic(lambda(mu)).map(|p| (mu, p)))
+        .collect();
     for _round in 0..5 {
         family.sort_by(|a, b| a.0.total_cmp(&b.0));
         mus.clear();
@@ -47,7 +52,11 @@ pub fn lattice_family(lat: &Lattice, targets: &[f64], tol: f64) -> Vec<LatticePa
         // from both of its ends.
         for w in family.windows(2) {
             let (long, short) = (&w[0].1, &w[1].1);
-            let needed = targets.iter().any(|&t| t <= long.length && t >= short.length && (long.length - t).min(t - short.length) > tol);
+            let needed = targets.iter().any(|&t| {
+                t <= long.length
+                    && t >= short.length
+                    && (long.length - t).min(t - short.length) > tol
+            });
             if needed && w[1].0 / w[0].0 > 1.0 + 1e-6 {
                 mus.push((w[0].0 * w[1].0).sqrt());
             }
@@ -55,7 +64,10 @@ pub fn lattice_family(lat: &Lattice, targets: &[f64], tol: f64) -> Vec<LatticePa
         if mus.is_empty() {
             break;
         }
-        let more: Vec<(f64, LatticePath)> = mus.par_iter().filter_map(|&mu| lat.geodesic(lambda(mu)).map(|p| (mu, p))).collect();
+        let more: Vec<(f64, LatticePath)> = mus
+            .par_iter()
+            .filter_map(|&mu| lat.geodesic(lambda(mu)).map(|p| (mu, p)))
+            .collect();
         family.extend(more);
     }
     family.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -75,7 +87,10 @@ fn nearest(lengths: &[f64], vbar: f64) -> Vec<usize> {
 /// of a segment. Newton from one would land on the other, so the solve can be skipped.
 fn same_branch(a: &[pmp::State], b: &[pmp::State], vbar: f64) -> bool {
     let limit = 0.25 * vbar / a.len() as f64;
-    a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) < limit)
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]) < limit)
 }
 
 fn better(a: &Option<Coarse>, b: &Coarse) -> bool {
@@ -84,12 +99,26 @@ fn better(a: &Option<Coarse>, b: &Coarse) -> bool {
 
 /// Solves the boundary problem for every V̄ in `vbars`; `progress(done, total)` is called as
 /// polished extremals come in.
-pub fn run(input: &SweepInput, vbars: &[f64], progress: &(dyn Fn(usize, usize) + Sync)) -> Vec<Result<Extremal, PmpError>> {
+pub fn run(
+    input: &SweepInput,
+    vbars: &[f64],
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Result<Extremal, PmpError>> {
     let chord = (input.goal[0] - input.start[0]).hypot(input.goal[1] - input.start[1]);
-    let problem = |vbar: f64| Problem { field: input.field, start: input.start, goal: input.goal, vbar, terminal: input.terminal };
+    let problem = |vbar: f64| Problem {
+        field: input.field,
+        start: input.start,
+        goal: input.goal,
+        vbar,
+        terminal: input.terminal,
+    };
     let longest = vbars.iter().cloned().fold(chord, f64::max);
     let lat = Lattice::new(input.field, input.start, input.goal, longest, input.lattice);
-    let spacing = if vbars.len() > 1 { (vbars[vbars.len() - 1] - vbars[0]) / (vbars.len() - 1) as f64 } else { 0.0 };
+    let spacing = if vbars.len() > 1 {
+        (vbars[vbars.len() - 1] - vbars[0]) / (vbars.len() - 1) as f64
+    } else {
+        0.0
+    };
     let tol = (0.5 * spacing).max(0.01 * longest);
     let family: Vec<(LatticePath, Vec<[f64; 2]>)> = lattice_family(&lat, vbars, tol)
         .into_iter()
@@ -145,12 +174,19 @@ pub fn run(input: &SweepInput, vbars: &[f64], progress: &(dyn Fn(usize, usize) +
                         continue;
                     }
                     let Some(nb) = &best[j] else { continue };
-                    if mine.as_ref().is_some_and(|m| same_branch(&m.nodes, &nb.nodes, vbars[i])) {
+                    if mine
+                        .as_ref()
+                        .is_some_and(|m| same_branch(&m.nodes, &nb.nodes, vbars[i]))
+                    {
                         continue;
                     }
                     // Same geometry, new length: |ψ| ∝ 1/V̄ at fixed H.
                     let scale = vbars[j] / vbars[i];
-                    let nodes = nb.nodes.iter().map(|z| [z[0], z[1], z[2] * scale, z[3] * scale]).collect();
+                    let nodes = nb
+                        .nodes
+                        .iter()
+                        .map(|z| [z[0], z[1], z[2] * scale, z[3] * scale])
+                        .collect();
                     if let Ok(c) = pmp::solve_coarse(&p, &pmp::Guess { nodes }, input.steps) {
                         if better(&mine, &c) {
                             mine = Some(c.clone());
@@ -187,7 +223,10 @@ pub fn run(input: &SweepInput, vbars: &[f64], progress: &(dyn Fn(usize, usize) +
                     None => Err(PmpError::Stalled(f64::NAN)),
                 }
             };
-            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, vbars.len());
+            progress(
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                vbars.len(),
+            );
             r
         })
         .collect()

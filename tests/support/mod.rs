@@ -10,7 +10,10 @@ pub fn python() -> PathBuf {
         return PathBuf::from(p);
     }
     let venv = repo().join(".venv/bin/python");
-    assert!(venv.exists(), "no Python with pymavlink: run ./test.sh, which makes .venv");
+    assert!(
+        venv.exists(),
+        "no Python with pymavlink: run ./test.sh, which makes .venv"
+    );
     venv
 }
 
