@@ -5,6 +5,7 @@
 //! [`spec`] → [`risk`] → [`plan`] → [`path3d`] → [`waypoints`] → [`mission`] → [`formats`] | [`link`].
 //! Only [`link`] does network I/O; only [`formats`] and the binary touch files.
 
+pub mod formats;
 pub mod geo;
 pub mod mission;
 pub mod risk;
