@@ -128,8 +128,14 @@ pub fn to_json(input: &GeoJsonInput) -> Result<Value, GeoJsonError> {
             props([
                 ("kind", json!("waypoint")),
                 ("seq", json!(w.seq)),
-                ("alt_amsl_m", finite(round(w.alt_amsl_m, 3), &what, "alt_amsl_m")?),
-                ("alt_rel_m", finite(round(w.alt_rel_m, 3), &what, "alt_rel_m")?),
+                (
+                    "alt_amsl_m",
+                    finite(round(w.alt_amsl_m, 3), &what, "alt_amsl_m")?,
+                ),
+                (
+                    "alt_rel_m",
+                    finite(round(w.alt_rel_m, 3), &what, "alt_rel_m")?,
+                ),
                 ("time_s", finite(round(w.time_s, 3), &what, "time_s")?),
             ]),
         ));
@@ -150,7 +156,10 @@ pub fn to_json(input: &GeoJsonInput) -> Result<Value, GeoJsonError> {
                 ("b", finite(h.b, &what, "b")?),
                 ("c", finite(h.c, &what, "c")?),
                 ("d", finite(h.d, &what, "d")?),
-                ("rotation_deg", finite(h.rotation_deg, &what, "rotation_deg")?),
+                (
+                    "rotation_deg",
+                    finite(h.rotation_deg, &what, "rotation_deg")?,
+                ),
                 ("shape", json!(shape)),
             ]),
         ));
@@ -198,7 +207,9 @@ fn position(lat: f64, lon: f64, what: &str) -> Result<Value, GeoJsonError> {
         message,
     };
     if !(lat.is_finite() && lat.abs() <= 90.0) {
-        return Err(bad(format!("latitude {lat} is not within -90 to 90 degrees")));
+        return Err(bad(format!(
+            "latitude {lat} is not within -90 to 90 degrees"
+        )));
     }
     if !(lon.is_finite() && lon.abs() <= 180.0) {
         return Err(bad(format!(

@@ -83,7 +83,10 @@ mod tests {
         // decimal, read as f64 and rounded to f32, lands on the neighbouring f32.
         let x = f32::from_bits(0x95ae_43fd);
         let shortest = format!("{x}");
-        assert_ne!((shortest.parse::<f64>().unwrap() as f32).to_bits(), x.to_bits());
+        assert_ne!(
+            (shortest.parse::<f64>().unwrap() as f32).to_bits(),
+            x.to_bits()
+        );
         let t = f32_text(x);
         assert_eq!((t.parse::<f64>().unwrap() as f32).to_bits(), x.to_bits());
         assert_eq!(t.parse::<f32>().unwrap().to_bits(), x.to_bits());

@@ -78,11 +78,16 @@ pub fn parse(text: &str) -> Result<Vec<MissionItem>, WplError> {
     let header = lines.next().map(|(_, l)| l.trim()).unwrap_or("");
     if header != HEADER {
         let message = if header.is_empty() {
-            format!("expected the header `{HEADER}`, found an empty line (is this a .waypoints file?)")
+            format!(
+                "expected the header `{HEADER}`, found an empty line (is this a .waypoints file?)"
+            )
         } else if header.starts_with("QGC WPL") {
             format!("`{header}` is not supported: only `{HEADER}` files can be read (save the mission again as QGC WPL 110)")
         } else {
-            format!("expected the header `{HEADER}`, found `{}`", shorten(header))
+            format!(
+                "expected the header `{HEADER}`, found `{}`",
+                shorten(header)
+            )
         };
         return Err(WplError { line: 1, message });
     }
@@ -176,13 +181,8 @@ fn parse_item(content: &str, expected_seq: usize) -> Result<MissionItem, String>
 
 /// An integer field (number `k` of the 12).
 fn integer(s: &str, k: usize) -> Result<i64, String> {
-    s.parse::<i64>().map_err(|_| {
-        format!(
-            "{} `{}` is not an integer",
-            FIELD_NAMES[k],
-            shorten(s)
-        )
-    })
+    s.parse::<i64>()
+        .map_err(|_| format!("{} `{}` is not an integer", FIELD_NAMES[k], shorten(s)))
 }
 
 /// A 0/1 field.
