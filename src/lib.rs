@@ -7,6 +7,7 @@
 
 pub mod geo;
 pub mod mission;
+pub mod path3d;
 pub mod risk;
 pub mod spec;
 pub mod terrain;
