@@ -11,3 +11,4 @@ pub mod path3d;
 pub mod risk;
 pub mod spec;
 pub mod terrain;
+pub mod waypoints;

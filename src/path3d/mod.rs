@@ -8,7 +8,11 @@
 //! - **`mode = "terrain"`.** The altitude profile is the lowest one that keeps `clearance_m`
 //!   above the terrain at every sample and never climbs or descends steeper than
 //!   `max_climb_deg` (flight-path angle atan(dz/dℓ), ℓ the horizontal distance): the upper
-//!   envelope of terrain + clearance under the slope limit ([`climb_envelope`]). Nothing is
+//!   envelope of terrain + clearance under the slope limit ([`climb_envelope`]). The envelope
+//!   uses the gradient tan(max_climb_deg) / (1 + [`CLIMB_MARGIN`]): a straight leg that cuts a
+//!   bend of a climb is shorter than the arc it replaces and so steeper, and the 1 % margin
+//!   lets legs across bends of radius down to about twice their length stay within the limit
+//!   itself (a climb limit of 12° builds the profile at 11.88°). Nothing is
 //!   imposed at the ends: the profile starts and ends where the envelope is, which may be above
 //!   terrain + clearance when a ridge near an end must be climbed early or left late. The
 //!   vehicle takes off to (or arrives at) that altitude vertically; the takeoff item and the
@@ -33,6 +37,10 @@ mod profile;
 
 pub use pchip::Pchip;
 pub use profile::{climb_envelope, PROFILE_STEP_M};
+
+/// The share of the climb gradient that the profile leaves unused, for the straight legs that
+/// cut its bends (see the module notes).
+pub const CLIMB_MARGIN: f64 = 0.01;
 
 use crate::geo::MapFrame;
 use crate::spec::{AltitudeMode, AltitudeSpec};
@@ -166,8 +174,11 @@ pub struct Path3d {
     pub mode: AltitudeMode,
     /// The clearance asked for, metres.
     pub clearance_m: f64,
-    /// The flight-path angle limit asked for, degrees.
+    /// The flight-path angle limit asked for, degrees: what the straight legs keep.
     pub climb_limit_deg: f64,
+    /// The flight-path angle the profile was built with, degrees: `climb_limit_deg` less the
+    /// [`CLIMB_MARGIN`] (in gradient).
+    pub profile_limit_deg: f64,
     /// The planned speed, m/s.
     pub speed_mps: f64,
     /// Horizontal length, metres.
@@ -216,8 +227,9 @@ pub fn build(
     let s = profile::sample(path, frame)?;
     let terrain_m = profile::terrain_profile(&s, terrain)?;
     let floor: Vec<f64> = terrain_m.iter().map(|h| h + clearance_m).collect();
+    let gradient = limit.to_radians().tan() / (1.0 + CLIMB_MARGIN);
     let alt_m = match altitude.mode {
-        AltitudeMode::Terrain => climb_envelope(&s.dist_m, &floor, limit.to_radians().tan()),
+        AltitudeMode::Terrain => climb_envelope(&s.dist_m, &floor, gradient),
         AltitudeMode::Fixed => {
             let fixed = fixed_altitude(altitude)?;
             check_fixed(fixed, clearance_m, &s, &terrain_m, frame)?;
@@ -243,17 +255,17 @@ pub fn build(
             t_s: s_m / speed_mps,
         });
     }
-    let (min_clearance_index, min_clearance_m) = points
-        .iter()
-        .map(Point3d::clearance_m)
-        .enumerate()
-        .fold((0, f64::INFINITY), |best, (i, c)| {
-            if c < best.1 {
-                (i, c)
-            } else {
-                best
-            }
-        });
+    let (min_clearance_index, min_clearance_m) =
+        points.iter().map(Point3d::clearance_m).enumerate().fold(
+            (0, f64::INFINITY),
+            |best, (i, c)| {
+                if c < best.1 {
+                    (i, c)
+                } else {
+                    best
+                }
+            },
+        );
     let profile_max_climb_deg = points
         .windows(2)
         .map(|w| ((w[1].alt_m - w[0].alt_m).abs() / (w[1].dist_m - w[0].dist_m)).atan())
@@ -269,6 +281,7 @@ pub fn build(
         mode: altitude.mode,
         clearance_m,
         climb_limit_deg: limit,
+        profile_limit_deg: gradient.atan().to_degrees(),
         speed_mps,
         horizontal_length_m: last.dist_m,
         length_m: last.s_m,
@@ -305,16 +318,17 @@ fn check_fixed(
     terrain_m: &[f64],
     frame: &MapFrame,
 ) -> Result<(), Path3dError> {
-    let (worst, highest) = terrain_m
-        .iter()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |best, (i, &h)| {
-            if h > best.1 {
-                (i, h)
-            } else {
-                best
-            }
-        });
+    let (worst, highest) =
+        terrain_m
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |best, (i, &h)| {
+                if h > best.1 {
+                    (i, h)
+                } else {
+                    best
+                }
+            });
     let shortfall_m = clearance_m - (alt_m - highest);
     if shortfall_m <= 0.0 {
         return Ok(());

@@ -29,7 +29,10 @@ impl Pchip {
     /// The interpolant of the nodes; `x` must be strictly increasing and as long as `y`
     /// (at least two nodes).
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Self {
-        assert!(x.len() == y.len() && x.len() >= 2, "PCHIP needs two or more nodes");
+        assert!(
+            x.len() == y.len() && x.len() >= 2,
+            "PCHIP needs two or more nodes"
+        );
         let n = x.len();
         let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let delta: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / h[k]).collect();
@@ -162,7 +165,9 @@ mod tests {
 
     #[test]
     fn reproduces_nodes_and_lines() {
-        let x: Vec<f64> = (0..8).map(|k| k as f64 * 1.5 + (k * k) as f64 * 0.1).collect();
+        let x: Vec<f64> = (0..8)
+            .map(|k| k as f64 * 1.5 + (k * k) as f64 * 0.1)
+            .collect();
         let y: Vec<f64> = x.iter().map(|&x| 3.0 - 0.25 * x).collect();
         let p = Pchip::new(x.clone(), y.clone());
         for (xk, yk) in x.iter().zip(&y) {

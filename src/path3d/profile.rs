@@ -72,10 +72,7 @@ pub(crate) fn sample(path: &[[f64; 2]], frame: &MapFrame) -> Result<Samples, Pat
 }
 
 /// The terrain height (m AMSL) at every sample; an error names where along the route it is.
-pub(crate) fn terrain_profile(
-    s: &Samples,
-    terrain: &dyn Terrain,
-) -> Result<Vec<f64>, Path3dError> {
+pub(crate) fn terrain_profile(s: &Samples, terrain: &dyn Terrain) -> Result<Vec<f64>, Path3dError> {
     s.metres
         .iter()
         .zip(&s.dist_m)

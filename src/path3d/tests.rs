@@ -49,7 +49,13 @@ fn terrain_spec(clearance_m: f64, max_climb_deg: f64) -> AltitudeSpec {
 fn samples_keep_the_path_points_and_the_step() {
     let f = frame(100.0);
     // Uneven input: one long segment, several short ones, a repeated point.
-    let path = vec![[0.0, 0.0], [0.5, 0.0], [0.5, 0.003], [0.5, 0.003], [1.0, 0.2]];
+    let path = vec![
+        [0.0, 0.0],
+        [0.5, 0.0],
+        [0.5, 0.003],
+        [0.5, 0.003],
+        [1.0, 0.2],
+    ];
     let p = build(&path, &f, &hills(&f), &terrain_spec(50.0, 12.0), 12.0).unwrap();
     for w in p.points.windows(2) {
         let step = (w[1].east_m - w[0].east_m).hypot(w[1].north_m - w[0].north_m);
@@ -70,7 +76,8 @@ fn terrain_mode_is_the_lowest_profile_within_the_limits() {
     let path = straight([0.0, 0.0], [6.0, 0.0], 2001);
     let (c, deg) = (60.0, 8.0);
     let p = build(&path, &f, &t, &terrain_spec(c, deg), 14.0).unwrap();
-    let k = deg.to_radians().tan();
+    let k = deg.to_radians().tan() / (1.0 + CLIMB_MARGIN);
+    assert!((p.profile_limit_deg - k.atan().to_degrees()).abs() < 1e-12);
     // Independent: terrain from the model again, envelope by its O(n²) definition.
     for pt in &p.points {
         let h = t.height_m(pt.east_m, pt.north_m).unwrap();
@@ -84,9 +91,9 @@ fn terrain_mode_is_the_lowest_profile_within_the_limits() {
         assert!(pt.alt_m >= h + c - 1e-9);
     }
     assert!((p.min_clearance_m - c).abs() < 1e-9);
-    assert!(p.profile_max_climb_deg <= deg + 1e-9);
+    assert!(p.profile_max_climb_deg <= p.profile_limit_deg + 1e-9);
     // The slope limit binds on these hills (otherwise this test proves little).
-    assert!(p.profile_max_climb_deg > deg - 1e-6);
+    assert!(p.profile_max_climb_deg > p.profile_limit_deg - 1e-6);
     assert!(p.points.iter().any(|q| q.clearance_m() > c + 20.0));
     // The smooth curve strays above the limit only near slope changes, and by at most 50 %.
     assert!(p.max_climb_deg < (1.5 * k).atan().to_degrees() + 1e-9);
@@ -123,7 +130,10 @@ fn fixed_mode_is_refused_below_the_clearance() {
         other => panic!("{other:?}"),
     }
     let msg = err.to_string();
-    assert!(msg.contains("altitude.alt_m") && msg.contains("too close"), "{msg}");
+    assert!(
+        msg.contains("altitude.alt_m") && msg.contains("too close"),
+        "{msg}"
+    );
     // High enough: accepted, level, with the clearance reported.
     let ok = build(&path, &f, &t, &spec(top + 80.0), 12.0).unwrap();
     assert!(ok.points.iter().all(|q| q.alt_m == top + 80.0));
@@ -220,7 +230,11 @@ fn at_time_moves_at_the_planned_speed() {
         let d = (q.east_m - prev.east_m)
             .hypot(q.north_m - prev.north_m)
             .hypot(q.alt_m - prev.alt_m);
-        assert!(d / dt <= v * (1.0 + 1e-9) && d / dt > 0.99 * v, "at {tt} s: {}", d / dt);
+        assert!(
+            d / dt <= v * (1.0 + 1e-9) && d / dt > 0.99 * v,
+            "at {tt} s: {}",
+            d / dt
+        );
         if d / dt < v * (1.0 - 1e-5) {
             short += 1;
         }
@@ -303,4 +317,3 @@ fn bad_inputs_are_refused() {
     assert!(p.points.iter().all(|q| (q.alt_m - 50.0).abs() < 1e-12));
     assert!((p.length_m - 100.0).abs() < 1e-9 && (p.flight_time_s - 10.0).abs() < 1e-9);
 }
-
