@@ -112,3 +112,279 @@ pub struct Mission {
     /// Home first, then the items the vehicle flies.
     pub items: Vec<MissionItem>,
 }
+
+use crate::geo::Geodetic;
+use crate::spec::{AltFrame, Finish, ItemsSpec};
+use crate::waypoints::Waypoint;
+
+/// The MAV_FRAME of the items' altitudes for `mission.frame`: relative 3, amsl 0, terrain 10
+/// (the plain frames, as ArduPilot reads them back).
+pub fn alt_frame(f: AltFrame) -> u8 {
+    match f {
+        AltFrame::Relative => frame::GLOBAL_RELATIVE_ALT,
+        AltFrame::Amsl => frame::GLOBAL,
+        AltFrame::Terrain => frame::GLOBAL_TERRAIN_ALT,
+    }
+}
+
+/// ArduPlane's minimum takeoff pitch written into NAV_TAKEOFF's p1 for planes, degrees
+/// (QGroundControl's and Mission Planner's default; ArduCopter ignores p1).
+pub const PLANE_TAKEOFF_PITCH_DEG: f32 = 15.0;
+
+/// The mission items that fly `waypoints` (DESIGN §6, ArduPilot conventions).
+///
+/// - 0: home — NAV_WAYPOINT at `home` (lat, lon, alt AMSL), frame 0, current.
+/// - NAV_TAKEOFF when `takeoff_alt_m > 0`, to `takeoff_alt_m` above home given in the mission
+///   frame (AMSL: home + takeoff; terrain: home + takeoff − `home_terrain_m`, the terrain model
+///   under home), position 0, 0 ("here" for both ArduCopter and ArduPlane).
+/// - DO_CHANGE_SPEED, frame 2: p1 = 1 (ground speed), p2 = `speed_mps`, p3 = −1 (throttle
+///   unchanged), p4 = 0 (absolute).
+/// - NAV_WAYPOINT per waypoint, altitude in the mission frame (relative: above home; amsl;
+///   terrain: above the terrain model): p1 hold 0 s, p2 acceptance radius 0 (the vehicle's
+///   default), p3 pass-through 0, p4 yaw NaN (heading unchanged: the vehicle's own yaw
+///   behaviour).
+/// - finish: RTL with frame 0 and position 0, 0, 0 (ArduPilot stores RTL with a location and
+///   reads it back in frame 0, so this is what a verify compares), or NAV_LAND at the goal
+///   (the last waypoint; alt 0 in the mission frame, p4 yaw NaN), or nothing.
+///
+/// Parameters a command does not use are 0, as ArduPilot reads them back and pymavlink writes
+/// them; NaN only where MAVLink defines it as "unchanged" (the yaw p4 of takeoff, waypoint and
+/// land). Every item has autocontinue set.
+pub fn build(
+    home: Geodetic,
+    home_terrain_m: f64,
+    waypoints: &[Waypoint],
+    speed_mps: f64,
+    spec: &ItemsSpec,
+) -> Mission {
+    let frame_no = alt_frame(spec.frame);
+    let item = |command, frame, params, lat_e7, lon_e7, alt_m: f64| MissionItem {
+        command,
+        frame,
+        current: false,
+        autocontinue: true,
+        params,
+        lat_e7,
+        lon_e7,
+        alt_m: alt_m as f32,
+    };
+    let mut items = vec![MissionItem {
+        current: true,
+        ..item(
+            cmd::NAV_WAYPOINT,
+            frame::GLOBAL,
+            [0.0; 4],
+            deg_to_e7(home.lat_deg),
+            deg_to_e7(home.lon_deg),
+            home.alt_m,
+        )
+    }];
+    if spec.takeoff_alt_m > 0.0 {
+        let alt = match spec.frame {
+            AltFrame::Relative => spec.takeoff_alt_m,
+            AltFrame::Amsl => home.alt_m + spec.takeoff_alt_m,
+            AltFrame::Terrain => home.alt_m + spec.takeoff_alt_m - home_terrain_m,
+        };
+        let pitch = match spec.vehicle {
+            Vehicle::Copter => 0.0,
+            Vehicle::Plane => PLANE_TAKEOFF_PITCH_DEG,
+        };
+        items.push(item(
+            cmd::NAV_TAKEOFF,
+            frame_no,
+            [pitch, 0.0, 0.0, f32::NAN],
+            0,
+            0,
+            alt,
+        ));
+    }
+    items.push(item(
+        cmd::DO_CHANGE_SPEED,
+        frame::MISSION,
+        [1.0, speed_mps as f32, -1.0, 0.0],
+        0,
+        0,
+        0.0,
+    ));
+    for w in waypoints {
+        let alt = match spec.frame {
+            AltFrame::Relative => w.alt_home_m,
+            AltFrame::Amsl => w.alt_amsl_m,
+            AltFrame::Terrain => w.alt_terrain_m,
+        };
+        items.push(item(
+            cmd::NAV_WAYPOINT,
+            frame_no,
+            [0.0, 0.0, 0.0, f32::NAN],
+            deg_to_e7(w.lat_deg),
+            deg_to_e7(w.lon_deg),
+            alt,
+        ));
+    }
+    match (spec.finish, waypoints.last()) {
+        (Finish::Rtl, _) => items.push(item(
+            cmd::NAV_RETURN_TO_LAUNCH,
+            frame::GLOBAL,
+            [0.0; 4],
+            0,
+            0,
+            0.0,
+        )),
+        // Without waypoints, position 0, 0: land where the vehicle is.
+        (Finish::Land, goal) => items.push(item(
+            cmd::NAV_LAND,
+            frame_no,
+            [0.0, 0.0, 0.0, f32::NAN],
+            goal.map_or(0, |g| deg_to_e7(g.lat_deg)),
+            goal.map_or(0, |g| deg_to_e7(g.lon_deg)),
+            0.0,
+        )),
+        (Finish::None, _) => {}
+    }
+    Mission {
+        vehicle: spec.vehicle,
+        items,
+    }
+}
+
+#[cfg(test)]
+mod build_tests {
+    use super::*;
+
+    fn home() -> Geodetic {
+        Geodetic {
+            lat_deg: 47.397742,
+            lon_deg: 8.545594,
+            alt_m: 488.0,
+        }
+    }
+
+    /// Two waypoints over terrain that is 20 m above home's altitude at the second one.
+    fn waypoints() -> Vec<Waypoint> {
+        let w = |index, lat_deg, lon_deg, amsl: f64, terrain: f64| Waypoint {
+            index,
+            map: [0.0, 0.0],
+            east_m: 0.0,
+            north_m: 0.0,
+            lat_deg,
+            lon_deg,
+            alt_amsl_m: amsl,
+            alt_home_m: amsl - 488.0,
+            alt_terrain_m: amsl - terrain,
+            dist_m: 0.0,
+            t_s: 0.0,
+        };
+        vec![
+            w(0, 47.3977, 8.5456, 548.0, 488.0),
+            w(9, 47.40123456789, 8.55123456789, 568.5, 508.0),
+        ]
+    }
+
+    fn spec(frame: AltFrame, takeoff_alt_m: f64, finish: Finish, vehicle: Vehicle) -> ItemsSpec {
+        ItemsSpec {
+            frame,
+            takeoff_alt_m,
+            finish,
+            vehicle,
+        }
+    }
+
+    #[test]
+    fn items_follow_the_frame_and_the_finish() {
+        let wps = waypoints();
+        // Terrain under home 3 m below home's altitude (a DEM seldom agrees to the metre).
+        let home_terrain = 485.0;
+        for (af, fno) in [
+            (AltFrame::Relative, 3u8),
+            (AltFrame::Amsl, 0),
+            (AltFrame::Terrain, 10),
+        ] {
+            for finish in [Finish::Rtl, Finish::Land, Finish::None] {
+                for takeoff in [0.0, 30.0] {
+                    let m = build(
+                        home(),
+                        home_terrain,
+                        &wps,
+                        14.0,
+                        &spec(af, takeoff, finish, Vehicle::Copter),
+                    );
+                    let it = &m.items;
+                    // Home.
+                    assert_eq!((it[0].command, it[0].frame, it[0].current), (16, 0, true));
+                    assert_eq!((it[0].lat_e7, it[0].lon_e7), (473977420, 85455940));
+                    assert_eq!(it[0].alt_m, 488.0);
+                    let mut k = 1;
+                    if takeoff > 0.0 {
+                        let t = &it[k];
+                        assert_eq!((t.command, t.frame, t.lat_e7, t.lon_e7), (22, fno, 0, 0));
+                        let want = match af {
+                            AltFrame::Relative => 30.0,
+                            AltFrame::Amsl => 518.0,
+                            AltFrame::Terrain => 33.0,
+                        };
+                        assert_eq!(t.alt_m, want);
+                        assert!(t.params[..3] == [0.0; 3] && t.params[3].is_nan());
+                        k += 1;
+                    }
+                    let s = &it[k];
+                    assert_eq!((s.command, s.frame), (178, 2));
+                    assert_eq!(s.params, [1.0, 14.0, -1.0, 0.0]);
+                    assert_eq!((s.lat_e7, s.lon_e7, s.alt_m), (0, 0, 0.0));
+                    k += 1;
+                    let alts: [f32; 2] = match af {
+                        AltFrame::Relative => [60.0, 80.5],
+                        AltFrame::Amsl => [548.0, 568.5],
+                        AltFrame::Terrain => [60.0, 60.5],
+                    };
+                    for (w, alt) in wps.iter().zip(alts) {
+                        let p = &it[k];
+                        assert_eq!((p.command, p.frame, p.current), (16, fno, false));
+                        assert_eq!(p.lat_e7, (w.lat_deg * 1e7).round() as i32);
+                        assert_eq!(p.lon_e7, (w.lon_deg * 1e7).round() as i32);
+                        assert_eq!(p.alt_m, alt);
+                        assert!(p.params[..3] == [0.0; 3] && p.params[3].is_nan());
+                        k += 1;
+                    }
+                    assert_eq!(it[k - 1].lat_e7, 474012346);
+                    match finish {
+                        Finish::Rtl => {
+                            let r = &it[k];
+                            assert_eq!(
+                                (r.command, r.frame, r.lat_e7, r.lon_e7, r.alt_m),
+                                (20, 0, 0, 0, 0.0)
+                            );
+                            assert_eq!(r.params, [0.0; 4]);
+                            k += 1;
+                        }
+                        Finish::Land => {
+                            let l = &it[k];
+                            assert_eq!((l.command, l.frame, l.alt_m), (21, fno, 0.0));
+                            assert_eq!((l.lat_e7, l.lon_e7), (it[k - 1].lat_e7, it[k - 1].lon_e7));
+                            k += 1;
+                        }
+                        Finish::None => {}
+                    }
+                    assert_eq!(it.len(), k, "{af:?} {finish:?} {takeoff}");
+                    assert!(it.iter().all(|i| i.autocontinue));
+                    assert!(it[1..].iter().all(|i| !i.current));
+                    assert_eq!(m.vehicle, Vehicle::Copter);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_plane_takes_off_with_a_minimum_pitch() {
+        let m = build(
+            home(),
+            488.0,
+            &waypoints(),
+            20.0,
+            &spec(AltFrame::Relative, 50.0, Finish::Land, Vehicle::Plane),
+        );
+        assert_eq!(m.vehicle, Vehicle::Plane);
+        assert_eq!(m.items[1].command, 22);
+        assert_eq!(m.items[1].params[0], PLANE_TAKEOFF_PITCH_DEG);
+        assert_eq!(m.items[2].params[1], 20.0);
+    }
+}

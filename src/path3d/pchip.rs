@@ -18,11 +18,11 @@ pub struct Pchip {
 
 /// 5-point Gauss–Legendre nodes on [0, 1] and their weights (exact for degree-9 polynomials).
 const GAUSS5: [(f64, f64); 5] = [
-    (0.046_910_077_030_668_0, 0.118_463_442_528_094_5),
+    (0.046_910_077_030_668, 0.118_463_442_528_094_5),
     (0.230_765_344_947_158_5, 0.239_314_335_249_683_2),
     (0.5, 0.284_444_444_444_444_4),
     (0.769_234_655_052_841_5, 0.239_314_335_249_683_2),
-    (0.953_089_922_969_332_0, 0.118_463_442_528_094_5),
+    (0.953_089_922_969_332, 0.118_463_442_528_094_5),
 ];
 
 impl Pchip {
@@ -213,14 +213,14 @@ mod tests {
         let x: Vec<f64> = (0..30).map(|k| k as f64 * 2.0).collect();
         let y: Vec<f64> = x.iter().map(|&x| (x / 7.0).sin() * 20.0).collect();
         let p = Pchip::new(x.clone(), y);
-        for k in 1..29 {
-            let left = p.eval_in(k - 1, x[k]).1;
-            let right = p.eval_in(k, x[k]).1;
+        for (k, &xk) in x.iter().enumerate().take(29).skip(1) {
+            let left = p.eval_in(k - 1, xk).1;
+            let right = p.eval_in(k, xk).1;
             assert!((left - right).abs() < 1e-12, "C1 at node {k}");
         }
-        for k in 0..29 {
+        for (k, &xk) in x.iter().enumerate().take(29) {
             let sampled = (0..=1000)
-                .map(|j| p.eval_in(k, x[k] + 2.0 * j as f64 / 1000.0).1.abs())
+                .map(|j| p.eval_in(k, xk + 2.0 * j as f64 / 1000.0).1.abs())
                 .fold(0.0, f64::max);
             let exact = p.max_abs_slope_in(k);
             assert!(exact >= sampled - 1e-12 && exact - sampled < 1e-5);
