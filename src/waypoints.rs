@@ -228,7 +228,8 @@ pub fn leg_fault(
     let lh2 = de * de + dn * dn;
     let lh = lh2.sqrt();
     let length_m = lh.hypot(dz);
-    if length_m > spec.max_spacing_m {
+    // A hair of slack so that float rounding does not cost a waypoint on a grid of samples.
+    if length_m > spec.max_spacing_m * (1.0 + 1e-9) {
         return Ok(Some(LegFault::TooLong { length_m }));
     }
     let limit = path.climb_limit_deg.to_radians().tan();

@@ -1,8 +1,6 @@
 //! The 3D path, its waypoints and its mission items, end to end on synthetic 2D paths over
 //! analytic terrain, with every leg checked again here by an independent dense walk.
 
-use std::time::Instant;
-
 use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::mission::{self, cmd};
 use mavplan::path3d::{self, Path3d};
@@ -120,7 +118,7 @@ fn independent_check(
         let (pa, pb) = ([a.east_m, a.north_m], [b.east_m, b.north_m]);
         let lh = (pb[0] - pa[0]).hypot(pb[1] - pa[1]);
         let len = lh.hypot(b.alt_amsl_m - a.alt_amsl_m);
-        assert!(len <= spec.max_spacing_m + 1e-9, "leg of {len} m");
+        assert!(len <= spec.max_spacing_m * (1.0 + 1e-9), "leg of {len} m");
         let climb = (b.alt_amsl_m - a.alt_amsl_m).abs().atan2(lh).to_degrees();
         assert!(climb <= p.climb_limit_deg + 1e-9, "leg climbs {climb}°");
         let n = (lh / step).ceil() as usize;
@@ -147,26 +145,21 @@ fn curvy_route_legs_hold_every_criterion() {
     let f = frame();
     let t = hills(&f);
     let route = curvy();
-    let t0 = Instant::now();
     let p = path3d::build(&route, &f, &t, &altitude(), 14.0).unwrap();
-    let t1 = Instant::now();
     let spec = wp_spec();
     let wps = waypoints::select(&p, &t, &spec).unwrap();
-    let t2 = Instant::now();
     let field = hazards();
     let report = waypoints::check_legs(&wps, &t, &field).unwrap();
     let smooth_risk = field.path_integral(&route);
     eprintln!(
         "curvy: {:.0} m horizontal, {:.0} m 3D, {:.1} s at 14 m/s, {} samples, {} waypoints; \
-         path3d {:.1} ms, waypoints {:.1} ms; legs: min clearance {:.2} m, max climb {:.2}°, \
+         legs: min clearance {:.2} m, max climb {:.2}°, \
          longest {:.1} m; smooth max climb {:.2}°; risk legs {:.5} vs path {:.5}",
         p.horizontal_length_m,
         p.length_m,
         p.flight_time_s,
         p.points.len(),
         wps.len(),
-        (t1 - t0).as_secs_f64() * 1e3,
-        (t2 - t1).as_secs_f64() * 1e3,
         report.min_clearance_m,
         report.max_climb_deg,
         report.longest_leg_m,
@@ -226,13 +219,11 @@ fn a_straight_flat_route_needs_only_the_spacing() {
     let spec = wp_spec();
     let straight = waypoints::select(&p, &flat, &spec).unwrap();
     let step = p.points[1].dist_m - p.points[0].dist_m;
+    // 1.25 m samples divide 250 m: exactly the 20 legs the spacing forces.
+    assert!((step - 1.25).abs() < 1e-9, "{step}");
     let fewest = (5000.0f64 / 250.0).ceil() as usize + 1;
-    let most = (5000.0 / (250.0 - step)).ceil() as usize + 1;
-    eprintln!(
-        "straight flat: {} waypoints (bounds {fewest}..={most})",
-        straight.len()
-    );
-    assert!((fewest..=most).contains(&straight.len()));
+    eprintln!("straight flat: {} waypoints", straight.len());
+    assert_eq!(straight.len(), fewest);
     // The same route over the hills (gentle along this line: no fewer), and the curvy route
     // over them: more.
     let t = hills(&f);
