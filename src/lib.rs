@@ -8,8 +8,10 @@
 pub mod formats;
 pub mod geo;
 pub mod mission;
+pub mod path3d;
 pub mod plan;
 pub mod risk;
 pub mod spec;
 pub mod summary;
 pub mod terrain;
+pub mod waypoints;
