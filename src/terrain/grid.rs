@@ -70,6 +70,9 @@ pub struct LatLonBox {
 /// must not fall between two tiles through rounding in the map projection.
 const EDGE_DEG: f64 = 1e-9;
 
+/// The least bilinear weight at which a void corner spoils a point (below: rounding).
+const VOID_WEIGHT: f64 = 1e-9;
+
 impl LatLonBox {
     /// Whether (lat, lon) lies in the box (longitudes also one turn east, for boxes past 180°).
     #[inline]
@@ -252,18 +255,21 @@ impl<T: Sample> Surface for GeoGrid<T> {
             (self.values[i + at.ncols], (1.0 - tx) * ty),
             (self.values[i + at.ncols + 1], tx * ty),
         ];
-        let mut h = 0.0;
+        let (mut h, mut sum) = (0.0, 0.0);
         for (v, w) in corners {
-            // A void counts only where it has weight: a point on a good sample next to a
-            // void still has a height.
-            if w > 0.0 {
-                if self.is_void(v) {
+            if self.is_void(v) {
+                // A void counts only where it has weight: a point on a good sample or edge
+                // next to a void still has a height, even when the map projection's rounding
+                // leaves the void a weight of 1e-12.
+                if w > VOID_WEIGHT {
                     return Err(Miss::Void);
                 }
+            } else {
                 h += w * v.to_f64();
+                sum += w;
             }
         }
-        Ok(h)
+        Ok(h / sum)
     }
 
     fn bounds(&self) -> LatLonBox {
