@@ -143,10 +143,10 @@ fn one() -> f64 {
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TerrainSpec {
-    /// A DEM file (.hgt, .asc, .tif, .csv/.xyz) or a folder of SRTM tiles, relative to the
-    /// mission file.
+    /// A DEM file (.hgt, .asc, .tif, .csv/.xyz) or a folder of grid tiles (its .hgt, .asc,
+    /// .tif files), relative to the mission file's folder.
     pub file: Option<PathBuf>,
-    /// Several DEM files (SRTM tiles along a long route).
+    /// Several grid files or folders (SRTM tiles along a long route); not with `file`.
     #[serde(default)]
     pub files: Vec<PathBuf>,
     /// Analytic relief added on top of the base height (the origin's altitude when no file).
