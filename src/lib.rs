@@ -9,6 +9,7 @@ pub mod formats;
 pub mod geo;
 pub mod mission;
 pub mod path3d;
+pub mod pipeline;
 pub mod plan;
 pub mod risk;
 pub mod spec;

@@ -50,33 +50,39 @@ impl Failure {
     }
 }
 
-fn plan(mission: &std::path::Path, _out: &std::path::Path, json: bool) -> Result<(), Failure> {
+fn plan(mission: &std::path::Path, out: &std::path::Path, json: bool) -> Result<(), Failure> {
     let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
     let bar = progress_bar(spec.solver.sweep as u64, "sweeping V̄");
-    let plan = mavplan::plan::plan(&spec, &|done, _| {
+    let planned = mavplan::pipeline::plan_mission(spec, &|done, _| {
         if let Some(b) = &bar {
             b.set_position(done as u64);
         }
-    })
-    .map_err(Failure::other)?;
+    });
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let summary = mavplan::summary::Summary::new(&spec, &plan);
+    let planned = planned.map_err(pipeline_failure)?;
+    let files = mavplan::pipeline::render(&planned, out).map_err(pipeline_failure)?;
+    mavplan::pipeline::write(&files, out).map_err(pipeline_failure)?;
+    let paths: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
+    let summary = mavplan::summary::Summary::new(&planned, &paths);
     if json {
         println!(
             "{}",
             serde_json::to_string_pretty(&summary).map_err(Failure::other)?
         );
     } else {
-        print!("{}", summary.sweep_table());
-        let t = &summary.timing;
-        println!(
-            "\n{}: V̄* = {:.4} ({:.0} m), ∫f dℓ = {:.5}, speed {:.2} m/s, flight time {:.1} s, risk {:.3}",
-            summary.name, summary.path.length, summary.path.length_m, summary.path.risk_integral, t.speed_mps, t.flight_time_s, t.risk
-        );
+        print!("{}", summary.report());
     }
     Ok(())
+}
+
+fn pipeline_failure(e: mavplan::pipeline::PipelineError) -> Failure {
+    if e.is_bad_input() {
+        Failure::input(e)
+    } else {
+        Failure::other(e)
+    }
 }
 
 /// A progress bar on a terminal; nothing when stderr is piped.

@@ -1,9 +1,12 @@
 //! The JSON summary of `mavplan plan --json` (DESIGN §4) and the table a person reads.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
-use crate::plan::{Plan2d, SweepRow, Timing};
-use crate::spec::MissionSpec;
+use crate::pipeline::Planned;
+use crate::plan::{SweepRow, Timing};
+use crate::spec::{AltFrame, AltitudeMode};
 
 /// `path`: the chosen 2D path.
 #[derive(Debug, Clone, Serialize)]
@@ -24,6 +27,36 @@ pub struct PathSummary {
     pub costate0: [f64; 2],
 }
 
+/// `altitude`: the 3D path and the legs the autopilot flies.
+#[derive(Debug, Clone, Serialize)]
+pub struct AltitudeSummary {
+    /// "terrain" or "fixed".
+    pub mode: AltitudeMode,
+    /// Least height above the terrain model over the straight legs, sampled densely, metres.
+    pub min_clearance_m: f64,
+    /// Steepest flight-path angle of any leg, degrees.
+    pub max_climb_deg: f64,
+    /// The legs' 3D length, metres.
+    pub legs_length_m: f64,
+    /// ∫ f dℓ along the legs (map units), to compare with `path.risk_integral`.
+    pub legs_risk_integral: f64,
+    /// Flight time along the smooth 3D path at the planned speed, seconds.
+    pub flight_time_3d_s: f64,
+    /// Highest planned altitude, metres AMSL.
+    pub max_alt_amsl_m: f64,
+}
+
+/// `mission`: what is uploaded.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionSummary {
+    /// Mission items, home included.
+    pub items: usize,
+    /// NAV_WAYPOINT items.
+    pub waypoints: usize,
+    /// The altitude frame.
+    pub frame: AltFrame,
+}
+
 /// The whole summary.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -35,11 +68,18 @@ pub struct Summary {
     pub timing: Timing,
     /// Every V̄ tried.
     pub sweep: Vec<SweepRow>,
+    /// The 3D path and its legs.
+    pub altitude: AltitudeSummary,
+    /// The mission items.
+    pub mission: MissionSummary,
+    /// The files written, by kind (`waypoints`, `plan`, `geojson`, `map_svg`, ...).
+    pub outputs: BTreeMap<String, String>,
 }
 
 impl Summary {
-    /// The summary of a 2D plan.
-    pub fn new(spec: &MissionSpec, plan: &Plan2d) -> Self {
+    /// The summary of a planned mission whose files went to `outputs`.
+    pub fn new(planned: &Planned, outputs: &[std::path::PathBuf]) -> Self {
+        let (spec, plan) = (&planned.spec, &planned.plan);
         let b = &plan.best;
         Summary {
             name: spec.name.clone(),
@@ -54,6 +94,34 @@ impl Summary {
             },
             timing: plan.timing,
             sweep: plan.sweep.clone(),
+            altitude: AltitudeSummary {
+                mode: spec.altitude.mode,
+                min_clearance_m: planned.legs.min_clearance_m,
+                max_climb_deg: planned.legs.max_climb_deg,
+                legs_length_m: planned.legs.length_m,
+                legs_risk_integral: planned.legs.risk,
+                flight_time_3d_s: planned.path.flight_time_s,
+                max_alt_amsl_m: planned
+                    .path
+                    .points
+                    .iter()
+                    .map(|p| p.alt_m)
+                    .fold(f64::NEG_INFINITY, f64::max),
+            },
+            mission: MissionSummary {
+                items: planned.mission.items.len(),
+                waypoints: planned
+                    .mission
+                    .items
+                    .iter()
+                    .filter(|i| i.command == crate::mission::cmd::NAV_WAYPOINT)
+                    .count(),
+                frame: spec.items.frame,
+            },
+            outputs: outputs
+                .iter()
+                .map(|p| (output_kind(&spec.name, p), p.display().to_string()))
+                .collect(),
         }
     }
 
@@ -78,6 +146,54 @@ impl Summary {
                     r.error.as_deref().unwrap_or("?")
                 );
             }
+        }
+        out
+    }
+}
+
+/// `waypoints`, `plan`, `geojson`, `map_svg`, ... from `NAME.waypoints`, `NAME-map.svg`, ...
+fn output_kind(name: &str, path: &std::path::Path) -> String {
+    let file = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let rest = file.strip_prefix(name).unwrap_or(&file);
+    let rest = rest.trim_start_matches('-');
+    match rest.rsplit_once('.') {
+        Some(("", ext)) => ext.to_string(),
+        Some((stem, ext)) => format!("{}_{ext}", stem.trim_start_matches('.')),
+        None => rest.to_string(),
+    }
+}
+
+impl Summary {
+    /// The summary for a person: the sweep table, then the chosen path, the flight and files.
+    pub fn report(&self) -> String {
+        let t = &self.timing;
+        let a = &self.altitude;
+        let mut out = self.sweep_table();
+        out += &format!(
+            "\n{}: V̄* = {:.4} map units ({:.0} m), ∫f dℓ = {:.5} (legs flown: {:.5})\n",
+            self.name,
+            self.path.length,
+            self.path.length_m,
+            self.path.risk_integral,
+            a.legs_risk_integral
+        );
+        out += &format!(
+            "  speed {:.2} m/s, flight time {:.1} s (3D path {:.1} s), risk ∫f dt = {:.4}\n",
+            t.speed_mps, t.flight_time_s, a.flight_time_3d_s, t.risk
+        );
+        out += &format!(
+            "  altitude {:?}: least clearance over the legs {:.1} m, steepest leg {:.1}°, highest {:.0} m AMSL\n",
+            a.mode, a.min_clearance_m, a.max_climb_deg, a.max_alt_amsl_m
+        );
+        out += &format!(
+            "  mission: {} items, {} waypoints, frame {:?}\n",
+            self.mission.items, self.mission.waypoints, self.mission.frame
+        );
+        for path in self.outputs.values() {
+            out += &format!("  wrote {path}\n");
         }
         out
     }

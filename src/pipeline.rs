@@ -1,0 +1,255 @@
+//! The whole pipeline from a checked mission file to its outputs: terrain, 2D plan, 3D path,
+//! waypoints, mission items, and the files that show them. Each stage is its module's
+//! function; this one only hands data along and decides which failures are the user's input.
+
+use std::path::{Path, PathBuf};
+
+use crate::formats::{self, geojson};
+use crate::mission::{self, Mission};
+use crate::path3d::{self, Path3d, Path3dError};
+use crate::plan::{self, Plan2d, PlanError};
+use crate::spec::MissionSpec;
+use crate::terrain::{self, Terrain, TerrainError};
+use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
+
+/// Why a mission could not be planned.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The terrain section names a file that cannot be used, or the terrain misses the route.
+    #[error("{}: terrain: {source}", file.display())]
+    Terrain {
+        /// The mission file.
+        file: PathBuf,
+        /// What is wrong with the terrain.
+        source: TerrainError,
+    },
+    /// The planner found no extremal.
+    #[error("{}: {source}", file.display())]
+    Plan {
+        /// The mission file.
+        file: PathBuf,
+        /// Why.
+        source: PlanError,
+    },
+    /// The altitude profile cannot be flown (terrain under the route, fixed altitude too low).
+    #[error("{}: {source}", file.display())]
+    Path3d {
+        /// The mission file.
+        file: PathBuf,
+        /// Why.
+        source: Path3dError,
+    },
+    /// No straight legs fit the tolerance.
+    #[error("{}: {source}", file.display())]
+    Waypoints {
+        /// The mission file.
+        file: PathBuf,
+        /// Why.
+        source: WaypointError,
+    },
+    /// An output could not be rendered or written.
+    #[error("{0}")]
+    Output(#[from] formats::FormatError),
+}
+
+impl PipelineError {
+    /// Whether the user's input is at fault (exit code 2) rather than the planner or the system.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            PipelineError::Terrain { .. } | PipelineError::Waypoints { .. } => true,
+            PipelineError::Path3d { source, .. } => !matches!(
+                source,
+                Path3dError::TooShort { .. } | Path3dError::NotFinite { .. }
+            ),
+            PipelineError::Plan { .. } | PipelineError::Output(_) => false,
+        }
+    }
+}
+
+/// A planned mission: every stage's result.
+pub struct Planned {
+    /// The mission file, checked.
+    pub spec: MissionSpec,
+    /// The ground under it.
+    pub terrain: Box<dyn Terrain>,
+    /// The 2D plan and its V̄ sweep.
+    pub plan: Plan2d,
+    /// The terrain-following 3D path at constant speed.
+    pub path: Path3d,
+    /// The waypoints whose legs the autopilot flies.
+    pub waypoints: Vec<Waypoint>,
+    /// Those legs, checked against the terrain.
+    pub legs: LegReport,
+    /// The MAVLink mission items.
+    pub mission: Mission,
+}
+
+impl Planned {
+    /// The mission item number of the first waypoint (after home, takeoff and speed).
+    pub fn first_waypoint_seq(&self) -> usize {
+        self.mission
+            .items
+            .iter()
+            .skip(1)
+            .position(|i| i.command == mission::cmd::NAV_WAYPOINT)
+            .map_or(1, |p| p + 1)
+    }
+}
+
+/// Plans a checked mission from terrain to mission items; `progress(done, total)` follows the
+/// V̄ sweep.
+pub fn plan_mission(
+    spec: MissionSpec,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Planned, PipelineError> {
+    let file = spec.file.clone();
+    let origin = spec.frame.local.origin();
+    // Terrain first: a missing DEM should not cost a sweep.
+    let terrain =
+        terrain::load(&spec.terrain, &spec.frame, origin.alt_m, spec.dir()).map_err(|source| {
+            PipelineError::Terrain {
+                file: file.clone(),
+                source,
+            }
+        })?;
+    let home_terrain_m = terrain
+        .height_m(0.0, 0.0)
+        .map_err(|source| PipelineError::Terrain {
+            file: file.clone(),
+            source,
+        })?;
+    let plan = plan::plan(&spec, progress).map_err(|source| PipelineError::Plan {
+        file: file.clone(),
+        source,
+    })?;
+    let path = path3d::build(
+        &plan.best.points(),
+        &spec.frame,
+        terrain.as_ref(),
+        &spec.altitude,
+        plan.timing.speed_mps,
+    )
+    .map_err(|source| PipelineError::Path3d {
+        file: file.clone(),
+        source,
+    })?;
+    let waypoints =
+        waypoints::select(&path, terrain.as_ref(), &spec.waypoints).map_err(|source| {
+            PipelineError::Waypoints {
+                file: file.clone(),
+                source,
+            }
+        })?;
+    let legs =
+        waypoints::check_legs(&waypoints, terrain.as_ref(), &spec.field()).map_err(|source| {
+            PipelineError::Terrain {
+                file: file.clone(),
+                source,
+            }
+        })?;
+    let mission = mission::build(
+        origin,
+        home_terrain_m,
+        &waypoints,
+        plan.timing.speed_mps,
+        &spec.items,
+    );
+    Ok(Planned {
+        spec,
+        terrain,
+        plan,
+        path,
+        waypoints,
+        legs,
+        mission,
+    })
+}
+
+/// The files of a planned mission, rendered: (path under `out`, bytes). Nothing is written.
+pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, PipelineError> {
+    let name = &planned.spec.name;
+    let at = |ext: &str| out.join(format!("{name}{ext}"));
+    let plan_text = formats::plan::to_string(&planned.mission).map_err(|source| {
+        formats::FormatError::Plan {
+            path: at(".plan"),
+            source,
+        }
+    })?;
+    let geo = geojson::to_string(&geojson_input(planned)).map_err(|source| {
+        formats::FormatError::GeoJson {
+            path: at(".geojson"),
+            source,
+        }
+    })?;
+    Ok(vec![
+        (
+            at(".waypoints"),
+            formats::wpl::to_string(&planned.mission.items).into_bytes(),
+        ),
+        (at(".plan"), plan_text.into_bytes()),
+        (at(".geojson"), geo.into_bytes()),
+    ])
+}
+
+fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
+    let frame = &p.spec.frame;
+    let first = p.first_waypoint_seq();
+    geojson::GeoJsonInput {
+        name: p.spec.name.clone(),
+        path: (0..p.path.points.len())
+            .step_by(1.max(p.path.points.len() / 1000))
+            .chain([p.path.points.len() - 1])
+            .map(|i| p.path.latlon(i))
+            .collect(),
+        waypoints: p
+            .waypoints
+            .iter()
+            .enumerate()
+            .map(|(k, w)| geojson::WaypointFeature {
+                seq: first + k,
+                lat_deg: w.lat_deg,
+                lon_deg: w.lon_deg,
+                alt_amsl_m: w.alt_amsl_m,
+                alt_rel_m: w.alt_home_m,
+                time_s: w.t_s,
+            })
+            .collect(),
+        hazards: p
+            .spec
+            .hazards
+            .iter()
+            .enumerate()
+            .map(|(index, h)| {
+                let s = &h.source;
+                let (lat_deg, lon_deg) = frame.to_latlon(s.center);
+                geojson::HazardFeature {
+                    index,
+                    lat_deg,
+                    lon_deg,
+                    a: s.a,
+                    b: s.b,
+                    c: s.c,
+                    d: s.d,
+                    rotation_deg: s.rotation.to_degrees(),
+                    shape: s.shape,
+                }
+            })
+            .collect(),
+        start: frame.to_latlon(p.spec.start),
+        goal: frame.to_latlon(p.spec.goal),
+    }
+}
+
+/// Writes rendered files all or nothing (every temporary first, then the renames), making
+/// `out` if needed.
+pub fn write(files: &[(PathBuf, Vec<u8>)], out: &Path) -> Result<(), PipelineError> {
+    std::fs::create_dir_all(out).map_err(|source| formats::FormatError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let refs: Vec<(&Path, &[u8])> = files
+        .iter()
+        .map(|(p, b)| (p.as_path(), b.as_slice()))
+        .collect();
+    Ok(formats::write_all_atomic(&refs)?)
+}
