@@ -114,6 +114,7 @@ impl Summary {
                     .mission
                     .items
                     .iter()
+                    .skip(1) // home is a NAV_WAYPOINT too
                     .filter(|i| i.command == crate::mission::cmd::NAV_WAYPOINT)
                     .count(),
                 frame: spec.items.frame,

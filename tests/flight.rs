@@ -1,0 +1,188 @@
+//! End to end: `mavplan plan` writes a `.waypoints` file; pymavlink reads it back, and every
+//! straight leg the autopilot will fly is walked independently against the terrain model.
+
+mod support;
+
+use std::process::Command;
+
+use mavplan::mission::{cmd, frame};
+use serde_json::Value;
+
+/// Runs `mavplan plan` on a bundled mission into a temporary folder; returns the folder and
+/// the JSON summary.
+fn plan(mission: &str) -> (tempfile::TempDir, Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
+        .args([
+            "plan",
+            &format!("missions/{mission}.toml"),
+            "--json",
+            "--out",
+        ])
+        .arg(dir.path())
+        .current_dir(support::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (dir, serde_json::from_slice(&out.stdout).unwrap())
+}
+
+/// The items as pymavlink's mavwp reads them: (command, frame, lat, lon, alt).
+fn pymavlink_items(file: &std::path::Path) -> Vec<(u16, u8, f64, f64, f64)> {
+    let out = Command::new(support::python())
+        .arg(support::repo().join("tests/py/wpl_load.py"))
+        .arg(file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| {
+            (
+                i["command"].as_u64().unwrap() as u16,
+                i["frame"].as_u64().unwrap() as u8,
+                i["x"].as_f64().unwrap(),
+                i["y"].as_f64().unwrap(),
+                i["z"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn check_flight(mission: &str) {
+    let (dir, summary) = plan(mission);
+    let spec =
+        mavplan::spec::load(&support::repo().join(format!("missions/{mission}.toml"))).unwrap();
+    let terrain = mavplan::terrain::load(
+        &spec.terrain,
+        &spec.frame,
+        spec.frame.local.origin().alt_m,
+        spec.dir(),
+    )
+    .unwrap();
+    let items = pymavlink_items(&dir.path().join(format!("{}.waypoints", spec.name)));
+    // Our own reader sees the same items.
+    let ours =
+        mavplan::formats::wpl::read(&dir.path().join(format!("{}.waypoints", spec.name))).unwrap();
+    assert_eq!(ours.len(), items.len());
+    for (a, b) in ours.iter().zip(&items) {
+        assert_eq!((a.command, a.frame), (b.0, b.1));
+        assert!(
+            (a.lat_deg() - b.2).abs() < 1e-9
+                && (a.lon_deg() - b.3).abs() < 1e-9
+                && (a.alt_m as f64 - b.4).abs() < 1e-3
+        );
+    }
+    let home_alt = spec.frame.local.origin().alt_m;
+    // Waypoints as (east m, north m, AMSL m).
+    let wps: Vec<[f64; 3]> = items
+        .iter()
+        .skip(1) // home
+        .filter(|i| i.0 == cmd::NAV_WAYPOINT)
+        .map(|&(_, f, lat, lon, alt)| {
+            let (e, n) = spec.frame.local.latlon_to_map(lat, lon);
+            let amsl = match frame::canonical(f) {
+                frame::GLOBAL_RELATIVE_ALT => alt + home_alt,
+                frame::GLOBAL => alt,
+                frame::GLOBAL_TERRAIN_ALT => alt + terrain.height_m(e, n).unwrap(),
+                other => panic!("unexpected frame {other}"),
+            };
+            [e, n, amsl]
+        })
+        .collect();
+    assert_eq!(
+        wps.len() as u64,
+        summary["mission"]["waypoints"].as_u64().unwrap()
+    );
+    let (clearance, tol, climb) = (
+        spec.altitude.clearance_m,
+        spec.waypoints.tolerance_m,
+        spec.altitude.max_climb_deg,
+    );
+    // First and last waypoint at start and goal.
+    let (s, g) = (
+        spec.frame.to_metres(spec.start),
+        spec.frame.to_metres(spec.goal),
+    );
+    assert!(
+        (wps[0][0] - s[0]).hypot(wps[0][1] - s[1]) < tol,
+        "first waypoint {:?} vs start {s:?}",
+        wps[0]
+    );
+    let last = wps[wps.len() - 1];
+    assert!(
+        (last[0] - g[0]).hypot(last[1] - g[1]) < tol,
+        "last waypoint {last:?} vs goal {g:?}"
+    );
+    // Walk every leg at 1 m.
+    let mut least = f64::INFINITY;
+    for w in wps.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let horiz = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let angle = (b[2] - a[2]).abs().atan2(horiz).to_degrees();
+        assert!(
+            angle <= climb + 1e-6,
+            "leg {a:?} → {b:?} climbs at {angle:.3}° > {climb}°"
+        );
+        assert!(horiz <= spec.waypoints.max_spacing_m + 1e-6);
+        let n = (horiz.ceil() as usize).max(2);
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            let p = [
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ];
+            let c = p[2] - terrain.height_m(p[0], p[1]).unwrap();
+            least = least.min(c);
+            assert!(
+                c >= clearance - tol - 1e-6,
+                "clearance {c:.2} m at {p:?} on leg {a:?} → {b:?}"
+            );
+        }
+    }
+    // The summary's least clearance is over the legs, and agrees with ours.
+    let reported = summary["altitude"]["min_clearance_m"].as_f64().unwrap();
+    assert!(
+        (reported - least).abs() < 0.5,
+        "summary says {reported:.2} m, the walk found {least:.2} m"
+    );
+    // The risk flown along the straight legs is within 1 % of the smooth path's.
+    let field = spec.field();
+    let legs: Vec<[f64; 2]> = wps
+        .iter()
+        .map(|w| [w[0] / spec.frame.unit_m, w[1] / spec.frame.unit_m])
+        .collect();
+    let flown = field.path_integral(&legs);
+    let planned = summary["path"]["risk_integral"].as_f64().unwrap();
+    assert!(
+        (flown / planned - 1.0).abs() < 0.01,
+        "legs {flown} vs path {planned}"
+    );
+}
+
+#[test]
+fn paper_example_legs_clear_the_ground() {
+    check_flight("paper-fig2");
+}
+
+#[test]
+fn paper_relief_example_legs_clear_the_hill() {
+    check_flight("paper-fig6");
+}
+
+#[test]
+fn dem_mission_legs_clear_the_dem() {
+    check_flight("zurich-dem");
+}
