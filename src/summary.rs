@@ -186,16 +186,26 @@ impl Summary {
             t.speed_mps, t.flight_time_s, a.flight_time_3d_s, t.risk
         );
         out += &format!(
-            "  altitude {:?}: least clearance over the legs {:.1} m, steepest leg {:.1}°, highest {:.0} m AMSL\n",
-            a.mode, a.min_clearance_m, a.max_climb_deg, a.max_alt_amsl_m
+            "  altitude {}: least clearance over the legs {:.1} m, steepest leg {:.1}°, highest {:.0} m AMSL\n",
+            word(&a.mode), a.min_clearance_m, a.max_climb_deg, a.max_alt_amsl_m
         );
         out += &format!(
-            "  mission: {} items, {} waypoints, frame {:?}\n",
-            self.mission.items, self.mission.waypoints, self.mission.frame
+            "  mission: {} items, {} waypoints, frame {}\n",
+            self.mission.items,
+            self.mission.waypoints,
+            word(&self.mission.frame)
         );
         for path in self.outputs.values() {
             out += &format!("  wrote {path}\n");
         }
         out
     }
+}
+
+/// A setting as the mission file spells it (`terrain`, `relative`).
+fn word(v: &impl Serialize) -> String {
+    serde_json::to_value(v)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
