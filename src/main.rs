@@ -62,6 +62,9 @@ fn plan(mission: &std::path::Path, out: &std::path::Path, json: bool) -> Result<
         b.finish_and_clear();
     }
     let planned = planned.map_err(pipeline_failure)?;
+    for w in planned.warnings() {
+        eprintln!("mavplan: warning: {w}");
+    }
     let files = mavplan::pipeline::render(&planned, out).map_err(pipeline_failure)?;
     mavplan::pipeline::write(&files, out).map_err(pipeline_failure)?;
     let paths: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();

@@ -208,7 +208,7 @@ pub fn build(
     ));
     for w in waypoints {
         let alt = match spec.frame {
-            AltFrame::Relative => w.alt_home_m,
+            AltFrame::Relative => w.alt_amsl_m - home.alt_m,
             AltFrame::Amsl => w.alt_amsl_m,
             AltFrame::Terrain => w.alt_terrain_m,
         };
@@ -269,7 +269,6 @@ mod build_tests {
             lat_deg,
             lon_deg,
             alt_amsl_m: amsl,
-            alt_home_m: amsl - 488.0,
             alt_terrain_m: amsl - terrain,
             dist_m: 0.0,
             t_s: 0.0,
@@ -286,6 +285,7 @@ mod build_tests {
             takeoff_alt_m,
             finish,
             vehicle,
+            home: crate::spec::Home::Origin,
         }
     }
 

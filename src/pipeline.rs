@@ -5,10 +5,11 @@
 use std::path::{Path, PathBuf};
 
 use crate::formats::{self, geojson};
+use crate::geo::Geodetic;
 use crate::mission::{self, Mission};
 use crate::path3d::{self, Path3d, Path3dError};
 use crate::plan::{self, Plan2d, PlanError};
-use crate::spec::MissionSpec;
+use crate::spec::{Home, MissionSpec};
 use crate::terrain::{self, Terrain, TerrainError};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
 
@@ -82,9 +83,27 @@ pub struct Planned {
     pub legs: LegReport,
     /// The MAVLink mission items.
     pub mission: Mission,
+    /// Home (item 0): where relative altitudes are measured from.
+    pub home: Geodetic,
+    /// The straight transit from home at takeoff altitude to the first waypoint, when home is
+    /// not the start: its least height above the terrain, metres.
+    pub transit_clearance_m: Option<f64>,
 }
 
 impl Planned {
+    /// What the user should know before flying this plan (one sentence each).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let floor = self.spec.altitude.clearance_m - self.spec.waypoints.tolerance_m;
+        if let Some(c) = self.transit_clearance_m.filter(|&c| c < floor) {
+            out.push(format!(
+                "the straight transit from home (takeoff to {:.0} m) to the first waypoint passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): put route.start at home or raise mission.takeoff_alt_m",
+                self.spec.items.takeoff_alt_m
+            ));
+        }
+        out
+    }
+
     /// The mission item number of the first waypoint (after home, takeoff and speed).
     pub fn first_waypoint_seq(&self) -> usize {
         self.mission
@@ -112,12 +131,26 @@ pub fn plan_mission(
                 source,
             }
         })?;
+    // Home: the origin at its altitude, or the start on the terrain there.
+    let home_map = match spec.items.home {
+        Home::Origin => [0.0, 0.0],
+        Home::Start => spec.frame.to_metres(spec.start),
+    };
     let home_terrain_m = terrain
-        .height_m(0.0, 0.0)
+        .height_m(home_map[0], home_map[1])
         .map_err(|source| PipelineError::Terrain {
             file: file.clone(),
             source,
         })?;
+    let (lat_deg, lon_deg) = spec.frame.local.map_to_latlon(home_map[0], home_map[1]);
+    let home = match spec.items.home {
+        Home::Origin => origin,
+        Home::Start => Geodetic {
+            lat_deg,
+            lon_deg,
+            alt_m: home_terrain_m,
+        },
+    };
     let plan = plan::plan(&spec, progress).map_err(|source| PipelineError::Plan {
         file: file.clone(),
         source,
@@ -148,12 +181,19 @@ pub fn plan_mission(
             }
         })?;
     let mission = mission::build(
-        origin,
+        home,
         home_terrain_m,
         &waypoints,
         plan.timing.speed_mps,
         &spec.items,
     );
+    let transit_clearance_m =
+        transit_clearance(&spec, terrain.as_ref(), home, home_map, &waypoints[0]).map_err(
+            |source| PipelineError::Terrain {
+                file: file.clone(),
+                source,
+            },
+        )?;
     Ok(Planned {
         spec,
         terrain,
@@ -162,7 +202,35 @@ pub fn plan_mission(
         waypoints,
         legs,
         mission,
+        home,
+        transit_clearance_m,
     })
+}
+
+/// Least height above the terrain of the straight line from home, at the takeoff altitude, to
+/// the first waypoint; `None` when the first waypoint is at home.
+fn transit_clearance(
+    spec: &MissionSpec,
+    terrain: &dyn Terrain,
+    home: Geodetic,
+    home_map: [f64; 2],
+    first: &Waypoint,
+) -> Result<Option<f64>, TerrainError> {
+    let apart = (first.east_m - home_map[0]).hypot(first.north_m - home_map[1]);
+    if apart <= spec.waypoints.tolerance_m {
+        return Ok(None);
+    }
+    let home = [
+        home_map[0],
+        home_map[1],
+        home.alt_m + spec.items.takeoff_alt_m,
+    ];
+    let first = [first.east_m, first.north_m, first.alt_amsl_m];
+    let mut least = f64::INFINITY;
+    for (e, n, alt) in waypoints::leg_samples(home, first).skip(1) {
+        least = least.min(alt - terrain.height_m(e, n)?);
+    }
+    Ok(Some(least))
 }
 
 /// The files of a planned mission, rendered: (path under `out`, bytes). Nothing is written.
@@ -210,7 +278,7 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
                 lat_deg: w.lat_deg,
                 lon_deg: w.lon_deg,
                 alt_amsl_m: w.alt_amsl_m,
-                alt_rel_m: w.alt_home_m,
+                alt_rel_m: w.alt_amsl_m - p.home.alt_m,
                 time_s: w.t_s,
             })
             .collect(),

@@ -107,6 +107,20 @@ pub struct ItemsSpec {
     /// What flies it.
     #[serde(default)]
     pub vehicle: Vehicle,
+    /// Where the vehicle is launched: the map's origin (`frame.origin`) or the route's start.
+    #[serde(default)]
+    pub home: Home,
+}
+
+/// `mission.home`: where item 0 (home) is, and what "relative" altitudes are above.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Home {
+    /// `frame.origin`, at its altitude (DESIGN §2).
+    #[default]
+    Origin,
+    /// `route.start`, on the terrain there: the vehicle takes off where the route begins.
+    Start,
 }
 
 fn default_clearance() -> f64 {
@@ -149,6 +163,7 @@ impl Default for ItemsSpec {
             frame: AltFrame::Relative,
             takeoff_alt_m: default_takeoff(),
             finish: Finish::Rtl,
+            home: Home::Origin,
             vehicle: Vehicle::Copter,
         }
     }

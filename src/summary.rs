@@ -44,6 +44,9 @@ pub struct AltitudeSummary {
     pub flight_time_3d_s: f64,
     /// Highest planned altitude, metres AMSL.
     pub max_alt_amsl_m: f64,
+    /// Least height above the terrain of the straight transit from home (at the takeoff
+    /// altitude) to the first waypoint; null when the route starts at home.
+    pub transit_clearance_m: Option<f64>,
 }
 
 /// `mission`: what is uploaded.
@@ -107,6 +110,7 @@ impl Summary {
                     .iter()
                     .map(|p| p.alt_m)
                     .fold(f64::NEG_INFINITY, f64::max),
+                transit_clearance_m: planned.transit_clearance_m,
             },
             mission: MissionSummary {
                 items: planned.mission.items.len(),

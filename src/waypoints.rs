@@ -47,8 +47,6 @@ pub struct Waypoint {
     pub lon_deg: f64,
     /// Altitude above mean sea level, metres.
     pub alt_amsl_m: f64,
-    /// Altitude above home (the origin's altitude), metres.
-    pub alt_home_m: f64,
     /// Altitude above the terrain model here, metres.
     pub alt_terrain_m: f64,
     /// Horizontal distance from the start along the path, metres.
@@ -193,7 +191,6 @@ fn check_spec(spec: &WaypointSpec) -> Result<(), WaypointError> {
 pub fn waypoint(path: &Path3d, k: usize) -> Waypoint {
     let p = &path.points[k];
     let (lat_deg, lon_deg) = path.latlon(k);
-    let home_m = path.frame.local.origin().alt_m;
     Waypoint {
         index: k,
         map: p.map,
@@ -202,7 +199,6 @@ pub fn waypoint(path: &Path3d, k: usize) -> Waypoint {
         lat_deg,
         lon_deg,
         alt_amsl_m: p.alt_m,
-        alt_home_m: p.alt_m - home_m,
         alt_terrain_m: p.alt_m - p.terrain_m,
         dist_m: p.dist_m,
         t_s: p.t_s,

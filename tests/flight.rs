@@ -84,7 +84,8 @@ fn check_flight(mission: &str) {
                 && (a.alt_m as f64 - b.4).abs() < 1e-3
         );
     }
-    let home_alt = spec.frame.local.origin().alt_m;
+    // Item 0 is home, at its altitude AMSL: what relative altitudes are above.
+    let home_alt = items[0].4;
     // Waypoints as (east m, north m, AMSL m).
     let wps: Vec<[f64; 3]> = items
         .iter()
@@ -185,4 +186,31 @@ fn paper_relief_example_legs_clear_the_hill() {
 #[test]
 fn dem_mission_legs_clear_the_dem() {
     check_flight("zurich-dem");
+}
+
+#[test]
+fn a_transit_from_home_into_a_hill_is_reported() {
+    // paper-fig6 with home at the origin: the origin is on the hill's flank (250 m of relief
+    // under it at the map's base altitude), so the straight transit from home at takeoff
+    // altitude to the start, 2.5 km away, cuts through the ground.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(support::repo().join("missions/paper-fig6.toml")).unwrap();
+    let text = text.replace("home = \"start\"", "home = \"origin\"");
+    std::fs::write(dir.path().join("m.toml"), text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
+        .args(["plan", "m.toml", "--json"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("warning") && stderr.contains("transit from home"),
+        "{stderr}"
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["altitude"]["transit_clearance_m"].as_f64().unwrap() < 0.0);
+    // With home at the start there is no transit, and no warning.
+    let (_, summary) = plan("paper-fig6");
+    assert!(summary["altitude"]["transit_clearance_m"].is_null());
 }

@@ -183,7 +183,6 @@ fn curvy_route_legs_hold_every_criterion() {
         assert!((w.lat_deg - lat).abs() < 1e-12 && (w.lon_deg - lon).abs() < 1e-12);
         let h = t.height_m(w.east_m, w.north_m).unwrap();
         assert!((w.alt_terrain_m - (w.alt_amsl_m - h)).abs() < 1e-9);
-        assert!((w.alt_home_m - (w.alt_amsl_m - 488.0)).abs() < 1e-9);
         assert!(w.alt_terrain_m >= 60.0 - 1e-9);
     }
     for w in wps.windows(2) {
@@ -293,6 +292,7 @@ fn mission_items_fly_the_waypoints() {
             takeoff_alt_m: 30.0,
             finish: Finish::Rtl,
             vehicle: mavplan::mission::Vehicle::Copter,
+            home: mavplan::spec::Home::Origin,
         };
         let m = mission::build(home, home_terrain, &wps, 14.0, &spec);
         assert_eq!(m.items.len(), 3 + wps.len() + 1);
