@@ -24,6 +24,16 @@ pub enum PipelineError {
         /// What is wrong with the terrain.
         source: TerrainError,
     },
+    /// The terrain has no height under the start or the goal.
+    #[error("{}: {key}: {source}", file.display())]
+    Route {
+        /// The mission file.
+        file: PathBuf,
+        /// `route.start` or `route.goal`.
+        key: &'static str,
+        /// What the terrain model says.
+        source: TerrainError,
+    },
     /// The planner found no extremal.
     #[error("{}: {source}", file.display())]
     Plan {
@@ -57,7 +67,9 @@ impl PipelineError {
     /// Whether the user's input is at fault (exit code 2) rather than the planner or the system.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            PipelineError::Terrain { .. } | PipelineError::Waypoints { .. } => true,
+            PipelineError::Terrain { .. }
+            | PipelineError::Route { .. }
+            | PipelineError::Waypoints { .. } => true,
             PipelineError::Path3d { source, .. } => !matches!(
                 source,
                 Path3dError::TooShort { .. } | Path3dError::NotFinite { .. }
@@ -131,6 +143,17 @@ pub fn plan_mission(
                 source,
             }
         })?;
+    // Both ends must be on the terrain model before a sweep is spent on the route.
+    for (key, p) in [("route.start", spec.start), ("route.goal", spec.goal)] {
+        let m = spec.frame.to_metres(p);
+        terrain
+            .height_m(m[0], m[1])
+            .map_err(|source| PipelineError::Route {
+                file: file.clone(),
+                key,
+                source,
+            })?;
+    }
     // Home: the origin at its altitude, or the start on the terrain there.
     let home_map = match spec.items.home {
         Home::Origin => [0.0, 0.0],

@@ -167,3 +167,106 @@ fn the_table_reads_like_the_papers_figure_3() {
         64
     );
 }
+
+const DEM_MISSION: &str = r#"
+[frame]
+origin = { lat = 47.397742, lon = 8.545594, alt_m = 488.0 }
+[route]
+start = [-1000.0, -1000.0]
+goal = [1000.0, 1200.0]
+[limits]
+path_length = [3000.0, 3400.0]
+[[hazard]]
+center = [0.0, 0.0]
+a = 2.0
+c = 1.0e-6
+d = 1.0e-6
+[terrain]
+file = "dem.asc"
+[solver]
+sweep = 4
+"#;
+
+/// A folder with the shipped DEM copied in as `dem.asc`.
+fn with_dem() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        support::repo().join("missions/terrain/zurich-hills-1s.asc"),
+        dir.path().join("dem.asc"),
+    )
+    .unwrap();
+    dir
+}
+
+fn refused_in(dir: &Path, text: &str, needles: &[&str], what: &str) {
+    std::fs::write(dir.join("bad.toml"), text).unwrap();
+    let (code, stdout, stderr) = mavplan(&["plan", "bad.toml", "--out", "out", "--json"], dir);
+    assert_eq!(code, 2, "{what}: exit code; stderr: {stderr}");
+    for n in needles {
+        assert!(
+            stderr.contains(n),
+            "{what}: the message names `{n}`: {stderr}"
+        );
+    }
+    assert!(stdout.is_empty(), "{what}: nothing on stdout");
+    assert!(!dir.join("out").exists(), "{what}: nothing written");
+}
+
+#[test]
+fn terrain_and_altitude_problems_are_bad_input() {
+    let dir = with_dem();
+    std::fs::write(dir.path().join("good.toml"), DEM_MISSION).unwrap();
+    let (code, _, stderr) = mavplan(&["plan", "good.toml", "--out", "out"], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    std::fs::remove_dir_all(dir.path().join("out")).unwrap();
+
+    refused_in(
+        dir.path(),
+        &DEM_MISSION.replace("dem.asc", "missing.asc"),
+        &["bad.toml", "missing.asc"],
+        "missing DEM",
+    );
+    std::fs::write(
+        dir.path().join("cut.asc"),
+        &std::fs::read(dir.path().join("dem.asc")).unwrap()[..5000],
+    )
+    .unwrap();
+    refused_in(
+        dir.path(),
+        &DEM_MISSION.replace("dem.asc", "cut.asc"),
+        &["bad.toml", "cut.asc"],
+        "truncated DEM",
+    );
+    std::fs::write(dir.path().join("junk.hgt"), b"not a tile").unwrap();
+    refused_in(
+        dir.path(),
+        &DEM_MISSION.replace("dem.asc", "junk.hgt"),
+        &["junk.hgt"],
+        "malformed SRTM",
+    );
+    refused_in(
+        dir.path(),
+        &DEM_MISSION
+            .replace("goal = [1000.0, 1200.0]", "goal = [9000.0, 1200.0]")
+            .replace("[3000.0, 3400.0]", "[11000.0, 12000.0]"),
+        &["bad.toml", "route.goal", "does not cover"],
+        "goal outside the DEM",
+    );
+    let fixed = DEM_MISSION.replace(
+        "[solver]",
+        "[altitude]\nmode = \"fixed\"\nalt_m = 600.0\nclearance_m = 60.0\n[solver]",
+    );
+    refused_in(
+        dir.path(),
+        &fixed,
+        &["bad.toml", "altitude.alt_m", "raise altitude.alt_m"],
+        "fixed altitude into the hills",
+    );
+    let no_alt = DEM_MISSION.replace("[solver]", "[altitude]\nmode = \"fixed\"\n[solver]");
+    refused_in(
+        dir.path(),
+        &no_alt,
+        &["bad.toml", "altitude.alt_m"],
+        "fixed without alt_m",
+    );
+}
