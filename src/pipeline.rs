@@ -279,7 +279,36 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
         ),
         (at(".plan"), plan_text.into_bytes()),
         (at(".geojson"), geo.into_bytes()),
+        (
+            at("-control.csv"),
+            formats::control::to_string(&control_rows(planned)).into_bytes(),
+        ),
     ])
+}
+
+/// The optimal control in real time (paper §3.6): t = s T*, heading along ψ.
+fn control_rows(p: &Planned) -> Vec<formats::control::ControlRow> {
+    let states = &p.plan.best.states;
+    let n = (states.len() - 1) as f64;
+    let t_star = p.plan.timing.flight_time_s;
+    states
+        .iter()
+        .enumerate()
+        .map(|(i, z)| {
+            let [east_m, north_m] = p.spec.frame.to_metres([z[0], z[1]]);
+            let (lat_deg, lon_deg) = p.spec.frame.local.map_to_latlon(east_m, north_m);
+            let s = i as f64 / n;
+            formats::control::ControlRow {
+                t_s: s * t_star,
+                s,
+                east_m,
+                north_m,
+                lat_deg,
+                lon_deg,
+                psi: [z[2], z[3]],
+            }
+        })
+        .collect()
 }
 
 fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
@@ -287,9 +316,7 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
     let first = p.first_waypoint_seq();
     geojson::GeoJsonInput {
         name: p.spec.name.clone(),
-        path: (0..p.path.points.len())
-            .step_by(1.max(p.path.points.len() / 1000))
-            .chain([p.path.points.len() - 1])
+        path: thin(p.path.points.len(), 1000)
             .map(|i| p.path.latlon(i))
             .collect(),
         waypoints: p
@@ -343,4 +370,10 @@ pub fn write(files: &[(PathBuf, Vec<u8>)], out: &Path) -> Result<(), PipelineErr
         .map(|(p, b)| (p.as_path(), b.as_slice()))
         .collect();
     Ok(formats::write_all_atomic(&refs)?)
+}
+
+/// About `most` indices spread evenly over `0..n`, the last one always included.
+fn thin(n: usize, most: usize) -> impl Iterator<Item = usize> {
+    let step = n.div_ceil(most).max(1);
+    (0..n).filter(move |i| i % step == 0 || *i == n - 1)
 }

@@ -6,6 +6,7 @@
 //! [`write_atomic`] writes a temporary file in the target's folder and renames it over the target,
 //! so a reader (or a crash) sees either the old file or the new one, never half of one.
 
+pub mod control;
 pub mod geojson;
 pub mod plan;
 pub mod wpl;
