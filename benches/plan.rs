@@ -2,8 +2,9 @@
 //! same run, on one thread; plus the parts: the lattice seed and one boundary problem.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mavplan::plan::pmp::{self, Problem, Terminal};
+use mavplan::plan::pmp::{Problem, Terminal};
 use mavplan::plan::seed::{guess_from_path, Lattice};
+use mavplan::plan::shooting;
 
 fn paper() -> mavplan::spec::MissionSpec {
     mavplan::spec::load(std::path::Path::new(concat!(
@@ -46,7 +47,7 @@ fn bench(c: &mut Criterion) {
     };
     g.bench_function("one boundary problem, 2000 steps", |b| {
         b.iter(|| {
-            pmp::solve(
+            shooting::solve(
                 &p,
                 &guess_from_path(&field, &lp.points, 0.3, 14.56, 8),
                 2000,

@@ -3,8 +3,9 @@
 
 mod support;
 
-use mavplan::plan::pmp::{self, Problem, Terminal};
+use mavplan::plan::pmp::{Problem, Terminal};
 use mavplan::plan::seed::{guess_from_path, Lattice};
+use mavplan::plan::shooting;
 use mavplan::risk::{Field, Shape, Source};
 use mavplan::spec::{self, MissionSpec};
 
@@ -105,8 +106,9 @@ fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
     let lat = Lattice::new(&field, p.start, p.goal, 10.0, 81);
     let lp = lat.geodesic(0.1).unwrap();
     let mirrored: Vec<[f64; 2]> = lp.points.iter().map(|q| [q[0], -q[1]]).collect();
-    let one = pmp::solve(&p, &guess_from_path(&field, &lp.points, 0.1, 10.0, 8), 2000).unwrap();
-    let two = pmp::solve(&p, &guess_from_path(&field, &mirrored, 0.1, 10.0, 8), 2000).unwrap();
+    let one =
+        shooting::solve(&p, &guess_from_path(&field, &lp.points, 0.1, 10.0, 8), 2000).unwrap();
+    let two = shooting::solve(&p, &guess_from_path(&field, &mirrored, 0.1, 10.0, 8), 2000).unwrap();
     let bulge = one
         .states
         .iter()
@@ -150,7 +152,7 @@ fn sweep_slope_is_minus_the_hamiltonian() {
             vbar,
             terminal: Terminal::Exact,
         };
-        pmp::refine(&p, e, 8, 4000).unwrap()
+        shooting::refine(&p, e, 8, 4000).unwrap()
     };
     let (d, mid) = (1e-3, at(e.vbar));
     let slope = (at(e.vbar + d).risk_integral() - at(e.vbar - d).risk_integral()) / (2.0 * d);
@@ -223,8 +225,8 @@ fn risk_integral_does_not_depend_on_the_step() {
         vbar: plan.best.vbar,
         terminal: Terminal::Exact,
     };
-    let coarse = pmp::refine(&p, &plan.best, 8, 500).unwrap();
-    let fine = pmp::refine(&p, &plan.best, 8, 8000).unwrap();
+    let coarse = shooting::refine(&p, &plan.best, 8, 500).unwrap();
+    let fine = shooting::refine(&p, &plan.best, 8, 8000).unwrap();
     assert!((coarse.j_aux - fine.j_aux).abs() < 1e-8 * fine.j_aux);
     // And the polyline through the states, integrated by adaptive quadrature, agrees.
     let poly = field.path_integral(&fine.points());

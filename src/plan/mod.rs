@@ -1,11 +1,13 @@
 //! The 2D planner: the path of least integral risk ∫ f dℓ between A and B among the admissible
 //! lengths, by the maximum principle (paper §3), and the flight's speed and time (§3.6).
 //!
-//! [`pmp`] solves the boundary problem for one V̄, [`seed`] gives it a global initial guess,
+//! [`pmp`] is the boundary problem for one V̄, [`shooting`] solves it, [`seed`] gives it a
+//! global initial guess,
 //! [`sweep`] enumerates V̄ in parallel; [`plan`] puts them together and picks V̄*.
 
 pub mod pmp;
 pub mod seed;
+pub mod shooting;
 pub mod sweep;
 
 use crate::spec::{Method, MissionSpec};
@@ -210,7 +212,7 @@ pub fn plan(
         if best.h_drift == 0.0 && best.vbar <= spec.chord() * (1.0 + 1e-9) {
             pmp::straight(&p, spec.solver.steps)
         } else {
-            pmp::refine(&p, &best, sweep::SEGMENTS, spec.solver.steps).map_err(|e| {
+            shooting::refine(&p, &best, sweep::SEGMENTS, spec.solver.steps).map_err(|e| {
                 PlanError::NoExtremal {
                     tried: 1,
                     first: format!("the chosen V̄ = {} did not refine: {e}", best.vbar),

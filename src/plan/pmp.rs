@@ -1,4 +1,5 @@
-//! The boundary problem of the maximum principle for one V̄ (paper §3.4), solved by shooting.
+//! The boundary problem of the maximum principle for one V̄ (paper §3.4): the canonical system,
+//! its variational equations, and the extremal they trace.
 //!
 //! State z = (x, y, ψx, ψy) on s ∈ [0, 1]:
 //!   x' = V̄ ψ/|ψ|        (3.3 closed by the optimal control 3.6: the heading points along ψ)
@@ -6,13 +7,7 @@
 //! with x(0) = A and either x(1) = B (exact) or ψ(1) = −k (x(1) − B) (the paper's penalty).
 //! H = V̄|ψ| − f is constant along an extremal; its drift measures the integration error.
 //!
-//! The unknown ψ(0) is found by Newton's method on the variational equations
-//! Φ' = (∂F/∂z) Φ. For robustness the first solve is a multiple-shooting one (Bock): the path is
-//! cut into segments whose starting states are unknowns too, seeded from a lattice path, which
-//! widens Newton's basin from a sliver to the whole corridor. The answer is then polished by
-//! plain single shooting on ψ(0) at the fine step, so that one integration from A reaches B.
-
-use nalgebra::{DMatrix, DVector};
+//! The variational equations Φ' = (∂F/∂z) Φ give Newton its Jacobian in [`super::shooting`].
 
 use crate::risk::Field;
 
@@ -42,7 +37,8 @@ pub struct Problem<'a> {
 
 /// One state z = (x, y, ψx, ψy).
 pub type State = [f64; 4];
-type Mat4 = [[f64; 4]; 4];
+/// A 4 × 4 matrix, row-major: the sensitivity Φ.
+pub type Mat4 = [[f64; 4]; 4];
 
 /// Why an integration or a solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -237,355 +233,13 @@ impl Extremal {
     }
 }
 
-/// Starting guesses for multiple shooting: the states at s = k / M, k = 0..M (z[0] holds A).
-#[derive(Debug, Clone)]
-pub struct Guess {
-    /// Node states; node 0's position must be A.
-    pub nodes: Vec<State>,
-}
-
-fn terminal_residual(p: &Problem, end: &State) -> [f64; 2] {
-    match p.terminal {
-        Terminal::Exact => [end[0] - p.goal[0], end[1] - p.goal[1]],
-        Terminal::Penalty(k) => [
-            end[2] + k * (end[0] - p.goal[0]),
-            end[3] + k * (end[1] - p.goal[1]),
-        ],
-    }
-}
-
-fn terminal_rows(p: &Problem, phi: &Mat4) -> [[f64; 4]; 2] {
-    match p.terminal {
-        Terminal::Exact => [phi[0], phi[1]],
-        Terminal::Penalty(k) => {
-            let mut r = [[0.0; 4]; 2];
-            for c in 0..4 {
-                r[0][c] = phi[2][c] + k * phi[0][c];
-                r[1][c] = phi[3][c] + k * phi[1][c];
-            }
-            r
-        }
-    }
-}
-
-/// Unknowns: ψ(0) (2), then the full states of nodes 1..M (4 each).
-/// Residual, Jacobian (when asked for) and J_aux of the multiple-shooting system.
-type MsEval = (DVector<f64>, Option<DMatrix<f64>>, f64);
-
-fn ms_residual(
-    p: &Problem,
-    nodes: &[State],
-    steps_per_seg: usize,
-    jac: bool,
-) -> Result<MsEval, PmpError> {
-    let m = nodes.len();
-    let n = 2 + 4 * (m - 1);
-    let mut r = DVector::zeros(n);
-    let mut jm = if jac {
-        Some(DMatrix::zeros(n, n))
-    } else {
-        None
-    };
-    let mut j_aux = 0.0;
-    for k in 0..m {
-        let s0 = k as f64 / m as f64;
-        let seg = integrate(
-            p.field,
-            p.vbar,
-            nodes[k],
-            (s0, s0 + 1.0 / m as f64),
-            steps_per_seg,
-            jac,
-            None,
-        )?;
-        j_aux += seg.j;
-        // Column offset of node k's unknowns; node 0 only has ψ (columns 0..2 ↔ state rows 2..4).
-        let (col, first) = if k == 0 { (0, 2) } else { (2 + 4 * (k - 1), 0) };
-        if k + 1 < m {
-            let row = 4 * k;
-            for i in 0..4 {
-                r[row + i] = seg.end[i] - nodes[k + 1][i];
-            }
-            if let Some(j) = jm.as_mut() {
-                for i in 0..4 {
-                    for c in first..4 {
-                        j[(row + i, col + c - first)] = seg.phi[i][c];
-                    }
-                    j[(row + i, 2 + 4 * k + i)] = -1.0;
-                }
-            }
-        } else {
-            let row = 4 * (m - 1);
-            let t = terminal_residual(p, &seg.end);
-            r[row] = t[0];
-            r[row + 1] = t[1];
-            if let Some(j) = jm.as_mut() {
-                let rows = terminal_rows(p, &seg.phi);
-                for (i, rr) in rows.iter().enumerate() {
-                    for c in first..4 {
-                        j[(row + i, col + c - first)] = rr[c];
-                    }
-                }
-            }
-        }
-    }
-    Ok((r, jm, j_aux))
-}
-
-fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
-    let mut out = nodes.to_vec();
-    out[0][2] -= alpha * delta[0];
-    out[0][3] -= alpha * delta[1];
-    for k in 1..nodes.len() {
-        for i in 0..4 {
-            out[k][i] -= alpha * delta[2 + 4 * (k - 1) + i];
-        }
-    }
-    out
-}
-
-/// Newton on the multiple-shooting system, damped by a line search, with Levenberg–Marquardt
-/// steps where the Newton direction leads nowhere (a seed far from the extremal, a costate
-/// about to flip); returns the converged nodes and the iterations spent.
-pub fn multiple_shooting(
-    p: &Problem,
-    guess: &Guess,
-    steps_per_seg: usize,
-    tol: f64,
-    max_iter: usize,
-) -> Result<(Vec<State>, usize), PmpError> {
-    let mut nodes = guess.nodes.clone();
-    nodes[0][0] = p.start[0];
-    nodes[0][1] = p.start[1];
-    let (mut r, jm, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
-    let mut jm = jm.expect("asked for the Jacobian");
-    let mut norm = r.norm();
-    let mut mu = 1e-3;
-    // Trials carry their Jacobian, so an accepted trial is not integrated twice.
-    let trial_eval = |trial: &[State]| match ms_residual(p, trial, steps_per_seg, true) {
-        Ok((tr, Some(tj), _)) if tr.norm().is_finite() => Some((tr, tj)),
-        _ => None,
-    };
-    for it in 0..max_iter {
-        if norm < tol {
-            return Ok((nodes, it));
-        }
-        let mut accepted = None;
-        if let Some(delta) = jm.clone().lu().solve(&r) {
-            let mut alpha = 1.0;
-            while alpha >= 0.25 {
-                let trial = apply(&nodes, &delta, alpha);
-                if let Some((tr, tj)) = trial_eval(&trial) {
-                    if tr.norm() < (1.0 - 0.25 * alpha) * norm {
-                        accepted = Some((trial, tr, tj));
-                        break;
-                    }
-                }
-                alpha *= 0.5;
-            }
-        }
-        if accepted.is_none() {
-            // Levenberg–Marquardt: (JᵀJ + μ diag JᵀJ) δ = Jᵀ r, μ raised until the step helps.
-            let jtj = jm.transpose() * &jm;
-            let jtr = jm.transpose() * &r;
-            for _ in 0..16 {
-                let mut a = jtj.clone();
-                for i in 0..a.nrows() {
-                    a[(i, i)] += mu * jtj[(i, i)].max(1e-12);
-                }
-                if let Some(delta) = a.lu().solve(&jtr) {
-                    let trial = apply(&nodes, &delta, 1.0);
-                    if let Some((tr, tj)) = trial_eval(&trial) {
-                        if tr.norm() < norm {
-                            mu = (mu / 3.0).max(1e-9);
-                            accepted = Some((trial, tr, tj));
-                            break;
-                        }
-                    }
-                }
-                mu *= 4.0;
-            }
-        }
-        let Some((next, nr, nj)) = accepted else {
-            return Err(PmpError::Stalled(norm));
-        };
-        nodes = next;
-        r = nr;
-        jm = nj;
-        norm = r.norm();
-    }
-    if norm < tol {
-        Ok((nodes, max_iter))
-    } else {
-        Err(PmpError::Stalled(norm))
-    }
-}
-
-/// Single shooting on ψ(0): Newton on x(1) = B (or the penalty condition) with the 2 × 2
-/// Jacobian from the variational equations; `steps` RK4 steps over [0, 1]. Returns ψ(0), the
-/// iterations and the states of the final integration. Every trial integrates the variational
-/// equations too, so an accepted trial is never integrated twice.
-pub fn single_shooting(
-    p: &Problem,
-    psi0: [f64; 2],
-    steps: usize,
-    tol: f64,
-    max_iter: usize,
-) -> Result<([f64; 2], usize, Vec<State>), PmpError> {
-    let eval = |psi: [f64; 2]| -> Result<([f64; 2], Mat4, Vec<State>), PmpError> {
-        let mut states = Vec::with_capacity(steps + 1);
-        let seg = integrate(
-            p.field,
-            p.vbar,
-            [p.start[0], p.start[1], psi[0], psi[1]],
-            (0.0, 1.0),
-            steps,
-            true,
-            Some(&mut states),
-        )?;
-        Ok((terminal_residual(p, &seg.end), seg.phi, states))
-    };
-    let norm = |r: &[f64; 2]| r[0].hypot(r[1]);
-    let mut psi = psi0;
-    let (mut r, mut phi, mut states) = eval(psi)?;
-    for it in 0..=max_iter {
-        if norm(&r) < tol {
-            return Ok((psi, it, states));
-        }
-        if it == max_iter {
-            break;
-        }
-        let rows = terminal_rows(p, &phi);
-        let (a, b, c, d) = (rows[0][2], rows[0][3], rows[1][2], rows[1][3]);
-        let det = a * d - b * c;
-        if det == 0.0 || !det.is_finite() {
-            return Err(PmpError::Stalled(norm(&r)));
-        }
-        let step = [(d * r[0] - b * r[1]) / det, (-c * r[0] + a * r[1]) / det];
-        let mut alpha = 1.0;
-        loop {
-            let trial = [psi[0] - alpha * step[0], psi[1] - alpha * step[1]];
-            if let Ok((tr, tphi, tstates)) = eval(trial) {
-                if norm(&tr) < (1.0 - 0.25 * alpha) * norm(&r) {
-                    (psi, r, phi, states) = (trial, tr, tphi, tstates);
-                    break;
-                }
-            }
-            alpha *= 0.5;
-            if alpha < 1.0 / 64.0 {
-                // Rounding sets a floor under the residual; a floor this low is convergence.
-                return if norm(&r) < 1e3 * tol {
-                    Ok((psi, it, states))
-                } else {
-                    Err(PmpError::Stalled(norm(&r)))
-                };
-            }
-        }
-    }
-    Err(PmpError::Stalled(norm(&r)))
-}
-
-/// A converged multiple-shooting solution at a coarse step: cheap enough to compare corridors
-/// and to continue from, before the fine polish.
-#[derive(Debug, Clone)]
-pub struct Coarse {
-    /// Node states at s = k/M.
-    pub nodes: Vec<State>,
-    /// J_aux at the coarse step.
-    pub j_aux: f64,
-    /// Newton iterations spent.
-    pub iterations: usize,
-}
-
-/// RK4 steps per segment for the coarse stage, for `steps` fine steps over M segments.
-pub fn coarse_steps(steps: usize, segments: usize) -> usize {
-    (steps / 4).max(16 * segments) / segments
-}
-
-/// Multiple shooting at the coarse step from a guess.
-pub fn solve_coarse(p: &Problem, guess: &Guess, steps: usize) -> Result<Coarse, PmpError> {
-    let per = coarse_steps(steps, guess.nodes.len());
-    let (nodes, iterations) = multiple_shooting(p, guess, per, 1e-9, 40)?;
-    let (_, _, j_aux) = ms_residual(p, &nodes, per, false)?;
-    Ok(Coarse {
-        nodes,
-        j_aux,
-        iterations,
-    })
-}
-
-/// Polishes a coarse solution at `steps` RK4 steps: single shooting on ψ(0) (one integration
-/// from A must land on B), falling back to multiple shooting at the fine step when a single
-/// integration is too sensitive; then records the extremal.
-pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, PmpError> {
-    let nodes = &coarse.nodes;
-    let m = nodes.len();
-    let fine_tol = 1e-11;
-    let (states, it) = match single_shooting(p, [nodes[0][2], nodes[0][3]], steps, fine_tol, 12) {
-        Ok((_, it, states)) => (states, it),
-        Err(_) => {
-            let per = steps.div_ceil(m);
-            let (nodes, it) = multiple_shooting(
-                p,
-                &Guess {
-                    nodes: nodes.clone(),
-                },
-                per,
-                fine_tol,
-                12,
-            )?;
-            let mut states = Vec::with_capacity(per * m + 1);
-            for (k, z) in nodes.iter().enumerate() {
-                let s0 = k as f64 / m as f64;
-                let mut seg = Vec::with_capacity(per + 1);
-                integrate(
-                    p.field,
-                    p.vbar,
-                    *z,
-                    (s0, s0 + 1.0 / m as f64),
-                    per,
-                    false,
-                    Some(&mut seg),
-                )?;
-                if k > 0 {
-                    seg.remove(0);
-                }
-                states.extend(seg);
-            }
-            (states, it)
-        }
-    };
-    finish(p, states, coarse.iterations + it)
-}
-
-/// Re-solves an extremal at another step count, starting from its own states.
-pub fn refine(
-    p: &Problem,
-    e: &Extremal,
-    segments: usize,
-    steps: usize,
-) -> Result<Extremal, PmpError> {
-    let n = e.states.len() - 1;
-    let nodes = (0..segments).map(|k| e.states[k * n / segments]).collect();
-    polish(
-        p,
-        &Coarse {
-            nodes,
-            j_aux: e.j_aux,
-            iterations: e.iterations,
-        },
-        steps,
-    )
-}
-
-/// Solves the boundary problem from a multiple-shooting guess: coarse, then polished.
-pub fn solve(p: &Problem, guess: &Guess, steps: usize) -> Result<Extremal, PmpError> {
-    polish(p, &solve_coarse(p, guess, steps)?, steps)
-}
-
 /// The extremal through recorded states: J_aux by Simpson on the uniform s grid (the RK4
 /// states are O(h⁴) accurate, so is Simpson), miss and Hamiltonian drift.
-fn finish(p: &Problem, states: Vec<State>, iterations: usize) -> Result<Extremal, PmpError> {
+pub(crate) fn finish(
+    p: &Problem,
+    states: Vec<State>,
+    iterations: usize,
+) -> Result<Extremal, PmpError> {
     let n = states.len() - 1;
     let fs: Vec<f64> = states.iter().map(|z| p.field.value([z[0], z[1]])).collect();
     let hs: Vec<f64> = states
@@ -690,29 +344,5 @@ mod tests {
         )
         .unwrap();
         assert!(seg.h_range[1] - seg.h_range[0] < 1e-9, "{:?}", seg.h_range);
-    }
-
-    #[test]
-    fn penalty_solution_satisfies_its_transversality_condition() {
-        let f = field();
-        let k = 50.0;
-        let p = Problem {
-            field: &f,
-            start: [-3.0, -4.0],
-            goal: [3.0, 3.0],
-            vbar: 11.0,
-            terminal: Terminal::Penalty(k),
-        };
-        let lat = crate::plan::seed::Lattice::new(&f, p.start, p.goal, 11.0, 81);
-        let lp = lat.geodesic(0.3).unwrap();
-        let g = crate::plan::seed::guess_from_path(&f, &lp.points, 0.3, 11.0, 8);
-        let e = solve(&p, &g, 2000).unwrap();
-        let end = e.states.last().unwrap();
-        // ψ(1) = −k (x(1) − B), so the miss is |ψ(1)| / k.
-        assert!((e.terminal_miss - end[2].hypot(end[3]) / k).abs() < 1e-9);
-        assert!(
-            e.terminal_miss > 1e-5,
-            "a penalty solution misses B a little"
-        );
     }
 }

@@ -10,7 +10,8 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use super::pmp::{Guess, State};
+use super::pmp::State;
+use super::shooting::Guess;
 use crate::risk::Field;
 
 /// 16-neighbour stencil: headings every 26.6° at most, paths within ~2.7 % of the true length.

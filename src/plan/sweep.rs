@@ -8,8 +8,9 @@
 
 use rayon::prelude::*;
 
-use super::pmp::{self, Coarse, Extremal, PmpError, Problem, Terminal};
+use super::pmp::{self, Extremal, PmpError, Problem, Terminal};
 use super::seed::{guess_from_path, smooth, Lattice, LatticePath};
+use super::shooting::{self, Coarse};
 use crate::risk::Field;
 
 /// Segments of the multiple-shooting stage.
@@ -139,7 +140,7 @@ pub fn run(
             }
             let p = problem(v);
             let mut best: Option<Coarse> = None;
-            let mut tried: Vec<pmp::Guess> = Vec::new();
+            let mut tried: Vec<shooting::Guess> = Vec::new();
             for k in nearest(&lengths, v) {
                 let (lp, smooth) = &family[k];
                 let guess = guess_from_path(input.field, smooth, lp.lambda, v, SEGMENTS);
@@ -147,7 +148,7 @@ pub fn run(
                     continue;
                 }
                 tried.push(guess.clone());
-                if let Ok(c) = pmp::solve_coarse(&p, &guess, input.steps) {
+                if let Ok(c) = shooting::solve_coarse(&p, &guess, input.steps) {
                     if better(&best, &c) {
                         best = Some(c);
                     }
@@ -187,7 +188,9 @@ pub fn run(
                         .iter()
                         .map(|z| [z[0], z[1], z[2] * scale, z[3] * scale])
                         .collect();
-                    if let Ok(c) = pmp::solve_coarse(&p, &pmp::Guess { nodes }, input.steps) {
+                    if let Ok(c) =
+                        shooting::solve_coarse(&p, &shooting::Guess { nodes }, input.steps)
+                    {
                         if better(&mine, &c) {
                             mine = Some(c.clone());
                             improved = Some(c);
@@ -219,7 +222,7 @@ pub fn run(
                 Ok(pmp::straight(&p, input.steps))
             } else {
                 match c {
-                    Some(c) => pmp::polish(&p, c, input.steps),
+                    Some(c) => shooting::polish(&p, c, input.steps),
                     None => Err(PmpError::Stalled(f64::NAN)),
                 }
             };
