@@ -8,6 +8,7 @@
 
 pub mod geojson;
 pub mod plan;
+pub mod svg;
 pub mod wpl;
 
 mod numbers;

@@ -1,0 +1,307 @@
+//! Contours of the hazard field: f sampled on a grid, contour levels that show the structure of
+//! long-tailed rational hazards, and the regions {f ≥ level} traced by marching squares.
+//!
+//! The grid is padded with one ring of nodes that sit on the boundary nodes' positions and lie
+//! below every level, so every contour closes: a region that reaches the edge of the map is
+//! closed along the edge. Filling each region {f ≥ Lₖ} over the one below draws filled bands;
+//! a region's rings go into one path under the even-odd rule, so holes (a local minimum of f
+//! ringed by higher values) stay open.
+
+use crate::risk::Field;
+
+/// f sampled at `nx` × `ny` nodes spanning `[x0, x1] × [y0, y1]` (map units), row by row from
+/// the south.
+#[derive(Debug, Clone)]
+pub(super) struct Grid {
+    pub nx: usize,
+    pub ny: usize,
+    pub x0: f64,
+    pub y0: f64,
+    pub dx: f64,
+    pub dy: f64,
+    pub v: Vec<f64>,
+}
+
+impl Grid {
+    /// f at the nodes of the box; `Err((x, y, f))` at the first node where f is not finite.
+    pub(super) fn sample(
+        field: &Field,
+        x: [f64; 2],
+        y: [f64; 2],
+        nx: usize,
+        ny: usize,
+    ) -> Result<Grid, (f64, f64, f64)> {
+        let dx = (x[1] - x[0]) / (nx - 1) as f64;
+        let dy = (y[1] - y[0]) / (ny - 1) as f64;
+        let mut v = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = [x[0] + i as f64 * dx, y[0] + j as f64 * dy];
+                let f = field.value(p);
+                if !f.is_finite() {
+                    return Err((p[0], p[1], f));
+                }
+                v.push(f);
+            }
+        }
+        Ok(Grid {
+            nx,
+            ny,
+            x0: x[0],
+            y0: y[0],
+            dx,
+            dy,
+            v,
+        })
+    }
+
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.v[j * self.nx + i]
+    }
+}
+
+/// About `n` contour levels, evenly spaced in log f between the 5th percentile of the grid and
+/// its maximum, each rounded to two significant digits.
+///
+/// Rational hazards fall off like 1/r², so most of a map is low: evenly spaced levels would put
+/// every line in a small disc round each centre, while geometric ones space them evenly in
+/// distance. Empty when f is flat (no hazards, or all zero).
+pub(super) fn levels(grid: &Grid, n: usize) -> Vec<f64> {
+    let mut sorted: Vec<f64> = grid.v.clone();
+    sorted.sort_by(f64::total_cmp);
+    let hi = *sorted.last().unwrap_or(&0.0);
+    if hi <= 0.0 {
+        return Vec::new();
+    }
+    let lo = sorted[sorted.len() / 20].max(hi * 1e-3);
+    if hi <= lo * 1.05 {
+        return Vec::new();
+    }
+    // Stop short of the maximum: a level at the peak would be a dot.
+    let top = lo * (hi / lo).powf(0.97);
+    let mut out: Vec<f64> = (0..n)
+        .map(|k| round2(lo * (top / lo).powf(k as f64 / (n - 1).max(1) as f64)))
+        .collect();
+    out.dedup();
+    out
+}
+
+/// `v` rounded to two significant digits.
+fn round2(v: f64) -> f64 {
+    let mag = 10f64.powf(v.log10().floor() - 1.0);
+    (v / mag).round() * mag
+}
+
+/// The closed rings bounding {f ≥ level}, in map units.
+pub(super) fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
+    // Padded grid: node (i, j), 0 ≤ i < nx + 2, sits on the original node (i − 1, j − 1)
+    // clamped into the grid; the ring of padding has value −∞ (below every level).
+    let (px, py) = (grid.nx + 2, grid.ny + 2);
+    let value = |i: usize, j: usize| -> f64 {
+        if i == 0 || j == 0 || i == px - 1 || j == py - 1 {
+            f64::NEG_INFINITY
+        } else {
+            grid.at(i - 1, j - 1)
+        }
+    };
+    let position = |i: usize, j: usize| -> [f64; 2] {
+        let gi = i.saturating_sub(1).min(grid.nx - 1);
+        let gj = j.saturating_sub(1).min(grid.ny - 1);
+        [grid.x0 + gi as f64 * grid.dx, grid.y0 + gj as f64 * grid.dy]
+    };
+    // Where the level crosses the edge between nodes a and b (one above, one below).
+    let cross = |a: (usize, usize), b: (usize, usize)| -> [f64; 2] {
+        let (va, vb) = (value(a.0, a.1), value(b.0, b.1));
+        let (pa, pb) = (position(a.0, a.1), position(b.0, b.1));
+        let t = if va == f64::NEG_INFINITY {
+            1.0
+        } else if vb == f64::NEG_INFINITY {
+            0.0
+        } else {
+            ((level - va) / (vb - va)).clamp(0.0, 1.0)
+        };
+        [pa[0] + t * (pb[0] - pa[0]), pa[1] + t * (pb[1] - pa[1])]
+    };
+    // Edge ids: horizontal edge from node (i, j) east = 2 (j px + i); vertical edge north = +1.
+    let h = |i: usize, j: usize| 2 * (j * px + i);
+    let v = |i: usize, j: usize| 2 * (j * px + i) + 1;
+
+    let mut segments: Vec<[usize; 2]> = Vec::new();
+    for j in 0..py - 1 {
+        for i in 0..px - 1 {
+            let up = |a: usize, b: usize| value(a, b) >= level;
+            let case = usize::from(up(i, j))
+                | usize::from(up(i + 1, j)) << 1
+                | usize::from(up(i + 1, j + 1)) << 2
+                | usize::from(up(i, j + 1)) << 3;
+            let (bottom, right, top, left) = (h(i, j), v(i + 1, j), h(i, j + 1), v(i, j));
+            let centre_up = || {
+                (value(i, j) + value(i + 1, j) + value(i + 1, j + 1) + value(i, j + 1)) / 4.0
+                    >= level
+            };
+            match case {
+                0 | 15 => {}
+                1 | 14 => segments.push([left, bottom]),
+                2 | 13 => segments.push([bottom, right]),
+                3 | 12 => segments.push([left, right]),
+                4 | 11 => segments.push([right, top]),
+                6 | 9 => segments.push([bottom, top]),
+                7 | 8 => segments.push([left, top]),
+                // Saddles: the cell's mean decides whether the high corners connect.
+                5 => {
+                    if centre_up() {
+                        segments.push([bottom, right]);
+                        segments.push([left, top]);
+                    } else {
+                        segments.push([left, bottom]);
+                        segments.push([right, top]);
+                    }
+                }
+                10 => {
+                    if centre_up() {
+                        segments.push([left, bottom]);
+                        segments.push([right, top]);
+                    } else {
+                        segments.push([bottom, right]);
+                        segments.push([left, top]);
+                    }
+                }
+                _ => unreachable!("a four-bit case"),
+            }
+        }
+    }
+
+    // Every crossed edge is shared by exactly two cells of the padded grid: chain into rings.
+    let mut by_edge: std::collections::HashMap<usize, [usize; 2]> =
+        std::collections::HashMap::with_capacity(segments.len());
+    for (k, s) in segments.iter().enumerate() {
+        for &e in s {
+            by_edge
+                .entry(e)
+                .and_modify(|pair| pair[1] = k)
+                .or_insert([k, usize::MAX]);
+        }
+    }
+    let point_of = |e: usize| -> [f64; 2] {
+        let (node, vertical) = (e / 2, e % 2 == 1);
+        let (i, j) = (node % px, node / px);
+        if vertical {
+            cross((i, j), (i, j + 1))
+        } else {
+            cross((i, j), (i + 1, j))
+        }
+    };
+    let mut used = vec![false; segments.len()];
+    let mut rings = Vec::new();
+    for start in 0..segments.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let first_edge = segments[start][0];
+        let mut ring = vec![point_of(first_edge)];
+        let (mut seg, mut edge) = (start, segments[start][1]);
+        while edge != first_edge {
+            ring.push(point_of(edge));
+            let pair = by_edge[&edge];
+            let next = if pair[0] == seg { pair[1] } else { pair[0] };
+            if next == usize::MAX || used[next] {
+                break;
+            }
+            used[next] = true;
+            seg = next;
+            edge = if segments[next][0] == edge {
+                segments[next][1]
+            } else {
+                segments[next][0]
+            };
+        }
+        if ring.len() >= 3 {
+            rings.push(ring);
+        }
+    }
+    rings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::{Shape, Source};
+
+    fn shoelace(r: &[[f64; 2]]) -> f64 {
+        let n = r.len();
+        (0..n)
+            .map(|k| {
+                let (a, b) = (r[k], r[(k + 1) % n]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum::<f64>()
+            .abs()
+            / 2.0
+    }
+
+    #[test]
+    fn a_round_hazard_has_a_circular_contour_of_the_right_radius() {
+        // f = 1 / (1 + r²) ≥ 0.2  ⇔  r ≤ 2.
+        let field = Field::new(vec![Source::new(
+            [0.0, 0.0],
+            1.0,
+            1.0,
+            1.0,
+            1.0,
+            0.0,
+            Shape::Rational,
+        )]);
+        let grid = Grid::sample(&field, [-4.0, 4.0], [-4.0, 4.0], 161, 161).unwrap();
+        let rings = superlevel_rings(&grid, 0.2);
+        assert_eq!(rings.len(), 1);
+        for p in &rings[0] {
+            let r = p[0].hypot(p[1]);
+            assert!((r - 2.0).abs() < 0.01, "point {p:?} at radius {r}");
+        }
+        let area = shoelace(&rings[0]);
+        assert!((area - std::f64::consts::PI * 4.0).abs() < 0.02, "{area}");
+    }
+
+    #[test]
+    fn a_region_cut_by_the_map_edge_is_closed_along_the_edge() {
+        // The half plane x ≥ 0 of a field growing eastward: a rectangle [0, 1] × [-1, 1].
+        let field = Field::new(vec![Source::new(
+            [5.0, 0.0],
+            1.0,
+            1.0,
+            1.0,
+            0.0,
+            0.0,
+            Shape::Rational,
+        )]);
+        let level = field.value([0.0, 0.0]);
+        let grid = Grid::sample(&field, [-1.0, 1.0], [-1.0, 1.0], 41, 41).unwrap();
+        let rings = superlevel_rings(&grid, level * (1.0 - 1e-12));
+        assert_eq!(rings.len(), 1);
+        assert!((shoelace(&rings[0]) - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn geometric_levels_increase_and_stay_below_the_peak() {
+        let field = Field::new(vec![Source::new(
+            [0.0, 0.0],
+            4.0,
+            1.0,
+            1.0,
+            1.0,
+            0.0,
+            Shape::Rational,
+        )]);
+        let grid = Grid::sample(&field, [-5.0, 5.0], [-5.0, 5.0], 101, 101).unwrap();
+        let l = levels(&grid, 10);
+        assert!(l.len() >= 8);
+        assert!(l.windows(2).all(|w| w[1] > w[0]));
+        assert!(*l.last().unwrap() < 4.0);
+        let ratios: Vec<f64> = l.windows(2).map(|w| w[1] / w[0]).collect();
+        let (min, max) = ratios
+            .iter()
+            .fold((f64::MAX, 0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        assert!(max / min < 1.2, "ratios {ratios:?}");
+    }
+}
