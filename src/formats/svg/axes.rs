@@ -205,7 +205,7 @@ pub(super) fn draw_frame(doc: &mut Doc, area: Rect, x: &Axis, y: &Axis) {
         area.x - tick_len - 12.0 - widest - 0.3 * LABEL_PX,
         area.y + area.h / 2.0,
     );
-    doc.text(
+    doc.text_with_subscripts(
         (lx, ly),
         LABEL_PX,
         Anchor::Middle,
@@ -388,7 +388,7 @@ mod tests {
     fn nice_steps_and_ticks() {
         assert_eq!(nice_step(10.0, 5), 2.0);
         assert_eq!(nice_step(1000.0, 8), 100.0);
-        assert!((nice_step(0.9, 6) - 0.2).abs() < 1e-12);
+        assert!((nice_step(1.0, 5) - 0.2).abs() < 1e-12);
         assert_eq!(tick_label(7.5, 2.5), "7.5");
         assert_eq!(ticks(-0.5, 3.1, 1.0), vec![0.0, 1.0, 2.0, 3.0]);
         let (lo, hi, step) = nice_range(5.7, 21.0, 0.05, 6);

@@ -235,6 +235,41 @@ impl Doc {
         );
     }
 
+    /// A line of text in which `_aux` (as in J_aux) is set as a subscript; `aria-label` keeps
+    /// the plain text for readers and search.
+    pub(super) fn text_with_subscripts(
+        &mut self,
+        at: (f64, f64),
+        size: f64,
+        anchor: Anchor,
+        text: &str,
+        attrs: &str,
+    ) {
+        let mut markup = String::new();
+        let parts: Vec<&str> = text.split("_aux").collect();
+        for (i, part) in parts.iter().enumerate() {
+            markup.push_str(&escape(part));
+            if i + 1 < parts.len() {
+                let _ = write!(
+                    markup,
+                    "<tspan dy=\"{}\" font-size=\"{}\">aux</tspan><tspan dy=\"-{}\"></tspan>",
+                    num(0.3 * size),
+                    num(0.72 * size),
+                    num(0.3 * size)
+                );
+            }
+        }
+        let _ = writeln!(
+            self.out,
+            "<text x=\"{}\" y=\"{}\" font-size=\"{}\" text-anchor=\"{}\" aria-label=\"{}\" {attrs}>{markup}</text>",
+            num(at.0),
+            num(at.1),
+            num(size),
+            anchor.as_str(),
+            escape(text)
+        );
+    }
+
     /// Text with a white halo, readable over contours and lines.
     pub(super) fn halo_text(
         &mut self,

@@ -2,13 +2,15 @@
 //! the chosen path bold over the other V̄ extremals, waypoints, start and goal, axes in metres at
 //! one scale on both axes, a scale bar, a colour bar and a legend.
 
-use super::axes::{self, marker, Axis, Entry, Rect, Scale, Swatch};
+use super::axes::{self, marker, Axis, Rect, Scale};
 use super::contour::{self, Grid};
-use super::doc::{
-    self, num, Anchor, Doc, BLUE, GREEN, INK, LABEL_PX, PURPLE, SMALL_PX, TICK_PX, TITLE_PX,
+use super::doc::{self, num, Anchor, Doc, BLUE, INK, LABEL_PX, TICK_PX, TITLE_PX};
+use super::key::{
+    at, draw_colour_bar, family_opacity, goal_attrs, hazard_attrs, legend, ramp, start_attrs,
+    waypoint_attrs, END_R, FAMILY, HAZARD_R, WAYPOINT_R,
 };
 use super::place::Placer;
-use super::{finite, finite_points, metres, pretty, SvgError};
+use super::{finite, finite_points, SvgError};
 use crate::risk::Field;
 
 /// Everything the map shows, in map units (filled by the caller from the plan).
@@ -45,35 +47,6 @@ const PLOT_H_RANGE: [f64; 2] = [440.0, 760.0];
 const GRID_N: usize = 200;
 /// How many contour levels.
 const LEVELS: usize = 10;
-
-/// Light-to-dark sequential colours for the bands (ColorBrewer YlOrRd): low risk stays pale so
-/// that the paths stand out, and lightness falls steadily, which reads in grey and with any
-/// colour-vision deficiency.
-const RAMP: [(u8, u8, u8); 9] = [
-    (255, 255, 229),
-    (255, 237, 160),
-    (254, 217, 118),
-    (254, 178, 76),
-    (253, 141, 60),
-    (252, 78, 42),
-    (227, 26, 28),
-    (189, 0, 38),
-    (128, 0, 38),
-];
-
-fn ramp(t: f64) -> String {
-    let t = t.clamp(0.0, 1.0) * (RAMP.len() - 1) as f64;
-    let k = (t.floor() as usize).min(RAMP.len() - 2);
-    let f = t - k as f64;
-    let (a, b) = (RAMP[k], RAMP[k + 1]);
-    let mix = |x: u8, y: u8| (x as f64 + f * (y as f64 - x as f64)).round() as u8;
-    format!(
-        "#{:02x}{:02x}{:02x}",
-        mix(a.0, b.0),
-        mix(a.1, b.1),
-        mix(a.2, b.2)
-    )
-}
 
 /// The risk contour map of `input` as an SVG document.
 ///
@@ -328,34 +301,6 @@ fn draw_paths(
     );
 }
 
-/// The faint extremals' colour, and how faint: a sweep of 64 paths would otherwise hatch the
-/// map dark, so the more paths the fainter each.
-const FAMILY: &str = "#1b2a49";
-fn family_opacity(n: usize) -> f64 {
-    (0.45 * (5.0 / n.max(1) as f64).sqrt()).clamp(0.12, 0.45)
-}
-
-const WAYPOINT_R: f64 = 3.6;
-const HAZARD_R: f64 = 5.5;
-const END_R: f64 = 8.0;
-
-fn waypoint_attrs() -> String {
-    format!("fill=\"#ffffff\" stroke=\"{INK}\" stroke-width=\"1.4\"")
-}
-fn hazard_attrs() -> String {
-    format!("fill=\"none\" stroke=\"{INK}\" stroke-width=\"2.4\" stroke-linecap=\"round\"")
-}
-fn start_attrs() -> String {
-    format!("fill=\"{GREEN}\" stroke=\"{INK}\" stroke-width=\"1.3\"")
-}
-fn goal_attrs() -> String {
-    format!("fill=\"{PURPLE}\" stroke=\"{INK}\" stroke-width=\"1.3\"")
-}
-
-fn at(c: (f64, f64)) -> String {
-    format!("transform=\"translate({} {})\"", num(c.0), num(c.1))
-}
-
 /// Waypoints, hazard centres, start and goal, and their labels (placed clear of each other).
 fn draw_marks(
     doc: &mut Doc,
@@ -409,24 +354,28 @@ fn draw_marks(
     );
 
     // Start and goal first: they matter most, so they get the best spots.
-    let mut labels: Vec<((f64, f64), f64, String, &str, bool)> = vec![
-        (a, END_R, "A (start)".to_string(), "start-label", true),
-        (b, END_R, "B (goal)".to_string(), "goal-label", true),
+    let ends = [
+        (a, "A (start)", "start-label"),
+        (b, "B (goal)", "goal-label"),
     ];
-    for (c, h) in hazards.iter().zip(&input.hazards) {
-        labels.push((*c, HAZARD_R, h.0.clone(), "hazard-label", false));
-    }
-    for (c, r, text, class, bold) in labels {
-        let spot = placer.place(c, r, &text, LABEL_PX - 1.0);
+    for (c, text, class) in ends {
+        let spot = placer.place(c, END_R, text, LABEL_PX - 1.0);
         doc.halo_text(
             spot.at,
             LABEL_PX - 1.0,
             spot.anchor,
-            &text,
-            &format!(
-                "class=\"{class}\"{}",
-                if bold { " font-weight=\"bold\"" } else { "" }
-            ),
+            text,
+            &format!("class=\"{class}\" font-weight=\"bold\""),
+        );
+    }
+    for (&c, (name, _)) in hazards.iter().zip(&input.hazards) {
+        let spot = placer.place(c, HAZARD_R, name, LABEL_PX - 1.0);
+        doc.halo_text(
+            spot.at,
+            LABEL_PX - 1.0,
+            spot.anchor,
+            name,
+            "class=\"hazard-label\"",
         );
     }
 }
@@ -442,7 +391,12 @@ fn draw_scale_bar(doc: &mut Doc, m_per_px: f64, placer: &Placer) {
         .rfind(|&l| l <= want)
         .unwrap_or(mag);
     let len_px = len_m / m_per_px;
-    let label = metres(len_m);
+    // A round length: 500 m, 2 km.
+    let label = if len_m >= 1000.0 {
+        format!("{} km", len_m / 1000.0)
+    } else {
+        format!("{len_m} m")
+    };
     let (w, h) = (len_px.max(doc::text_width(&label, TICK_PX)) + 20.0, 36.0);
     let r = placer.free_corner(w, h, 8.0);
     doc.open_group("class=\"scale-bar\"");
@@ -476,124 +430,6 @@ fn draw_scale_bar(doc: &mut Doc, m_per_px: f64, placer: &Placer) {
         Anchor::Middle,
         &label,
         "class=\"scale-bar-label\"",
-    );
-    doc.close_group();
-}
-
-fn legend(input: &MapInput) -> Result<Vec<Entry>, SvgError> {
-    let length_m: f64 = input
-        .path
-        .windows(2)
-        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum::<f64>()
-        * input.unit_m;
-    let risk = input.field.path_integral(&input.path);
-    if !risk.is_finite() {
-        return Err(SvgError::new(
-            "map.field",
-            format!("∫ f dℓ along the path is {risk}: the hazard field must be finite on the path"),
-        ));
-    }
-    let mut entries = vec![Entry {
-        swatch: Swatch::Line(format!(
-            "stroke=\"{BLUE}\" stroke-width=\"3.2\" stroke-linecap=\"round\""
-        )),
-        text: "planned path".into(),
-        detail: Some(format!("{}, ∫f dℓ = {}", metres(length_m), pretty(risk, 3))),
-    }];
-    if !input.family.is_empty() {
-        entries.push(Entry {
-            swatch: Swatch::Line(format!(
-                "stroke=\"{FAMILY}\" stroke-opacity=\"{}\" stroke-width=\"1.2\"",
-                num(family_opacity(input.family.len()).max(0.3))
-            )),
-            text: format!("other V̄ extremals ({})", input.family.len()),
-            detail: None,
-        });
-    }
-    if !input.waypoints.is_empty() {
-        entries.push(Entry {
-            swatch: Swatch::Marker(marker::circle(WAYPOINT_R), waypoint_attrs()),
-            text: format!("waypoints ({})", input.waypoints.len()),
-            detail: None,
-        });
-    }
-    if !input.hazards.is_empty() {
-        entries.push(Entry {
-            swatch: Swatch::Marker(marker::cross(HAZARD_R), hazard_attrs()),
-            text: "hazard centre".into(),
-            detail: None,
-        });
-    }
-    entries.push(Entry {
-        swatch: Swatch::Marker(marker::triangle(END_R), start_attrs()),
-        text: "start A".into(),
-        detail: None,
-    });
-    entries.push(Entry {
-        swatch: Swatch::Marker(marker::star(END_R + 1.5), goal_attrs()),
-        text: "goal B".into(),
-        detail: None,
-    });
-    Ok(entries)
-}
-
-/// The bands' colours and their lower bounds, highest at the top.
-fn draw_colour_bar(doc: &mut Doc, levels: &[f64], x: f64, top: f64, bottom: f64) {
-    doc.open_group("class=\"colour-bar\"");
-    doc.text(
-        (x, top + TICK_PX),
-        TICK_PX,
-        Anchor::Start,
-        "hazard rate f (contours)",
-        "font-weight=\"bold\"",
-    );
-    if levels.is_empty() {
-        doc.text(
-            (x, top + 2.0 * TICK_PX + 8.0),
-            SMALL_PX,
-            Anchor::Start,
-            "f is flat over the map: no contours",
-            "fill=\"#555555\"",
-        );
-        doc.close_group();
-        return;
-    }
-    let n = levels.len();
-    let band_h = ((bottom - top - 30.0) / (n + 1) as f64).clamp(8.0, 22.0);
-    let y0 = top + TICK_PX + 12.0;
-    // Band k (0 = below the first level) is drawn at row n − k.
-    for k in 0..=n {
-        let y = y0 + (n - k) as f64 * band_h;
-        doc.rect(
-            x,
-            y,
-            24.0,
-            band_h,
-            &format!(
-                "fill=\"{}\" stroke=\"#5a3a1a\" stroke-opacity=\"0.35\" stroke-width=\"0.7\"",
-                ramp(k as f64 / n as f64)
-            ),
-        );
-    }
-    for (k, &level) in levels.iter().enumerate() {
-        // Level k is the boundary between bands k and k + 1.
-        let y = y0 + (n - k) as f64 * band_h;
-        doc.line((x + 24.0, y), (x + 29.0, y), &format!("stroke=\"{INK}\""));
-        doc.text(
-            (x + 33.0, y + 0.35 * SMALL_PX),
-            SMALL_PX,
-            Anchor::Start,
-            &pretty(level, 2),
-            "class=\"level-label\"",
-        );
-    }
-    doc.text(
-        (x, y0 + (n + 1) as f64 * band_h + SMALL_PX + 8.0),
-        SMALL_PX,
-        Anchor::Start,
-        "levels spaced evenly in log f",
-        "fill=\"#555555\"",
     );
     doc.close_group();
 }

@@ -13,6 +13,7 @@
 mod axes;
 mod contour;
 mod doc;
+mod key;
 mod map;
 mod place;
 mod profile;

@@ -86,7 +86,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         ),
         "class=\"subtitle\" fill=\"#444444\"",
     );
-    let legend_h = axes::legend_row(&mut doc, WIDTH / 2.0, 76.0, WIDTH - 60.0, &legend(input));
+    let legend_h = axes::legend_row(&mut doc, WIDTH / 2.0, 76.0, WIDTH - 40.0, &legend(input));
     let top = 76.0 + legend_h + 4.0;
     let area = Rect {
         x: PLOT_LEFT,
@@ -173,7 +173,11 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         ),
     );
 
-    // The legs the autopilot flies, and the waypoints.
+    doc.close_group();
+    axes::draw_frame(&mut doc, area, &x_axis, &y_axis);
+
+    // The legs the autopilot flies, and the waypoints: over the frame, unclipped, so that the
+    // first and last (at the ends of the axis) show whole.
     let wps: Vec<(f64, f64)> = input.waypoints.iter().map(|&(x, y)| pt(x, y)).collect();
     if wps.len() >= 2 {
         doc.polyline(
@@ -190,8 +194,6 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         doc.circle(w, 4.2, "class=\"waypoint\"");
     }
     doc.close_group();
-    doc.close_group();
-    axes::draw_frame(&mut doc, area, &x_axis, &y_axis);
     Ok(doc.finish())
 }
 
@@ -286,7 +288,7 @@ fn legend(input: &ProfileInput) -> Vec<Entry> {
                 marker::circle(4.2),
                 format!("fill=\"{VERMILLION}\" stroke=\"#ffffff\" stroke-width=\"1.2\""),
             ),
-            text: format!("{} waypoints, legs", input.waypoints.len()),
+            text: format!("{} waypoints, straight legs", input.waypoints.len()),
             detail: None,
         });
     }
