@@ -79,7 +79,8 @@ pub(super) fn ticks(lo: f64, hi: f64, step: f64) -> Vec<f64> {
             if v.abs() < eps {
                 0.0
             } else {
-                v
+                // 0.3, not 0.30000000000000004, in the picture's data-value.
+                format!("{v:.9}").parse().unwrap_or(v)
             }
         })
         .collect()

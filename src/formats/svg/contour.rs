@@ -86,10 +86,10 @@ pub(super) fn levels(grid: &Grid, n: usize) -> Vec<f64> {
     out
 }
 
-/// `v` rounded to two significant digits.
+/// `v` rounded to two significant digits, as the nearest double to that decimal (so that it
+/// prints as 0.47, not 0.47000000000000003).
 fn round2(v: f64) -> f64 {
-    let mag = 10f64.powf(v.log10().floor() - 1.0);
-    (v / mag).round() * mag
+    format!("{v:.1e}").parse().unwrap_or(v)
 }
 
 /// The closed rings bounding {f ≥ level}, in map units.
