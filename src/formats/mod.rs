@@ -9,6 +9,7 @@
 pub mod control;
 pub mod geojson;
 pub mod plan;
+pub mod svg;
 pub mod wpl;
 
 mod numbers;
