@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::formats::{self, geojson};
+use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
 use crate::mission::{self, Mission};
 use crate::path3d::{self, Path3d, Path3dError};
@@ -95,6 +95,8 @@ pub struct Planned {
     pub legs: LegReport,
     /// The MAVLink mission items.
     pub mission: Mission,
+    /// The hazard field f = Σ fᵢ.
+    pub field: crate::risk::Field,
     /// Home (item 0): where relative altitudes are measured from.
     pub home: Geodetic,
     /// The straight transit from home at takeoff altitude to the first waypoint, when home is
@@ -143,6 +145,7 @@ pub fn plan_mission(
                 source,
             }
         })?;
+    let field = spec.field();
     // Both ends must be on the terrain model before a sweep is spent on the route.
     for (key, p) in [("route.start", spec.start), ("route.goal", spec.goal)] {
         let m = spec.frame.to_metres(p);
@@ -196,13 +199,12 @@ pub fn plan_mission(
                 source,
             }
         })?;
-    let legs =
-        waypoints::check_legs(&waypoints, terrain.as_ref(), &spec.field()).map_err(|source| {
-            PipelineError::Terrain {
-                file: file.clone(),
-                source,
-            }
-        })?;
+    let legs = waypoints::check_legs(&waypoints, terrain.as_ref(), &field).map_err(|source| {
+        PipelineError::Terrain {
+            file: file.clone(),
+            source,
+        }
+    })?;
     let mission = mission::build(
         home,
         home_terrain_m,
@@ -225,6 +227,7 @@ pub fn plan_mission(
         waypoints,
         legs,
         mission,
+        field,
         home,
         transit_clearance_m,
     })
@@ -272,7 +275,22 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
             source,
         }
     })?;
+    let svg_err = |ext: &str| {
+        let path = at(ext);
+        move |source| formats::FormatError::Svg { path, source }
+    };
+    let map = svg::map_svg(&map_input(planned)).map_err(svg_err("-map.svg"))?;
+    let profile = svg::profile_svg(&profile_input(planned)).map_err(svg_err("-profile.svg"))?;
+    let sweep = svg::sweep_svg(&svg::SweepInput {
+        name: name.clone(),
+        rows: &planned.plan.sweep,
+        best_vbar: planned.plan.best.vbar,
+    })
+    .map_err(svg_err("-sweep.svg"))?;
     Ok(vec![
+        (at("-map.svg"), map.into_bytes()),
+        (at("-profile.svg"), profile.into_bytes()),
+        (at("-sweep.svg"), sweep.into_bytes()),
         (
             at(".waypoints"),
             formats::wpl::to_string(&planned.mission.items).into_bytes(),
@@ -284,6 +302,51 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
             formats::control::to_string(&control_rows(planned)).into_bytes(),
         ),
     ])
+}
+
+/// The risk map (paper Figs. 1–2): the field, the chosen path, the other V̄ extremals faintly.
+fn map_input(p: &Planned) -> svg::MapInput<'_> {
+    let best = p.plan.best.vbar;
+    svg::MapInput {
+        name: p.spec.name.clone(),
+        unit_m: p.spec.frame.unit_m,
+        field: &p.field,
+        hazards: p
+            .spec
+            .hazards
+            .iter()
+            .map(|h| (h.name.clone(), h.source.center))
+            .collect(),
+        path: p.plan.best.points(),
+        family: p
+            .plan
+            .extremals
+            .iter()
+            .filter(|e| e.vbar != best)
+            .map(|e| e.points())
+            .collect(),
+        waypoints: p.waypoints.iter().map(|w| w.map).collect(),
+        start: p.spec.start,
+        goal: p.spec.goal,
+    }
+}
+
+/// The altitude profile over the terrain (paper Fig. 5).
+fn profile_input(p: &Planned) -> svg::ProfileInput {
+    let pts = &p.path.points;
+    svg::ProfileInput {
+        name: p.spec.name.clone(),
+        distance_m: pts.iter().map(|q| q.dist_m).collect(),
+        terrain_m: pts.iter().map(|q| q.terrain_m).collect(),
+        altitude_m: pts.iter().map(|q| q.alt_m).collect(),
+        clearance_m: p.spec.altitude.clearance_m,
+        tolerance_m: p.spec.waypoints.tolerance_m,
+        waypoints: p
+            .waypoints
+            .iter()
+            .map(|w| (w.dist_m, w.alt_amsl_m))
+            .collect(),
+    }
 }
 
 /// The optimal control in real time (paper §3.6): t = s T*, heading along ψ.

@@ -56,6 +56,14 @@ pub enum FormatError {
         /// What is wrong with the input.
         source: geojson::GeoJsonError,
     },
+    /// A picture cannot be drawn from its input (a NaN, an empty path).
+    #[error("{}: {source}", path.display())]
+    Svg {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with the input.
+        source: svg::SvgError,
+    },
     /// The file's extension says nothing about its format.
     #[error("{}: unknown mission file type: expected .waypoints (or a MAVProxy .txt) or .plan", path.display())]
     UnknownExtension {
