@@ -1,0 +1,357 @@
+"""The vehicle side of the MAVLink mission protocol, as ArduPilot's MissionItemProtocol runs it.
+
+A state machine fed with decoded messages and clock ticks; it answers through ``out``, an object
+with ``send(msg, source="main")`` (source "other" is the impostor of ``other_sysid``).  It knows nothing of sockets or faults (mock_vehicle.py adds
+those), so its behaviour is the autopilot's:
+
+Upload (GCS -> vehicle): MISSION_COUNT truncates the stored mission at once, then the vehicle
+asks MISSION_REQUEST_INT (or MISSION_REQUEST with ``legacy_requests``) for each seq, re-asks the
+current seq every ``request_timeout_s`` and cancels the upload (MISSION_ACK OPERATION_CANCELLED)
+when no item arrived for ``upload_timeout_s`` (ArduPilot: 1 s and 8 s).  An item of another seq
+gets MISSION_ACK(INVALID_SEQUENCE) and the transfer goes on; an item that fails validation (or a
+``nacks`` entry) gets MISSION_ACK(error) and ends the upload, leaving a partial mission.  The last
+item gets MISSION_ACK(ACCEPTED); a repeat of it afterwards gets MISSION_ACK(``dup_last_ack``).
+
+Download: MISSION_REQUEST_LIST -> MISSION_COUNT; MISSION_REQUEST_INT(seq) -> MISSION_ITEM_INT,
+MISSION_REQUEST(seq) -> MISSION_ITEM (float position); seq 0 is always the home position; a seq
+past the end gets MISSION_COUNT(real count) and MISSION_ACK(ERROR).  Clear: MISSION_CLEAR_ALL ->
+MISSION_ACK(ACCEPTED).  Only mission_type 0 is served (others: MISSION_ACK(UNSUPPORTED)).
+
+Hostile options (issue 6) change what download answers: ``hostile_count``, ``bad_seq``,
+``wrong_mission_type``, ``nan_items``; ``other_sysid`` makes ``out`` also carry confusing mission
+traffic from an impostor (source "other").
+"""
+
+import mission_store as ms
+
+MISSION_REQUEST_TIMEOUT_S = 1.0  # ArduPilot: wp_recv_timeout_ms = 1000 + stream slowdown
+MISSION_UPLOAD_TIMEOUT_S = 8.0  # ArduPilot: MissionItemProtocol::upload_timeout_ms = 8000
+
+ACCEPTED = 0
+ERROR = 1
+UNSUPPORTED = 3
+NO_SPACE = 4
+INVALID_SEQUENCE = 13
+DENIED = 14
+OPERATION_CANCELLED = 15
+
+MISSION_TYPE_MISSION = 0
+SEVERITY_WARNING = 4
+SEVERITY_INFO = 6
+
+
+class Options:
+    """Behaviour switches of the mission server (filled from the command line)."""
+
+    def __init__(self, **kw):
+        self.sysid = 1
+        self.compid = 1
+        self.legacy_requests = False
+        self.request_timeout_s = MISSION_REQUEST_TIMEOUT_S
+        self.upload_timeout_s = MISSION_UPLOAD_TIMEOUT_S
+        self.capacity = None
+        self.nacks = {}
+        self.dup_last_ack = ACCEPTED
+        self.silent_after = None
+        self.hostile_count = None
+        self.bad_seq = False
+        self.wrong_mission_type = False
+        self.nan_items = False
+        self.other_sysid = False
+        for k, v in kw.items():
+            if not hasattr(self, k):
+                raise TypeError("unknown option %s" % k)
+            setattr(self, k, v)
+
+
+class MissionServer:
+    """ArduPilot's mission protocol on one vehicle; see the module text for the behaviour."""
+
+    def __init__(self, mav, store, out, options, log, on_silent=None):
+        self.mav = mav  # pymavlink MAVLink object, used only to build messages
+        self.store = store
+        self.out = out
+        self.opt = options
+        self.log = log
+        self.on_silent = on_silent
+        self.receiving = False
+        self.request_i = 0
+        self.request_last = 0
+        self.dest = (0, 0)
+        self.last_receive = 0.0
+        self.last_request = 0.0
+        self.last_upload = None  # (dest, last seq) of the last completed upload
+        self.items_received = 0
+
+    # -- message entry point ------------------------------------------------------------------
+
+    def handle(self, msg, now):
+        """Process one decoded message addressed to anyone; ignores those not for us."""
+        if not self._for_us(msg):
+            return
+        handler = {
+            "MISSION_COUNT": self._on_count,
+            "MISSION_ITEM_INT": self._on_item,
+            "MISSION_ITEM": self._on_item,
+            "MISSION_REQUEST_LIST": self._on_request_list,
+            "MISSION_REQUEST_INT": self._on_request,
+            "MISSION_REQUEST": self._on_request,
+            "MISSION_CLEAR_ALL": self._on_clear,
+            "MISSION_ACK": self._on_gcs_ack,
+        }.get(msg.get_type())
+        if handler is not None:
+            handler(msg, now)
+
+    def tick(self, now):
+        """Re-ask the current item, or cancel a stalled upload, as ArduPilot's update() does."""
+        if not self.receiving:
+            return
+        if now - self.last_receive > self.opt.upload_timeout_s:
+            self.receiving = False
+            self.log("upload timed out waiting for item %d: MISSION_ACK OPERATION_CANCELLED"
+                     % self.request_i)
+            self._statustext(SEVERITY_WARNING, "Mission upload timeout")
+            self._ack_to(self.dest, OPERATION_CANCELLED)
+        elif now - self.last_request > self.opt.request_timeout_s:
+            self.log("no item %d yet: asking again" % self.request_i)
+            self._send_request(now)
+
+    # -- upload -------------------------------------------------------------------------------
+
+    def _on_count(self, msg, now):
+        sender = self._sender(msg)
+        if msg.mission_type != MISSION_TYPE_MISSION:
+            self._ack(msg, UNSUPPORTED, msg.mission_type)
+            return
+        if self.receiving and sender != self.dest:
+            self.log("MISSION_COUNT from %d/%d during an upload by %d/%d: DENIED"
+                     % (sender + self.dest))
+            self._ack(msg, DENIED)
+            return
+        self.receiving = False
+        if self.opt.capacity is not None and msg.count > self.opt.capacity:
+            self.log("MISSION_COUNT %d > capacity %d: NO_SPACE" % (msg.count, self.opt.capacity))
+            self._statustext(SEVERITY_WARNING, "Only %u items are supported" % self.opt.capacity)
+            self._ack(msg, NO_SPACE)
+            return
+        self.store.truncate(msg.count)
+        self.last_upload = None
+        if msg.count == 0:
+            self.log("MISSION_COUNT 0: mission emptied")
+            self._ack(msg, ACCEPTED)
+            return
+        self.log("MISSION_COUNT %d from %d/%d: store truncated to %d items"
+                 % (msg.count, sender[0], sender[1], len(self.store)))
+        self.receiving = True
+        self.request_i = 0
+        self.request_last = msg.count - 1
+        self.dest = sender
+        self.last_receive = now
+        self._send_request(now)
+
+    def _on_item(self, msg, now):
+        sender = self._sender(msg)
+        self.items_received += 1
+        if self.opt.silent_after is not None and self.items_received >= self.opt.silent_after:
+            if self.on_silent is not None:
+                self.on_silent()
+        if msg.mission_type != MISSION_TYPE_MISSION:
+            self._ack(msg, UNSUPPORTED, msg.mission_type)
+            return
+        item = self._item_fields(msg)
+        if item is None:
+            return
+        if not self.receiving:
+            if self.last_upload == (sender, msg.seq):
+                self.log("repeat of the last item %d: MISSION_ACK %d again"
+                         % (msg.seq, self.opt.dup_last_ack))
+                self._ack(msg, self.opt.dup_last_ack)
+            else:
+                self.log("item %d with no upload in progress: MISSION_ACK ERROR" % msg.seq)
+                self._ack(msg, ERROR)
+            return
+        if msg.seq != self.request_i:
+            self.log("item %d while asking for %d: MISSION_ACK INVALID_SEQUENCE"
+                     % (msg.seq, self.request_i))
+            self._ack(msg, INVALID_SEQUENCE)
+            return
+        if sender != self.dest:
+            self._ack(msg, DENIED)
+            return
+        result = self.opt.nacks.get(msg.seq)
+        if result is not None:
+            self.log("item %d: injected MISSION_ACK %d, upload ends" % (msg.seq, result))
+        else:
+            result = ms.check_item(item)
+            if result == ACCEPTED:
+                result = self.store.put(item)
+            if result != ACCEPTED:
+                self.log("item %d refused: MISSION_ACK %d, upload ends" % (msg.seq, result))
+        if result != ACCEPTED:
+            self.receiving = False
+            self._ack(msg, result)
+            return
+        self.last_receive = now
+        self.request_i += 1
+        if self.request_i > self.request_last:
+            self.receiving = False
+            self.last_upload = (sender, msg.seq)
+            self.log("upload complete: %d items, MISSION_ACK ACCEPTED" % len(self.store))
+            self._statustext(SEVERITY_INFO, "Flight plan received")
+            self._ack(msg, ACCEPTED)
+            return
+        self._send_request(now)
+
+    def _item_fields(self, msg):
+        """MISSION_ITEM_INT fields of an item; converts a float MISSION_ITEM as ArduPilot does."""
+        item = {k: getattr(msg, k) for k in ("seq", "frame", "command", "current", "autocontinue",
+                                              "param1", "param2", "param3", "param4", "z")}
+        if msg.get_type() == "MISSION_ITEM":
+            result, x, y = ms.mission_item_to_int(msg.x, msg.y, msg.command)
+            if result != ACCEPTED:
+                self.log("MISSION_ITEM %d has an invalid position: MISSION_ACK %d" % (msg.seq, result))
+                self._ack(msg, result)
+                return None
+            item["x"], item["y"] = x, y
+        else:
+            item["x"], item["y"] = msg.x, msg.y
+        return item
+
+    def _send_request(self, now):
+        self.last_request = now
+        seq, (sysid, compid) = self.request_i, self.dest
+        if self.opt.legacy_requests:
+            msg = self.mav.mission_request_encode(sysid, compid, seq, MISSION_TYPE_MISSION)
+        else:
+            msg = self.mav.mission_request_int_encode(sysid, compid, seq, MISSION_TYPE_MISSION)
+        self._impostor_request(msg)
+        self.out.send(msg)
+
+    # -- download and clear -------------------------------------------------------------------
+
+    def _on_request_list(self, msg, now):
+        if msg.mission_type != MISSION_TYPE_MISSION:
+            self._ack(msg, UNSUPPORTED, msg.mission_type)
+            return
+        if self.receiving:
+            self._ack(msg, DENIED)
+            return
+        count = len(self.store) if self.opt.hostile_count is None else self.opt.hostile_count
+        self.log("MISSION_REQUEST_LIST: MISSION_COUNT %d" % count)
+        sysid, compid = self._sender(msg)
+        reply = self.mav.mission_count_encode(sysid, compid, count, MISSION_TYPE_MISSION)
+        if self.opt.other_sysid:
+            self.out.send(self.mav.mission_count_encode(sysid, compid, count + 3, 0), "other")
+        self.out.send(reply)
+
+    def _on_request(self, msg, now):
+        legacy = msg.get_type() == "MISSION_REQUEST"
+        if msg.mission_type != MISSION_TYPE_MISSION:
+            self._ack(msg, UNSUPPORTED, msg.mission_type)
+            return
+        # ArduPilot refuses MISSION_REQUEST_INT during an upload, but not MISSION_REQUEST.
+        if self.receiving and not legacy:
+            self._ack(msg, DENIED)
+            return
+        seq = msg.seq
+        if seq != 0 and seq >= len(self.store):
+            if self.opt.hostile_count is not None and seq < self.opt.hostile_count:
+                item = self._fabricated_item(seq)
+            else:
+                self.log("request for item %d of %d: MISSION_COUNT and MISSION_ACK ERROR"
+                         % (seq, len(self.store)))
+                sysid, compid = self._sender(msg)
+                self.out.send(self.mav.mission_count_encode(sysid, compid, len(self.store), 0))
+                self._ack(msg, ERROR)
+                return
+        else:
+            item = self.store.readback(seq)
+        self._send_item(msg, item, legacy)
+
+    def _send_item(self, request, item, legacy):
+        sysid, compid = self._sender(request)
+        item = dict(item)
+        if self.opt.bad_seq:
+            item["seq"] = request.seq + 1
+        if self.opt.wrong_mission_type:
+            item["mission_type"] = 1
+        self.log("request %d: sending item seq %d command %d%s"
+                 % (request.seq, item["seq"], item["command"],
+                    " as MISSION_ITEM" if legacy or self.opt.nan_items else ""))
+        if self.opt.other_sysid:
+            fake = dict(item, x=item["x"] + 1000000, y=item["y"] - 1000000, z=item["z"] + 100.0)
+            self.out.send(self._item_msg(sysid, compid, fake, legacy), "other")
+        self.out.send(self._item_msg(sysid, compid, item, legacy))
+
+    def _item_msg(self, sysid, compid, item, legacy):
+        p = (item["param1"], item["param2"], item["param3"], item["param4"])
+        head = (sysid, compid, item["seq"], item["frame"], item["command"], item["current"],
+                item["autocontinue"]) + p
+        if self.opt.nan_items:
+            nan = float("nan")
+            return self.mav.mission_item_encode(*head, nan, nan, nan, item["mission_type"])
+        if legacy:
+            x, y = ms.int_to_mission_item_xy(item["x"], item["y"], item["command"])
+            return self.mav.mission_item_encode(*head, x, y, item["z"], item["mission_type"])
+        return self.mav.mission_item_int_encode(*head, item["x"], item["y"], item["z"],
+                                                item["mission_type"])
+
+    def _fabricated_item(self, seq):
+        """An item the hostile vehicle invents for a seq beyond its real mission."""
+        base = self.store.readback(0)
+        return dict(base, seq=seq, frame=3, command=16, x=base["x"] + 1000 * seq,
+                    y=base["y"] + 1000 * seq, z=ms.f32(20.0 + seq % 100))
+
+    def _on_clear(self, msg, now):
+        if msg.mission_type != MISSION_TYPE_MISSION:
+            self._ack(msg, UNSUPPORTED, msg.mission_type)
+            return
+        if self.receiving:
+            self._ack(msg, ERROR)
+            return
+        self.store.clear()
+        self.last_upload = None
+        self.log("MISSION_CLEAR_ALL: mission emptied")
+        self._ack(msg, ACCEPTED)
+
+    def _on_gcs_ack(self, msg, now):
+        self.log("GCS MISSION_ACK type %d" % msg.type)
+
+    # -- helpers ------------------------------------------------------------------------------
+
+    def _for_us(self, msg):
+        ts = getattr(msg, "target_system", None)
+        if ts is None:
+            return True
+        if ts not in (0, self.opt.sysid):
+            return False
+        tc = getattr(msg, "target_component", 0)
+        return tc in (0, self.opt.compid)
+
+    @staticmethod
+    def _sender(msg):
+        return (msg.get_srcSystem(), msg.get_srcComponent())
+
+    def _ack(self, msg, result, mission_type=MISSION_TYPE_MISSION):
+        self._ack_to(self._sender(msg), result, mission_type)
+
+    def _ack_to(self, dest, result, mission_type=MISSION_TYPE_MISSION):
+        if self.opt.other_sysid:
+            fake = ERROR if result == ACCEPTED else ACCEPTED
+            self.out.send(self.mav.mission_ack_encode(dest[0], dest[1], fake, mission_type),
+                          "other")
+        self.out.send(self.mav.mission_ack_encode(dest[0], dest[1], result, mission_type))
+
+    def _impostor_request(self, msg):
+        if not self.opt.other_sysid:
+            return
+        sysid, compid = self.dest
+        fake_seq = self.request_i + 1
+        if self.opt.legacy_requests:
+            fake = self.mav.mission_request_encode(sysid, compid, fake_seq, 0)
+        else:
+            fake = self.mav.mission_request_int_encode(sysid, compid, fake_seq, 0)
+        self.out.send(fake, "other")
+
+    def _statustext(self, severity, text):
+        self.out.send(self.mav.statustext_encode(severity, text.encode()))

@@ -1,0 +1,642 @@
+#!/usr/bin/env python3
+"""A mock ArduPilot vehicle for the MAVLink mission protocol, with faults on demand.
+
+It speaks MAVLink 2 (ardupilotmega dialect) over one transport, sends HEARTBEAT at 1 Hz as an
+ArduCopter quadrotor, and serves mission upload, download and clear the way ArduPilot does (see
+mission_server.py and mission_store.py).  Faults (drop, duplicate, delay, reorder, NACK, capacity,
+silence, signing) and hostile behaviours (absurd counts, wrong seqs, wrong mission types, NaN
+items, an impostor system, floods, garbage bytes) are injected per packet from a seeded random
+stream.  As soon as it listens it prints exactly one line, ``READY <transport> 127.0.0.1:<port>``,
+on stdout.  Run with ``--help`` for the flags; sitl/README.md describes them all.
+"""
+
+import argparse
+import hashlib
+import heapq
+import itertools
+import os
+import select
+import signal
+import socket
+import sys
+import time
+
+os.environ["MAVLINK20"] = "1"  # before pymavlink is imported: MAVLink 2 framing
+os.environ["MAVLINK_DIALECT"] = "ardupilotmega"
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
+
+import faults  # noqa: E402
+import mission_server  # noqa: E402
+import mission_store  # noqa: E402
+
+HEARTBEAT_PERIOD_S = 1.0
+SIGNING_EPOCH = 1420070400  # MAVLink signing timestamps count 10 us units from 2015-01-01
+IMPOSTOR_SYSID = 2
+LOOPBACK = "127.0.0.1"
+
+
+class Log:
+    """Stderr log with seconds since start, active with ``--verbose``."""
+
+    def __init__(self, verbose):
+        self.verbose = verbose
+        self.t0 = time.monotonic()
+
+    def __call__(self, text):
+        if self.verbose:
+            sys.stderr.write("[mock %7.3f] %s\n" % (time.monotonic() - self.t0, text))
+            sys.stderr.flush()
+
+
+class Timers:
+    """A small timer queue for the single-threaded event loop."""
+
+    def __init__(self):
+        self.heap = []
+        self.counter = itertools.count()
+
+    def at(self, when, fn):
+        """Run ``fn()`` at monotonic time ``when``."""
+        heapq.heappush(self.heap, (when, next(self.counter), fn))
+
+    def next_due(self):
+        """Monotonic time of the earliest timer, or None."""
+        return self.heap[0][0] if self.heap else None
+
+    def run_due(self, now):
+        """Run every timer due by ``now`` (timers added meanwhile wait for the next call)."""
+        due = []
+        while self.heap and self.heap[0][0] <= now:
+            due.append(heapq.heappop(self.heap)[2])
+        for fn in due:
+            fn()
+
+
+# -- transports ---------------------------------------------------------------------------------
+
+
+def free_udp_port():
+    """A UDP port on 127.0.0.1 that was free a moment ago (for ``--udp-send 0``)."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind((LOOPBACK, 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+class UdpListen:
+    """``--udp PORT``: listen on 127.0.0.1:PORT, answer whoever sent the latest good packet."""
+
+    name = "udp"
+
+    def __init__(self, port):
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind((LOOPBACK, port))
+        self.port = self.sock.getsockname()[1]
+        self.peer = None
+        self.pending_peer = None
+
+    def fds(self):
+        return [self.sock]
+
+    def readable(self, sock):
+        """Read one datagram: returns its bytes (possibly empty) and remembers its sender."""
+        try:
+            data, addr = self.sock.recvfrom(65536)
+        except (ConnectionRefusedError, BlockingIOError):
+            return b""
+        self.pending_peer = addr
+        return data
+
+    def accept_peer(self):
+        """The datagram just read held a good MAVLink message: reply to its sender from now on.
+
+        Returns True when that sender is new (so the vehicle can greet it with a heartbeat).
+        """
+        new = self.pending_peer is not None and self.pending_peer != self.peer
+        if new:
+            self.peer = self.pending_peer
+        return new
+
+    def has_peer(self):
+        return self.peer is not None
+
+    def write(self, data):
+        if self.peer is not None:
+            try:
+                self.sock.sendto(data, self.peer)
+            except OSError:
+                pass  # the client went away; keep serving whoever comes next
+
+    def close(self):
+        self.sock.close()
+
+
+class UdpSend(UdpListen):
+    """``--udp-send PORT``: send to 127.0.0.1:PORT from an ephemeral port, as SITL does to 14550."""
+
+    name = "udp-send"
+
+    def __init__(self, port):
+        self.port = port if port else free_udp_port()
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind((LOOPBACK, 0))
+        self.peer = (LOOPBACK, self.port)
+        self.pending_peer = None
+
+    def accept_peer(self):
+        return False  # the destination is fixed
+
+
+class TcpListen:
+    """``--tcp PORT``: listen on 127.0.0.1:PORT and serve one client at a time, as SITL does."""
+
+    name = "tcp"
+
+    def __init__(self, port, on_new_client):
+        self.server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.server.bind((LOOPBACK, port))
+        self.server.listen(4)
+        self.port = self.server.getsockname()[1]
+        self.client = None
+        self.on_new_client = on_new_client
+
+    def fds(self):
+        # While a client is connected, others wait in the backlog and hear nothing.
+        return [self.client] if self.client is not None else [self.server]
+
+    def readable(self, sock):
+        if sock is self.server:
+            self.client, _ = self.server.accept()
+            self.client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            self.on_new_client()
+            return b""
+        try:
+            data = self.client.recv(65536)
+        except OSError:
+            data = b""
+        if not data:
+            self.client.close()
+            self.client = None
+        return data
+
+    def accept_peer(self):
+        return False  # a new client is greeted on accept
+
+    def has_peer(self):
+        return self.client is not None
+
+    def write(self, data):
+        if self.client is None:
+            return
+        try:
+            self.client.sendall(data)
+        except OSError:
+            self.client.close()
+            self.client = None
+
+    def close(self):
+        if self.client is not None:
+            self.client.close()
+        self.server.close()
+
+
+# -- the link: encoding, signing, faults --------------------------------------------------------
+
+
+def new_mav(sysid, compid, key, sign):
+    """A pymavlink MAVLink object; with ``key`` it signs (``sign``) or checks signatures."""
+    mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
+    mav.robust_parsing = True
+    if key is not None:
+        mav.signing.secret_key = key
+        mav.signing.sign_outgoing = sign
+        mav.signing.allow_unsigned_callback = None  # unsigned packets are rejected
+        mav.signing.timestamp = signing_now()
+    return mav
+
+
+def signing_now():
+    """The current MAVLink signing timestamp (10 us units since 2015-01-01)."""
+    return int((max(time.time(), SIGNING_EPOCH) - SIGNING_EPOCH) * 1e5)
+
+
+class Link:
+    """Moves messages between the mission server and the transport, applying the faults."""
+
+    def __init__(self, args, transport, timers, log):
+        self.args = args
+        self.transport = transport
+        self.timers = timers
+        self.log = log
+        self.key = (hashlib.sha256(args.require_signing.encode("utf-8")).digest()
+                    if args.require_signing is not None else None)
+        self.encoders = {
+            "main": new_mav(args.sysid, args.compid, self.key, True),
+            "other": new_mav(IMPOSTOR_SYSID, args.compid, self.key, True),
+        }
+        self.reset_parser()
+        fault_args = dict(drop=args.drop, dup=args.dup, delay_ms=args.delay_ms,
+                          jitter_ms=args.jitter_ms, reorder=args.reorder)
+        self.faults_out = (faults.PacketFaults(faults.stream(args.seed, "out"), **fault_args)
+                           if args.fault_dir in ("out", "both") else None)
+        self.faults_in = (faults.PacketFaults(faults.stream(args.seed, "in"), **fault_args)
+                          if args.fault_dir in ("in", "both") else None)
+        self.garbage = faults.Garbage(faults.stream(args.seed, "garbage"), args.garbage)
+        self.silent = False
+        self.held_out = None
+        self.held_in = None
+        self.handler = None
+        self.on_new_peer = None
+
+    def reset_parser(self):
+        """Fresh parse state (a new TCP client starts a new byte stream)."""
+        self.parser = new_mav(0, 0, self.key, False)
+
+    def go_silent(self):
+        """Stop sending anything, heartbeats included, for good (``--silent-after``)."""
+        if not self.silent:
+            self.log("going silent (--silent-after %d reached)" % self.args.silent_after)
+        self.silent = True
+
+    # -- outgoing
+
+    def send(self, msg, source="main"):
+        """Queue ``msg`` from the vehicle (or the impostor) through the outgoing faults."""
+        if self.silent or not self.transport.has_peer():
+            return
+        encoder = self.encoders[source]
+        if self.key is not None:
+            encoder.signing.timestamp = max(encoder.signing.timestamp, signing_now())
+        packet = msg.pack(encoder)
+        encoder.seq = (encoder.seq + 1) % 256
+        kind = msg.get_type()
+        if kind.startswith("MISSION_") and self.faults_out is not None:
+            copies = self.faults_out.decide()
+        elif kind == "HEARTBEAT" and self.args.drop_heartbeats and self.faults_out is not None:
+            copies = [] if self.faults_out.drops() else [(0.0, False)]
+        else:
+            copies = [(0.0, False)]
+        if kind.startswith("MISSION_"):
+            self.log("-> %s%s%s" % ("[sysid %d] " % IMPOSTOR_SYSID if source == "other" else "",
+                                    msg, self._fate(copies)))
+        for delay, hold in copies:
+            if delay > 0:
+                self.timers.at(time.monotonic() + delay,
+                               lambda p=packet, h=hold: self._transmit(p, h))
+            else:
+                self._transmit(packet, hold)
+
+    @staticmethod
+    def _fate(copies):
+        if not copies:
+            return "  [dropped]"
+        notes = []
+        if len(copies) > 1:
+            notes.append("duplicated")
+        if copies[0][1]:
+            notes.append("held for reorder")
+        if copies[0][0] > 0:
+            notes.append("delayed %.0f ms" % (copies[0][0] * 1000))
+        return "  [%s]" % ", ".join(notes) if notes else ""
+
+    def _transmit(self, packet, hold):
+        if self.silent:
+            return
+        if hold:
+            if self.held_out is not None:
+                self._write(self.held_out)
+            self.held_out = packet
+            return
+        self._write(packet)
+        if self.held_out is not None:
+            held, self.held_out = self.held_out, None
+            self._write(held)
+
+    def _write(self, packet):
+        noise = self.garbage.before(packet)
+        if noise is not None:
+            self.transport.write(noise)
+        self.transport.write(packet)
+
+    # -- incoming
+
+    def receive(self, data):
+        """Parse bytes from the transport and deliver good messages through the incoming faults."""
+        if not data:
+            return
+        good = 0
+        for msg in self.parser.parse_buffer(data) or []:
+            if msg.get_type() == "BAD_DATA":
+                self.log("<- bad data (%s)" % getattr(msg, "reason", "?"))
+                continue
+            good += 1
+            self._deliver(msg)
+        if good and self.transport.accept_peer() and self.on_new_peer is not None:
+            self.on_new_peer()
+
+    def _deliver(self, msg):
+        kind = msg.get_type()
+        if not kind.startswith("MISSION_") or self.faults_in is None:
+            copies = [(0.0, False)]
+        else:
+            copies = self.faults_in.decide()
+        if kind.startswith("MISSION_"):
+            self.log("<- %s from %d/%d%s" % (msg, msg.get_srcSystem(), msg.get_srcComponent(),
+                                              self._fate(copies)))
+        for delay, hold in copies:
+            if delay > 0:
+                self.timers.at(time.monotonic() + delay, lambda m=msg, h=hold: self._process(m, h))
+            else:
+                self._process(msg, hold)
+
+    def _process(self, msg, hold):
+        if hold:
+            if self.held_in is not None:
+                self.handler(self.held_in)
+            self.held_in = msg
+            return
+        self.handler(msg)
+        if self.held_in is not None:
+            held, self.held_in = self.held_in, None
+            self.handler(held)
+
+
+# -- the vehicle ----------------------------------------------------------------------------------
+
+
+class Vehicle:
+    """Ties transport, link, mission server, heartbeats and floods into one event loop."""
+
+    HEARTBEAT = dict(type=mavlink.MAV_TYPE_QUADROTOR, autopilot=mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                     base_mode=(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+                                | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
+                                | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED),
+                     custom_mode=0, system_status=mavlink.MAV_STATE_STANDBY, mavlink_version=3)
+
+    def __init__(self, args):
+        self.args = args
+        self.log = Log(args.verbose)
+        self.timers = Timers()
+        self.running = True
+        self.t0 = time.monotonic()
+        if args.udp is not None:
+            self.transport = UdpListen(args.udp)
+        elif args.udp_send is not None:
+            self.transport = UdpSend(args.udp_send)
+        else:
+            self.transport = TcpListen(args.tcp, self._new_client)
+        self.link = Link(args, self.transport, self.timers, self.log)
+        self.store = mission_store.MissionStore(args.home, args.store, args.lossy_params)
+        if args.preload:
+            self.store.load(args.preload)
+        else:
+            self.store.save()
+        options = mission_server.Options(
+            sysid=args.sysid, compid=args.compid, legacy_requests=args.legacy_requests,
+            request_timeout_s=args.request_timeout_ms / 1000.0,
+            upload_timeout_s=args.upload_timeout_ms / 1000.0, capacity=args.capacity,
+            nacks=dict((seq, code) for code, seq in args.nack), dup_last_ack=args.dup_last_ack,
+            silent_after=args.silent_after, hostile_count=args.hostile_count,
+            bad_seq=args.bad_seq, wrong_mission_type=args.wrong_mission_type,
+            nan_items=args.nan_items, other_sysid=args.other_sysid)
+        self.server = mission_server.MissionServer(self.link.encoders["main"], self.store,
+                                                   self.link, options, self.log,
+                                                   on_silent=self.link.go_silent)
+        self.link.handler = lambda msg: self.server.handle(msg, time.monotonic())
+        self.link.on_new_peer = self._send_heartbeats  # greet a new UDP client at once
+        self.flood_index = 0
+        self.timers.at(time.monotonic(), self._heartbeat)
+        if args.flood:
+            self.timers.at(time.monotonic() + 1.0 / args.flood, self._flood)
+
+    def _new_client(self):
+        self.log("TCP client connected")
+        self.link.reset_parser()
+        self._send_heartbeats()
+
+    def _heartbeat(self):
+        self._send_heartbeats()
+        self.timers.at(time.monotonic() + HEARTBEAT_PERIOD_S, self._heartbeat)
+
+    def _send_heartbeats(self):
+        mav = self.link.encoders["main"]
+        self.link.send(mav.heartbeat_encode(**self.HEARTBEAT))
+        if self.args.other_sysid:
+            self.link.send(mav.heartbeat_encode(**self.HEARTBEAT), "other")
+
+    def _flood(self):
+        """Send one unrelated message; ``--flood N`` schedules N a second."""
+        mav = self.link.encoders["main"]
+        ms = int((time.monotonic() - self.t0) * 1000) & 0xFFFFFFFF
+        k = self.flood_index
+        self.flood_index += 1
+        kind = k % 4
+        if kind == 0:
+            msg = mav.attitude_encode(ms, 0.01 * (k % 50), -0.02, 1.5, 0.0, 0.0, 0.0)
+        elif kind == 1:
+            msg = mav.sys_status_encode(0, 0, 0, 250, 12600, 1000, 87, 0, 0, 0, 0, 0, 0)
+        elif kind == 2:
+            msg = mav.statustext_encode(mavlink.MAV_SEVERITY_INFO, b"mock flood %d" % k)
+        else:
+            msg = mav.global_position_int_encode(ms, 0, 0, 0, 0, 0, 0, 0, 0)
+        self.link.send(msg)
+        self.timers.at(time.monotonic() + 1.0 / self.args.flood, self._flood)
+
+    def stop(self, *_):
+        """Signal handler: leave the loop and exit cleanly."""
+        self.running = False
+
+    def run(self):
+        """Announce READY, then serve until a signal, or stdin closing with --exit-on-stdin-eof."""
+        sys.stdout.write("READY %s %s:%d\n" % (self.transport.name, LOOPBACK, self.transport.port))
+        sys.stdout.flush()
+        self.log("vehicle %d/%d, home %s, %d stored items"
+                 % (self.args.sysid, self.args.compid, self.args.home, len(self.store)))
+        stdin = sys.stdin.fileno() if self.args.exit_on_stdin_eof else None
+        while self.running:
+            now = time.monotonic()
+            due = self.timers.next_due()
+            timeout = 0.05 if due is None else min(0.05, max(0.0, due - now))
+            fds = list(self.transport.fds()) + ([stdin] if stdin is not None else [])
+            try:
+                readable, _, _ = select.select(fds, [], [], timeout)
+            except InterruptedError:
+                continue
+            for fd in readable:
+                if fd == stdin:
+                    if not os.read(stdin, 4096):
+                        self.log("stdin closed: exiting")
+                        self.running = False
+                    continue
+                self.link.receive(self.transport.readable(fd))
+            now = time.monotonic()
+            self.timers.run_due(now)
+            self.server.tick(now)
+        self.transport.close()
+
+
+# -- command line ---------------------------------------------------------------------------------
+
+RESULT_NAMES = {e.name: v for v, e in mavlink.enums["MAV_MISSION_RESULT"].items()
+                if e.name != "MAV_MISSION_RESULT_ENUM_END"}
+
+
+def mission_result(text):
+    """A MAV_MISSION_RESULT given as a number or a name (with or without MAV_MISSION_)."""
+    text = text.strip()
+    if text.isdigit():
+        value = int(text)
+        if value not in RESULT_NAMES.values():
+            raise argparse.ArgumentTypeError("%s is not a MAV_MISSION_RESULT (0..15)" % text)
+        return value
+    name = text.upper()
+    if not name.startswith("MAV_MISSION_"):
+        name = "MAV_MISSION_" + name
+    if name not in RESULT_NAMES:
+        raise argparse.ArgumentTypeError(
+            "unknown MAV_MISSION_RESULT %r; use a number or one of %s"
+            % (text, ", ".join(sorted(RESULT_NAMES))))
+    return RESULT_NAMES[name]
+
+
+def nack_rule(text):
+    """``CODE@SEQ`` -> (code, seq)."""
+    code, sep, seq = text.rpartition("@")
+    if not sep or not seq.strip().isdigit():
+        raise argparse.ArgumentTypeError("--nack wants CODE@SEQ, e.g. MAV_MISSION_NO_SPACE@3, got %r"
+                                         % text)
+    return mission_result(code), int(seq)
+
+
+def probability(text):
+    value = float(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError("a probability must be within 0..1, got %s" % text)
+    return value
+
+
+def port(text):
+    value = int(text)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError("a port must be within 0..65535 (0: pick a free one), got %s"
+                                         % text)
+    return value
+
+
+def non_negative(text):
+    value = float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError("must not be negative, got %s" % text)
+    return value
+
+
+def count(text):
+    value = int(text)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError("must be within 0..65535, got %s" % text)
+    return value
+
+
+def home(text):
+    parts = text.split(",")
+    try:
+        lat, lon, alt = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError("--home wants LAT,LON,ALT in degrees and metres AMSL, got %r"
+                                         % text) from None
+    if not (abs(lat) <= 90 and abs(lon) <= 180):
+        raise argparse.ArgumentTypeError("--home latitude/longitude out of range: %r" % text)
+    return (lat, lon, alt)
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    t = p.add_mutually_exclusive_group(required=True)
+    t.add_argument("--udp", type=port, metavar="PORT",
+                   help="listen on 127.0.0.1:PORT, reply to the latest sender (client: udpout)")
+    t.add_argument("--udp-send", type=port, metavar="PORT",
+                   help="send to 127.0.0.1:PORT like SITL to 14550 (client: udpin)")
+    t.add_argument("--tcp", type=port, metavar="PORT",
+                   help="listen on 127.0.0.1:PORT, one client at a time (client: tcpout)")
+    v = p.add_argument_group("vehicle")
+    v.add_argument("--sysid", type=int, default=1)
+    v.add_argument("--compid", type=int, default=1)
+    v.add_argument("--home", type=home, default=(0.0, 0.0, 0.0), metavar="LAT,LON,ALT",
+                   help="home that item 0 reads back as (0,0,0: SITL before home is set)")
+    v.add_argument("--store", metavar="FILE", help="write the mission as JSON after every change")
+    v.add_argument("--preload", metavar="FILE", help="start with this JSON mission")
+    v.add_argument("--legacy-requests", action="store_true",
+                   help="ask for items with MISSION_REQUEST instead of MISSION_REQUEST_INT")
+    v.add_argument("--request-timeout-ms", type=non_negative, default=1000.0,
+                   help="re-ask the current item after this long (ArduPilot: 1000)")
+    v.add_argument("--upload-timeout-ms", type=non_negative, default=8000.0,
+                   help="cancel an upload when no item came for this long (ArduPilot: 8000)")
+    v.add_argument("--dup-last-ack", type=mission_result, default=0, metavar="CODE",
+                   help="answer to a repeat of the last item after the upload ended "
+                        "(real ArduPilot: MAV_MISSION_ERROR)")
+    v.add_argument("--lossy-params", action="store_true",
+                   help="keep only the params ArduCopter stores for common commands")
+    f = p.add_argument_group("faults")
+    f.add_argument("--fault-dir", choices=("in", "out", "both"), default="both")
+    f.add_argument("--drop", type=probability, default=0.0, metavar="P")
+    f.add_argument("--dup", type=probability, default=0.0, metavar="P")
+    f.add_argument("--delay-ms", type=non_negative, default=0.0, metavar="N")
+    f.add_argument("--jitter-ms", type=non_negative, default=0.0, metavar="N")
+    f.add_argument("--reorder", type=probability, default=0.0, metavar="P")
+    f.add_argument("--drop-heartbeats", action="store_true", help="let --drop hit heartbeats too")
+    f.add_argument("--nack", type=nack_rule, action="append", default=[], metavar="CODE@SEQ",
+                   help="answer item SEQ with MISSION_ACK(CODE) and end the upload (repeatable)")
+    f.add_argument("--capacity", type=count, metavar="N",
+                   help="MISSION_COUNT above N gets MISSION_ACK(NO_SPACE)")
+    f.add_argument("--silent-after", type=count, metavar="N",
+                   help="send nothing at all once N mission items were received")
+    f.add_argument("--require-signing", metavar="PASSPHRASE",
+                   help="MAVLink 2 signing, key SHA-256(PASSPHRASE); unsigned input is dropped")
+    f.add_argument("--seed", default="0", metavar="S", help="seed of every random decision")
+    h = p.add_argument_group("hostile vehicle")
+    h.add_argument("--hostile-count", type=count, metavar="N",
+                   help="answer MISSION_REQUEST_LIST with MISSION_COUNT N")
+    h.add_argument("--bad-seq", action="store_true",
+                   help="download: answer request k with the item numbered k+1")
+    h.add_argument("--wrong-mission-type", action="store_true",
+                   help="download: items carry mission_type 1")
+    h.add_argument("--nan-items", action="store_true",
+                   help="download: MISSION_ITEM with NaN x, y, z")
+    h.add_argument("--other-sysid", action="store_true",
+                   help="sysid 2 also sends heartbeats and misleading mission traffic")
+    h.add_argument("--flood", type=non_negative, default=0.0, metavar="N",
+                   help="N unrelated messages a second")
+    h.add_argument("--garbage", type=probability, default=0.0, metavar="P",
+                   help="random bytes or cut frames before an outgoing packet")
+    p.add_argument("--verbose", action="store_true", help="log every mission message to stderr")
+    p.add_argument("--exit-on-stdin-eof", action="store_true", help="exit when stdin closes")
+    args = p.parse_args(argv)
+    for flag in ("sysid", "compid"):
+        if not 1 <= getattr(args, flag) <= 255:
+            p.error("--%s must be within 1..255" % flag)
+    return args
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        vehicle = Vehicle(args)
+    except ValueError as e:
+        sys.stderr.write("mock_vehicle: %s\n" % e)
+        return 2
+    except OSError as e:
+        sys.stderr.write("mock_vehicle: cannot open the transport: %s\n" % e)
+        return 1
+    signal.signal(signal.SIGTERM, vehicle.stop)
+    signal.signal(signal.SIGINT, vehicle.stop)
+    vehicle.run()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
