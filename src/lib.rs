@@ -6,6 +6,7 @@
 //! Only [`link`] does network I/O; only [`formats`] and the binary touch files.
 
 pub mod geo;
+pub mod link;
 pub mod mission;
 pub mod risk;
 pub mod spec;

@@ -1,0 +1,157 @@
+//! Clearing the vehicle's mission as a state machine: MISSION_CLEAR_ALL, resent until the
+//! vehicle's MISSION_ACK arrives.
+
+use std::time::Instant;
+
+use mavlink::dialects::common::{MavMessage, MavMissionResult};
+
+use super::error::{LinkError, Operation};
+use super::machine::{Action, Retry, Timing, Transfer};
+use super::wire::{self, Address, MISSION};
+
+/// The clear state machine.
+#[derive(Debug)]
+pub struct Clear {
+    target: Address,
+    retry: Retry,
+    done: bool,
+    sends: u32,
+}
+
+impl Clear {
+    /// A clear of `target`'s mission (fence and rally points are left alone).
+    pub fn new(target: Address, timing: Timing) -> Clear {
+        Clear {
+            target,
+            retry: Retry::new(timing),
+            done: false,
+            sends: 0,
+        }
+    }
+
+    /// How many times MISSION_CLEAR_ALL went out.
+    pub fn sends(&self) -> u32 {
+        self.sends
+    }
+
+    fn send(&mut self) -> Action<()> {
+        self.sends += 1;
+        Action::Send(wire::clear_all(self.target))
+    }
+
+    fn finish(&mut self, result: Result<(), LinkError>) -> Vec<Action<()>> {
+        self.done = true;
+        self.retry.stop();
+        vec![Action::Done(result)]
+    }
+}
+
+impl Transfer for Clear {
+    type Output = ();
+
+    fn operation(&self) -> Operation {
+        Operation::Clear
+    }
+
+    fn start(&mut self, now: Instant) -> Vec<Action<()>> {
+        self.done = false;
+        self.retry.arm(now);
+        vec![self.send()]
+    }
+
+    fn on_message(&mut self, msg: &MavMessage, _now: Instant) -> Vec<Action<()>> {
+        let MavMessage::MISSION_ACK(a) = msg else {
+            return Vec::new();
+        };
+        if self.done || a.mission_type != MISSION {
+            return Vec::new();
+        }
+        match a.mavtype {
+            MavMissionResult::MAV_MISSION_ACCEPTED => self.finish(Ok(())),
+            // Left over from an upload that crossed a lost request; not an answer to the clear.
+            MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => Vec::new(),
+            result => self.finish(Err(LinkError::Rejected {
+                operation: Operation::Clear,
+                seq: None,
+                result,
+            })),
+        }
+    }
+
+    fn on_tick(&mut self, now: Instant) -> Vec<Action<()>> {
+        if self.done || !self.retry.expired(now) {
+            return Vec::new();
+        }
+        if self.retry.retry(now) {
+            vec![self.send()]
+        } else {
+            let e = self.retry.timeout_error(
+                Operation::Clear,
+                "MISSION_ACK after MISSION_CLEAR_ALL".to_string(),
+            );
+            self.finish(Err(e))
+        }
+    }
+
+    fn deadline(&self) -> Option<Instant> {
+        if self.done {
+            None
+        } else {
+            self.retry.deadline()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::link::testkit::*;
+    use mavlink::dialects::common::{MavMissionResult as R, MavMissionType};
+
+    fn clears(actions: &[Action<()>]) -> usize {
+        sent(actions)
+            .into_iter()
+            .filter(|m| matches!(m, MavMessage::MISSION_CLEAR_ALL(c) if c.target_system == 1 && c.mission_type == MISSION))
+            .count()
+    }
+
+    #[test]
+    fn clear_is_resent_until_acked() {
+        let clock = Clock::new();
+        let mut c = Clear::new(VEHICLE, timing());
+        assert_eq!(clears(&c.start(clock.at(0))), 1);
+        assert_eq!(clears(&c.on_tick(clock.at(100))), 1);
+        // A fence ACK or an INVALID_SEQUENCE is not the answer.
+        let fence = ack_of(R::MAV_MISSION_ACCEPTED, MavMissionType::MAV_MISSION_TYPE_FENCE);
+        assert!(c.on_message(&fence, clock.at(120)).is_empty());
+        assert!(c.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(121)).is_empty());
+        assert!(done(c.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(150)))
+            .unwrap()
+            .is_ok());
+        assert_eq!(c.sends(), 2);
+        assert!(c.deadline().is_none());
+    }
+
+    #[test]
+    fn refused_clear_names_the_result() {
+        let clock = Clock::new();
+        let mut c = Clear::new(VEHICLE, timing());
+        c.start(clock.at(0));
+        let err = done(c.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(5)))
+            .unwrap()
+            .unwrap_err();
+        assert!(err.to_string().contains("MAV_MISSION_DENIED"), "{err}");
+    }
+
+    #[test]
+    fn silent_vehicle_fails_after_retries_plus_one_timeouts() {
+        let clock = Clock::new();
+        let mut c = Clear::new(VEHICLE, timing());
+        c.start(clock.at(0));
+        let (t, r) = (1..1000)
+            .find_map(|t| done(c.on_tick(clock.at(t))).map(|r| (t, r)))
+            .unwrap();
+        assert_eq!((t, c.sends()), (400, 4));
+        assert!(matches!(r, Err(LinkError::Timeout { .. })));
+    }
+}

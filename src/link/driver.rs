@@ -1,0 +1,342 @@
+//! The tokio driver: it moves bytes between the `mavlink` crate's connection and a
+//! [`Transfer`] state machine, and does nothing else of the protocol.
+//!
+//! It sends our HEARTBEAT as a ground station at 1 Hz, finds the vehicle (the first HEARTBEAT
+//! of an autopilot, unless the target is given), drops traffic from other systems and messages
+//! addressed to other systems, feeds the rest to the machine with the current time, and ticks
+//! the machine at its deadlines. A reader task receives frames so that no frame is lost to a
+//! cancelled read.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use mavlink::dialects::common::{MavAutopilot, MavMessage, MavType};
+use mavlink::{AsyncConnection, AsyncMavConnection, MavHeader, Message};
+use tokio::sync::mpsc;
+use tokio::time::Instant;
+
+use super::clear::Clear;
+use super::connection::{self, Endpoint};
+use super::download::Download;
+use super::error::{LinkError, Operation};
+use super::machine::{Action, Timing, Transfer};
+use super::progress::Progress;
+use super::upload::Upload;
+use super::wire::{self, Address};
+use super::{LinkOptions, UploadReport};
+use crate::mission::{Mission, Vehicle};
+
+/// How often our HEARTBEAT goes out.
+const HEARTBEAT_PERIOD: Duration = Duration::from_secs(1);
+
+/// Frames buffered between the reader task and the driver.
+const INBOX: usize = 1024;
+
+/// What the reader task hands over.
+enum Inbound {
+    /// A CRC-valid (and, with a key, correctly signed) frame, decoded if the dialect could.
+    Frame {
+        system: u32,
+        component: u8,
+        message_id: u32,
+        message: Result<MavMessage, String>,
+    },
+    /// The connection ended (TCP closed, serial error).
+    Closed(String),
+}
+
+/// An open link to one vehicle, ready for uploads, downloads and clears.
+///
+/// Dropping it closes the connection.
+pub struct Session {
+    conn: Arc<AsyncConnection<MavMessage>>,
+    inbox: mpsc::Receiver<Inbound>,
+    reader: tokio::task::JoinHandle<()>,
+    endpoint: Endpoint,
+    opts: LinkOptions,
+    own: MavHeader,
+    target: Address,
+    vehicle: Vehicle,
+    next_heartbeat: Instant,
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        self.reader.abort();
+    }
+}
+
+async fn read_loop(conn: Arc<AsyncConnection<MavMessage>>, tx: mpsc::Sender<Inbound>) {
+    loop {
+        let inbound = match conn.recv_raw().await {
+            Ok(raw) => Inbound::Frame {
+                system: raw.system_id(),
+                component: raw.component_id(),
+                message_id: raw.message_id(),
+                message: MavMessage::parse(raw.version(), raw.message_id(), raw.payload())
+                    .map_err(|e| e.to_string()),
+            },
+            Err(e) => Inbound::Closed(format!("the connection closed ({e})")),
+        };
+        let closed = matches!(inbound, Inbound::Closed(_));
+        if tx.send(inbound).await.is_err() || closed {
+            return;
+        }
+    }
+}
+
+impl Session {
+    /// Open `url` and find the vehicle: wait for its HEARTBEAT unless `opts.target` is given
+    /// and the transport can send first (with `udpin` nothing can be sent before the vehicle
+    /// has been heard). Waits at most `opts.connect_timeout`.
+    pub async fn connect(url: &str, opts: &LinkOptions) -> Result<Session, LinkError> {
+        let endpoint = connection::parse_url(url)?;
+        let conn = Arc::new(connection::open(&endpoint, opts.connect_timeout, opts.signing_key).await?);
+        let (tx, inbox) = mpsc::channel(INBOX);
+        let reader = tokio::spawn(read_loop(conn.clone(), tx));
+        let must_listen = opts.target.is_none() || endpoint.must_hear_first();
+        let mut session = Session {
+            conn,
+            inbox,
+            reader,
+            endpoint,
+            opts: opts.clone(),
+            own: MavHeader {
+                system_id: u32::from(opts.system_id),
+                component_id: opts.component_id,
+                sequence: 0,
+            },
+            target: opts.target.unwrap_or((0, 0)),
+            vehicle: Vehicle::default(),
+            next_heartbeat: Instant::now(),
+        };
+        session.heartbeat_if_due(Operation::Upload).await?;
+        if must_listen {
+            session.find_vehicle().await?;
+        }
+        Ok(session)
+    }
+
+    /// The vehicle's system and component id.
+    pub fn target(&self) -> Address {
+        self.target
+    }
+
+    /// The vehicle's kind, from its HEARTBEAT (copter until heard otherwise).
+    pub fn vehicle(&self) -> Vehicle {
+        self.vehicle
+    }
+
+    fn timing(&self) -> Timing {
+        Timing {
+            timeout: self.opts.timeout,
+            retries: self.opts.retries,
+        }
+    }
+
+    /// Upload `mission` (item 0 is home). The report counts retries and the time from
+    /// MISSION_COUNT to the vehicle's ACK.
+    pub async fn upload(&mut self, mission: &Mission) -> Result<UploadReport, LinkError> {
+        let machine = Upload::new(mission, self.target, self.timing())?;
+        let started = std::time::Instant::now();
+        let stats = self.run(machine, "upload").await?;
+        Ok(UploadReport {
+            items: mission.items.len(),
+            target: self.target,
+            elapsed: started.elapsed(),
+            stats,
+            verified: false,
+        })
+    }
+
+    /// Read the vehicle's mission.
+    pub async fn download(&mut self) -> Result<Mission, LinkError> {
+        let machine = Download::new(self.target, self.vehicle, self.timing(), self.opts.max_items);
+        self.run(machine, "download").await
+    }
+
+    /// Erase the vehicle's mission.
+    pub async fn clear(&mut self) -> Result<(), LinkError> {
+        let machine = Clear::new(self.target, self.timing());
+        self.run(machine, "clear").await
+    }
+
+    /// Run one transfer to its end.
+    pub async fn run<T: Transfer>(&mut self, mut machine: T, label: &'static str) -> Result<T::Output, LinkError> {
+        let operation = machine.operation();
+        // Leftovers of an earlier transfer (late duplicates) are not answers to this one.
+        while let Ok(inbound) = self.inbox.try_recv() {
+            if let Inbound::Closed(detail) = inbound {
+                return Err(LinkError::Link { operation, detail });
+            }
+        }
+        let progress = Progress::new(self.opts.progress, label);
+        let mut actions = machine.start(Instant::now().into_std());
+        loop {
+            for action in actions.drain(..) {
+                match action {
+                    Action::Send(msg) => {
+                        if let Err(detail) = self.send(&msg).await {
+                            progress.finish();
+                            return Err(machine.abort(LinkError::Link { operation, detail }));
+                        }
+                    }
+                    Action::Progress { done, total } => progress.set(done, total),
+                    Action::Done(result) => {
+                        progress.finish();
+                        return result;
+                    }
+                }
+            }
+            let deadline = machine.deadline().map(Instant::from_std);
+            let wake = deadline.map_or(self.next_heartbeat, |d| d.min(self.next_heartbeat));
+            tokio::select! {
+                biased;
+                inbound = self.inbox.recv() => match inbound {
+                    Some(Inbound::Frame { system, message_id, message, .. }) => {
+                        if system == u32::from(self.target.0) {
+                            let now = Instant::now().into_std();
+                            match message {
+                                Ok(msg) => {
+                                    if let Some(msg) = self.relevant(msg) {
+                                        actions = machine.on_message(&msg, now);
+                                    }
+                                }
+                                Err(detail) => actions = machine.on_undecodable(message_id, &detail, now),
+                            }
+                        }
+                    }
+                    Some(Inbound::Closed(detail)) => {
+                        progress.finish();
+                        return Err(machine.abort(LinkError::Link { operation, detail }));
+                    }
+                    None => {
+                        progress.finish();
+                        let detail = "the receiving task stopped".to_string();
+                        return Err(machine.abort(LinkError::Link { operation, detail }));
+                    }
+                },
+                _ = tokio::time::sleep_until(wake) => {}
+            }
+            // Checked after every wake-up, so that a flood of traffic cannot starve the timers.
+            if let Err(e) = self.heartbeat_if_due(operation).await {
+                progress.finish();
+                return Err(machine.abort(e));
+            }
+            let now = Instant::now();
+            if deadline.is_some_and(|d| now >= d) {
+                actions.extend(machine.on_tick(now.into_std()));
+            }
+        }
+    }
+
+    /// Keep `msg` (from the target system) if it concerns us; note the vehicle's kind.
+    fn relevant(&mut self, msg: MavMessage) -> Option<MavMessage> {
+        if let MavMessage::HEARTBEAT(h) = &msg {
+            if h.mavtype == MavType::MAV_TYPE_FIXED_WING {
+                self.vehicle = Vehicle::Plane;
+            }
+            return None;
+        }
+        let for_other = |to: Option<u8>, us: u8| to.is_some_and(|t| t != 0 && t != us);
+        if for_other(msg.target_system_id(), self.opts.system_id)
+            || for_other(msg.target_component_id(), self.opts.component_id)
+        {
+            return None;
+        }
+        Some(msg)
+    }
+
+    async fn send(&self, msg: &MavMessage) -> Result<(), String> {
+        self.conn
+            .send(&self.own, msg)
+            .await
+            .map(|_| ())
+            .map_err(|e| format!("sending {} failed: {e}", msg.message_name()))
+    }
+
+    async fn heartbeat_if_due(&mut self, operation: Operation) -> Result<(), LinkError> {
+        let now = Instant::now();
+        if now < self.next_heartbeat {
+            return Ok(());
+        }
+        self.next_heartbeat = now + HEARTBEAT_PERIOD;
+        self.send(&wire::heartbeat())
+            .await
+            .map_err(|detail| LinkError::Link { operation, detail })
+    }
+
+    /// Wait for the vehicle: its HEARTBEAT (an autopilot's, not a ground station's), or with
+    /// a given target any frame from that system.
+    async fn find_vehicle(&mut self) -> Result<(), LinkError> {
+        let wait = self.opts.connect_timeout;
+        let give_up = Instant::now() + wait;
+        let wanted = self.opts.target;
+        loop {
+            tokio::select! {
+                inbound = self.inbox.recv() => match inbound {
+                    Some(Inbound::Frame { system, component, message, .. }) => {
+                        let Ok(system8) = u8::try_from(system) else { continue };
+                        let heartbeat = match &message {
+                            Ok(MavMessage::HEARTBEAT(h)) => Some(h),
+                            _ => None,
+                        };
+                        if let Some(h) = heartbeat {
+                            if h.mavtype == MavType::MAV_TYPE_FIXED_WING {
+                                self.vehicle = Vehicle::Plane;
+                            }
+                        }
+                        match wanted {
+                            Some((sys, _)) if sys == system8 => return Ok(()),
+                            Some(_) => {}
+                            None => {
+                                if let Some(h) = heartbeat {
+                                    let autopilot = h.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID
+                                        && h.mavtype != MavType::MAV_TYPE_GCS;
+                                    if autopilot && system8 != self.opts.system_id {
+                                        self.target = (system8, component);
+                                        return Ok(());
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    Some(Inbound::Closed(detail)) => {
+                        return Err(LinkError::Link { operation: Operation::Upload, detail })
+                    }
+                    None => {}
+                },
+                _ = tokio::time::sleep_until(give_up.min(self.next_heartbeat)) => {}
+            }
+            if Instant::now() >= give_up {
+                return Err(self.no_vehicle(wait));
+            }
+            self.heartbeat_if_due(Operation::Upload).await?;
+        }
+    }
+
+    fn no_vehicle(&self, waited: Duration) -> LinkError {
+        let (what, hint) = match (self.opts.target, self.endpoint.must_hear_first()) {
+            (Some(_), _) => (
+                "nothing from the --target system",
+                "check --target, the URL, and the signing key if the vehicle signs",
+            ),
+            (None, true) => (
+                "no autopilot HEARTBEAT",
+                "with udpin the vehicle must send to this address (ArduPilot SITL sends to \
+                 127.0.0.1:14550); check the URL, and the signing key if the vehicle signs",
+            ),
+            (None, false) => (
+                "no autopilot HEARTBEAT",
+                "check the URL, that the vehicle is powered and connected, and the signing key \
+                 if the vehicle signs",
+            ),
+        };
+        LinkError::NoVehicle {
+            url: self.endpoint.url.clone(),
+            waited,
+            what,
+            hint,
+        }
+    }
+}

@@ -1,0 +1,233 @@
+//! What can go wrong on the link, in words that tell the user what to do next.
+
+use std::fmt;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use mavlink::dialects::common::MavMissionResult;
+
+use super::verify::Mismatch;
+
+/// The mission operation an error happened in; messages name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Operation {
+    /// Sending a mission to the vehicle (MISSION_COUNT … MISSION_ACK).
+    Upload,
+    /// Reading the vehicle's mission (MISSION_REQUEST_LIST … our MISSION_ACK).
+    Download,
+    /// Erasing the vehicle's mission (MISSION_CLEAR_ALL … MISSION_ACK).
+    Clear,
+}
+
+impl fmt::Display for Operation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Operation::Upload => "upload",
+            Operation::Download => "download",
+            Operation::Clear => "clear",
+        })
+    }
+}
+
+/// Errors of the MAVLink link: connecting, the mission protocol, verification, signing keys.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    /// The connection URL is not one mavplan understands.
+    #[error(
+        "bad connection URL `{url}`: {reason}; use udpin:HOST:PORT, udpout:HOST:PORT, \
+         tcpin:HOST:PORT, tcpout:HOST:PORT or serial:PATH:BAUD (e.g. udpin:127.0.0.1:14550)"
+    )]
+    BadUrl {
+        /// The URL as given.
+        url: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+
+    /// The socket or serial port could not be opened.
+    #[error("cannot open `{url}`: {source}; check the address and that the vehicle (or SITL) is running")]
+    Connect {
+        /// The URL as given.
+        url: String,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// Nothing was heard from a vehicle (no TCP client, no HEARTBEAT) in time.
+    #[error("no vehicle heard on `{url}` within {} ms ({what}): {hint}", .waited.as_millis())]
+    NoVehicle {
+        /// The URL as given.
+        url: String,
+        /// How long mavplan listened.
+        waited: Duration,
+        /// What was awaited.
+        what: &'static str,
+        /// What to check.
+        hint: &'static str,
+    },
+
+    /// The link itself failed (socket error, TCP connection closed).
+    #[error("the link failed during {operation}: {detail}; check the connection and try again")]
+    Link {
+        /// What was going on.
+        operation: Operation,
+        /// The reason.
+        detail: String,
+    },
+
+    /// The vehicle did not answer, even after every retry.
+    #[error(
+        "{operation} timed out waiting for {waiting_for}: {tries} tries {} ms apart went unanswered; \
+         check the link (and --target), or raise --timeout-ms / --retries",
+        .timeout.as_millis()
+    )]
+    Timeout {
+        /// What was going on.
+        operation: Operation,
+        /// The message mavplan waited for.
+        waiting_for: String,
+        /// How many times the last message was sent.
+        tries: u32,
+        /// The time waited after each try.
+        timeout: Duration,
+    },
+
+    /// The vehicle answered with a MISSION_ACK other than ACCEPTED.
+    #[error("the vehicle refused the {operation}{}: {result:?} ({})", at_item(.seq), result_hint(*.result))]
+    Rejected {
+        /// What was going on.
+        operation: Operation,
+        /// The item the vehicle was answering, when known.
+        seq: Option<u16>,
+        /// The MAV_MISSION_RESULT it sent.
+        result: MavMissionResult,
+    },
+
+    /// The vehicle broke the mission protocol.
+    #[error("{operation}: the vehicle broke the mission protocol: {detail}")]
+    Protocol {
+        /// What was going on.
+        operation: Operation,
+        /// What it did.
+        detail: String,
+    },
+
+    /// A downloaded item is unusable (seq out of range, wrong mission type, NaN position).
+    #[error("download: the vehicle sent a bad item {seq}: {detail}; its mission was not read")]
+    BadItem {
+        /// The item's sequence number as sent.
+        seq: u16,
+        /// What is wrong with it.
+        detail: String,
+    },
+
+    /// The vehicle announced more items than the configured limit.
+    #[error(
+        "download: the vehicle reports {count} mission items, more than the limit of {max}; \
+         raise the item limit if its mission really is that long"
+    )]
+    TooManyItems {
+        /// MISSION_COUNT as received.
+        count: u16,
+        /// The limit (`LinkOptions::max_items`).
+        max: usize,
+    },
+
+    /// A mission item cannot be expressed in MAVLink's common dialect.
+    #[error("mission item {seq} cannot be sent: {detail}")]
+    BadMission {
+        /// Index of the item in the mission.
+        seq: usize,
+        /// What is wrong with it.
+        detail: String,
+    },
+
+    /// The signing key file is unusable.
+    #[error("signing key `{}`: {detail}", .path.display())]
+    SigningKey {
+        /// The key file.
+        path: PathBuf,
+        /// What is wrong with it.
+        detail: String,
+    },
+
+    /// An upload that failed after MISSION_COUNT went out: the vehicle's mission may be partial.
+    #[error(
+        "{cause}. The vehicle's mission may now be partial ({requested} of {count} items were asked for; \
+         ArduPilot truncates its stored mission as soon as MISSION_COUNT arrives, so old and new items \
+         may be mixed): upload again, and check with `mavplan download`"
+    )]
+    UploadIncomplete {
+        /// Why the upload stopped.
+        cause: Box<LinkError>,
+        /// How many distinct items the vehicle had asked for.
+        requested: usize,
+        /// How many items the mission has.
+        count: usize,
+    },
+
+    /// The read-back mission differs from the one sent.
+    #[error(
+        "the mission read back differs from the one uploaded in {} place(s): {}; upload again",
+        .mismatches.len(),
+        first_mismatches(.mismatches)
+    )]
+    VerifyFailed {
+        /// Every difference found.
+        mismatches: Vec<Mismatch>,
+    },
+
+    /// The async runtime for the blocking wrappers could not be built.
+    #[error("cannot start the async runtime: {0}")]
+    Runtime(#[source] std::io::Error),
+}
+
+impl LinkError {
+    /// The underlying error of an [`LinkError::UploadIncomplete`], else the error itself.
+    pub fn cause(&self) -> &LinkError {
+        match self {
+            LinkError::UploadIncomplete { cause, .. } => cause,
+            other => other,
+        }
+    }
+}
+
+fn at_item(seq: &Option<u16>) -> String {
+    match seq {
+        Some(s) => format!(" at item {s}"),
+        None => String::new(),
+    }
+}
+
+fn first_mismatches(m: &[Mismatch]) -> String {
+    const SHOWN: usize = 5;
+    let mut s: Vec<String> = m.iter().take(SHOWN).map(|x| x.to_string()).collect();
+    if m.len() > SHOWN {
+        s.push(format!("and {} more", m.len() - SHOWN));
+    }
+    s.join("; ")
+}
+
+/// What a MAV_MISSION_RESULT means for the user.
+pub fn result_hint(result: MavMissionResult) -> &'static str {
+    use MavMissionResult::*;
+    match result {
+        MAV_MISSION_ACCEPTED => "accepted",
+        MAV_MISSION_ERROR => "a generic error: the vehicle may not accept missions right now",
+        MAV_MISSION_UNSUPPORTED_FRAME => "the vehicle does not support this item's frame",
+        MAV_MISSION_UNSUPPORTED => "the vehicle does not support this item's command",
+        MAV_MISSION_NO_SPACE => "the mission has more items than the vehicle can store; shorten it",
+        MAV_MISSION_INVALID => "one of the item's parameters is invalid",
+        MAV_MISSION_INVALID_PARAM1 => "param1 of the item is invalid",
+        MAV_MISSION_INVALID_PARAM2 => "param2 of the item is invalid",
+        MAV_MISSION_INVALID_PARAM3 => "param3 of the item is invalid",
+        MAV_MISSION_INVALID_PARAM4 => "param4 of the item is invalid",
+        MAV_MISSION_INVALID_PARAM5_X => "the item's latitude (x) is invalid",
+        MAV_MISSION_INVALID_PARAM6_Y => "the item's longitude (y) is invalid",
+        MAV_MISSION_INVALID_PARAM7 => "the item's altitude (z) is invalid",
+        MAV_MISSION_INVALID_SEQUENCE => "an item arrived out of sequence",
+        MAV_MISSION_DENIED => "the vehicle denies mission changes now (is it armed or busy?)",
+        MAV_MISSION_OPERATION_CANCELLED => "the vehicle cancelled the operation",
+    }
+}

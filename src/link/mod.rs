@@ -1,0 +1,160 @@
+//! MAVLink delivery: upload, download and clear a mission, and verify what the vehicle stored.
+//!
+//! The mission protocol (DESIGN §8) lives in state machines that are fed messages and clock
+//! ticks and answer with messages to send ([`upload::Upload`], [`download::Download`],
+//! [`clear::Clear`]); they never touch a socket, so tests drive every fault without one. The
+//! tokio [`Session`] only moves bytes through the `mavlink` crate (which does all framing and
+//! signing) and keeps our ground-station HEARTBEAT going.
+//!
+//! ```no_run
+//! # fn demo(mission: &mavplan::mission::Mission) -> Result<(), mavplan::link::LinkError> {
+//! use mavplan::link::{blocking, LinkOptions};
+//! let report = blocking::upload_and_verify("udpin:127.0.0.1:14550", mission, &LinkOptions::default())?;
+//! println!("{} items in {:?}", report.items, report.elapsed);
+//! # Ok(()) }
+//! ```
+
+pub mod clear;
+pub mod connection;
+pub mod download;
+mod driver;
+pub mod error;
+pub mod machine;
+mod progress;
+pub mod signing;
+pub mod upload;
+pub mod verify;
+pub mod wire;
+
+#[cfg(test)]
+mod testkit;
+
+use std::time::Duration;
+
+pub use driver::Session;
+pub use error::{LinkError, Operation};
+pub use signing::{key_from_passphrase, load_signing_key};
+pub use upload::UploadStats;
+pub use verify::{verify, Field, Mismatch};
+
+use crate::mission::Mission;
+
+/// How mavplan talks to a vehicle.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinkOptions {
+    /// How long to wait for each answer before sending again (default 1500 ms).
+    pub timeout: Duration,
+    /// How many times to send again before giving up (default 5).
+    pub retries: u32,
+    /// The vehicle's (system id, component id); `None`: the first autopilot HEARTBEAT heard.
+    pub target: Option<(u8, u8)>,
+    /// MAVLink 2 signing key: sign what we send, drop unsigned or wrongly signed messages.
+    pub signing_key: Option<[u8; 32]>,
+    /// Draw a progress bar (only ever on a terminal).
+    pub progress: bool,
+    /// Our system id (default 255, a ground station).
+    pub system_id: u8,
+    /// Our component id (default 190, MAV_COMP_ID_MISSIONPLANNER).
+    pub component_id: u8,
+    /// How long to wait for a TCP connection and for the vehicle's first HEARTBEAT (default 5 s;
+    /// vehicles send one a second).
+    pub connect_timeout: Duration,
+    /// The most items a download accepts (default 10 000); a larger MISSION_COUNT is refused.
+    pub max_items: usize,
+}
+
+impl Default for LinkOptions {
+    fn default() -> Self {
+        let timing = machine::Timing::default();
+        LinkOptions {
+            timeout: timing.timeout,
+            retries: timing.retries,
+            target: None,
+            signing_key: None,
+            progress: false,
+            system_id: 255,
+            component_id: 190,
+            connect_timeout: Duration::from_secs(5),
+            max_items: download::DEFAULT_MAX_ITEMS,
+        }
+    }
+}
+
+/// What an upload did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UploadReport {
+    /// Items uploaded (home included).
+    pub items: usize,
+    /// The vehicle's (system id, component id).
+    pub target: (u8, u8),
+    /// Time from the first MISSION_COUNT to the vehicle's ACK.
+    pub elapsed: Duration,
+    /// Resends, duplicates and the like.
+    pub stats: UploadStats,
+    /// Whether the mission was read back and matched ([`upload_and_verify`]).
+    pub verified: bool,
+}
+
+/// Upload `mission` to the vehicle at `url`.
+pub async fn upload(url: &str, mission: &Mission, opts: &LinkOptions) -> Result<UploadReport, LinkError> {
+    Session::connect(url, opts).await?.upload(mission).await
+}
+
+/// Upload `mission`, read it back over the same link and [`verify`] it; a difference is
+/// [`LinkError::VerifyFailed`].
+pub async fn upload_and_verify(
+    url: &str,
+    mission: &Mission,
+    opts: &LinkOptions,
+) -> Result<UploadReport, LinkError> {
+    let mut session = Session::connect(url, opts).await?;
+    let mut report = session.upload(mission).await?;
+    let got = session.download().await?;
+    verify(mission, &got).map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
+    report.verified = true;
+    Ok(report)
+}
+
+/// Read the mission of the vehicle at `url`.
+pub async fn download(url: &str, opts: &LinkOptions) -> Result<Mission, LinkError> {
+    Session::connect(url, opts).await?.download().await
+}
+
+/// Erase the mission of the vehicle at `url`.
+pub async fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
+    Session::connect(url, opts).await?.clear().await
+}
+
+/// The same operations for callers without an async runtime: each builds a single-threaded
+/// tokio runtime for the call.
+pub mod blocking {
+    use super::{LinkError, LinkOptions, Mission, UploadReport};
+
+    fn run<T>(f: impl std::future::Future<Output = Result<T, LinkError>>) -> Result<T, LinkError> {
+        tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .map_err(LinkError::Runtime)?
+            .block_on(f)
+    }
+
+    /// [`super::upload`], blocking.
+    pub fn upload(url: &str, mission: &Mission, opts: &LinkOptions) -> Result<UploadReport, LinkError> {
+        run(super::upload(url, mission, opts))
+    }
+
+    /// [`super::upload_and_verify`], blocking.
+    pub fn upload_and_verify(url: &str, mission: &Mission, opts: &LinkOptions) -> Result<UploadReport, LinkError> {
+        run(super::upload_and_verify(url, mission, opts))
+    }
+
+    /// [`super::download`], blocking.
+    pub fn download(url: &str, opts: &LinkOptions) -> Result<Mission, LinkError> {
+        run(super::download(url, opts))
+    }
+
+    /// [`super::clear`], blocking.
+    pub fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
+        run(super::clear(url, opts))
+    }
+}

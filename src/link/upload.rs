@@ -1,0 +1,298 @@
+//! Mission upload as a state machine: MISSION_COUNT → the vehicle asks for each item
+//! (MISSION_REQUEST_INT, or the deprecated MISSION_REQUEST) → MISSION_ITEM_INT → MISSION_ACK.
+//!
+//! The rules of DESIGN §8: MISSION_COUNT is resent until the first request arrives; every
+//! request is answered, duplicates again; a request beyond the count is a protocol error, and so
+//! is an ACCEPTED before every item was asked for; MISSION_ACK(INVALID_SEQUENCE) keeps the
+//! transfer going (ArduPilot sends it for an item that crossed a lost request); any other NACK
+//! ends it. After the first request, a timeout resends the item last asked for. Every failure
+//! says that the vehicle's mission may now be partial, because ArduPilot truncates its stored
+//! mission as soon as MISSION_COUNT arrives.
+
+// MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
+#![allow(deprecated)]
+
+use std::time::Instant;
+
+use mavlink::dialects::common::{MavMessage, MavMissionResult, MavMissionType, MISSION_ITEM_INT_DATA};
+
+use super::error::{LinkError, Operation};
+use super::machine::{Action, Retry, Timing, Transfer};
+use super::wire::{self, Address, MISSION};
+use crate::mission::Mission;
+
+/// Counts of what an upload took, for the report and for tests.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct UploadStats {
+    /// MISSION_COUNT sends (1 when the first request came at once).
+    pub count_sends: u32,
+    /// MISSION_ITEM_INT sends, resends included.
+    pub item_sends: u32,
+    /// Requests for an item that had been asked for before (answered again).
+    pub duplicate_requests: u32,
+    /// MISSION_ACK(INVALID_SEQUENCE) received and ridden out.
+    pub invalid_sequence_acks: u32,
+    /// Waits that ran out and were retried.
+    pub timeouts: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// MISSION_COUNT sent, no request yet.
+    Counting,
+    /// Items being asked for; `current` is the item most recently asked for the first time.
+    Sending { current: u16 },
+    Done,
+}
+
+/// The upload state machine (see the module documentation).
+#[derive(Debug)]
+pub struct Upload {
+    items: Vec<MISSION_ITEM_INT_DATA>,
+    target: Address,
+    phase: Phase,
+    requested: Vec<bool>,
+    n_requested: usize,
+    retry: Retry,
+    stats: UploadStats,
+}
+
+impl Upload {
+    /// An upload of `mission` to `target`; fails if an item has no MAVLink common-dialect form
+    /// or the mission has more items than MISSION_COUNT can announce.
+    pub fn new(mission: &Mission, target: Address, timing: Timing) -> Result<Upload, LinkError> {
+        if mission.items.len() > usize::from(u16::MAX) {
+            return Err(LinkError::BadMission {
+                seq: usize::from(u16::MAX),
+                detail: format!(
+                    "the mission has {} items, more than MAVLink can number (65535)",
+                    mission.items.len()
+                ),
+            });
+        }
+        let items = mission
+            .items
+            .iter()
+            .enumerate()
+            .map(|(seq, item)| {
+                wire::item_to_wire(item, seq as u16, target)
+                    .map_err(|detail| LinkError::BadMission { seq, detail })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = items.len();
+        Ok(Upload {
+            items,
+            target,
+            phase: Phase::Counting,
+            requested: vec![false; n],
+            n_requested: 0,
+            retry: Retry::new(timing),
+            stats: UploadStats::default(),
+        })
+    }
+
+    fn count(&self) -> u16 {
+        self.items.len() as u16
+    }
+
+    /// The lowest item not asked for yet.
+    fn first_missing(&self) -> Option<usize> {
+        self.requested.iter().position(|r| !r)
+    }
+
+    fn fail(&mut self, cause: LinkError, cancel: bool) -> Vec<Action<UploadStats>> {
+        self.phase = Phase::Done;
+        self.retry.stop();
+        let mut out = Vec::new();
+        if cancel {
+            // Tell the vehicle to stop waiting for items (mavlink.io: a GCS cancels this way).
+            out.push(Action::Send(wire::ack(
+                self.target,
+                MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
+            )));
+        }
+        out.push(Action::Done(Err(self.abort(cause))));
+        out
+    }
+
+    fn protocol(&mut self, detail: String) -> Vec<Action<UploadStats>> {
+        self.fail(
+            LinkError::Protocol {
+                operation: Operation::Upload,
+                detail,
+            },
+            true,
+        )
+    }
+
+    fn send_item(&mut self, seq: u16) -> Action<UploadStats> {
+        self.stats.item_sends += 1;
+        Action::Send(MavMessage::MISSION_ITEM_INT(self.items[usize::from(seq)].clone()))
+    }
+
+    fn on_request(&mut self, seq: u16, mission_type: MavMissionType, now: Instant) -> Vec<Action<UploadStats>> {
+        if mission_type != MISSION {
+            return self.protocol(format!(
+                "it asked for a {} item {seq} during a mission upload",
+                wire::mission_type_name(mission_type)
+            ));
+        }
+        if seq >= self.count() {
+            return self.protocol(format!(
+                "it asked for item {seq}, but the mission has only {} items (0..={})",
+                self.count(),
+                self.count().saturating_sub(1)
+            ));
+        }
+        let mut out = vec![self.send_item(seq)];
+        let first_time = !self.requested[usize::from(seq)];
+        let current = match self.phase {
+            Phase::Sending { current } if !first_time => current,
+            _ => seq,
+        };
+        self.phase = Phase::Sending { current };
+        if first_time {
+            self.requested[usize::from(seq)] = true;
+            self.n_requested += 1;
+            self.retry.arm(now);
+            out.push(Action::Progress {
+                done: self.n_requested,
+                total: self.items.len(),
+            });
+        } else {
+            // Answered again, but a vehicle repeating itself is no progress: the deadline stays.
+            self.stats.duplicate_requests += 1;
+        }
+        out
+    }
+
+    fn on_ack(&mut self, result: MavMissionResult, mission_type: MavMissionType) -> Vec<Action<UploadStats>> {
+        if mission_type != MISSION {
+            return self.protocol(format!(
+                "it answered a mission upload with a MISSION_ACK for {} items",
+                wire::mission_type_name(mission_type)
+            ));
+        }
+        match result {
+            MavMissionResult::MAV_MISSION_ACCEPTED => match self.first_missing() {
+                None => {
+                    self.phase = Phase::Done;
+                    self.retry.stop();
+                    vec![Action::Done(Ok(self.stats))]
+                }
+                Some(missing) => self.protocol(format!(
+                    "it sent ACCEPTED after asking for only {} of {} items (item {missing} was never \
+                     asked for), so it may hold an incomplete mission",
+                    self.n_requested,
+                    self.items.len()
+                )),
+            },
+            MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => {
+                self.stats.invalid_sequence_acks += 1;
+                Vec::new()
+            }
+            other => {
+                let seq = match self.phase {
+                    Phase::Sending { current } => Some(current),
+                    _ => None,
+                };
+                self.fail(
+                    LinkError::Rejected {
+                        operation: Operation::Upload,
+                        seq,
+                        result: other,
+                    },
+                    false,
+                )
+            }
+        }
+    }
+}
+
+impl Transfer for Upload {
+    type Output = UploadStats;
+
+    fn operation(&self) -> Operation {
+        Operation::Upload
+    }
+
+    fn start(&mut self, now: Instant) -> Vec<Action<UploadStats>> {
+        self.phase = Phase::Counting;
+        self.stats.count_sends = 1;
+        self.retry.arm(now);
+        vec![
+            Action::Progress {
+                done: 0,
+                total: self.items.len(),
+            },
+            Action::Send(wire::count(self.target, self.count())),
+        ]
+    }
+
+    fn on_message(&mut self, msg: &MavMessage, now: Instant) -> Vec<Action<UploadStats>> {
+        if self.phase == Phase::Done {
+            return Vec::new();
+        }
+        match msg {
+            // ArduPilot asks with the deprecated MISSION_REQUEST; it is answered the same way.
+            MavMessage::MISSION_REQUEST_INT(r) => self.on_request(r.seq, r.mission_type, now),
+            MavMessage::MISSION_REQUEST(r) => self.on_request(r.seq, r.mission_type, now),
+            MavMessage::MISSION_ACK(a) => self.on_ack(a.mavtype, a.mission_type),
+            _ => Vec::new(),
+        }
+    }
+
+    fn on_tick(&mut self, now: Instant) -> Vec<Action<UploadStats>> {
+        if !self.retry.expired(now) {
+            return Vec::new();
+        }
+        match self.phase {
+            Phase::Done => Vec::new(),
+            Phase::Counting => {
+                if self.retry.retry(now) {
+                    self.stats.timeouts += 1;
+                    self.stats.count_sends += 1;
+                    vec![Action::Send(wire::count(self.target, self.count()))]
+                } else {
+                    let e = self.retry.timeout_error(
+                        Operation::Upload,
+                        format!("the first MISSION_REQUEST after MISSION_COUNT ({} items)", self.count()),
+                    );
+                    self.fail(e, true)
+                }
+            }
+            Phase::Sending { current } => {
+                if self.retry.retry(now) {
+                    self.stats.timeouts += 1;
+                    vec![self.send_item(current)]
+                } else {
+                    let waiting_for = match self.first_missing() {
+                        Some(seq) => format!("the request for item {seq} (item {current} was the last asked for)"),
+                        None => "MISSION_ACK after the last item".to_string(),
+                    };
+                    let e = self.retry.timeout_error(Operation::Upload, waiting_for);
+                    self.fail(e, true)
+                }
+            }
+        }
+    }
+
+    fn deadline(&self) -> Option<Instant> {
+        match self.phase {
+            Phase::Done => None,
+            _ => self.retry.deadline(),
+        }
+    }
+
+    fn abort(&self, cause: LinkError) -> LinkError {
+        LinkError::UploadIncomplete {
+            cause: Box::new(cause),
+            requested: self.n_requested,
+            count: self.items.len(),
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "upload_tests.rs"]
+mod tests;

@@ -1,0 +1,349 @@
+//! Unit tests of the upload state machine: every fault of DESIGN §8, with a fake clock.
+
+// MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
+#![allow(deprecated)]
+
+use mavlink::dialects::common::{MavMessage, MavMissionResult as R, MavMissionType};
+
+use super::*;
+use crate::link::testkit::*;
+
+fn upload(n: usize) -> Upload {
+    Upload::new(&mission(n), VEHICLE, timing()).unwrap()
+}
+
+/// The COUNT sent by `start`.
+fn counted(actions: &[Action<UploadStats>]) -> Option<u16> {
+    sent(actions).into_iter().find_map(|m| match m {
+        MavMessage::MISSION_COUNT(c) => Some(c.count),
+        _ => None,
+    })
+}
+
+#[test]
+fn clean_upload_answers_every_request_and_ends_on_accepted() {
+    let clock = Clock::new();
+    let m = mission(10);
+    let mut up = Upload::new(&m, VEHICLE, timing()).unwrap();
+    let a = up.start(clock.at(0));
+    assert_eq!(counted(&a), Some(10));
+    for seq in 0..10u16 {
+        let a = up.on_message(&request_int(seq), clock.at(1 + u64::from(seq)));
+        assert_eq!(items_sent(&a), vec![seq]);
+        let sent_item = match sent(&a)[0] {
+            MavMessage::MISSION_ITEM_INT(i) => i.clone(),
+            _ => unreachable!(),
+        };
+        let want = &m.items[usize::from(seq)];
+        assert_eq!((sent_item.x, sent_item.y), (want.lat_e7, want.lon_e7));
+        assert_eq!(sent_item.command as u16, want.command);
+        assert_eq!((sent_item.target_system, sent_item.target_component), VEHICLE);
+        assert!(a.iter().any(|x| matches!(x, Action::Progress { done, total: 10 } if *done == usize::from(seq) + 1)));
+    }
+    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(20)))
+        .unwrap()
+        .unwrap();
+    assert_eq!(
+        stats,
+        UploadStats {
+            count_sends: 1,
+            item_sends: 10,
+            ..UploadStats::default()
+        }
+    );
+    assert!(up.deadline().is_none());
+    assert!(up.on_message(&request_int(3), clock.at(21)).is_empty());
+    assert!(up.on_tick(clock.at(10_000)).is_empty());
+}
+
+#[test]
+fn lost_count_is_resent_until_the_first_request() {
+    let clock = Clock::new();
+    let mut up = upload(5);
+    up.start(clock.at(0));
+    assert!(up.on_tick(clock.at(99)).is_empty(), "no resend before the timeout");
+    assert_eq!(counted(&up.on_tick(clock.at(100))), Some(5));
+    assert_eq!(counted(&up.on_tick(clock.at(200))), Some(5));
+    assert_eq!(items_sent(&up.on_message(&request_int(0), clock.at(250))), vec![0]);
+    // Once asked, the timeout resends the item, never COUNT again.
+    let a = up.on_tick(clock.at(350));
+    assert_eq!(counted(&a), None);
+    assert_eq!(items_sent(&a), vec![0]);
+    for seq in 1..5 {
+        up.on_message(&request_int(seq), clock.at(400));
+    }
+    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(401)))
+        .unwrap()
+        .unwrap();
+    assert_eq!(stats.count_sends, 3);
+    assert_eq!(stats.timeouts, 3);
+}
+
+#[test]
+fn lost_request_resends_the_last_item_and_rides_out_invalid_sequence() {
+    let clock = Clock::new();
+    let mut up = upload(6);
+    up.start(clock.at(0));
+    for seq in 0..4 {
+        up.on_message(&request_int(seq), clock.at(10));
+    }
+    // The request for item 4 is lost: after the timeout, item 3 goes again ...
+    assert_eq!(items_sent(&up.on_tick(clock.at(110))), vec![3]);
+    // ... ArduPilot answers the unexpected item with INVALID_SEQUENCE and re-requests 4.
+    assert!(up.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(111)).is_empty());
+    assert_eq!(items_sent(&up.on_message(&request_int(4), clock.at(150))), vec![4]);
+    assert_eq!(items_sent(&up.on_message(&request_int(5), clock.at(151))), vec![5]);
+    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(152)))
+        .unwrap()
+        .unwrap();
+    assert_eq!(stats.invalid_sequence_acks, 1);
+    assert_eq!(stats.item_sends, 7);
+}
+
+#[test]
+fn lost_item_is_sent_again_on_the_repeated_request() {
+    let clock = Clock::new();
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    up.on_message(&request_int(0), clock.at(1));
+    up.on_message(&request_int(1), clock.at(2));
+    // Item 1 was lost; the vehicle asks again after its own timeout.
+    assert_eq!(items_sent(&up.on_message(&request_int(1), clock.at(60))), vec![1]);
+    up.on_message(&request_int(2), clock.at(61));
+    up.on_message(&request_int(3), clock.at(62));
+    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(63)))
+        .unwrap()
+        .unwrap();
+    assert_eq!(stats.duplicate_requests, 1);
+    assert_eq!(stats.item_sends, 5);
+}
+
+#[test]
+fn duplicated_request_is_answered_twice_but_counts_once() {
+    let clock = Clock::new();
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    up.on_message(&request_int(0), clock.at(1));
+    let a = up.on_message(&request_int(1), clock.at(2));
+    assert!(a.iter().any(|x| matches!(x, Action::Progress { done: 2, .. })));
+    let b = up.on_message(&request_int(1), clock.at(2));
+    assert_eq!(items_sent(&b), vec![1]);
+    assert!(!b.iter().any(|x| matches!(x, Action::Progress { .. })));
+}
+
+#[test]
+fn out_of_order_requests_are_answered_and_complete_the_upload() {
+    let clock = Clock::new();
+    let mut up = upload(6);
+    up.start(clock.at(0));
+    for seq in [0, 2, 1, 4, 3, 5] {
+        assert_eq!(items_sent(&up.on_message(&request_int(seq), clock.at(5))), vec![seq]);
+    }
+    assert!(done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(6)))
+        .unwrap()
+        .is_ok());
+}
+
+#[test]
+fn legacy_mission_request_is_answered_like_the_int_one() {
+    let clock = Clock::new();
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    for seq in 0..4 {
+        let a = up.on_message(&request_legacy(seq), clock.at(1));
+        assert!(matches!(sent(&a)[..], [MavMessage::MISSION_ITEM_INT(i)] if i.seq == seq));
+    }
+    assert!(done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)))
+        .unwrap()
+        .is_ok());
+}
+
+#[test]
+fn nack_names_the_item_and_the_result_and_warns_of_a_partial_mission() {
+    let clock = Clock::new();
+    let mut up = upload(10);
+    up.start(clock.at(0));
+    for seq in 0..=5 {
+        up.on_message(&request_int(seq), clock.at(1));
+    }
+    let err = done(up.on_message(&ack(R::MAV_MISSION_UNSUPPORTED_FRAME), clock.at(2)))
+        .unwrap()
+        .unwrap_err();
+    match err.cause() {
+        LinkError::Rejected { seq, result, .. } => {
+            assert_eq!(*seq, Some(5));
+            assert_eq!(*result, R::MAV_MISSION_UNSUPPORTED_FRAME);
+        }
+        other => panic!("wrong cause: {other:?}"),
+    }
+    let text = err.to_string();
+    assert!(text.contains("item 5"), "{text}");
+    assert!(text.contains("MAV_MISSION_UNSUPPORTED_FRAME"), "{text}");
+    assert!(text.contains("partial"), "{text}");
+    assert!(text.contains("6 of 10"), "{text}");
+    assert!(up.deadline().is_none());
+}
+
+#[test]
+fn no_space_answer_to_count_is_an_error_without_an_item() {
+    let clock = Clock::new();
+    let mut up = upload(10);
+    up.start(clock.at(0));
+    let err = done(up.on_message(&ack(R::MAV_MISSION_NO_SPACE), clock.at(3)))
+        .unwrap()
+        .unwrap_err();
+    assert!(matches!(
+        err.cause(),
+        LinkError::Rejected {
+            seq: None,
+            result: R::MAV_MISSION_NO_SPACE,
+            ..
+        }
+    ));
+    assert!(err.to_string().contains("MAV_MISSION_NO_SPACE"));
+}
+
+#[test]
+fn request_beyond_the_count_is_a_protocol_error_and_cancels() {
+    let clock = Clock::new();
+    let mut up = upload(5);
+    up.start(clock.at(0));
+    up.on_message(&request_int(0), clock.at(1));
+    let a = up.on_message(&request_int(5), clock.at(2));
+    assert!(items_sent(&a).is_empty());
+    assert!(acks_sent(&a, R::MAV_MISSION_OPERATION_CANCELLED));
+    let err = done(a).unwrap().unwrap_err();
+    assert!(matches!(err.cause(), LinkError::Protocol { .. }));
+    assert!(err.to_string().contains("item 5"), "{err}");
+}
+
+#[test]
+fn accepted_before_every_item_was_asked_for_is_an_error() {
+    let clock = Clock::new();
+    let mut up = upload(10);
+    up.start(clock.at(0));
+    for seq in 0..3 {
+        up.on_message(&request_int(seq), clock.at(1));
+    }
+    let err = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)))
+        .unwrap()
+        .unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err.cause(), LinkError::Protocol { .. }));
+    assert!(text.contains("3 of 10") && text.contains("item 3"), "{text}");
+
+    // Even right after MISSION_COUNT.
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    assert!(done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1)))
+        .unwrap()
+        .is_err());
+}
+
+#[test]
+fn silent_vehicle_fails_after_retries_plus_one_timeouts() {
+    let clock = Clock::new();
+    let mut up = upload(5);
+    up.start(clock.at(0));
+    let mut counts = 1;
+    let mut end = None;
+    for t in (0..=1000).step_by(10) {
+        let a = up.on_tick(clock.at(t));
+        counts += counted(&a).map_or(0, |_| 1);
+        if let Some(r) = done(a) {
+            end = Some((t, r));
+            break;
+        }
+    }
+    let (t, r) = end.expect("the upload must give up");
+    // 3 retries of 100 ms: COUNT goes 4 times, the error comes at 400 ms.
+    assert_eq!((t, counts), (400, 4));
+    let text = r.unwrap_err().to_string();
+    assert!(text.contains("timed out") && text.contains("partial"), "{text}");
+    assert!(text.contains("4 tries"), "{text}");
+}
+
+#[test]
+fn vehicle_silent_mid_way_fails_within_the_bound_of_the_last_progress() {
+    let clock = Clock::new();
+    let mut up = upload(8);
+    up.start(clock.at(0));
+    for seq in 0..3 {
+        up.on_message(&request_int(seq), clock.at(1000 + u64::from(seq)));
+    }
+    // Last progress at 1002 ms; give-up exactly (3 + 1) × 100 ms later.
+    let mut resends = Vec::new();
+    let mut end = None;
+    for t in 1003..2000 {
+        let a = up.on_tick(clock.at(t));
+        resends.extend(items_sent(&a));
+        if let Some(r) = done(a) {
+            end = Some((t, r));
+            break;
+        }
+    }
+    let (t, r) = end.unwrap();
+    assert_eq!(t, 1402);
+    assert_eq!(resends, vec![2, 2, 2]);
+    let err = r.unwrap_err();
+    assert!(matches!(err.cause(), LinkError::Timeout { .. }));
+    let text = err.to_string();
+    assert!(text.contains("item 3") && text.contains("partial") && text.contains("3 of 8"), "{text}");
+}
+
+#[test]
+fn a_vehicle_repeating_one_request_forever_still_ends() {
+    let clock = Clock::new();
+    let mut up = upload(5);
+    up.start(clock.at(0));
+    let mut t = 0;
+    let result = loop {
+        t += 25;
+        assert!(t < 10_000, "never ended");
+        let a = up.on_message(&request_int(0), clock.at(t));
+        if let Some(r) = done(a) {
+            break r;
+        }
+        if let Some(r) = done(up.on_tick(clock.at(t))) {
+            break r;
+        }
+    };
+    assert!(result.is_err());
+    assert!(t <= 425, "ended at {t} ms");
+}
+
+#[test]
+fn request_for_another_mission_type_is_refused() {
+    let clock = Clock::new();
+    let mut up = upload(5);
+    up.start(clock.at(0));
+    let mut r = match request_int(0) {
+        MavMessage::MISSION_REQUEST_INT(r) => r,
+        _ => unreachable!(),
+    };
+    r.mission_type = MavMissionType::MAV_MISSION_TYPE_FENCE;
+    let err = done(up.on_message(&MavMessage::MISSION_REQUEST_INT(r), clock.at(1)))
+        .unwrap()
+        .unwrap_err();
+    assert!(err.to_string().contains("FENCE"), "{err}");
+}
+
+#[test]
+fn unrelated_messages_change_nothing() {
+    let clock = Clock::new();
+    let mut up = upload(5);
+    up.start(clock.at(0));
+    let before = up.deadline();
+    assert!(up.on_message(&crate::link::wire::heartbeat(), clock.at(50)).is_empty());
+    assert!(up.on_message(&count(3), clock.at(50)).is_empty());
+    assert_eq!(up.deadline(), before);
+}
+
+#[test]
+fn items_outside_the_common_dialect_are_refused_before_sending() {
+    let mut m = mission(5);
+    m.items[3].command = 42_424;
+    let err = Upload::new(&m, VEHICLE, timing()).unwrap_err();
+    assert!(matches!(err, LinkError::BadMission { seq: 3, .. }));
+    assert!(err.to_string().contains("42424"));
+}
