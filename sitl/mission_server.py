@@ -1,8 +1,8 @@
 """The vehicle side of the MAVLink mission protocol, as ArduPilot's MissionItemProtocol runs it.
 
 A state machine fed with decoded messages and clock ticks; it answers through ``out``, an object
-with ``send(msg, source="main")`` (source "other" is the impostor of ``other_sysid``).  It knows nothing of sockets or faults (mock_vehicle.py adds
-those), so its behaviour is the autopilot's:
+with ``send(msg, source="main")`` (source "other" is the impostor of ``other_sysid``).  It knows
+nothing of sockets or faults (mock_vehicle.py adds those), so its behaviour is the autopilot's:
 
 Upload (GCS -> vehicle): MISSION_COUNT truncates the stored mission at once, then the vehicle
 asks MISSION_REQUEST_INT (or MISSION_REQUEST with ``legacy_requests``) for each seq, re-asks the
@@ -209,7 +209,8 @@ class MissionServer:
         if msg.get_type() == "MISSION_ITEM":
             result, x, y = ms.mission_item_to_int(msg.x, msg.y, msg.command)
             if result != ACCEPTED:
-                self.log("MISSION_ITEM %d has an invalid position: MISSION_ACK %d" % (msg.seq, result))
+                self.log("MISSION_ITEM %d has an invalid position: MISSION_ACK %d"
+                         % (msg.seq, result))
                 self._ack(msg, result)
                 return None
             item["x"], item["y"] = x, y

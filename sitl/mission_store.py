@@ -258,7 +258,8 @@ class MissionStore:
         except OSError as e:
             raise ValueError("%s: cannot read preload file: %s" % (path, e.strerror)) from e
         except json.JSONDecodeError as e:
-            raise ValueError("%s: not JSON (%s); expected a list of mission items" % (path, e)) from e
+            raise ValueError("%s: not JSON (%s); expected a list of mission items"
+                             % (path, e)) from e
         if not isinstance(data, list):
             raise ValueError("%s: expected a JSON list of mission items, got %s"
                              % (path, type(data).__name__))
@@ -294,8 +295,8 @@ class MissionStore:
             if k > 0:
                 result = check_item(item)
                 if result != ACCEPTED:
-                    raise ValueError("%s: item %d would be refused by ArduPilot (MAV_MISSION_RESULT %d)"
-                                     % (path, k, result))
+                    raise ValueError("%s: item %d would be refused by ArduPilot "
+                                     "(MAV_MISSION_RESULT %d)" % (path, k, result))
             items.append(stored_form(item, self.lossy_params) if k > 0 else dict(item))
         self.items = items
         self.save()

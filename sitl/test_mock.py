@@ -40,7 +40,7 @@ def f32(v):
 
 
 def plan(n=20):
-    """A mission like mavplan's: home, takeoff, speed, waypoints in every frame, RTL."""
+    """A mission like mavplan's of ``n`` >= 4 items: home, takeoff, speed, waypoints, RTL."""
     items = [dict(command=16, frame=0, p=(0, 0, 0, 0), x=10000000, y=20000000, z=5.0)]
     items.append(dict(command=22, frame=3, p=(0, 0, 0, 0), x=0, y=0, z=30.0))
     items.append(dict(command=178, frame=2, p=(1, 14.5, -1, 0), x=0, y=0, z=0.0))
@@ -89,7 +89,8 @@ class Mock:
             raise AssertionError("mock did not print READY: %r" % line)
         self.transport, self.addr = parts[1], parts[2]
         self.port = int(self.addr.rsplit(":", 1)[1])
-        self.url = {"udp": "udpout:", "tcp": "tcp:", "udp-send": "udpin:"}[self.transport] + self.addr
+        scheme = {"udp": "udpout:", "tcp": "tcp:", "udp-send": "udpin:"}[self.transport]
+        self.url = scheme + self.addr
 
     def json(self):
         with open(self.store) as f:
@@ -115,7 +116,8 @@ class Gcs:
                                                dialect="ardupilotmega")
         test.addCleanup(self.conn.close)
         if passphrase is not None:
-            self.conn.setup_signing(hashlib.sha256(passphrase.encode()).digest(), sign_outgoing=True)
+            key = hashlib.sha256(passphrase.encode()).digest()
+            self.conn.setup_signing(key, sign_outgoing=True)
         self.mav = self.conn.mav
 
     def hello(self, timeout=3.0):
@@ -257,6 +259,12 @@ class MockVehicleTest(unittest.TestCase):
         self.assertAlmostEqual(legacy[0].x, HOME[0], delta=4e-6)
         self.assertAlmostEqual(legacy[5].y, stored[5]["y"] / 1e7, delta=4e-6)
         self.assertEqual({m.get_type() for m in gcs.download()}, {"MISSION_ITEM_INT"})
+        # One client at a time; the next one is served once the first hangs up, and the
+        # vehicle keeps its mission across clients.
+        gcs.conn.close()
+        second = Gcs(self, mock.url)
+        second.hello()
+        self.assertEqual(len(second.download()), 20)
 
     def test_nack_ends_upload_and_leaves_old_items(self):
         old = plan(30)
@@ -428,7 +436,8 @@ class MockVehicleTest(unittest.TestCase):
 
     def test_bad_command_lines(self):
         for flags in (["--udp", "0", "--nack", "FOO@3"], ["--udp", "0", "--drop", "1.5"],
-                      ["--udp", "0", "--tcp", "0"], ["--udp", "0", "--preload", "/nonexistent.json"]):
+                      ["--udp", "0", "--tcp", "0"],
+                      ["--udp", "0", "--preload", "/nonexistent.json"]):
             run = subprocess.run([sys.executable, MOCK] + flags, stdin=subprocess.DEVNULL,
                                  capture_output=True, timeout=10)
             self.assertEqual(run.returncode, 2, flags)
@@ -455,7 +464,7 @@ class MockVehicleTest(unittest.TestCase):
         mock = Mock(self)
         gcs = Gcs(self, mock.url)
         gcs.hello()
-        items = plan(3)
+        items = plan(4)
         items[2] = dict(command=16, frame=6, p=(0, 0, 0, 0), x=-335000001, y=-1799999999, z=123.456)
         self.assertEqual(gcs.upload(items)[0], ACCEPTED)
         st = mock.json()[2]
@@ -464,6 +473,22 @@ class MockVehicleTest(unittest.TestCase):
         # An item ArduPilot refuses (NaN param1 on a waypoint) ends the upload with its code.
         items[2] = dict(items[2], p=(float("nan"), 0, 0, 0))
         self.assertEqual(gcs.upload(items)[0], INVALID_PARAM1)
+
+    def test_lossy_params_and_strict_repeat_ack(self):
+        # What an ArduCopter build keeps: whole-second hold on a waypoint only, LAND's yaw
+        # direction as +-1, DO_CHANGE_SPEED without param4; a repeated last item gets ERROR.
+        mock = Mock(self, "--lossy-params", "--dup-last-ack", "MAV_MISSION_ERROR")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        items = plan(4)  # home, takeoff, speed, RTL
+        items[1] = dict(command=16, frame=3, p=(2.7, 5, 6, 7), x=473977419, y=85455939, z=20.0)
+        items[2] = dict(command=178, frame=2, p=(1, 14.5, -1, 9), x=0, y=0, z=0.0)
+        items.append(dict(command=21, frame=3, p=(0, 0, 0, 0), x=473977419, y=85455939, z=0.0))
+        self.assertEqual(gcs.upload(items)[0], ACCEPTED)
+        params = [[st["param%d" % i] for i in range(1, 5)] for st in mock.json()]
+        self.assertEqual(params[1:], [[2, 0, 0, 0], [1, 14.5, -1, 0], [0, 0, 0, 0], [0, 0, 0, 1]])
+        gcs._send_item(items, 4, False)
+        self.assertEqual(gcs.recv("MISSION_ACK").type, ERROR)
 
 
 if __name__ == "__main__":
