@@ -277,6 +277,8 @@ class Vehicle:
                                                    on_silent=self.link.go_silent)
         self.link.handler = lambda msg: self.server.handle(msg, time.monotonic())
         self.link.on_new_peer = self._send_heartbeats  # greet a new UDP client at once
+        if args.silent_after == 0:
+            self.link.go_silent()  # a vehicle that never says anything
         self.flood_index = 0
         self.timers.at(time.monotonic(), self._heartbeat)
         if args.flood:
