@@ -1,5 +1,6 @@
 //! Clearing the vehicle's mission as a state machine: MISSION_CLEAR_ALL, resent until the
-//! vehicle's MISSION_ACK arrives.
+//! vehicle's MISSION_ACK(ACCEPTED) arrives. A NACK costs one try (it may be a late answer to an
+//! earlier upload); a refusal that outlasts every retry ends the clear.
 
 use std::time::Instant;
 
@@ -59,7 +60,7 @@ impl Transfer for Clear {
         vec![self.send()]
     }
 
-    fn on_message(&mut self, msg: &MavMessage, _now: Instant) -> Vec<Action<()>> {
+    fn on_message(&mut self, msg: &MavMessage, now: Instant) -> Vec<Action<()>> {
         let MavMessage::MISSION_ACK(a) = msg else {
             return Vec::new();
         };
@@ -70,6 +71,9 @@ impl Transfer for Clear {
             MavMissionResult::MAV_MISSION_ACCEPTED => self.finish(Ok(())),
             // Left over from an upload that crossed a lost request; not an answer to the clear.
             MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => Vec::new(),
+            // A NACK may be a late answer to an earlier upload (ArduPilot answers items repeated
+            // after an upload with ERROR): it costs one try and the clear goes again.
+            _ if self.retry.retry(now) => vec![self.send()],
             result => self.finish(Err(LinkError::Rejected {
                 operation: Operation::Clear,
                 seq: None,
@@ -122,12 +126,19 @@ mod tests {
         assert_eq!(clears(&c.start(clock.at(0))), 1);
         assert_eq!(clears(&c.on_tick(clock.at(100))), 1);
         // A fence ACK or an INVALID_SEQUENCE is not the answer.
-        let fence = ack_of(R::MAV_MISSION_ACCEPTED, MavMissionType::MAV_MISSION_TYPE_FENCE);
+        let fence = ack_of(
+            R::MAV_MISSION_ACCEPTED,
+            MavMissionType::MAV_MISSION_TYPE_FENCE,
+        );
         assert!(c.on_message(&fence, clock.at(120)).is_empty());
-        assert!(c.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(121)).is_empty());
-        assert!(done(c.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(150)))
-            .unwrap()
-            .is_ok());
+        assert!(c
+            .on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(121))
+            .is_empty());
+        assert!(
+            done(c.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(150)))
+                .unwrap()
+                .is_ok()
+        );
         assert_eq!(c.sends(), 2);
         assert!(c.deadline().is_none());
     }
@@ -137,7 +148,14 @@ mod tests {
         let clock = Clock::new();
         let mut c = Clear::new(VEHICLE, timing());
         c.start(clock.at(0));
-        let err = done(c.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(5)))
+        // Each NACK costs a try (3 retries): the fourth is believed.
+        for t in 1..4 {
+            assert_eq!(
+                clears(&c.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(t))),
+                1
+            );
+        }
+        let err = done(c.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(6)))
             .unwrap()
             .unwrap_err();
         assert!(err.to_string().contains("MAV_MISSION_DENIED"), "{err}");

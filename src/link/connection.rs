@@ -62,11 +62,19 @@ pub fn parse_url(url: &str) -> Result<Endpoint, LinkError> {
         "tcpin" => Scheme::TcpIn,
         "tcpout" => Scheme::TcpOut,
         "serial" => Scheme::Serial,
-        _ => return Err(bad(&format!("`{scheme_text}` is not a transport mavplan knows"))),
+        _ => {
+            return Err(bad(&format!(
+                "`{scheme_text}` is not a transport mavplan knows"
+            )))
+        }
     };
-    let (head, tail) = address
-        .rsplit_once(':')
-        .ok_or_else(|| bad(if scheme == Scheme::Serial { "it lacks `:BAUD`" } else { "it lacks `:PORT`" }))?;
+    let (head, tail) = address.rsplit_once(':').ok_or_else(|| {
+        bad(if scheme == Scheme::Serial {
+            "it lacks `:BAUD`"
+        } else {
+            "it lacks `:PORT`"
+        })
+    })?;
     if head.is_empty() {
         return Err(bad(if scheme == Scheme::Serial {
             "the serial port path is empty"
@@ -149,8 +157,12 @@ mod tests {
             assert_eq!(e.scheme, scheme, "{url}");
             assert_eq!(e.url, url);
         }
-        assert!(parse_url("udpin:127.0.0.1:14550").unwrap().must_hear_first());
-        assert!(!parse_url("udpout:127.0.0.1:14550").unwrap().must_hear_first());
+        assert!(parse_url("udpin:127.0.0.1:14550")
+            .unwrap()
+            .must_hear_first());
+        assert!(!parse_url("udpout:127.0.0.1:14550")
+            .unwrap()
+            .must_hear_first());
     }
 
     #[test]

@@ -6,6 +6,8 @@
 //! the list grows only as they arrive, and a MISSION_COUNT above `max_items` is refused at once.
 //! An item whose seq is beyond the count, whose mission type is not MISSION, or whose position
 //! is not a number ends the download with an error naming it. Duplicated items are dropped.
+//! A NACK costs one try and the request goes again: late NACKs of an earlier transfer arrive on
+//! noisy links, so only a refusal that outlasts every retry ends the download.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
@@ -33,7 +35,9 @@ enum Phase {
     /// MISSION_REQUEST_LIST sent, waiting for MISSION_COUNT.
     Listing,
     /// Asking for item `items.len()` of `count`.
-    Items { count: u16 },
+    Items {
+        count: u16,
+    },
     Done,
 }
 
@@ -48,6 +52,8 @@ pub struct DownloadStats {
     pub duplicate_items: u32,
     /// Items received that were not the one asked for (dropped).
     pub stray_items: u32,
+    /// NACKs answered by asking again (they may belong to an earlier transfer).
+    pub nacks_ridden_out: u32,
 }
 
 /// The download state machine (see the module documentation).
@@ -113,12 +119,20 @@ impl Download {
             items: std::mem::take(&mut self.items),
         };
         vec![
-            Action::Send(wire::ack(self.target, MavMissionResult::MAV_MISSION_ACCEPTED)),
+            Action::Send(wire::ack(
+                self.target,
+                MavMissionResult::MAV_MISSION_ACCEPTED,
+            )),
             Action::Done(Ok(mission)),
         ]
     }
 
-    fn on_count(&mut self, n: u16, mission_type: MavMissionType, now: Instant) -> Vec<Action<Mission>> {
+    fn on_count(
+        &mut self,
+        n: u16,
+        mission_type: MavMissionType,
+        now: Instant,
+    ) -> Vec<Action<Mission>> {
         if mission_type != MISSION {
             return self.fail(
                 LinkError::Protocol {
@@ -221,11 +235,31 @@ impl Download {
         vec![progress, self.request_next(now, true)]
     }
 
-    fn on_ack(&mut self, result: MavMissionResult, mission_type: MavMissionType) -> Vec<Action<Mission>> {
+    fn on_ack(
+        &mut self,
+        result: MavMissionResult,
+        mission_type: MavMissionType,
+        now: Instant,
+    ) -> Vec<Action<Mission>> {
         use MavMissionResult::*;
-        if mission_type != MISSION || matches!(result, MAV_MISSION_ACCEPTED | MAV_MISSION_INVALID_SEQUENCE) {
+        if mission_type != MISSION
+            || matches!(result, MAV_MISSION_ACCEPTED | MAV_MISSION_INVALID_SEQUENCE)
+        {
             // A late answer to an earlier operation; nothing to do with this download.
             return Vec::new();
+        }
+        // A NACK may be a late answer to the upload before (ArduPilot answers items repeated after
+        // an upload with ERROR, and a noisy link delivers them late, in bursts): it costs one try
+        // and we ask again; only a refusal that outlasts every retry is believed.
+        if self.retry.retry(now) {
+            self.stats.nacks_ridden_out += 1;
+            return vec![match self.phase {
+                Phase::Items { .. } => self.request_next(now, false),
+                _ => {
+                    self.stats.list_sends += 1;
+                    Action::Send(wire::request_list(self.target))
+                }
+            }];
         }
         let seq = match self.phase {
             Phase::Items { .. } => Some(self.items.len() as u16),
@@ -270,13 +304,19 @@ impl Transfer for Download {
             MavMessage::MISSION_ITEM(i) => {
                 self.on_item(i.seq, i.mission_type, wire::item_from_legacy(i), now)
             }
-            MavMessage::MISSION_ACK(a) => self.on_ack(a.mavtype, a.mission_type),
+            MavMessage::MISSION_ACK(a) => self.on_ack(a.mavtype, a.mission_type, now),
             _ => Vec::new(),
         }
     }
 
-    fn on_undecodable(&mut self, message_id: u32, detail: &str, _now: Instant) -> Vec<Action<Mission>> {
-        let is_item = message_id == MISSION_ITEM_INT_DATA::ID || message_id == MISSION_ITEM_DATA::ID;
+    fn on_undecodable(
+        &mut self,
+        message_id: u32,
+        detail: &str,
+        _now: Instant,
+    ) -> Vec<Action<Mission>> {
+        let is_item =
+            message_id == MISSION_ITEM_INT_DATA::ID || message_id == MISSION_ITEM_DATA::ID;
         if !is_item || !matches!(self.phase, Phase::Items { .. }) {
             return Vec::new();
         }

@@ -3,7 +3,9 @@
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
 
-use mavlink::dialects::common::{MavMessage, MavMissionResult as R, MavMissionType, MISSION_ITEM_DATA};
+use mavlink::dialects::common::{
+    MavMessage, MavMissionResult as R, MavMissionType, MISSION_ITEM_DATA,
+};
 
 use super::*;
 use crate::link::testkit::*;
@@ -18,7 +20,11 @@ fn list_sent(actions: &[Action<Mission>]) -> bool {
         .any(|m| matches!(m, MavMessage::MISSION_REQUEST_LIST(l) if (l.target_system, l.target_component) == VEHICLE))
 }
 
-fn with_item(m: &Mission, seq: u16, edit: impl FnOnce(&mut mavlink::dialects::common::MISSION_ITEM_INT_DATA)) -> MavMessage {
+fn with_item(
+    m: &Mission,
+    seq: u16,
+    edit: impl FnOnce(&mut mavlink::dialects::common::MISSION_ITEM_INT_DATA),
+) -> MavMessage {
     match item(m, seq) {
         MavMessage::MISSION_ITEM_INT(mut i) => {
             edit(&mut i);
@@ -34,7 +40,10 @@ fn clean_download_reads_every_item_and_acks() {
     let m = mission(6);
     let mut dl = download();
     assert!(list_sent(&dl.start(clock.at(0))));
-    assert_eq!(requests_sent(&dl.on_message(&count(6), clock.at(1))), vec![0]);
+    assert_eq!(
+        requests_sent(&dl.on_message(&count(6), clock.at(1))),
+        vec![0]
+    );
     for seq in 0..5u16 {
         let a = dl.on_message(&item(&m, seq), clock.at(2));
         assert_eq!(requests_sent(&a), vec![seq + 1]);
@@ -76,13 +85,18 @@ fn lost_item_is_requested_again_and_duplicates_are_dropped() {
     // The item 0 duplicate changes nothing.
     assert!(dl.on_message(&item(&m, 0), clock.at(4)).is_empty());
     // Item 2 is lost: the request goes again after the timeout, and again.
-    assert!(dl.on_tick(clock.at(102)).is_empty(), "not before the timeout");
+    assert!(
+        dl.on_tick(clock.at(102)).is_empty(),
+        "not before the timeout"
+    );
     assert_eq!(requests_sent(&dl.on_tick(clock.at(103))), vec![2]);
     assert_eq!(requests_sent(&dl.on_tick(clock.at(203))), vec![2]);
     dl.on_message(&item(&m, 2), clock.at(210));
     dl.on_message(&item(&m, 2), clock.at(211));
     dl.on_message(&item(&m, 3), clock.at(212));
-    let got = done(dl.on_message(&item(&m, 4), clock.at(213))).unwrap().unwrap();
+    let got = done(dl.on_message(&item(&m, 4), clock.at(213)))
+        .unwrap()
+        .unwrap();
     assert!(same_mission(&got, &m), "{got:?}");
     assert_eq!(dl.stats().duplicate_items, 2);
     assert_eq!(dl.stats().request_sends, 7);
@@ -96,7 +110,10 @@ fn an_item_never_asked_for_is_dropped() {
     dl.start(clock.at(0));
     dl.on_message(&count(4), clock.at(1));
     assert!(dl.on_message(&item(&m, 2), clock.at(2)).is_empty());
-    assert_eq!(requests_sent(&dl.on_message(&item(&m, 0), clock.at(3))), vec![1]);
+    assert_eq!(
+        requests_sent(&dl.on_message(&item(&m, 0), clock.at(3))),
+        vec![1]
+    );
     assert_eq!(dl.stats().stray_items, 1);
 }
 
@@ -114,7 +131,10 @@ fn legacy_mission_item_is_accepted() {
         ..MISSION_ITEM_DATA::DEFAULT
     });
     let got = done(dl.on_message(&legacy, clock.at(2))).unwrap().unwrap();
-    assert_eq!((got.items[0].lat_e7, got.items[0].lon_e7), (475_000_000, 82_500_000));
+    assert_eq!(
+        (got.items[0].lat_e7, got.items[0].lon_e7),
+        (475_000_000, 82_500_000)
+    );
 }
 
 #[test]
@@ -135,7 +155,13 @@ fn hostile_count_is_refused_without_allocating() {
     let a = dl.on_message(&count(65_535), clock.at(1));
     assert!(acks_sent(&a, R::MAV_MISSION_OPERATION_CANCELLED));
     let err = done(a).unwrap().unwrap_err();
-    assert!(matches!(err, LinkError::TooManyItems { count: 65_535, max: DEFAULT_MAX_ITEMS }));
+    assert!(matches!(
+        err,
+        LinkError::TooManyItems {
+            count: 65_535,
+            max: DEFAULT_MAX_ITEMS
+        }
+    ));
     assert!(err.to_string().contains("65535"));
 
     // Allowed by the limit, it still reserves only a little and grows as items arrive.
@@ -152,7 +178,9 @@ fn item_beyond_the_count_is_rejected() {
     let mut dl = download();
     dl.start(clock.at(0));
     dl.on_message(&count(5), clock.at(1));
-    let err = done(dl.on_message(&item(&m, 7), clock.at(2))).unwrap().unwrap_err();
+    let err = done(dl.on_message(&item(&m, 7), clock.at(2)))
+        .unwrap()
+        .unwrap_err();
     assert!(matches!(err, LinkError::BadItem { seq: 7, .. }));
     assert!(err.to_string().contains("beyond"), "{err}");
 }
@@ -164,8 +192,12 @@ fn item_of_another_mission_type_is_rejected() {
     let mut dl = download();
     dl.start(clock.at(0));
     dl.on_message(&count(4), clock.at(1));
-    let fence = with_item(&m, 0, |i| i.mission_type = MavMissionType::MAV_MISSION_TYPE_FENCE);
-    let err = done(dl.on_message(&fence, clock.at(2))).unwrap().unwrap_err();
+    let fence = with_item(&m, 0, |i| {
+        i.mission_type = MavMissionType::MAV_MISSION_TYPE_FENCE
+    });
+    let err = done(dl.on_message(&fence, clock.at(2)))
+        .unwrap()
+        .unwrap_err();
     assert!(matches!(err, LinkError::BadItem { seq: 0, .. }));
     assert!(err.to_string().contains("FENCE"), "{err}");
 }
@@ -236,11 +268,23 @@ fn nack_during_download_is_an_error_but_stale_acks_are_not() {
     let m = mission(4);
     let mut dl = download();
     dl.start(clock.at(0));
-    assert!(dl.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1)).is_empty());
+    assert!(dl
+        .on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1))
+        .is_empty());
     dl.on_message(&count(4), clock.at(2));
     dl.on_message(&item(&m, 0), clock.at(3));
-    assert!(dl.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(4)).is_empty());
-    let err = done(dl.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(5)))
+    assert!(dl
+        .on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(4))
+        .is_empty());
+    // A NACK may be stale: item 1 is asked for again, at the cost of a try (3 retries) ...
+    for t in 5..8 {
+        assert_eq!(
+            requests_sent(&dl.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(t))),
+            vec![1]
+        );
+    }
+    // ... and one that outlasts every retry is believed.
+    let err = done(dl.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(6)))
         .unwrap()
         .unwrap_err();
     assert!(matches!(
@@ -259,6 +303,35 @@ fn a_changed_count_mid_download_is_a_protocol_error() {
     let mut dl = download();
     dl.start(clock.at(0));
     dl.on_message(&count(4), clock.at(1));
-    let err = done(dl.on_message(&count(9), clock.at(2))).unwrap().unwrap_err();
+    let err = done(dl.on_message(&count(9), clock.at(2)))
+        .unwrap()
+        .unwrap_err();
     assert!(matches!(err, LinkError::Protocol { .. }));
+}
+
+#[test]
+fn a_stale_nack_from_the_upload_before_is_ridden_out() {
+    let clock = Clock::new();
+    let m = mission(4);
+    let mut dl = download();
+    dl.start(clock.at(0));
+    // ArduPilot's ERROR for a repeated last item of the previous upload, arriving late.
+    assert!(list_sent(
+        &dl.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(1))
+    ));
+    dl.on_message(&count(4), clock.at(2));
+    for seq in 0..3 {
+        dl.on_message(&item(&m, seq), clock.at(3));
+    }
+    // Progress restores the tries: a burst of stale NACKs shorter than the retries is ridden out.
+    for _ in 0..3 {
+        assert_eq!(
+            requests_sent(&dl.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(4))),
+            vec![3]
+        );
+    }
+    assert!(done(dl.on_message(&item(&m, 3), clock.at(5)))
+        .unwrap()
+        .is_ok());
+    assert_eq!(dl.stats().nacks_ridden_out, 4);
 }

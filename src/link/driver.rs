@@ -91,7 +91,8 @@ impl Session {
     /// has been heard). Waits at most `opts.connect_timeout`.
     pub async fn connect(url: &str, opts: &LinkOptions) -> Result<Session, LinkError> {
         let endpoint = connection::parse_url(url)?;
-        let conn = Arc::new(connection::open(&endpoint, opts.connect_timeout, opts.signing_key).await?);
+        let conn =
+            Arc::new(connection::open(&endpoint, opts.connect_timeout, opts.signing_key).await?);
         let (tx, inbox) = mpsc::channel(INBOX);
         let reader = tokio::spawn(read_loop(conn.clone(), tx));
         let must_listen = opts.target.is_none() || endpoint.must_hear_first();
@@ -145,13 +146,19 @@ impl Session {
             target: self.target,
             elapsed: started.elapsed(),
             stats,
+            confirmed: true,
             verified: false,
         })
     }
 
     /// Read the vehicle's mission.
     pub async fn download(&mut self) -> Result<Mission, LinkError> {
-        let machine = Download::new(self.target, self.vehicle, self.timing(), self.opts.max_items);
+        let machine = Download::new(
+            self.target,
+            self.vehicle,
+            self.timing(),
+            self.opts.max_items,
+        );
         self.run(machine, "download").await
     }
 
@@ -162,7 +169,11 @@ impl Session {
     }
 
     /// Run one transfer to its end.
-    pub async fn run<T: Transfer>(&mut self, mut machine: T, label: &'static str) -> Result<T::Output, LinkError> {
+    pub async fn run<T: Transfer>(
+        &mut self,
+        mut machine: T,
+        label: &'static str,
+    ) -> Result<T::Output, LinkError> {
         let operation = machine.operation();
         // Leftovers of an earlier transfer (late duplicates) are not answers to this one.
         while let Ok(inbound) = self.inbox.try_recv() {

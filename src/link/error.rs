@@ -6,6 +6,7 @@ use std::time::Duration;
 
 use mavlink::dialects::common::MavMissionResult;
 
+use super::upload::UploadStats;
 use super::verify::Mismatch;
 
 /// The mission operation an error happened in; messages name it.
@@ -104,6 +105,18 @@ pub enum LinkError {
         result: MavMissionResult,
     },
 
+    /// Every item was asked for, but the vehicle's final ACCEPTED never came; the last item,
+    /// sent again, got another answer (ArduPilot answers ERROR once an upload is over).
+    #[error(
+        "every item was asked for, but the vehicle's final MISSION_ACK did not arrive; sent the last \
+         item again, it answered {result:?}, as ArduPilot does once an upload is over, so the upload \
+         may well be complete: read the mission back to be sure"
+    )]
+    Unconfirmed {
+        /// What the vehicle answered to the repeated last item.
+        result: MavMissionResult,
+    },
+
     /// The vehicle broke the mission protocol.
     #[error("{operation}: the vehicle broke the mission protocol: {detail}")]
     Protocol {
@@ -165,6 +178,8 @@ pub enum LinkError {
         requested: usize,
         /// How many items the mission has.
         count: usize,
+        /// What the upload took until it stopped.
+        stats: UploadStats,
     },
 
     /// The read-back mission differs from the one sent.
@@ -189,6 +204,27 @@ impl LinkError {
         match self {
             LinkError::UploadIncomplete { cause, .. } => cause,
             other => other,
+        }
+    }
+
+    /// Whether this is an upload that got as far as the vehicle asking for every item and then
+    /// lost its confirmation (a timeout or [`LinkError::Unconfirmed`] at the end): reading the
+    /// mission back decides whether it is complete.
+    pub fn upload_may_be_complete(&self) -> bool {
+        match self {
+            LinkError::UploadIncomplete {
+                cause,
+                requested,
+                count,
+                ..
+            } => {
+                requested == count
+                    && matches!(
+                        **cause,
+                        LinkError::Timeout { .. } | LinkError::Unconfirmed { .. }
+                    )
+            }
+            _ => false,
         }
     }
 }

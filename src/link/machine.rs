@@ -43,7 +43,12 @@ pub trait Transfer {
 
     /// A message from the target vehicle that the common dialect cannot decode (e.g. a
     /// MAV_CMD it does not know). Most machines ignore it; a download cannot.
-    fn on_undecodable(&mut self, _message_id: u32, _detail: &str, _now: Instant) -> Vec<Action<Self::Output>> {
+    fn on_undecodable(
+        &mut self,
+        _message_id: u32,
+        _detail: &str,
+        _now: Instant,
+    ) -> Vec<Action<Self::Output>> {
         Vec::new()
     }
 

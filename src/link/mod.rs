@@ -91,24 +91,59 @@ pub struct UploadReport {
     pub elapsed: Duration,
     /// Resends, duplicates and the like.
     pub stats: UploadStats,
+    /// Whether the vehicle's final MISSION_ACK(ACCEPTED) arrived (if it was lost, only a
+    /// read-back can tell that the upload is complete).
+    pub confirmed: bool,
     /// Whether the mission was read back and matched ([`upload_and_verify`]).
     pub verified: bool,
 }
 
 /// Upload `mission` to the vehicle at `url`.
-pub async fn upload(url: &str, mission: &Mission, opts: &LinkOptions) -> Result<UploadReport, LinkError> {
+pub async fn upload(
+    url: &str,
+    mission: &Mission,
+    opts: &LinkOptions,
+) -> Result<UploadReport, LinkError> {
     Session::connect(url, opts).await?.upload(mission).await
 }
 
 /// Upload `mission`, read it back over the same link and [`verify`] it; a difference is
 /// [`LinkError::VerifyFailed`].
+///
+/// When the vehicle asked for every item but its final ACK was lost
+/// ([`LinkError::upload_may_be_complete`]), the read-back decides: a matching mission is a
+/// success (`confirmed: false`), anything else returns the upload's error.
 pub async fn upload_and_verify(
     url: &str,
     mission: &Mission,
     opts: &LinkOptions,
 ) -> Result<UploadReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
-    let mut report = session.upload(mission).await?;
+    let started = std::time::Instant::now();
+    let mut report = match session.upload(mission).await {
+        Ok(report) => report,
+        Err(e) if e.upload_may_be_complete() => {
+            let stats = match &e {
+                LinkError::UploadIncomplete { stats, .. } => *stats,
+                _ => UploadStats::default(),
+            };
+            let elapsed = started.elapsed();
+            match session.download().await {
+                Ok(got) if verify(mission, &got).is_ok() => {
+                    return Ok(UploadReport {
+                        items: mission.items.len(),
+                        target: session.target(),
+                        elapsed,
+                        stats,
+                        confirmed: false,
+                        verified: true,
+                    })
+                }
+                _ => return Err(e),
+            }
+        }
+        Err(e) => return Err(e),
+    };
     let got = session.download().await?;
     verify(mission, &got).map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
     report.verified = true;
@@ -139,12 +174,20 @@ pub mod blocking {
     }
 
     /// [`super::upload`], blocking.
-    pub fn upload(url: &str, mission: &Mission, opts: &LinkOptions) -> Result<UploadReport, LinkError> {
+    pub fn upload(
+        url: &str,
+        mission: &Mission,
+        opts: &LinkOptions,
+    ) -> Result<UploadReport, LinkError> {
         run(super::upload(url, mission, opts))
     }
 
     /// [`super::upload_and_verify`], blocking.
-    pub fn upload_and_verify(url: &str, mission: &Mission, opts: &LinkOptions) -> Result<UploadReport, LinkError> {
+    pub fn upload_and_verify(
+        url: &str,
+        mission: &Mission,
+        opts: &LinkOptions,
+    ) -> Result<UploadReport, LinkError> {
         run(super::upload_and_verify(url, mission, opts))
     }
 

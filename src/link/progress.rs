@@ -14,9 +14,10 @@ impl Progress {
     /// A bar labelled `label` when `wanted` and stderr is a terminal, else nothing.
     pub(crate) fn new(wanted: bool, label: &'static str) -> Progress {
         let bar = (wanted && std::io::stderr().is_terminal()).then(|| {
-            let style = ProgressStyle::with_template("{msg:>9} [{bar:40}] {pos}/{len} items {elapsed}")
-                .expect("the template is valid")
-                .progress_chars("=> ");
+            let style =
+                ProgressStyle::with_template("{msg:>9} [{bar:40}] {pos}/{len} items {elapsed}")
+                    .expect("the template is valid")
+                    .progress_chars("=> ");
             ProgressBar::new(0).with_style(style).with_message(label)
         });
         Progress { bar }

@@ -61,7 +61,10 @@ mod tests {
         // python3 -c "import hashlib; print(hashlib.sha256(b'mavplan test').hexdigest())"
         let key = key_from_passphrase("mavplan test");
         let hex: String = key.iter().map(|b| format!("{b:02x}")).collect();
-        assert_eq!(hex, "8d45de69abdf28b690fc5ce8a426fd6abb547791d57d1dcc970debb50b7e0589");
+        assert_eq!(
+            hex,
+            "8d45de69abdf28b690fc5ce8a426fd6abb547791d57d1dcc970debb50b7e0589"
+        );
     }
 
     #[test]
@@ -73,7 +76,9 @@ mod tests {
             key_from_passphrase("mavplan test")
         );
         assert!(key_from_file_bytes(b" \n").unwrap_err().contains("empty"));
-        assert!(key_from_file_bytes(&[0xff; 7]).unwrap_err().contains("neither"));
+        assert!(key_from_file_bytes(&[0xff; 7])
+            .unwrap_err()
+            .contains("neither"));
     }
 
     #[test]

@@ -190,7 +190,13 @@ pub fn acks_sent<T>(actions: &[Action<T>], result: MavMissionResult) -> bool {
 pub fn same_mission(a: &Mission, b: &Mission) -> bool {
     let same_item = |x: &MissionItem, y: &MissionItem| {
         let bits = |i: &MissionItem| i.params.map(f32::to_bits);
-        MissionItem { params: [0.0; 4], ..*x } == MissionItem { params: [0.0; 4], ..*y } && bits(x) == bits(y)
+        MissionItem {
+            params: [0.0; 4],
+            ..*x
+        } == MissionItem {
+            params: [0.0; 4],
+            ..*y
+        } && bits(x) == bits(y)
     };
     a.vehicle == b.vehicle
         && a.items.len() == b.items.len()

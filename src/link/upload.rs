@@ -14,7 +14,9 @@
 
 use std::time::Instant;
 
-use mavlink::dialects::common::{MavMessage, MavMissionResult, MavMissionType, MISSION_ITEM_INT_DATA};
+use mavlink::dialects::common::{
+    MavMessage, MavMissionResult, MavMissionType, MISSION_ITEM_INT_DATA,
+};
 
 use super::error::{LinkError, Operation};
 use super::machine::{Action, Retry, Timing, Transfer};
@@ -41,7 +43,9 @@ enum Phase {
     /// MISSION_COUNT sent, no request yet.
     Counting,
     /// Items being asked for; `current` is the item most recently asked for the first time.
-    Sending { current: u16 },
+    Sending {
+        current: u16,
+    },
     Done,
 }
 
@@ -55,6 +59,8 @@ pub struct Upload {
     n_requested: usize,
     retry: Retry,
     stats: UploadStats,
+    /// The last item went again after every item had been asked for (its ACK may be lost).
+    resent_last: bool,
 }
 
 impl Upload {
@@ -88,6 +94,7 @@ impl Upload {
             n_requested: 0,
             retry: Retry::new(timing),
             stats: UploadStats::default(),
+            resent_last: false,
         })
     }
 
@@ -127,10 +134,17 @@ impl Upload {
 
     fn send_item(&mut self, seq: u16) -> Action<UploadStats> {
         self.stats.item_sends += 1;
-        Action::Send(MavMessage::MISSION_ITEM_INT(self.items[usize::from(seq)].clone()))
+        Action::Send(MavMessage::MISSION_ITEM_INT(
+            self.items[usize::from(seq)].clone(),
+        ))
     }
 
-    fn on_request(&mut self, seq: u16, mission_type: MavMissionType, now: Instant) -> Vec<Action<UploadStats>> {
+    fn on_request(
+        &mut self,
+        seq: u16,
+        mission_type: MavMissionType,
+        now: Instant,
+    ) -> Vec<Action<UploadStats>> {
         if mission_type != MISSION {
             return self.protocol(format!(
                 "it asked for a {} item {seq} during a mission upload",
@@ -166,7 +180,11 @@ impl Upload {
         out
     }
 
-    fn on_ack(&mut self, result: MavMissionResult, mission_type: MavMissionType) -> Vec<Action<UploadStats>> {
+    fn on_ack(
+        &mut self,
+        result: MavMissionResult,
+        mission_type: MavMissionType,
+    ) -> Vec<Action<UploadStats>> {
         if mission_type != MISSION {
             return self.protocol(format!(
                 "it answered a mission upload with a MISSION_ACK for {} items",
@@ -190,6 +208,10 @@ impl Upload {
             MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => {
                 self.stats.invalid_sequence_acks += 1;
                 Vec::new()
+            }
+            // The answer to our repeat of the last item after its ACCEPTED was lost, most likely.
+            other if self.resent_last && self.first_missing().is_none() => {
+                self.fail(LinkError::Unconfirmed { result: other }, false)
             }
             other => {
                 let seq = match self.phase {
@@ -256,7 +278,10 @@ impl Transfer for Upload {
                 } else {
                     let e = self.retry.timeout_error(
                         Operation::Upload,
-                        format!("the first MISSION_REQUEST after MISSION_COUNT ({} items)", self.count()),
+                        format!(
+                            "the first MISSION_REQUEST after MISSION_COUNT ({} items)",
+                            self.count()
+                        ),
                     );
                     self.fail(e, true)
                 }
@@ -264,10 +289,13 @@ impl Transfer for Upload {
             Phase::Sending { current } => {
                 if self.retry.retry(now) {
                     self.stats.timeouts += 1;
+                    self.resent_last |= self.first_missing().is_none();
                     vec![self.send_item(current)]
                 } else {
                     let waiting_for = match self.first_missing() {
-                        Some(seq) => format!("the request for item {seq} (item {current} was the last asked for)"),
+                        Some(seq) => format!(
+                            "the request for item {seq} (item {current} was the last asked for)"
+                        ),
                         None => "MISSION_ACK after the last item".to_string(),
                     };
                     let e = self.retry.timeout_error(Operation::Upload, waiting_for);
@@ -289,6 +317,7 @@ impl Transfer for Upload {
             cause: Box::new(cause),
             requested: self.n_requested,
             count: self.items.len(),
+            stats: self.stats,
         }
     }
 }

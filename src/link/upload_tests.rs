@@ -37,8 +37,13 @@ fn clean_upload_answers_every_request_and_ends_on_accepted() {
         let want = &m.items[usize::from(seq)];
         assert_eq!((sent_item.x, sent_item.y), (want.lat_e7, want.lon_e7));
         assert_eq!(sent_item.command as u16, want.command);
-        assert_eq!((sent_item.target_system, sent_item.target_component), VEHICLE);
-        assert!(a.iter().any(|x| matches!(x, Action::Progress { done, total: 10 } if *done == usize::from(seq) + 1)));
+        assert_eq!(
+            (sent_item.target_system, sent_item.target_component),
+            VEHICLE
+        );
+        assert!(a.iter().any(
+            |x| matches!(x, Action::Progress { done, total: 10 } if *done == usize::from(seq) + 1)
+        ));
     }
     let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(20)))
         .unwrap()
@@ -61,10 +66,16 @@ fn lost_count_is_resent_until_the_first_request() {
     let clock = Clock::new();
     let mut up = upload(5);
     up.start(clock.at(0));
-    assert!(up.on_tick(clock.at(99)).is_empty(), "no resend before the timeout");
+    assert!(
+        up.on_tick(clock.at(99)).is_empty(),
+        "no resend before the timeout"
+    );
     assert_eq!(counted(&up.on_tick(clock.at(100))), Some(5));
     assert_eq!(counted(&up.on_tick(clock.at(200))), Some(5));
-    assert_eq!(items_sent(&up.on_message(&request_int(0), clock.at(250))), vec![0]);
+    assert_eq!(
+        items_sent(&up.on_message(&request_int(0), clock.at(250))),
+        vec![0]
+    );
     // Once asked, the timeout resends the item, never COUNT again.
     let a = up.on_tick(clock.at(350));
     assert_eq!(counted(&a), None);
@@ -90,9 +101,17 @@ fn lost_request_resends_the_last_item_and_rides_out_invalid_sequence() {
     // The request for item 4 is lost: after the timeout, item 3 goes again ...
     assert_eq!(items_sent(&up.on_tick(clock.at(110))), vec![3]);
     // ... ArduPilot answers the unexpected item with INVALID_SEQUENCE and re-requests 4.
-    assert!(up.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(111)).is_empty());
-    assert_eq!(items_sent(&up.on_message(&request_int(4), clock.at(150))), vec![4]);
-    assert_eq!(items_sent(&up.on_message(&request_int(5), clock.at(151))), vec![5]);
+    assert!(up
+        .on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(111))
+        .is_empty());
+    assert_eq!(
+        items_sent(&up.on_message(&request_int(4), clock.at(150))),
+        vec![4]
+    );
+    assert_eq!(
+        items_sent(&up.on_message(&request_int(5), clock.at(151))),
+        vec![5]
+    );
     let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(152)))
         .unwrap()
         .unwrap();
@@ -108,7 +127,10 @@ fn lost_item_is_sent_again_on_the_repeated_request() {
     up.on_message(&request_int(0), clock.at(1));
     up.on_message(&request_int(1), clock.at(2));
     // Item 1 was lost; the vehicle asks again after its own timeout.
-    assert_eq!(items_sent(&up.on_message(&request_int(1), clock.at(60))), vec![1]);
+    assert_eq!(
+        items_sent(&up.on_message(&request_int(1), clock.at(60))),
+        vec![1]
+    );
     up.on_message(&request_int(2), clock.at(61));
     up.on_message(&request_int(3), clock.at(62));
     let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(63)))
@@ -125,7 +147,9 @@ fn duplicated_request_is_answered_twice_but_counts_once() {
     up.start(clock.at(0));
     up.on_message(&request_int(0), clock.at(1));
     let a = up.on_message(&request_int(1), clock.at(2));
-    assert!(a.iter().any(|x| matches!(x, Action::Progress { done: 2, .. })));
+    assert!(a
+        .iter()
+        .any(|x| matches!(x, Action::Progress { done: 2, .. })));
     let b = up.on_message(&request_int(1), clock.at(2));
     assert_eq!(items_sent(&b), vec![1]);
     assert!(!b.iter().any(|x| matches!(x, Action::Progress { .. })));
@@ -137,11 +161,16 @@ fn out_of_order_requests_are_answered_and_complete_the_upload() {
     let mut up = upload(6);
     up.start(clock.at(0));
     for seq in [0, 2, 1, 4, 3, 5] {
-        assert_eq!(items_sent(&up.on_message(&request_int(seq), clock.at(5))), vec![seq]);
+        assert_eq!(
+            items_sent(&up.on_message(&request_int(seq), clock.at(5))),
+            vec![seq]
+        );
     }
-    assert!(done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(6)))
-        .unwrap()
-        .is_ok());
+    assert!(
+        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(6)))
+            .unwrap()
+            .is_ok()
+    );
 }
 
 #[test]
@@ -153,9 +182,11 @@ fn legacy_mission_request_is_answered_like_the_int_one() {
         let a = up.on_message(&request_legacy(seq), clock.at(1));
         assert!(matches!(sent(&a)[..], [MavMessage::MISSION_ITEM_INT(i)] if i.seq == seq));
     }
-    assert!(done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)))
-        .unwrap()
-        .is_ok());
+    assert!(
+        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)))
+            .unwrap()
+            .is_ok()
+    );
 }
 
 #[test]
@@ -230,14 +261,19 @@ fn accepted_before_every_item_was_asked_for_is_an_error() {
         .unwrap_err();
     let text = err.to_string();
     assert!(matches!(err.cause(), LinkError::Protocol { .. }));
-    assert!(text.contains("3 of 10") && text.contains("item 3"), "{text}");
+    assert!(
+        text.contains("3 of 10") && text.contains("item 3"),
+        "{text}"
+    );
 
     // Even right after MISSION_COUNT.
     let mut up = upload(4);
     up.start(clock.at(0));
-    assert!(done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1)))
-        .unwrap()
-        .is_err());
+    assert!(
+        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1)))
+            .unwrap()
+            .is_err()
+    );
 }
 
 #[test]
@@ -259,7 +295,10 @@ fn silent_vehicle_fails_after_retries_plus_one_timeouts() {
     // 3 retries of 100 ms: COUNT goes 4 times, the error comes at 400 ms.
     assert_eq!((t, counts), (400, 4));
     let text = r.unwrap_err().to_string();
-    assert!(text.contains("timed out") && text.contains("partial"), "{text}");
+    assert!(
+        text.contains("timed out") && text.contains("partial"),
+        "{text}"
+    );
     assert!(text.contains("4 tries"), "{text}");
 }
 
@@ -288,7 +327,10 @@ fn vehicle_silent_mid_way_fails_within_the_bound_of_the_last_progress() {
     let err = r.unwrap_err();
     assert!(matches!(err.cause(), LinkError::Timeout { .. }));
     let text = err.to_string();
-    assert!(text.contains("item 3") && text.contains("partial") && text.contains("3 of 8"), "{text}");
+    assert!(
+        text.contains("item 3") && text.contains("partial") && text.contains("3 of 8"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -334,7 +376,9 @@ fn unrelated_messages_change_nothing() {
     let mut up = upload(5);
     up.start(clock.at(0));
     let before = up.deadline();
-    assert!(up.on_message(&crate::link::wire::heartbeat(), clock.at(50)).is_empty());
+    assert!(up
+        .on_message(&crate::link::wire::heartbeat(), clock.at(50))
+        .is_empty());
     assert!(up.on_message(&count(3), clock.at(50)).is_empty());
     assert_eq!(up.deadline(), before);
 }
@@ -346,4 +390,86 @@ fn items_outside_the_common_dialect_are_refused_before_sending() {
     let err = Upload::new(&m, VEHICLE, timing()).unwrap_err();
     assert!(matches!(err, LinkError::BadMission { seq: 3, .. }));
     assert!(err.to_string().contains("42424"));
+}
+
+#[test]
+fn lost_final_ack_resends_the_last_item_and_takes_a_repeated_accepted() {
+    let clock = Clock::new();
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    for seq in 0..4 {
+        up.on_message(&request_int(seq), clock.at(1));
+    }
+    assert_eq!(items_sent(&up.on_tick(clock.at(101))), vec![3]);
+    assert!(
+        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(102)))
+            .unwrap()
+            .is_ok()
+    );
+}
+
+#[test]
+fn error_for_a_repeated_last_item_is_unconfirmed_not_refused() {
+    let clock = Clock::new();
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    for seq in 0..4 {
+        up.on_message(&request_int(seq), clock.at(1));
+    }
+    up.on_tick(clock.at(101));
+    // ArduPilot answers an item after the upload is over with ERROR.
+    let err = done(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(102)))
+        .unwrap()
+        .unwrap_err();
+    assert!(matches!(
+        err.cause(),
+        LinkError::Unconfirmed {
+            result: R::MAV_MISSION_ERROR
+        }
+    ));
+    assert!(err.upload_may_be_complete());
+    assert!(err.to_string().contains("read the mission back"), "{err}");
+
+    // The same ERROR for the last item's first send is a refusal of that item.
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    for seq in 0..4 {
+        up.on_message(&request_int(seq), clock.at(1));
+    }
+    let err = done(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(2)))
+        .unwrap()
+        .unwrap_err();
+    assert!(matches!(
+        err.cause(),
+        LinkError::Rejected { seq: Some(3), .. }
+    ));
+    assert!(!err.upload_may_be_complete());
+}
+
+#[test]
+fn timeout_after_every_item_may_be_complete_but_mid_way_is_not() {
+    let clock = Clock::new();
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    for seq in 0..4 {
+        up.on_message(&request_int(seq), clock.at(1));
+    }
+    let err = (2..1000)
+        .find_map(|t| done(up.on_tick(clock.at(t))))
+        .unwrap()
+        .unwrap_err();
+    assert!(err.upload_may_be_complete());
+    assert!(
+        err.to_string().contains("MISSION_ACK after the last item"),
+        "{err}"
+    );
+
+    let mut up = upload(4);
+    up.start(clock.at(0));
+    up.on_message(&request_int(0), clock.at(1));
+    let err = (2..1000)
+        .find_map(|t| done(up.on_tick(clock.at(t))))
+        .unwrap()
+        .unwrap_err();
+    assert!(!err.upload_may_be_complete());
 }

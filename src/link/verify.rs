@@ -66,7 +66,11 @@ pub struct Mismatch {
 impl fmt::Display for Mismatch {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.field {
-            Field::Count => write!(f, "item count: sent {}, read back {}", self.sent, self.read_back),
+            Field::Count => write!(
+                f,
+                "item count: sent {}, read back {}",
+                self.sent, self.read_back
+            ),
             field => write!(
                 f,
                 "item {} {field}: sent {}, read back {}",
@@ -143,15 +147,27 @@ fn compare_item(seq: usize, s: &MissionItem, g: &MissionItem, out: &mut Vec<Mism
         differ(Field::Frame, s.frame.to_string(), g.frame.to_string());
     }
     if s.lat_e7.abs_diff(g.lat_e7) > 1 {
-        differ(Field::Latitude, format!("{:.7}", s.lat_deg()), format!("{:.7}", g.lat_deg()));
+        differ(
+            Field::Latitude,
+            format!("{:.7}", s.lat_deg()),
+            format!("{:.7}", g.lat_deg()),
+        );
     }
     if s.lon_e7.abs_diff(g.lon_e7) > 1 {
-        differ(Field::Longitude, format!("{:.7}", s.lon_deg()), format!("{:.7}", g.lon_deg()));
+        differ(
+            Field::Longitude,
+            format!("{:.7}", s.lon_deg()),
+            format!("{:.7}", g.lon_deg()),
+        );
     }
     // A hair above 1 cm so that a value rounded to the centimetre and back through f32 passes.
     let alt_close = (s.alt_m - g.alt_m).abs() <= ALT_TOLERANCE_M * 1.001;
     if !alt_close {
-        differ(Field::Altitude, format!("{:.3}", s.alt_m), format!("{:.3}", g.alt_m));
+        differ(
+            Field::Altitude,
+            format!("{:.3}", s.alt_m),
+            format!("{:.3}", g.alt_m),
+        );
     }
 }
 
@@ -227,7 +243,10 @@ mod tests {
                 (8, Field::Param(4)),
             ]
         );
-        assert_eq!(err[0].to_string(), "item 3 latitude: sent 47.3980420, read back 47.3980422");
+        assert_eq!(
+            err[0].to_string(),
+            "item 3 latitude: sent 47.3980420, read back 47.3980422"
+        );
     }
 
     #[test]
@@ -245,7 +264,11 @@ mod tests {
         let mut got = sent.clone();
         got.items[0].lat_e7 = 1;
         got.items[0].command = cmd::NAV_TAKEOFF;
-        let speed = sent.items.iter().position(|i| i.command == cmd::DO_CHANGE_SPEED).unwrap();
+        let speed = sent
+            .items
+            .iter()
+            .position(|i| i.command == cmd::DO_CHANGE_SPEED)
+            .unwrap();
         got.items[speed].lat_e7 = 123;
         got.items[speed].frame = frame::GLOBAL;
         let rtl = sent.items.len() - 1;

@@ -35,7 +35,10 @@ pub fn item_to_wire(
         )
     })?;
     let frame = MavFrame::from_u8(item.frame).ok_or_else(|| {
-        format!("frame {} is not a MAV_FRAME of MAVLink's common dialect", item.frame)
+        format!(
+            "frame {} is not a MAV_FRAME of MAVLink's common dialect",
+            item.frame
+        )
     })?;
     if !item.alt_m.is_finite() {
         return Err(format!("altitude is {}, not a number", item.alt_m));
@@ -214,7 +217,9 @@ mod tests {
     fn unknown_command_and_nan_altitude_are_refused() {
         let mut item = waypoint();
         item.command = 65_000;
-        assert!(item_to_wire(&item, 0, (1, 1)).unwrap_err().contains("65000"));
+        assert!(item_to_wire(&item, 0, (1, 1))
+            .unwrap_err()
+            .contains("65000"));
         let mut item = waypoint();
         item.alt_m = f32::NAN;
         assert!(item_to_wire(&item, 0, (1, 1)).is_err());

@@ -1,0 +1,489 @@
+//! The link against sitl/mock_vehicle.py: uploads that verify through loss, duplication,
+//! delay and reordering over every transport; refusals, silence, signing, downloads, clears, and
+//! hostile vehicles. Each test starts its own mock on free loopback ports.
+//!
+//! Under loss the tests use 25 ms timeouts (and a mock that re-asks after 20 ms) with many
+//! retries: the protocol's behaviour is the same as with the 1500 ms defaults, only faster.
+
+#[path = "support/mock.rs"]
+mod mock;
+mod support;
+
+use std::time::Duration;
+
+use mavlink::dialects::common::MavMissionResult;
+use mavplan::link::{self, LinkError, LinkOptions};
+use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
+use mock::{Mock, StoredItem, Transport};
+
+/// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
+fn mission(n: usize) -> Mission {
+    shifted_mission(n, 0)
+}
+
+/// The same shape, moved north by `shift` × 10⁻⁷ degrees (to tell two missions apart).
+fn shifted_mission(n: usize, shift: i32) -> Mission {
+    let wp = |i: usize, command: u16, f: u8| MissionItem {
+        command,
+        frame: f,
+        current: i == 0,
+        autocontinue: true,
+        params: [0.0, 0.0, 0.0, f32::NAN],
+        lat_e7: 473_977_420 + 937 * i as i32 + shift,
+        lon_e7: 85_455_940 - 611 * (i as i32 % 97),
+        alt_m: 30.0 + 0.37 * (i % 211) as f32,
+    };
+    let mut items = vec![
+        wp(0, cmd::NAV_WAYPOINT, frame::GLOBAL),
+        wp(1, cmd::NAV_TAKEOFF, frame::GLOBAL_RELATIVE_ALT_INT),
+        MissionItem {
+            command: cmd::DO_CHANGE_SPEED,
+            frame: frame::MISSION,
+            current: false,
+            autocontinue: true,
+            params: [1.0, 14.5, -1.0, 0.0],
+            lat_e7: 0,
+            lon_e7: 0,
+            alt_m: 0.0,
+        },
+    ];
+    items.extend((3..n - 1).map(|i| wp(i, cmd::NAV_WAYPOINT, frame::GLOBAL_RELATIVE_ALT_INT)));
+    items.push(MissionItem {
+        command: cmd::NAV_RETURN_TO_LAUNCH,
+        frame: frame::MISSION,
+        current: false,
+        autocontinue: true,
+        params: [0.0; 4],
+        lat_e7: 0,
+        lon_e7: 0,
+        alt_m: 0.0,
+    });
+    Mission {
+        vehicle: Vehicle::Copter,
+        items,
+    }
+}
+
+fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
+    LinkOptions {
+        timeout: Duration::from_millis(timeout_ms),
+        retries,
+        connect_timeout: Duration::from_secs(3),
+        ..LinkOptions::default()
+    }
+}
+
+/// Options for lossy links: short timeouts, and enough retries that a run of bad luck on one
+/// item (each try fails with p = 1 − 0.8² = 0.36) does not end the transfer.
+fn lossy_opts() -> LinkOptions {
+    opts(25, 60)
+}
+
+/// The mock's fault flags for 20 % loss and 5 % duplication both ways, re-asking after 20 ms.
+fn lossy(seed: &str) -> Vec<&str> {
+    vec![
+        "--drop",
+        "0.2",
+        "--dup",
+        "0.05",
+        "--seed",
+        seed,
+        "--request-timeout-ms",
+        "20",
+    ]
+}
+
+/// Check, independently of `link::verify`, that the mock stored exactly `m` the way ArduPilot
+/// stores it: commands, plain frames, positions, centimetre altitudes, params (NaN as 0).
+fn assert_stored(stored: &[StoredItem], m: &Mission) {
+    assert_eq!(stored.len(), m.items.len(), "stored item count");
+    for (k, (s, it)) in stored.iter().zip(&m.items).enumerate().skip(1) {
+        assert_eq!(s.command, it.command, "item {k} command");
+        let positioned = !matches!(it.command, cmd::NAV_RETURN_TO_LAUNCH | cmd::DO_CHANGE_SPEED);
+        if positioned {
+            let plain = match it.frame {
+                6 => 3,
+                11 => 10,
+                5 => 0,
+                f => f,
+            };
+            assert_eq!(s.frame, plain, "item {k} frame");
+            assert_eq!(
+                (s.x, s.y),
+                (i64::from(it.lat_e7), i64::from(it.lon_e7)),
+                "item {k} position"
+            );
+            assert!(
+                (s.z - f64::from(it.alt_m)).abs() < 0.0101,
+                "item {k} altitude {} vs {}",
+                s.z,
+                it.alt_m
+            );
+        }
+        let sent = it
+            .params
+            .map(|p| if p.is_nan() { 0.0 } else { f64::from(p) });
+        assert_eq!(
+            [s.param1, s.param2, s.param3, s.param4],
+            sent,
+            "item {k} params"
+        );
+    }
+}
+
+fn upload_verifies(
+    transport: Transport,
+    flags: &[&str],
+    n: usize,
+    o: &LinkOptions,
+) -> link::UploadReport {
+    let m = mission(n);
+    let mock = Mock::start(transport, flags);
+    let report = link::blocking::upload_and_verify(&mock.url, &m, o)
+        .unwrap_or_else(|e| panic!("{transport:?} {flags:?}: {e}"));
+    assert!(report.verified);
+    assert_eq!((report.items, report.target), (n, (1, 1)));
+    assert_stored(&mock.stored(), &m);
+    eprintln!("{transport:?} {flags:?}: {report:?}");
+    report
+}
+
+// -- uploads that verify --------------------------------------------------------------------
+
+#[test]
+fn clean_upload_over_udpout_stores_exactly_the_mission() {
+    let r = upload_verifies(Transport::UdpOut, &[], 500, &opts(150, 5));
+    assert_eq!((r.stats.count_sends, r.stats.item_sends), (1, 500));
+    assert!(r.confirmed);
+}
+
+#[test]
+fn clean_upload_over_udpin_stores_exactly_the_mission() {
+    upload_verifies(Transport::UdpIn, &[], 500, &opts(150, 5));
+}
+
+#[test]
+fn clean_upload_over_tcp_stores_exactly_the_mission() {
+    upload_verifies(Transport::Tcp, &[], 500, &opts(150, 5));
+}
+
+#[test]
+fn upload_verifies_through_loss_and_duplication_udpout_seed_1() {
+    let r = upload_verifies(Transport::UdpOut, &lossy("1"), 500, &lossy_opts());
+    assert!(
+        r.stats.timeouts > 0 && r.stats.item_sends > 500,
+        "the faults were real: {r:?}"
+    );
+}
+
+#[test]
+fn upload_verifies_through_loss_and_duplication_udpin_seed_2() {
+    upload_verifies(Transport::UdpIn, &lossy("2"), 500, &lossy_opts());
+}
+
+#[test]
+fn upload_verifies_through_loss_with_ardupilots_error_for_a_repeated_last_item_seed_3() {
+    // Real ArduPilot answers a repeat of the last item with ERROR once the upload is over: a
+    // lost final ACK must then be settled by the read-back, not reported as a refusal.
+    let mut flags = lossy("3");
+    flags.extend(["--dup-last-ack", "1"]);
+    upload_verifies(Transport::Tcp, &flags, 500, &lossy_opts());
+}
+
+#[test]
+fn upload_verifies_with_legacy_mission_requests_through_loss() {
+    let mut flags = lossy("4");
+    flags.push("--legacy-requests");
+    flags[1] = "0.1";
+    upload_verifies(Transport::UdpOut, &flags, 500, &lossy_opts());
+}
+
+#[test]
+fn upload_verifies_through_delay_jitter_and_reordering_over_tcp() {
+    let flags = [
+        "--delay-ms",
+        "2",
+        "--jitter-ms",
+        "4",
+        "--reorder",
+        "0.1",
+        "--dup",
+        "0.05",
+        "--seed",
+        "5",
+        "--request-timeout-ms",
+        "20",
+    ];
+    upload_verifies(Transport::Tcp, &flags, 500, &lossy_opts());
+}
+
+#[test]
+fn upload_verifies_with_lossy_param_storage() {
+    upload_verifies(Transport::UdpOut, &["--lossy-params"], 60, &opts(150, 5));
+}
+
+// -- refusals and silence ----------------------------------------------------------------------
+
+#[test]
+fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
+    let old = shifted_mission(20, 5_000_000);
+    let m = mission(500);
+    let mock = Mock::start_with(
+        Transport::UdpOut,
+        &["--nack", "MAV_MISSION_UNSUPPORTED_FRAME@7"],
+        Some(&old),
+    );
+    let err = link::blocking::upload(&mock.url, &m, &opts(150, 5)).unwrap_err();
+    match err.cause() {
+        LinkError::Rejected { seq, result, .. } => {
+            assert_eq!(*seq, Some(7));
+            assert_eq!(*result, MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME);
+        }
+        other => panic!("not a refusal: {other}"),
+    }
+    let text = err.to_string();
+    assert!(
+        text.contains("item 7") && text.contains("MAV_MISSION_UNSUPPORTED_FRAME"),
+        "{text}"
+    );
+    assert!(text.contains("partial"), "{text}");
+    // ArduPilot keeps what it had beyond the refused item: new items 1..=6, then old ones.
+    let stored = mock.stored();
+    assert_eq!(stored.len(), 20);
+    assert_eq!(stored[6].x, i64::from(m.items[6].lat_e7));
+    assert_eq!(stored[7].x, i64::from(old.items[7].lat_e7));
+}
+
+#[test]
+fn a_mission_beyond_the_vehicles_capacity_gets_no_space() {
+    let mock = Mock::start(Transport::UdpOut, &["--capacity", "100"]);
+    let err = link::blocking::upload(&mock.url, &mission(500), &opts(150, 5)).unwrap_err();
+    assert!(matches!(
+        err.cause(),
+        LinkError::Rejected {
+            seq: None,
+            result: MavMissionResult::MAV_MISSION_NO_SPACE,
+            ..
+        }
+    ));
+    assert!(err.to_string().contains("MAV_MISSION_NO_SPACE"), "{err}");
+}
+
+#[test]
+fn a_vehicle_going_silent_mid_upload_gives_a_timeout_that_says_partial() {
+    let mock = Mock::start(Transport::UdpOut, &["--silent-after", "50"]);
+    let o = opts(80, 3);
+    let started = std::time::Instant::now();
+    let err = link::blocking::upload(&mock.url, &mission(500), &o).unwrap_err();
+    eprintln!("silent vehicle: error after {:?}: {err}", started.elapsed());
+    assert!(
+        matches!(err.cause(), LinkError::Timeout { tries: 4, .. }),
+        "{err}"
+    );
+    assert!(
+        matches!(
+            err,
+            LinkError::UploadIncomplete {
+                requested: 50,
+                count: 500,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains("item 50") && text.contains("partial"),
+        "{text}"
+    );
+    assert_eq!(mock.stored().len(), 50);
+}
+
+// -- signing -------------------------------------------------------------------------------------
+
+#[test]
+fn the_right_signing_key_gets_through() {
+    let m = mission(40);
+    let mock = Mock::start(Transport::UdpOut, &["--require-signing", "correct horse"]);
+    let o = LinkOptions {
+        signing_key: Some(link::key_from_passphrase("correct horse")),
+        ..opts(150, 5)
+    };
+    link::blocking::upload_and_verify(&mock.url, &m, &o).unwrap();
+    assert_stored(&mock.stored(), &m);
+}
+
+#[test]
+fn a_wrong_signing_key_or_none_gets_nothing_through() {
+    let old = mission(10);
+    let mock = Mock::start_with(
+        Transport::UdpOut,
+        &["--require-signing", "correct horse"],
+        Some(&old),
+    );
+    let before = mock.stored();
+    let quick = LinkOptions {
+        connect_timeout: Duration::from_millis(1500),
+        ..opts(60, 2)
+    };
+    // Without a target mavplan must hear the vehicle, and its signed heartbeats do not pass.
+    for key in [Some(link::key_from_passphrase("battery staple")), None] {
+        let o = LinkOptions {
+            signing_key: key,
+            ..quick.clone()
+        };
+        let err = link::blocking::clear(&mock.url, &o).unwrap_err();
+        assert!(matches!(err, LinkError::NoVehicle { .. }), "{err}");
+    }
+    // With the target given, the vehicle drops what we send: no answer, and nothing changes.
+    let o = LinkOptions {
+        signing_key: Some(link::key_from_passphrase("battery staple")),
+        target: Some((1, 1)),
+        ..quick
+    };
+    let err = link::blocking::upload(&mock.url, &mission(30), &o).unwrap_err();
+    assert!(matches!(err.cause(), LinkError::Timeout { .. }), "{err}");
+    assert_eq!(mock.stored(), before);
+}
+
+// -- download and clear ------------------------------------------------------------------------
+
+#[test]
+fn download_reads_the_vehicles_mission_as_it_stored_it() {
+    let m = mission(120);
+    let mock = Mock::start_with(Transport::UdpOut, &[], Some(&m));
+    let got = link::blocking::download(&mock.url, &opts(150, 5)).unwrap();
+    let stored = mock.stored();
+    assert_eq!(got.items.len(), stored.len());
+    // Item 0 reads back as the vehicle's home.
+    let home = &got.items[0];
+    assert_eq!(
+        (home.lat_e7, home.lon_e7, home.alt_m),
+        (473_977_420, 85_455_940, 488.0)
+    );
+    for (k, (g, s)) in got.items.iter().zip(&stored).enumerate().skip(1) {
+        assert_eq!((g.command, g.frame), (s.command, s.frame), "item {k}");
+        assert_eq!(
+            (i64::from(g.lat_e7), i64::from(g.lon_e7)),
+            (s.x, s.y),
+            "item {k}"
+        );
+        // serde_json's default float parsing may be one ulp off; the wire carries f32.
+        assert_eq!(g.alt_m, s.z as f32, "item {k}");
+        assert_eq!(
+            g.params,
+            [s.param1, s.param2, s.param3, s.param4].map(|p| p as f32),
+            "item {k}"
+        );
+    }
+    assert_eq!(link::verify(&m, &got), Ok(()));
+}
+
+#[test]
+fn download_through_loss_and_duplication() {
+    let m = mission(200);
+    let mock = Mock::start_with(Transport::UdpIn, &lossy("6"), Some(&m));
+    let got = link::blocking::download(&mock.url, &lossy_opts()).unwrap();
+    assert_eq!(got.items.len(), 200);
+    assert_eq!(link::verify(&m, &got), Ok(()));
+}
+
+#[test]
+fn clear_empties_the_mission() {
+    let mock = Mock::start_with(
+        Transport::Tcp,
+        &["--drop", "0.3", "--seed", "7"],
+        Some(&mission(30)),
+    );
+    link::blocking::clear(&mock.url, &lossy_opts()).unwrap();
+    assert!(mock.stored().is_empty());
+    let got = link::blocking::download(&mock.url, &lossy_opts()).unwrap();
+    assert!(got.items.is_empty());
+}
+
+// -- hostile vehicles ------------------------------------------------------------------------------
+
+#[test]
+fn hostile_count_is_refused_at_once() {
+    let mock = Mock::start(Transport::UdpOut, &["--hostile-count", "65535"]);
+    let err = link::blocking::download(&mock.url, &opts(150, 5)).unwrap_err();
+    assert!(
+        matches!(err, LinkError::TooManyItems { count: 65535, .. }),
+        "{err}"
+    );
+}
+
+#[test]
+fn items_with_the_wrong_seq_never_pass_for_the_one_asked() {
+    let mock = Mock::start_with(Transport::UdpOut, &["--bad-seq"], Some(&mission(20)));
+    let err = link::blocking::download(&mock.url, &opts(60, 2)).unwrap_err();
+    assert!(matches!(err, LinkError::Timeout { .. }), "{err}");
+    assert!(err.to_string().contains("it sent item 1 instead"), "{err}");
+}
+
+#[test]
+fn items_of_the_wrong_mission_type_are_rejected() {
+    let mock = Mock::start_with(
+        Transport::UdpOut,
+        &["--wrong-mission-type"],
+        Some(&mission(20)),
+    );
+    let err = link::blocking::download(&mock.url, &opts(150, 5)).unwrap_err();
+    assert!(matches!(err, LinkError::BadItem { seq: 0, .. }), "{err}");
+    assert!(err.to_string().contains("FENCE"), "{err}");
+}
+
+#[test]
+fn items_with_nan_positions_are_rejected() {
+    let mock = Mock::start_with(Transport::UdpOut, &["--nan-items"], Some(&mission(20)));
+    let err = link::blocking::download(&mock.url, &opts(150, 5)).unwrap_err();
+    assert!(matches!(err, LinkError::BadItem { seq: 0, .. }), "{err}");
+    assert!(err.to_string().contains("NaN"), "{err}");
+}
+
+#[test]
+fn an_impostor_a_flood_and_garbage_do_not_disturb_the_upload() {
+    let flags = [
+        "--other-sysid",
+        "--flood",
+        "300",
+        "--garbage",
+        "0.05",
+        "--seed",
+        "8",
+    ];
+    upload_verifies(Transport::UdpOut, &flags, 200, &opts(150, 5));
+}
+
+// -- connecting ----------------------------------------------------------------------------------
+
+#[test]
+fn a_bad_url_is_refused_before_any_io() {
+    let err = link::blocking::download("udp:127.0.0.1:14550", &LinkOptions::default()).unwrap_err();
+    assert!(matches!(err, LinkError::BadUrl { .. }));
+    assert!(err.to_string().contains("udpin:HOST:PORT"), "{err}");
+}
+
+#[test]
+fn nothing_listening_is_a_connect_error_or_no_vehicle() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let err = link::blocking::clear(&format!("tcpout:127.0.0.1:{port}"), &opts(50, 1)).unwrap_err();
+    assert!(matches!(err, LinkError::Connect { .. }), "{err}");
+
+    let port = std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let o = LinkOptions {
+        connect_timeout: Duration::from_millis(300),
+        ..opts(50, 1)
+    };
+    let err = link::blocking::clear(&format!("udpout:127.0.0.1:{port}"), &o).unwrap_err();
+    assert!(matches!(err, LinkError::NoVehicle { .. }), "{err}");
+    assert!(err.to_string().contains("HEARTBEAT"), "{err}");
+}

@@ -1,0 +1,167 @@
+//! Starts `sitl/mock_vehicle.py` on a free loopback port for a test and reads what it stored.
+//!
+//! The mock prints `READY <transport> 127.0.0.1:<port>` once it listens; it is started with
+//! `--exit-on-stdin-eof`, so it also goes away if the test process dies, and is terminated when
+//! the [`Mock`] is dropped. Set `MAVPLAN_MOCK_VERBOSE=1` to see its protocol log on stderr.
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+
+use mavplan::mission::{Mission, MissionItem};
+
+use crate::support::{python, repo};
+
+/// How the test reaches the mock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transport {
+    /// The mock listens on UDP (`--udp 0`); we use `udpout:`.
+    UdpOut,
+    /// The mock sends to a UDP port (`--udp-send 0`), as SITL does to 14550; we use `udpin:`.
+    UdpIn,
+    /// The mock listens on TCP (`--tcp 0`); we use `tcpout:`.
+    Tcp,
+}
+
+/// A running mock vehicle.
+pub struct Mock {
+    child: Child,
+    /// The URL mavplan connects with.
+    pub url: String,
+    dir: tempfile::TempDir,
+}
+
+/// One item as the mock stores it (`--store` JSON).
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
+pub struct StoredItem {
+    pub seq: u16,
+    pub frame: u8,
+    pub command: u16,
+    pub current: u8,
+    pub autocontinue: u8,
+    pub param1: f64,
+    pub param2: f64,
+    pub param3: f64,
+    pub param4: f64,
+    pub x: i64,
+    pub y: i64,
+    pub z: f64,
+    pub mission_type: u8,
+}
+
+impl StoredItem {
+    /// `item` number `seq` in the mock's JSON form (NaN params as 0, as it would store them).
+    pub fn from_item(seq: usize, item: &MissionItem) -> StoredItem {
+        let p = |v: f32| if v.is_nan() { 0.0 } else { f64::from(v) };
+        StoredItem {
+            seq: seq as u16,
+            frame: item.frame,
+            command: item.command,
+            current: u8::from(item.current),
+            autocontinue: u8::from(item.autocontinue),
+            param1: p(item.params[0]),
+            param2: p(item.params[1]),
+            param3: p(item.params[2]),
+            param4: p(item.params[3]),
+            x: i64::from(item.lat_e7),
+            y: i64::from(item.lon_e7),
+            z: f64::from(item.alt_m),
+            mission_type: 0,
+        }
+    }
+}
+
+impl Mock {
+    /// Start the mock with `flags` (in addition to the transport, `--store`, `--home` and
+    /// `--exit-on-stdin-eof`).
+    pub fn start(transport: Transport, flags: &[&str]) -> Mock {
+        Mock::start_with(transport, flags, None)
+    }
+
+    /// Start the mock with a stored mission to begin with (`--preload`).
+    pub fn start_with(transport: Transport, flags: &[&str], preload: Option<&Mission>) -> Mock {
+        let dir = tempfile::tempdir().expect("a temporary directory");
+        let store = dir.path().join("store.json");
+        let mut cmd = Command::new(python());
+        cmd.arg(repo().join("sitl/mock_vehicle.py"))
+            .arg(match transport {
+                Transport::UdpOut => "--udp",
+                Transport::UdpIn => "--udp-send",
+                Transport::Tcp => "--tcp",
+            })
+            .arg("0")
+            .arg("--store")
+            .arg(&store)
+            .args(["--home", "47.397742,8.545594,488.0", "--exit-on-stdin-eof"])
+            .args(flags);
+        if let Some(m) = preload {
+            let path = dir.path().join("preload.json");
+            write_store(&path, m);
+            cmd.arg("--preload").arg(&path);
+        }
+        let verbose = std::env::var_os("MAVPLAN_MOCK_VERBOSE").is_some();
+        if verbose {
+            cmd.arg("--verbose");
+        }
+        cmd.stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(if verbose {
+                Stdio::inherit()
+            } else {
+                Stdio::null()
+            });
+        let mut child = cmd.spawn().expect("cannot start sitl/mock_vehicle.py");
+        let mut line = String::new();
+        let stdout = child.stdout.take().expect("piped stdout");
+        BufReader::new(stdout)
+            .read_line(&mut line)
+            .expect("reading the mock's READY line");
+        let parts: Vec<&str> = line.split_whitespace().collect();
+        assert!(
+            parts.len() == 3 && parts[0] == "READY",
+            "mock_vehicle.py {flags:?} did not print READY but {line:?} (run with MAVPLAN_MOCK_VERBOSE=1)"
+        );
+        let scheme = match (transport, parts[1]) {
+            (Transport::UdpOut, "udp") => "udpout",
+            (Transport::UdpIn, "udp-send") => "udpin",
+            (Transport::Tcp, "tcp") => "tcpout",
+            other => panic!("unexpected READY transport {other:?}"),
+        };
+        Mock {
+            child,
+            url: format!("{scheme}:{}", parts[2]),
+            dir,
+        }
+    }
+
+    /// The mission the mock holds now, as it stored it.
+    pub fn stored(&self) -> Vec<StoredItem> {
+        let text =
+            std::fs::read_to_string(self.dir.path().join("store.json")).expect("the mock's store");
+        serde_json::from_str(&text).expect("the mock's store is a JSON list of items")
+    }
+}
+
+impl Drop for Mock {
+    fn drop(&mut self) {
+        // Closing stdin ends it (--exit-on-stdin-eof); kill it if it does not go at once.
+        if let Some(mut stdin) = self.child.stdin.take() {
+            let _ = stdin.flush();
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Write `m` as the mock's JSON store format to `path`.
+pub fn write_store(path: &Path, m: &Mission) {
+    let items: Vec<StoredItem> = m
+        .items
+        .iter()
+        .enumerate()
+        .map(|(i, it)| StoredItem::from_item(i, it))
+        .collect();
+    std::fs::write(path, serde_json::to_string_pretty(&items).unwrap())
+        .expect("writing the preload file");
+}
