@@ -13,55 +13,12 @@ use std::time::Duration;
 
 use mavlink::dialects::common::MavMissionResult;
 use mavplan::link::{self, LinkError, LinkOptions};
-use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
+use mavplan::mission::{cmd, Mission};
 use mock::{Mock, StoredItem, Transport};
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
 fn mission(n: usize) -> Mission {
-    shifted_mission(n, 0)
-}
-
-/// The same shape, moved north by `shift` × 10⁻⁷ degrees (to tell two missions apart).
-fn shifted_mission(n: usize, shift: i32) -> Mission {
-    let wp = |i: usize, command: u16, f: u8| MissionItem {
-        command,
-        frame: f,
-        current: i == 0,
-        autocontinue: true,
-        params: [0.0, 0.0, 0.0, f32::NAN],
-        lat_e7: 473_977_420 + 937 * i as i32 + shift,
-        lon_e7: 85_455_940 - 611 * (i as i32 % 97),
-        alt_m: 30.0 + 0.37 * (i % 211) as f32,
-    };
-    let mut items = vec![
-        wp(0, cmd::NAV_WAYPOINT, frame::GLOBAL),
-        wp(1, cmd::NAV_TAKEOFF, frame::GLOBAL_RELATIVE_ALT_INT),
-        MissionItem {
-            command: cmd::DO_CHANGE_SPEED,
-            frame: frame::MISSION,
-            current: false,
-            autocontinue: true,
-            params: [1.0, 14.5, -1.0, 0.0],
-            lat_e7: 0,
-            lon_e7: 0,
-            alt_m: 0.0,
-        },
-    ];
-    items.extend((3..n - 1).map(|i| wp(i, cmd::NAV_WAYPOINT, frame::GLOBAL_RELATIVE_ALT_INT)));
-    items.push(MissionItem {
-        command: cmd::NAV_RETURN_TO_LAUNCH,
-        frame: frame::MISSION,
-        current: false,
-        autocontinue: true,
-        params: [0.0; 4],
-        lat_e7: 0,
-        lon_e7: 0,
-        alt_m: 0.0,
-    });
-    Mission {
-        vehicle: Vehicle::Copter,
-        items,
-    }
+    mock::sample_mission(n, 0)
 }
 
 fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
@@ -226,7 +183,7 @@ fn upload_verifies_with_lossy_param_storage() {
 
 #[test]
 fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
-    let old = shifted_mission(20, 5_000_000);
+    let old = mock::sample_mission(20, 5_000_000);
     let m = mission(500);
     let mock = Mock::start_with(
         Transport::UdpOut,

@@ -18,7 +18,7 @@ use tokio::time::Instant;
 use super::clear::Clear;
 use super::connection::{self, Endpoint};
 use super::download::Download;
-use super::error::{LinkError, Operation};
+use super::error::LinkError;
 use super::machine::{Action, Timing, Transfer};
 use super::progress::Progress;
 use super::upload::Upload;
@@ -33,6 +33,8 @@ const HEARTBEAT_PERIOD: Duration = Duration::from_secs(1);
 const INBOX: usize = 1024;
 
 /// What the reader task hands over.
+// Nearly every value is a frame: boxing it would only add an allocation per message.
+#[allow(clippy::large_enum_variant)]
 enum Inbound {
     /// A CRC-valid (and, with a key, correctly signed) frame, decoded if the dialect could.
     Frame {
@@ -111,7 +113,9 @@ impl Session {
             vehicle: Vehicle::default(),
             next_heartbeat: Instant::now(),
         };
-        session.heartbeat_if_due(Operation::Upload).await?;
+        if let Err(detail) = session.heartbeat_if_due().await {
+            return Err(session.setup_error(detail));
+        }
         if must_listen {
             session.find_vehicle().await?;
         }
@@ -230,9 +234,9 @@ impl Session {
                 _ = tokio::time::sleep_until(wake) => {}
             }
             // Checked after every wake-up, so that a flood of traffic cannot starve the timers.
-            if let Err(e) = self.heartbeat_if_due(operation).await {
+            if let Err(detail) = self.heartbeat_if_due().await {
                 progress.finish();
-                return Err(machine.abort(e));
+                return Err(machine.abort(LinkError::Link { operation, detail }));
             }
             let now = Instant::now();
             if deadline.is_some_and(|d| now >= d) {
@@ -266,15 +270,22 @@ impl Session {
             .map_err(|e| format!("sending {} failed: {e}", msg.message_name()))
     }
 
-    async fn heartbeat_if_due(&mut self, operation: Operation) -> Result<(), LinkError> {
+    /// Send our HEARTBEAT if a second has passed since the last one.
+    async fn heartbeat_if_due(&mut self) -> Result<(), String> {
         let now = Instant::now();
         if now < self.next_heartbeat {
             return Ok(());
         }
         self.next_heartbeat = now + HEARTBEAT_PERIOD;
-        self.send(&wire::heartbeat())
-            .await
-            .map_err(|detail| LinkError::Link { operation, detail })
+        self.send(&wire::heartbeat()).await
+    }
+
+    /// A failure while the link is being set up.
+    fn setup_error(&self, detail: String) -> LinkError {
+        LinkError::Connect {
+            url: self.endpoint.url.clone(),
+            source: std::io::Error::other(detail),
+        }
     }
 
     /// Wait for the vehicle: its HEARTBEAT (an autopilot's, not a ground station's), or with
@@ -312,17 +323,17 @@ impl Session {
                             }
                         }
                     }
-                    Some(Inbound::Closed(detail)) => {
-                        return Err(LinkError::Link { operation: Operation::Upload, detail })
-                    }
-                    None => {}
+                    Some(Inbound::Closed(detail)) => return Err(self.setup_error(detail)),
+                    None => return Err(self.setup_error("the receiving task stopped".to_string())),
                 },
                 _ = tokio::time::sleep_until(give_up.min(self.next_heartbeat)) => {}
             }
             if Instant::now() >= give_up {
                 return Err(self.no_vehicle(wait));
             }
-            self.heartbeat_if_due(Operation::Upload).await?;
+            if let Err(detail) = self.heartbeat_if_due().await {
+                return Err(self.setup_error(detail));
+            }
         }
     }
 

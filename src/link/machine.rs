@@ -11,6 +11,8 @@ use mavlink::dialects::common::MavMessage;
 use super::error::{LinkError, Operation};
 
 /// What a state machine asks its driver to do.
+// Most actions are sends, consumed at once: boxing the message would only add an allocation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum Action<T> {
     /// Send this message to the vehicle.

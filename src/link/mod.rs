@@ -107,7 +107,7 @@ pub async fn upload(
     Session::connect(url, opts).await?.upload(mission).await
 }
 
-/// Upload `mission`, read it back over the same link and [`verify`] it; a difference is
+/// Upload `mission`, read it back over the same link and [`fn@verify`] it; a difference is
 /// [`LinkError::VerifyFailed`].
 ///
 /// When the vehicle asked for every item but its final ACK was lost
@@ -173,7 +173,7 @@ pub mod blocking {
             .block_on(f)
     }
 
-    /// [`super::upload`], blocking.
+    /// [`fn@super::upload`], blocking.
     pub fn upload(
         url: &str,
         mission: &Mission,
@@ -191,12 +191,12 @@ pub mod blocking {
         run(super::upload_and_verify(url, mission, opts))
     }
 
-    /// [`super::download`], blocking.
+    /// [`fn@super::download`], blocking.
     pub fn download(url: &str, opts: &LinkOptions) -> Result<Mission, LinkError> {
         run(super::download(url, opts))
     }
 
-    /// [`super::clear`], blocking.
+    /// [`fn@super::clear`], blocking.
     pub fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
         run(super::clear(url, opts))
     }

@@ -9,7 +9,7 @@ use std::io::{BufRead, BufReader, Write};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
-use mavplan::mission::{Mission, MissionItem};
+use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
 
 use crate::support::{python, repo};
 
@@ -81,8 +81,21 @@ impl Mock {
 
     /// Start the mock with a stored mission to begin with (`--preload`).
     pub fn start_with(transport: Transport, flags: &[&str], preload: Option<&Mission>) -> Mock {
+        Mock::launch(transport, flags, preload, true)
+    }
+
+    /// Start the mock without `--store` (it then writes no file per item: for benchmarks).
+    pub fn start_unstored(transport: Transport, flags: &[&str]) -> Mock {
+        Mock::launch(transport, flags, None, false)
+    }
+
+    fn launch(
+        transport: Transport,
+        flags: &[&str],
+        preload: Option<&Mission>,
+        store: bool,
+    ) -> Mock {
         let dir = tempfile::tempdir().expect("a temporary directory");
-        let store = dir.path().join("store.json");
         let mut cmd = Command::new(python());
         cmd.arg(repo().join("sitl/mock_vehicle.py"))
             .arg(match transport {
@@ -91,10 +104,11 @@ impl Mock {
                 Transport::Tcp => "--tcp",
             })
             .arg("0")
-            .arg("--store")
-            .arg(&store)
             .args(["--home", "47.397742,8.545594,488.0", "--exit-on-stdin-eof"])
             .args(flags);
+        if store {
+            cmd.arg("--store").arg(dir.path().join("store.json"));
+        }
         if let Some(m) = preload {
             let path = dir.path().join("preload.json");
             write_store(&path, m);
@@ -135,7 +149,7 @@ impl Mock {
         }
     }
 
-    /// The mission the mock holds now, as it stored it.
+    /// The mission the mock holds now, as it stored it (the mock must have a store).
     pub fn stored(&self) -> Vec<StoredItem> {
         let text =
             std::fs::read_to_string(self.dir.path().join("store.json")).expect("the mock's store");
@@ -164,4 +178,41 @@ pub fn write_store(path: &Path, m: &Mission) {
         .collect();
     std::fs::write(path, serde_json::to_string_pretty(&items).unwrap())
         .expect("writing the preload file");
+}
+
+/// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL; moved north by
+/// `shift` × 10⁻⁷ degrees (to tell two missions apart).
+pub fn sample_mission(n: usize, shift: i32) -> Mission {
+    assert!(n >= 4, "a sample mission has at least 4 items");
+    let wp = |i: usize, command: u16, f: u8| MissionItem {
+        command,
+        frame: f,
+        current: i == 0,
+        autocontinue: true,
+        params: [0.0, 0.0, 0.0, f32::NAN],
+        lat_e7: 473_977_420 + 937 * i as i32 + shift,
+        lon_e7: 85_455_940 - 611 * (i as i32 % 97),
+        alt_m: 30.0 + 0.37 * (i % 211) as f32,
+    };
+    let positionless = |command: u16, params: [f32; 4]| MissionItem {
+        command,
+        frame: frame::MISSION,
+        current: false,
+        autocontinue: true,
+        params,
+        lat_e7: 0,
+        lon_e7: 0,
+        alt_m: 0.0,
+    };
+    let mut items = vec![
+        wp(0, cmd::NAV_WAYPOINT, frame::GLOBAL),
+        wp(1, cmd::NAV_TAKEOFF, frame::GLOBAL_RELATIVE_ALT_INT),
+        positionless(cmd::DO_CHANGE_SPEED, [1.0, 14.5, -1.0, 0.0]),
+    ];
+    items.extend((3..n - 1).map(|i| wp(i, cmd::NAV_WAYPOINT, frame::GLOBAL_RELATIVE_ALT_INT)));
+    items.push(positionless(cmd::NAV_RETURN_TO_LAUNCH, [0.0; 4]));
+    Mission {
+        vehicle: Vehicle::Copter,
+        items,
+    }
 }
