@@ -116,12 +116,12 @@ fn clean_upload_over_udpout_stores_exactly_the_mission() {
 
 #[test]
 fn clean_upload_over_udpin_stores_exactly_the_mission() {
-    upload_verifies(Transport::UdpIn, &[], 500, &opts(150, 5));
+    upload_verifies(Transport::UdpIn, &[], 150, &opts(150, 5));
 }
 
 #[test]
 fn clean_upload_over_tcp_stores_exactly_the_mission() {
-    upload_verifies(Transport::Tcp, &[], 500, &opts(150, 5));
+    upload_verifies(Transport::Tcp, &[], 150, &opts(150, 5));
 }
 
 #[test]
