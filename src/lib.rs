@@ -7,6 +7,7 @@
 
 pub mod formats;
 pub mod geo;
+pub mod link;
 pub mod mission;
 pub mod path3d;
 pub mod pipeline;
