@@ -27,6 +27,101 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Uploads a mission (planning it first from a TOML), then reads it back and compares.
+    Upload {
+        /// A mission file (.toml, planned first), or a .waypoints or .plan file.
+        mission: PathBuf,
+        #[command(flatten)]
+        link: LinkArgs,
+        /// Skip the read-back (the upload's own ACK is then all the evidence).
+        #[arg(long)]
+        no_verify: bool,
+        /// Where a planned TOML mission's files go.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Reads the vehicle's mission into a .waypoints or .plan file.
+    Download {
+        #[command(flatten)]
+        link: LinkArgs,
+        /// The file to write (.waypoints or .plan).
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
+    /// Erases the vehicle's mission.
+    Clear {
+        #[command(flatten)]
+        link: LinkArgs,
+    },
+}
+
+/// How to reach the vehicle.
+#[derive(clap::Args)]
+struct LinkArgs {
+    /// The link, as the `mavlink` crate spells it: udpin:127.0.0.1:14550, udpout:HOST:PORT,
+    /// tcpout:127.0.0.1:5760, tcpin:HOST:PORT, serial:/dev/ttyUSB0:57600.
+    #[arg(long)]
+    connect: String,
+    /// How long to wait for each answer, milliseconds.
+    #[arg(long, default_value_t = 1500)]
+    timeout_ms: u64,
+    /// How many times to send again before giving up.
+    #[arg(long, default_value_t = 5)]
+    retries: u32,
+    /// The vehicle as SYS:COMP; default: the first autopilot heard.
+    #[arg(long, value_parser = parse_target)]
+    target: Option<(u8, u8)>,
+    /// MAVLink 2 signing key: a file of 32 raw bytes, or of a passphrase (hashed with SHA-256
+    /// as MAVProxy does).
+    #[arg(long)]
+    signing_key: Option<PathBuf>,
+    /// The most items a download accepts.
+    #[arg(long, default_value_t = 10_000)]
+    max_items: usize,
+}
+
+fn parse_target(s: &str) -> Result<(u8, u8), String> {
+    let (sys, comp) = s
+        .split_once(':')
+        .ok_or("give the target as SYS:COMP, e.g. 1:1")?;
+    let num = |v: &str, what: &str| {
+        v.trim()
+            .parse::<u8>()
+            .map_err(|_| format!("{what} `{v}` is not a number from 0 to 255"))
+    };
+    Ok((num(sys, "system id")?, num(comp, "component id")?))
+}
+
+impl LinkArgs {
+    fn options(&self) -> Result<mavplan::link::LinkOptions, Failure> {
+        use std::io::IsTerminal;
+        let signing_key = match &self.signing_key {
+            Some(path) => Some(mavplan::link::load_signing_key(path).map_err(Failure::input)?),
+            None => None,
+        };
+        if self.timeout_ms == 0 {
+            return Err(Failure::input("--timeout-ms must be at least 1"));
+        }
+        Ok(mavplan::link::LinkOptions {
+            timeout: std::time::Duration::from_millis(self.timeout_ms),
+            retries: self.retries,
+            target: self.target,
+            signing_key,
+            progress: std::io::stderr().is_terminal(),
+            max_items: self.max_items,
+            ..Default::default()
+        })
+    }
+}
+
+/// A link failure: a bad URL is the user's input (2), the rest is the link or the vehicle (1).
+fn link_failure(e: mavplan::link::LinkError) -> Failure {
+    match e {
+        mavplan::link::LinkError::BadUrl { .. } | mavplan::link::LinkError::SigningKey { .. } => {
+            Failure::input(e)
+        }
+        e => Failure::other(e),
+    }
 }
 
 /// A failure with its exit code.
@@ -50,7 +145,11 @@ impl Failure {
     }
 }
 
-fn plan(mission: &std::path::Path, out: &std::path::Path, json: bool) -> Result<(), Failure> {
+/// Plans a mission file, writes its files into `out`, and returns what was planned.
+fn plan_and_write(
+    mission: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<(mavplan::pipeline::Planned, Vec<PathBuf>), Failure> {
     let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
     let bar = progress_bar(spec.solver.sweep as u64, "sweeping V̄");
     let planned = mavplan::pipeline::plan_mission(spec, &|done, _| {
@@ -68,6 +167,11 @@ fn plan(mission: &std::path::Path, out: &std::path::Path, json: bool) -> Result<
     let files = mavplan::pipeline::render(&planned, out).map_err(pipeline_failure)?;
     mavplan::pipeline::write(&files, out).map_err(pipeline_failure)?;
     let paths: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
+    Ok((planned, paths))
+}
+
+fn plan(mission: &std::path::Path, out: &std::path::Path, json: bool) -> Result<(), Failure> {
+    let (planned, paths) = plan_and_write(mission, out)?;
     let summary = mavplan::summary::Summary::new(&planned, &paths);
     if json {
         println!(
@@ -86,6 +190,87 @@ fn pipeline_failure(e: mavplan::pipeline::PipelineError) -> Failure {
     } else {
         Failure::other(e)
     }
+}
+
+fn upload(
+    mission: &std::path::Path,
+    link: &LinkArgs,
+    no_verify: bool,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    let opts = link.options()?;
+    let is_toml = mission
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let mission = if is_toml {
+        let (planned, paths) = plan_and_write(mission, out)?;
+        for p in &paths {
+            eprintln!("mavplan: wrote {}", p.display());
+        }
+        planned.mission
+    } else {
+        mavplan::formats::read_mission(mission).map_err(Failure::input)?
+    };
+    let report = if no_verify {
+        mavplan::link::blocking::upload(&link.connect, &mission, &opts)
+    } else {
+        mavplan::link::blocking::upload_and_verify(&link.connect, &mission, &opts)
+    }
+    .map_err(link_failure)?;
+    let s = &report.stats;
+    println!(
+        "uploaded {} items to vehicle {}:{} in {:.2} s ({} item sends, {} timeouts){}",
+        report.items,
+        report.target.0,
+        report.target.1,
+        report.elapsed.as_secs_f64(),
+        s.item_sends,
+        s.timeouts,
+        match (report.verified, report.confirmed) {
+            (true, true) => "; read back and verified",
+            (true, false) => "; the final ACK was lost, but the read-back matches",
+            (false, _) => "; not read back (--no-verify)",
+        }
+    );
+    Ok(())
+}
+
+fn download(link: &LinkArgs, output: &std::path::Path) -> Result<(), Failure> {
+    let opts = link.options()?;
+    let ext = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("waypoints" | "txt" | "plan")) {
+        return Err(Failure::input(format!(
+            "{}: write the mission as .waypoints or .plan",
+            output.display()
+        )));
+    }
+    let mission = mavplan::link::blocking::download(&link.connect, &opts).map_err(link_failure)?;
+    let bytes = if ext.as_deref() == Some("plan") {
+        mavplan::formats::plan::to_string(&mission).map_err(|source| {
+            Failure::other(mavplan::formats::FormatError::Plan {
+                path: output.to_path_buf(),
+                source,
+            })
+        })?
+    } else {
+        mavplan::formats::wpl::to_string(&mission.items)
+    };
+    mavplan::formats::write_atomic(output, bytes.as_bytes()).map_err(Failure::other)?;
+    println!(
+        "downloaded {} items into {}",
+        mission.items.len(),
+        output.display()
+    );
+    Ok(())
+}
+
+fn clear(link: &LinkArgs) -> Result<(), Failure> {
+    mavplan::link::blocking::clear(&link.connect, &link.options()?).map_err(link_failure)?;
+    println!("cleared the vehicle's mission");
+    Ok(())
 }
 
 /// A progress bar on a terminal; nothing when stderr is piped.
@@ -108,6 +293,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Plan { mission, out, json } => plan(mission, out, *json),
+        Command::Upload {
+            mission,
+            link,
+            no_verify,
+            out,
+        } => upload(mission, link, *no_verify, out),
+        Command::Download { link, output } => download(link, output),
+        Command::Clear { link } => clear(link),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,264 @@
+//! The `upload`, `download` and `clear` commands, run as a user runs them, against the
+//! pymavlink mock vehicle on a free loopback port.
+
+#[path = "support/mock.rs"]
+mod mock;
+mod support;
+
+use std::path::Path;
+use std::process::Command;
+
+use mock::{Mock, Transport};
+
+fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn repo_str(p: &str) -> String {
+    support::repo().join(p).display().to_string()
+}
+
+#[test]
+fn upload_a_toml_then_download_and_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    let mock = Mock::start(Transport::UdpOut, &[]);
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = mavplan(
+        &[
+            "upload",
+            &repo_str("missions/paper-fig2.toml"),
+            "--connect",
+            &mock.url,
+            "--timeout-ms",
+            "300",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("uploaded 20 items") && stdout.contains("read back and verified"),
+        "{stdout}"
+    );
+    // The planned files were written too, and the vehicle holds the planned mission.
+    let planned = mavplan::formats::wpl::read(&out.join("paper-fig2.waypoints")).unwrap();
+    let stored = mock.stored();
+    assert_eq!(stored.len(), planned.len());
+    for (s, p) in stored.iter().zip(&planned).skip(1) {
+        assert_eq!(
+            (s.command, s.x, s.y),
+            (p.command, i64::from(p.lat_e7), i64::from(p.lon_e7))
+        );
+    }
+
+    for name in ["back.waypoints", "back.plan"] {
+        let (code, stdout, stderr) = mavplan(
+            &[
+                "download",
+                "--connect",
+                &mock.url,
+                "--timeout-ms",
+                "300",
+                "-o",
+                name,
+            ],
+            dir.path(),
+        );
+        assert_eq!(code, 0, "{stderr}");
+        assert!(stdout.contains("downloaded 20 items"), "{stdout}");
+        let got = mavplan::formats::read_mission(&dir.path().join(name)).unwrap();
+        let sent = mavplan::mission::Mission {
+            vehicle: got.vehicle,
+            items: planned.clone(),
+        };
+        mavplan::link::verify(&sent, &got).unwrap_or_else(|m| panic!("{name}: {m:?}"));
+    }
+    // A downloaded .waypoints uploads again as it is.
+    let (code, stdout, stderr) = mavplan(
+        &[
+            "upload",
+            "back.waypoints",
+            "--connect",
+            &mock.url,
+            "--timeout-ms",
+            "300",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("verified"), "{stdout}");
+
+    let (code, stdout, stderr) = mavplan(
+        &["clear", "--connect", &mock.url, "--timeout-ms", "300"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("cleared"));
+    assert!(mock.stored().is_empty());
+}
+
+#[test]
+fn a_refused_item_is_named_with_its_result_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let mock = Mock::start(Transport::Tcp, &["--nack", "MAV_MISSION_INVALID_PARAM1@5"]);
+    let (code, stdout, stderr) = mavplan(
+        &[
+            "upload",
+            &repo_str("missions/paper-fig2.toml"),
+            "--connect",
+            &mock.url,
+            "--timeout-ms",
+            "300",
+            "--out",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(
+        stderr.contains("item 5")
+            && stderr.contains("MAV_MISSION_INVALID_PARAM1")
+            && stderr.contains("partial"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_silent_vehicle_exits_1_saying_the_mission_may_be_partial() {
+    let dir = tempfile::tempdir().unwrap();
+    let mock = Mock::start(Transport::UdpOut, &["--silent-after", "4"]);
+    let (code, _, stderr) = mavplan(
+        &[
+            "upload",
+            &repo_str("missions/paper-fig2.toml"),
+            "--connect",
+            &mock.url,
+            "--timeout-ms",
+            "100",
+            "--retries",
+            "2",
+            "--out",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("timed out") && stderr.contains("partial") && stderr.contains("3 tries"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn link_arguments_that_cannot_work_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let wp = repo_str("missions/paper-fig2.toml");
+    let (code, _, stderr) = mavplan(
+        &[
+            "upload",
+            &wp,
+            "--connect",
+            "carrier-pigeon:1",
+            "--out",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("carrier-pigeon"), "{stderr}");
+    let (code, _, stderr) = mavplan(
+        &[
+            "clear",
+            "--connect",
+            "udpout:127.0.0.1:9",
+            "--signing-key",
+            "nokey",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("nokey"), "{stderr}");
+    let (code, _, stderr) = mavplan(
+        &["download", "--connect", "udpout:127.0.0.1:9", "-o", "m.kml"],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("m.kml") && stderr.contains(".waypoints"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = mavplan(
+        &[
+            "upload",
+            "nowhere.waypoints",
+            "--connect",
+            "udpout:127.0.0.1:9",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("nowhere.waypoints"), "{stderr}");
+}
+
+#[test]
+fn signing_with_the_right_key_works_and_a_wrong_one_gets_nothing_through() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("right.key"),
+        "correct horse battery staple\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("wrong.key"), "incorrect horse\n").unwrap();
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &["--require-signing", "correct horse battery staple"],
+    );
+    let toml = repo_str("missions/paper-fig2.toml");
+    let (code, _, stderr) = mavplan(
+        &[
+            "upload",
+            &toml,
+            "--connect",
+            &mock.url,
+            "--timeout-ms",
+            "200",
+            "--retries",
+            "1",
+            "--signing-key",
+            "wrong.key",
+            "--out",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(mock.stored().is_empty(), "nothing got through");
+    let (code, stdout, stderr) = mavplan(
+        &[
+            "upload",
+            &toml,
+            "--connect",
+            &mock.url,
+            "--timeout-ms",
+            "300",
+            "--signing-key",
+            "right.key",
+            "--out",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("verified"));
+    assert_eq!(mock.stored().len(), 20);
+}
