@@ -261,47 +261,74 @@ fn transit_clearance(
 
 /// The files of a planned mission, rendered: (path under `out`, bytes). Nothing is written.
 pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, PipelineError> {
+    use formats::FormatError;
+    use rayon::prelude::*;
     let name = &planned.spec.name;
     let at = |ext: &str| out.join(format!("{name}{ext}"));
-    let plan_text = formats::plan::to_string(&planned.mission).map_err(|source| {
-        formats::FormatError::Plan {
-            path: at(".plan"),
-            source,
-        }
-    })?;
-    let geo = geojson::to_string(&geojson_input(planned)).map_err(|source| {
-        formats::FormatError::GeoJson {
-            path: at(".geojson"),
-            source,
-        }
-    })?;
-    let svg_err = |ext: &str| {
-        let path = at(ext);
-        move |source| formats::FormatError::Svg { path, source }
-    };
-    let map = svg::map_svg(&map_input(planned)).map_err(svg_err("-map.svg"))?;
-    let profile = svg::profile_svg(&profile_input(planned)).map_err(svg_err("-profile.svg"))?;
-    let sweep = svg::sweep_svg(&svg::SweepInput {
-        name: name.clone(),
-        rows: &planned.plan.sweep,
-        best_vbar: planned.plan.best.vbar,
-    })
-    .map_err(svg_err("-sweep.svg"))?;
-    Ok(vec![
-        (at("-map.svg"), map.into_bytes()),
-        (at("-profile.svg"), profile.into_bytes()),
-        (at("-sweep.svg"), sweep.into_bytes()),
+    type Job<'a> = Box<dyn Fn(PathBuf) -> Result<Vec<u8>, FormatError> + Sync + 'a>;
+    let svg = |e: svg::SvgError, path| FormatError::Svg { path, source: e };
+    // The map is by far the heaviest, so it goes first and the rest share the other core.
+    let jobs: Vec<(&str, Job)> = vec![
         (
-            at(".waypoints"),
-            formats::wpl::to_string(&planned.mission.items).into_bytes(),
+            "-map.svg",
+            Box::new(|path| {
+                svg::map_svg(&map_input(planned))
+                    .map(String::into_bytes)
+                    .map_err(|e| svg(e, path))
+            }),
         ),
-        (at(".plan"), plan_text.into_bytes()),
-        (at(".geojson"), geo.into_bytes()),
         (
-            at("-control.csv"),
-            formats::control::to_string(&control_rows(planned)).into_bytes(),
+            "-profile.svg",
+            Box::new(|path| {
+                svg::profile_svg(&profile_input(planned))
+                    .map(String::into_bytes)
+                    .map_err(|e| svg(e, path))
+            }),
         ),
-    ])
+        (
+            "-sweep.svg",
+            Box::new(|path| {
+                let input = svg::SweepInput {
+                    name: name.clone(),
+                    rows: &planned.plan.sweep,
+                    best_vbar: planned.plan.best.vbar,
+                };
+                svg::sweep_svg(&input)
+                    .map(String::into_bytes)
+                    .map_err(|e| svg(e, path))
+            }),
+        ),
+        (
+            ".waypoints",
+            Box::new(|_| Ok(formats::wpl::to_string(&planned.mission.items).into_bytes())),
+        ),
+        (
+            ".plan",
+            Box::new(|path| {
+                formats::plan::to_string(&planned.mission)
+                    .map(String::into_bytes)
+                    .map_err(|source| FormatError::Plan { path, source })
+            }),
+        ),
+        (
+            ".geojson",
+            Box::new(|path| {
+                geojson::to_string(&geojson_input(planned))
+                    .map(String::into_bytes)
+                    .map_err(|source| FormatError::GeoJson { path, source })
+            }),
+        ),
+        (
+            "-control.csv",
+            Box::new(|_| Ok(formats::control::to_string(&control_rows(planned)).into_bytes())),
+        ),
+    ];
+    let files = jobs
+        .par_iter()
+        .with_max_len(1)
+        .map(|(ext, job)| Ok((at(ext), job(at(ext))?)))
+        .collect::<Result<Vec<_>, FormatError>>()?;
+    Ok(files)
 }
 
 /// The risk map (paper Figs. 1–2): the field, the chosen path, the other V̄ extremals faintly.

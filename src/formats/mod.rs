@@ -135,21 +135,35 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
 /// Renames within a folder practically never fail; if one does, the remaining temporaries are
 /// removed and the error ([`FormatError::PartlyReplaced`]) lists the targets already replaced.
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), FormatError> {
+    // The temporaries are written and flushed side by side: each flush waits on the disk, and
+    // the file system commits concurrent flushes together.
+    let written: Vec<Result<PathBuf, FormatError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = files
+            .iter()
+            .map(|(path, bytes)| scope.spawn(move || write_temporary(path, bytes)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a writer thread does not panic"))
+            .collect()
+    });
     let mut temporaries: Vec<PathBuf> = Vec::with_capacity(files.len());
-    for (path, bytes) in files {
-        match write_temporary(path, bytes) {
+    let mut failure = None;
+    for w in written {
+        match w {
             Ok(tmp) => temporaries.push(tmp),
-            Err(e) => {
-                for tmp in &temporaries {
-                    let _ = fs::remove_file(tmp);
-                }
-                return Err(e);
-            }
+            Err(e) => failure = failure.or(Some(e)),
         }
+    }
+    if let Some(e) = failure {
+        for tmp in &temporaries {
+            let _ = fs::remove_file(tmp);
+        }
+        return Err(e);
     }
     let mut replaced = Vec::new();
     for (i, ((path, _), tmp)) in files.iter().zip(&temporaries).enumerate() {
-        if let Err(source) = rename_into_place(tmp, path) {
+        if let Err(source) = rename_only(tmp, path) {
             for rest in &temporaries[i + 1..] {
                 let _ = fs::remove_file(rest);
             }
@@ -165,6 +179,12 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), FormatError> {
             });
         }
         replaced.push(path.to_path_buf());
+    }
+    // One flush per folder makes every rename in it durable.
+    let mut folders: Vec<&Path> = files.iter().map(|(p, _)| folder_of(p)).collect();
+    folders.dedup();
+    for f in folders {
+        sync_folder(f);
     }
     Ok(())
 }
@@ -212,20 +232,30 @@ fn write_temporary(path: &Path, bytes: &[u8]) -> Result<PathBuf, FormatError> {
 /// Rename the temporary over the target; remove the temporary if that fails. Then flush the
 /// folder, so that the rename itself survives a crash (where the platform allows).
 fn rename_into_place(tmp: &Path, path: &Path) -> std::io::Result<()> {
-    if let Err(e) = fs::rename(tmp, path) {
-        let _ = fs::remove_file(tmp);
-        return Err(e);
-    }
-    if let Some(folder) = path.parent() {
-        let folder = if folder.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            folder
-        };
-        // Opening a folder for fsync works on Unix only; elsewhere the rename is still atomic.
-        if let Ok(dir) = File::open(folder) {
-            let _ = dir.sync_all();
-        }
-    }
+    rename_only(tmp, path)?;
+    sync_folder(folder_of(path));
     Ok(())
+}
+
+/// Rename the temporary over the target; remove the temporary if that fails.
+fn rename_only(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    fs::rename(tmp, path).inspect_err(|_| {
+        let _ = fs::remove_file(tmp);
+    })
+}
+
+/// The folder a file is in (`.` for a bare name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(f) if !f.as_os_str().is_empty() => f,
+        _ => Path::new("."),
+    }
+}
+
+/// Flush a folder's entries to disk. Opening a folder for fsync works on Unix only; elsewhere
+/// the renames are still atomic, just not known to be durable.
+fn sync_folder(folder: &Path) {
+    if let Ok(dir) = File::open(folder) {
+        let _ = dir.sync_all();
+    }
 }
