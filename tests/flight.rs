@@ -76,6 +76,26 @@ fn check_flight(mission: &str) {
     let ours =
         mavplan::formats::wpl::read(&dir.path().join(format!("{}.waypoints", spec.name))).unwrap();
     assert_eq!(ours.len(), items.len());
+    // The .plan of the same plan carries the same items.
+    let plan =
+        mavplan::formats::plan::read(&dir.path().join(format!("{}.plan", spec.name))).unwrap();
+    assert_eq!(plan.items.len(), ours.len());
+    for (p, w) in plan.items.iter().zip(&ours).skip(1) {
+        assert_eq!(
+            (p.command, p.frame, p.lat_e7, p.lon_e7),
+            (w.command, w.frame, w.lat_e7, w.lon_e7)
+        );
+        assert!(p
+            .params
+            .iter()
+            .zip(&w.params)
+            .all(|(a, b)| a == b || (a.is_nan() && b.is_nan())));
+        assert!((p.alt_m - w.alt_m).abs() < 1e-3);
+    }
+    let geojson =
+        std::fs::read_to_string(dir.path().join(format!("{}.geojson", spec.name))).unwrap();
+    let geo: Value = serde_json::from_str(&geojson).unwrap();
+    assert_eq!(geo["type"], "FeatureCollection");
     for (a, b) in ours.iter().zip(&items) {
         assert_eq!((a.command, a.frame), (b.0, b.1));
         assert!(
