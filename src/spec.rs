@@ -418,8 +418,22 @@ fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> SpecError {
     if message.starts_with("data did not match any variant of untagged enum RawPoint") {
         message = "a point must be [east, north] in map units or { lat = .., lon = .. }".into();
     }
+    // A value of the wrong kind has a key to name; a syntax error has only its place.
+    let about_a_value = [
+        "unknown field",
+        "invalid type",
+        "invalid value",
+        "missing field",
+        "a point",
+        "invalid length",
+        "unknown variant",
+        "duplicate",
+    ]
+    .iter()
+    .any(|p| message.starts_with(p));
     let key = match (line, e.span()) {
         (0, _) | (_, None) => String::new(),
+        (_, Some(_)) if !about_a_value => format!("line {line}, column {col}"),
         (_, Some(span)) => match key_at(text, span.start) {
             Some(k) => format!("{k} (line {line}, column {col})"),
             None => format!("line {line}, column {col}"),
@@ -436,9 +450,16 @@ fn toml_error(path: &Path, text: &str, e: toml::de::Error) -> SpecError {
 /// `[[hazard]]`) and the bare key written there, when it is one.
 fn key_at(text: &str, offset: usize) -> Option<String> {
     let before = &text[..offset.min(text.len())];
+    // A missing field points at its table's header: count that header in.
+    let rest = &text[offset.min(text.len())..];
+    let headers = if rest.starts_with('[') {
+        &text[..offset + rest.find('\n').unwrap_or(rest.len())]
+    } else {
+        before
+    };
     let mut table = String::new();
     let mut arrays: std::collections::HashMap<String, usize> = Default::default();
-    for l in before.lines() {
+    for l in headers.lines() {
         let t = l.trim();
         if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
             let name = name.trim().to_string();

@@ -126,6 +126,22 @@ fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
         "line",
         "a point of one number",
     );
+    refused(
+        &GOOD.replace("goal = [3.0, 3.0]\n", ""),
+        "route (line",
+        "missing goal",
+    );
+    refused(
+        &GOOD.replace("a = 4.0\n", ""),
+        "hazard[0] (line",
+        "hazard without a",
+    );
+    refused(
+        &GOOD.replace("[solver]", "[mission]\nframe = \"wgs\"\n[solver]"),
+        "mission.frame",
+        "unknown frame",
+    );
+    refused("this is = = not toml", "line 1, column", "syntax error");
 }
 
 #[test]
