@@ -138,7 +138,7 @@ pub enum LinkError {
     /// The vehicle announced more items than the configured limit.
     #[error(
         "download: the vehicle reports {count} mission items, more than the limit of {max}; \
-         raise the item limit if its mission really is that long"
+         raise --max-items if its mission really is that long"
     )]
     TooManyItems {
         /// MISSION_COUNT as received.
