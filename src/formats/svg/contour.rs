@@ -3,9 +3,13 @@
 //!
 //! The grid is padded with one ring of nodes that sit on the boundary nodes' positions and lie
 //! below every level, so every contour closes: a region that reaches the edge of the map is
-//! closed along the edge. Filling each region {f ≥ Lₖ} over the one below draws filled bands;
-//! a region's rings go into one path under the even-odd rule, so holes (a local minimum of f
-//! ringed by higher values) stay open.
+//! closed along the edge.
+//!
+//! plotters fills plain polygons, without holes; a region {f ≥ Lₖ} can have holes (a local
+//! minimum of f ringed by higher values). So the rings of all levels are painted one by one,
+//! each filled with the band of f just inside it, every ring after all the rings round it
+//! ([`patches`]): a point then takes the colour of the innermost ring round it, and no contour
+//! lies between the two, so the colour is the point's own band.
 
 use crate::risk::Field;
 
@@ -223,6 +227,132 @@ pub(super) fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
     rings
 }
 
+/// One ring to paint: a closed contour in map units, and the band of f just inside it
+/// (band 0 lies below the lowest level, band k + 1 between levels k and k + 1).
+#[derive(Debug, Clone)]
+pub(super) struct Patch {
+    pub ring: Vec<[f64; 2]>,
+    pub level: usize,
+    pub band: usize,
+}
+
+/// Every contour ring of every level, in the order to paint them: each after all the rings
+/// that contain it, lower levels first among rings at the same depth (rings along the whole
+/// edge of the map coincide).
+pub(super) fn patches(grid: &Grid, levels: &[f64]) -> Vec<Patch> {
+    let rings: Vec<(usize, Vec<[f64; 2]>)> = levels
+        .iter()
+        .enumerate()
+        .flat_map(|(k, &level)| {
+            superlevel_rings(grid, level)
+                .into_iter()
+                .map(move |r| (k, r))
+        })
+        .collect();
+    // A vertex strictly inside the map stands for its ring: rings of different levels never
+    // cross, but they can share the map's edge. A ring with no such vertex runs round the
+    // whole edge and is inside nothing.
+    let (x1, y1) = (
+        grid.x0 + (grid.nx - 1) as f64 * grid.dx,
+        grid.y0 + (grid.ny - 1) as f64 * grid.dy,
+    );
+    let (ex, ey) = (1e-9 * grid.dx.abs(), 1e-9 * grid.dy.abs());
+    let probe = |ring: &[[f64; 2]]| {
+        ring.iter().copied().find(|p| {
+            p[0] > grid.x0 + ex && p[0] < x1 - ex && p[1] > grid.y0 + ey && p[1] < y1 - ey
+        })
+    };
+    let mut out: Vec<(usize, Patch)> = rings
+        .iter()
+        .enumerate()
+        .map(|(i, (k, ring))| {
+            let (mut depth, mut same) = (0, 0);
+            if let Some(p) = probe(ring) {
+                for (j, (kj, other)) in rings.iter().enumerate() {
+                    if j != i && inside(p, other) {
+                        depth += 1;
+                        same += usize::from(kj == k);
+                    }
+                }
+            }
+            // Inside an even number of its own level's rings, the ring bounds {f ≥ Lₖ} from
+            // outside (band k + 1 within); inside an odd number it bounds a hole (band k).
+            let band = if same % 2 == 0 { k + 1 } else { *k };
+            (
+                depth,
+                Patch {
+                    ring: ring.clone(),
+                    level: *k,
+                    band,
+                },
+            )
+        })
+        .collect();
+    out.sort_by_key(|(depth, p)| (*depth, p.level));
+    out.into_iter().map(|(_, p)| p).collect()
+}
+
+/// Whether `p` is inside the closed ring (even-odd rule).
+fn inside(p: [f64; 2], ring: &[[f64; 2]]) -> bool {
+    let mut odd = false;
+    let n = ring.len();
+    for k in 0..n {
+        let (a, b) = (ring[k], ring[(k + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if x > p[0] {
+                odd = !odd;
+            }
+        }
+    }
+    odd
+}
+
+/// `points` with those closer than `tolerance` to the line through their kept neighbours
+/// dropped (Ramer–Douglas–Peucker), distances measured after scaling x by `scale[0]` and y by
+/// `scale[1]` (pixels per unit); the first and last points are always kept. Pictures stay
+/// small (a 2001-point extremal becomes a few hundred points) and look the same.
+pub(super) fn simplify(points: &[[f64; 2]], scale: [f64; 2], tolerance: f64) -> Vec<[f64; 2]> {
+    if points.len() <= 2 {
+        return points.to_vec();
+    }
+    let px = |p: [f64; 2]| (p[0] * scale[0], p[1] * scale[1]);
+    let mut keep = vec![false; points.len()];
+    keep[0] = true;
+    keep[points.len() - 1] = true;
+    let mut stack = vec![(0usize, points.len() - 1)];
+    while let Some((a, b)) = stack.pop() {
+        if b <= a + 1 {
+            continue;
+        }
+        let (pa, pb) = (px(points[a]), px(points[b]));
+        let (dx, dy) = (pb.0 - pa.0, pb.1 - pa.1);
+        let len = dx.hypot(dy);
+        let mut worst = (0.0, a);
+        for (i, &q) in points.iter().enumerate().take(b).skip(a + 1) {
+            let p = px(q);
+            let d = if len == 0.0 {
+                (p.0 - pa.0).hypot(p.1 - pa.1)
+            } else {
+                ((p.0 - pa.0) * dy - (p.1 - pa.1) * dx).abs() / len
+            };
+            if d > worst.0 {
+                worst = (d, i);
+            }
+        }
+        if worst.0 > tolerance {
+            keep[worst.1] = true;
+            stack.push((a, worst.1));
+            stack.push((worst.1, b));
+        }
+    }
+    points
+        .iter()
+        .zip(keep)
+        .filter_map(|(p, k)| k.then_some(*p))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -303,5 +433,55 @@ mod tests {
             .iter()
             .fold((f64::MAX, 0f64), |(a, b), &r| (a.min(r), b.max(r)));
         assert!(max / min < 1.2, "ratios {ratios:?}");
+    }
+
+    #[test]
+    fn a_hole_is_painted_in_the_band_below_its_level() {
+        // Three hazards round the origin: f has a local minimum there, ringed by higher values.
+        let field = Field::new(
+            (0..3)
+                .map(|k| {
+                    let a = k as f64 * 2.0 * std::f64::consts::PI / 3.0;
+                    Source::new(
+                        [a.cos(), a.sin()],
+                        1.0,
+                        0.05,
+                        1.0,
+                        1.0,
+                        0.0,
+                        Shape::Rational,
+                    )
+                })
+                .collect(),
+        );
+        let grid = Grid::sample(&field, [-3.0, 3.0], [-3.0, 3.0], 121, 121).unwrap();
+        // A level between f at the minimum and f on the ring of hazards.
+        let low = field.value([0.0, 0.0]);
+        let level = low * 1.01;
+        let levels = [level];
+        let patches = patches(&grid, &levels);
+        // One outer ring (band 1 inside) and the hole round the origin (band 0 inside), the
+        // hole painted after the ring round it.
+        assert_eq!(patches.len(), 2, "{patches:?}");
+        assert_eq!(patches[0].band, 1);
+        assert_eq!(patches[1].band, 0);
+        assert!(inside([0.0, 0.0], &patches[1].ring));
+        assert!(inside([0.0, 0.0], &patches[0].ring));
+    }
+
+    #[test]
+    fn simplify_keeps_corners_and_drops_collinear_points() {
+        let pts: Vec<[f64; 2]> = (0..=10)
+            .map(|i| [i as f64, 0.0])
+            .chain((1..=10).map(|i| [10.0, i as f64]))
+            .collect();
+        assert_eq!(
+            simplify(&pts, [1.0, 1.0], 0.1),
+            vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]
+        );
+        // Scaled up 100 times, a bump of 0.01 units is a pixel: kept.
+        let bump = vec![[0.0, 0.0], [0.5, 0.01], [1.0, 0.0]];
+        assert_eq!(simplify(&bump, [100.0, 100.0], 0.3).len(), 3);
+        assert_eq!(simplify(&bump, [1.0, 1.0], 0.3).len(), 2);
     }
 }

@@ -2,15 +2,16 @@
 //! the chosen path bold over the other V̄ extremals, waypoints, start and goal, axes in metres at
 //! one scale on both axes, a scale bar, a colour bar and a legend.
 
-use super::axes::{self, marker, Axis, Rect, Scale};
-use super::contour::{self, Grid};
-use super::doc::{self, num, Anchor, Doc, BLUE, INK, LABEL_PX, TICK_PX, TITLE_PX};
-use super::key::{
-    at, draw_colour_bar, family_opacity, goal_attrs, hazard_attrs, legend, ramp, start_attrs,
-    waypoint_attrs, END_R, FAMILY, HAZARD_R, WAYPOINT_R,
+use plotters::prelude::*;
+
+use super::chart::{
+    anchored, bold, drawn, legend_height, multiples, stroke, text, ticks, title_height, Chart,
+    Scale, INK, LABEL_PX, LEGEND_SLOT, SIMPLIFY_PX, TICK_PX, TITLE_PX,
 };
-use super::place::Placer;
-use super::{finite, finite_points, SvgError};
+use super::contour::{self, Grid};
+use super::key::{self, marker, END_R, HAZARD_R, WAYPOINT_R};
+use super::place::{Placer, Rect};
+use super::{finite, finite_points, tick_label, SvgError};
 use crate::risk::Field;
 
 /// Everything the map shows, in map units (filled by the caller from the plan).
@@ -36,17 +37,24 @@ pub struct MapInput<'a> {
     pub goal: [f64; 2],
 }
 
-/// Picture width and the plot area's place in it, pixels.
-const WIDTH: f64 = 900.0;
-const PLOT_LEFT: f64 = 92.0;
-const PLOT_TOP: f64 = 58.0;
-const PLOT_W: f64 = 560.0;
-const BOTTOM: f64 = 68.0;
+/// Picture width; the margins round the plot and its width, pixels.
+const WIDTH: u32 = 900;
+const MARGIN_TOP: u32 = 12;
+const TITLE_GAP: u32 = 16;
+const MARGIN_LEFT: u32 = 12;
+const Y_LABELS: u32 = 80;
+const PLOT_W: u32 = 560;
+const X_LABELS: u32 = 52;
+const MARGIN_BOTTOM: u32 = 14;
 const PLOT_H_RANGE: [f64; 2] = [440.0, 760.0];
+/// The gap between the plot and the column of legend and colour bar.
+const COLUMN_GAP: i32 = 18;
 /// Grid nodes across the map for the contours.
 const GRID_N: usize = 200;
 /// How many contour levels.
 const LEVELS: usize = 10;
+/// Pixels between grid lines, about.
+const TICK_SPACING: f64 = 55.0;
 
 /// The risk contour map of `input` as an SVG document.
 ///
@@ -54,7 +62,8 @@ const LEVELS: usize = 10;
 /// `unit_m` that is not positive, or a field that is not finite over the map.
 pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
     check(input)?;
-    let entries = legend(input)?;
+    let legend = key::legend(input)?;
+    let legend_lines: Vec<String> = legend.iter().map(|l| l.0.clone()).collect();
     let u = input.unit_m;
 
     // The box round everything drawn, padded, in metres.
@@ -78,37 +87,20 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
         ));
     }
     let pad = 0.1 * span;
-    let (mut x0, mut x1, mut y0, mut y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
     // One scale on both axes: the plot's height follows the box within limits, and the box
-    // widens to the plot's shape.
-    let plot_h = (PLOT_W * (y1 - y0) / (x1 - x0)).clamp(PLOT_H_RANGE[0], PLOT_H_RANGE[1]);
-    let m_per_px = ((x1 - x0) / PLOT_W).max((y1 - y0) / plot_h);
+    // widens to the plot's shape. plotters puts the ends of an axis on the centres of its first
+    // and last pixels, so n pixels span n − 1 pixel widths.
+    let plot_h = (f64::from(PLOT_W) * (y1 - y0) / (x1 - x0))
+        .clamp(PLOT_H_RANGE[0], PLOT_H_RANGE[1])
+        .round() as u32;
+    let (wx, wy) = (f64::from(PLOT_W - 1), f64::from(plot_h - 1));
+    let m_per_px = ((x1 - x0) / wx).max((y1 - y0) / wy);
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-    (x0, x1) = (cx - m_per_px * PLOT_W / 2.0, cx + m_per_px * PLOT_W / 2.0);
-    (y0, y1) = (cy - m_per_px * plot_h / 2.0, cy + m_per_px * plot_h / 2.0);
-    let area = Rect {
-        x: PLOT_LEFT,
-        y: PLOT_TOP,
-        w: PLOT_W,
-        h: plot_h,
-    };
-    let height = PLOT_TOP + plot_h + BOTTOM;
-    let sx = Scale {
-        d0: x0,
-        d1: x1,
-        p0: area.x,
-        p1: area.right(),
-    };
-    let sy = Scale {
-        d0: y0,
-        d1: y1,
-        p0: area.bottom(),
-        p1: area.y,
-    };
-    // Map units → pixels.
-    let px = |p: [f64; 2]| (sx.px(p[0] * u), sy.px(p[1] * u));
+    let (x0, x1) = (cx - m_per_px * wx / 2.0, cx + m_per_px * wx / 2.0);
+    let (y0, y1) = (cy - m_per_px * wy / 2.0, cy + m_per_px * wy / 2.0);
 
-    let grid_ny = ((GRID_N as f64) * plot_h / PLOT_W).round() as usize;
+    let grid_ny = ((GRID_N as f64) * wy / wx).round() as usize;
     let grid = Grid::sample(
         input.field,
         [x0 / u, x1 / u],
@@ -124,70 +116,102 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
     })?;
     let levels = contour::levels(&grid, LEVELS);
 
-    let mut doc = Doc::new(WIDTH, height, &format!("{} — risk map", input.name));
-    doc.text(
-        (WIDTH / 2.0, 32.0),
-        TITLE_PX,
-        Anchor::Middle,
-        &format!("{} — risk map", input.name),
-        "class=\"title\" font-weight=\"bold\"",
-    );
+    // The same tick step on both axes, as on a map sheet: the coarser of plotters' choices.
+    let count = |px: u32| (f64::from(px) / TICK_SPACING).round().max(3.0) as usize;
+    let step = ticks(x0, x1, count(PLOT_W))
+        .1
+        .max(ticks(y0, y1, count(plot_h)).1);
+    let km = (x1 - x0).max(y1 - y0) > 20_000.0;
+    let (factor, unit) = if km { (0.001, "km") } else { (1.0, "m") };
 
-    let (km, factor) = if (x1 - x0).max(y1 - y0) > 20_000.0 {
-        (true, 0.001)
-    } else {
-        (false, 1.0)
-    };
-    let target = |len_px: f64| (len_px / 80.0).round().max(3.0) as usize;
-    let xstep = axes::nice_step(x1 - x0, target(PLOT_W));
-    let ystep = axes::nice_step(y1 - y0, target(plot_h));
-    // The same step on both axes, as on a map sheet.
-    let step = xstep.max(ystep);
-    let x_axis = Axis {
-        scale: sx,
-        ticks: axes::ticks(x0, x1, step),
-        step,
-        label_factor: factor,
-        title: if km {
-            "east of origin (km)"
-        } else {
-            "east of origin (m)"
-        },
-    };
-    let y_axis = Axis {
-        scale: sy,
-        ticks: axes::ticks(y0, y1, step),
-        step,
-        label_factor: factor,
-        title: if km {
-            "north of origin (km)"
-        } else {
-            "north of origin (m)"
-        },
-    };
+    let title = format!("{} — risk map", input.name);
+    let title_style = bold(TITLE_PX);
+    let top = MARGIN_TOP + title_height(&title_style, &title) + TITLE_GAP;
+    let height = top + plot_h + X_LABELS + MARGIN_BOTTOM;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
+        drawn(root.fill(&WHITE))?;
+        let titled = drawn(root.margin(MARGIN_TOP, 0, 0, 0).titled(&title, title_style))?;
+        let mut chart = drawn(
+            ChartBuilder::on(&titled)
+                .margin_top(TITLE_GAP)
+                .margin_left(MARGIN_LEFT)
+                .margin_right(WIDTH - MARGIN_LEFT - Y_LABELS - PLOT_W)
+                .margin_bottom(MARGIN_BOTTOM)
+                .x_label_area_size(X_LABELS)
+                .y_label_area_size(Y_LABELS)
+                .build_cartesian_2d(
+                    Scale::new(x0, x1, multiples(x0, x1, step)),
+                    Scale::new(y0, y1, multiples(y0, y1, step)),
+                ),
+        )?;
+        debug_assert_eq!(chart.plotting_area().dim_in_pixel(), (PLOT_W, plot_h));
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        let area = Rect {
+            x: f64::from(xs.start),
+            y: f64::from(ys.start),
+            w: f64::from(xs.end - xs.start - 1),
+            h: f64::from(ys.end - ys.start - 1),
+        };
 
-    let clip = doc.clip_rect(area.x, area.y, area.w, area.h);
-    doc.open_group(&format!("class=\"plot\" clip-path=\"{clip}\""));
-    draw_bands(&mut doc, &grid, &levels, area, &px);
-    axes::draw_grid(&mut doc, area, &x_axis, &y_axis);
-    let mut placer = Placer::new(area);
-    draw_paths(&mut doc, input, &px, &mut placer);
-    draw_marks(&mut doc, input, &px, &mut placer);
-    draw_scale_bar(&mut doc, m_per_px, &placer);
-    doc.close_group();
-    axes::draw_frame(&mut doc, area, &x_axis, &y_axis);
+        key::draw_legend_entries(&mut chart, &legend)?;
+        draw_bands(&mut chart, &grid, &levels, u, m_per_px)?;
+        let fx = |v: &f64| tick_label(v * factor, step * factor);
+        drawn(
+            chart
+                .configure_mesh()
+                .bold_line_style(stroke(super::chart::GRID, 1.0, 1))
+                .axis_style(stroke(INK, 1.0, 1))
+                .set_all_tick_mark_size(6)
+                .label_style(text(TICK_PX))
+                .axis_desc_style(text(LABEL_PX))
+                .x_desc(format!("east of origin ({unit})"))
+                .y_desc(format!("north of origin ({unit})"))
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fx)
+                .draw(),
+        )?;
+        let mut placer = Placer::new(area);
+        draw_paths(&mut chart, input, m_per_px, &mut placer)?;
+        draw_marks(&mut chart, input, &mut placer)?;
+        key::draw_scale_bar(&root, m_per_px, &placer)?;
+        drawn(root.draw(&Rectangle::new(
+            [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
+            stroke(INK, 1.0, 1),
+        )))?;
 
-    // The right-hand column: legend, then the colour bar.
-    let col_x = area.right() + 26.0;
-    let legend_h = axes::legend_column(&mut doc, col_x, area.y, &entries);
-    draw_colour_bar(
-        &mut doc,
-        &levels,
-        col_x,
-        area.y + legend_h + 22.0,
-        area.bottom(),
-    );
-    Ok(doc.finish())
+        // The right-hand column, a chart of its own with no axes: the legend, then the
+        // colour bar.
+        let (_, column) = root.split_horizontally(xs.end + COLUMN_GAP);
+        let mut key_chart = drawn(
+            ChartBuilder::on(&column)
+                .margin_top(ys.start as u32)
+                .build_cartesian_2d(Scale::new(0.0, 1.0, vec![]), Scale::new(0.0, 1.0, vec![])),
+        )?;
+        key::draw_legend_entries(&mut key_chart, &legend)?;
+        let legend_style = text(TICK_PX);
+        let margin = 6;
+        drawn(
+            key_chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::Coordinate(0, 0))
+                .legend_area_size(LEGEND_SLOT)
+                .margin(margin)
+                .label_font(legend_style.clone())
+                .draw(),
+        )?;
+        let legend_h = legend_height(&legend_style, &legend_lines, margin);
+        key::draw_colour_bar(
+            &root,
+            &levels,
+            xs.end + COLUMN_GAP + margin,
+            ys.start + legend_h + 16,
+            ys.end,
+        )?;
+        drawn(root.present())?;
+    }
+    Ok(svg)
 }
 
 fn check(input: &MapInput) -> Result<(), SvgError> {
@@ -221,215 +245,139 @@ fn check(input: &MapInput) -> Result<(), SvgError> {
     Ok(())
 }
 
-/// Filled contour bands, lowest first, each with a thin darker outline.
+/// Map units to metres.
+fn metres_of(points: &[[f64; 2]], u: f64) -> Vec<(f64, f64)> {
+    points.iter().map(|p| (p[0] * u, p[1] * u)).collect()
+}
+
+/// The contour bands: the lowest band over the whole plot, then every ring filled with the
+/// band inside it, each with a thin darker outline.
 fn draw_bands(
-    doc: &mut Doc,
+    chart: &mut Chart,
     grid: &Grid,
     levels: &[f64],
-    area: Rect,
-    px: &dyn Fn([f64; 2]) -> (f64, f64),
-) {
+    u: f64,
+    m_per_px: f64,
+) -> Result<(), SvgError> {
     let n = levels.len();
-    doc.rect(
-        area.x,
-        area.y,
-        area.w,
-        area.h,
-        &format!("class=\"band\" fill=\"{}\"", ramp(0.0)),
-    );
-    for (k, &level) in levels.iter().enumerate() {
-        let rings: Vec<Vec<(f64, f64)>> = contour::superlevel_rings(grid, level)
-            .iter()
-            .map(|ring| {
-                let mut pts: Vec<(f64, f64)> = ring.iter().map(|&p| px(p)).collect();
-                pts.push(pts[0]);
-                let mut s = doc::simplify(&pts, 0.3);
-                s.pop();
-                s
-            })
-            .filter(|r| r.len() >= 3)
-            .collect();
-        if rings.is_empty() {
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    drawn(chart.draw_series(std::iter::once(Rectangle::new(
+        [(xr.start, yr.start), (xr.end, yr.end)],
+        key::band_fill(0, n),
+    ))))?;
+    let px_per_unit = u / m_per_px;
+    for patch in contour::patches(grid, levels) {
+        let mut ring = patch.ring.clone();
+        ring.push(ring[0]);
+        let ring = contour::simplify(&ring, [px_per_unit; 2], SIMPLIFY_PX);
+        if ring.len() < 4 {
             continue;
         }
-        doc.rings(
-            &rings,
-            &format!(
-                "class=\"contour\" data-level=\"{level}\" fill=\"{}\" fill-rule=\"evenodd\" \
-                 stroke=\"#5a3a1a\" stroke-opacity=\"0.35\" stroke-width=\"0.7\"",
-                ramp((k + 1) as f64 / n as f64)
-            ),
-        );
+        let pts = metres_of(&ring, u);
+        drawn(chart.draw_series([
+            Polygon::new(pts[..pts.len() - 1].to_vec(), key::band_fill(patch.band, n)).into_dyn(),
+            PathElement::new(pts, stroke(key::CONTOUR_LINE, 0.35, 1)).into_dyn(),
+        ]))?;
     }
+    Ok(())
 }
 
 /// The faint family, then the chosen path bold on a white casing.
 fn draw_paths(
-    doc: &mut Doc,
+    chart: &mut Chart,
     input: &MapInput,
-    px: &dyn Fn([f64; 2]) -> (f64, f64),
+    m_per_px: f64,
     placer: &mut Placer,
-) {
+) -> Result<(), SvgError> {
+    let u = input.unit_m;
+    let px_per_unit = u / m_per_px;
+    let to_px = |chart: &Chart, pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        pts.iter()
+            .map(|p| {
+                let b = chart.backend_coord(p);
+                (f64::from(b.0), f64::from(b.1))
+            })
+            .collect()
+    };
     if !input.family.is_empty() {
-        doc.open_group(&format!(
-            "class=\"family\" stroke=\"{FAMILY}\" stroke-opacity=\"{}\" stroke-width=\"1.2\" \
-             stroke-linejoin=\"round\"",
-            num(family_opacity(input.family.len()))
-        ));
+        let style = stroke(key::FAMILY, key::family_opacity(input.family.len()), 1);
         for path in &input.family {
-            let pts: Vec<(f64, f64)> = path.iter().map(|&p| px(p)).collect();
-            let pts = doc::simplify(&pts, 0.25);
-            placer.avoid_line(&pts, 0.3);
-            doc.polyline(&pts, "class=\"extremal\"");
+            let pts = metres_of(&contour::simplify(path, [px_per_unit; 2], SIMPLIFY_PX), u);
+            placer.avoid_line(&to_px(chart, &pts), 0.3);
+            drawn(chart.draw_series(std::iter::once(PathElement::new(pts, style))))?;
         }
-        doc.close_group();
     }
-    // Every point of the chosen path is kept, so the picture is the path itself.
-    let pts: Vec<(f64, f64)> = input.path.iter().map(|&p| px(p)).collect();
-    placer.avoid_line(&pts, 1.0);
-    doc.polyline(
-        &pts,
-        "class=\"route-casing\" stroke=\"#ffffff\" stroke-width=\"6.5\" stroke-linejoin=\"round\" \
-         stroke-linecap=\"round\" stroke-opacity=\"0.85\"",
+    let pts = metres_of(
+        &contour::simplify(&input.path, [px_per_unit; 2], SIMPLIFY_PX),
+        u,
     );
-    doc.polyline(
-        &pts,
-        &format!(
-            "class=\"route\" stroke=\"{BLUE}\" stroke-width=\"3.2\" stroke-linejoin=\"round\" \
-             stroke-linecap=\"round\""
-        ),
-    );
+    placer.avoid_line(&to_px(chart, &pts), 1.0);
+    drawn(chart.draw_series([
+        PathElement::new(pts.clone(), stroke(WHITE, 0.85, 7)),
+        PathElement::new(pts, key::route_style()),
+    ]))?;
+    Ok(())
 }
 
 /// Waypoints, hazard centres, start and goal, and their labels (placed clear of each other).
-fn draw_marks(
-    doc: &mut Doc,
-    input: &MapInput,
-    px: &dyn Fn([f64; 2]) -> (f64, f64),
-    placer: &mut Placer,
-) {
+fn draw_marks(chart: &mut Chart, input: &MapInput, placer: &mut Placer) -> Result<(), SvgError> {
+    let u = input.unit_m;
+    let m = |p: [f64; 2]| (p[0] * u, p[1] * u);
+    let px = |chart: &Chart, p: [f64; 2]| {
+        let b = chart.backend_coord(&m(p));
+        (f64::from(b.0), f64::from(b.1))
+    };
     let square = |c: (f64, f64), r: f64| Rect {
         x: c.0 - r,
         y: c.1 - r,
         w: 2.0 * r,
         h: 2.0 * r,
     };
-    doc.open_group(&format!("class=\"waypoints\" {}", waypoint_attrs()));
     for &w in &input.waypoints {
-        let c = px(w);
-        placer.block(square(c, WAYPOINT_R));
-        doc.circle(c, WAYPOINT_R, "class=\"waypoint\"");
+        placer.block(square(px(chart, w), f64::from(WAYPOINT_R)));
     }
-    doc.close_group();
+    drawn(chart.draw_series(input.waypoints.iter().map(|&w| marker::waypoint(m(w)))))?;
 
-    let hazards: Vec<(f64, f64)> = input.hazards.iter().map(|h| px(h.1)).collect();
-    let (a, b) = (px(input.start), px(input.goal));
-    for &c in hazards.iter().chain([&a, &b]) {
-        placer.block(square(c, HAZARD_R));
+    for &c in input
+        .hazards
+        .iter()
+        .map(|h| &h.1)
+        .chain([&input.start, &input.goal])
+    {
+        placer.block(square(px(chart, c), f64::from(HAZARD_R)));
     }
-    doc.open_group("class=\"hazards\"");
-    let cross = marker::cross(HAZARD_R);
-    for &c in &hazards {
-        // A white under-stroke keeps the cross visible on the darkest band.
-        doc.path(
-            &cross,
-            &format!(
-                "{} stroke=\"#ffffff\" stroke-width=\"5\" stroke-linecap=\"round\"",
-                at(c)
-            ),
-        );
-        doc.path(
-            &cross,
-            &format!("class=\"hazard\" {} {}", at(c), hazard_attrs()),
-        );
-    }
-    doc.close_group();
-    doc.path(
-        &marker::triangle(END_R),
-        &format!("class=\"start\" {} {}", at(a), start_attrs()),
-    );
-    doc.path(
-        &marker::star(END_R + 1.5),
-        &format!("class=\"goal\" {} {}", at(b), goal_attrs()),
-    );
+    drawn(chart.draw_series(input.hazards.iter().map(|h| marker::hazard(m(h.1)))))?;
+    drawn(chart.draw_series(std::iter::once(marker::start(m(input.start)))))?;
+    drawn(chart.draw_series(std::iter::once(marker::goal(m(input.goal)))))?;
 
     // Start and goal first: they matter most, so they get the best spots.
-    let ends = [
-        (a, "A (start)", "start-label"),
-        (b, "B (goal)", "goal-label"),
-    ];
-    for (c, text, class) in ends {
-        let spot = placer.place(c, END_R, text, LABEL_PX - 1.0);
-        doc.halo_text(
-            spot.at,
-            LABEL_PX - 1.0,
-            spot.anchor,
-            text,
-            &format!("class=\"{class}\" font-weight=\"bold\""),
-        );
+    let label_px = LABEL_PX - 1.0;
+    let ends = [(input.start, "A (start)"), (input.goal, "B (goal)")];
+    for (c, label) in ends {
+        let at = px(chart, c);
+        let spot = placer.place(at, f64::from(END_R), label, label_px);
+        drawn(chart.draw_series(std::iter::once(
+            EmptyElement::at(m(c))
+                + Rectangle::new(spot.backing(at), key::backing())
+                + Text::new(
+                    label.to_string(),
+                    spot.offset,
+                    anchored(&bold(label_px), spot.anchor),
+                ),
+        )))?;
     }
-    for (&c, (name, _)) in hazards.iter().zip(&input.hazards) {
-        let spot = placer.place(c, HAZARD_R, name, LABEL_PX - 1.0);
-        doc.halo_text(
-            spot.at,
-            LABEL_PX - 1.0,
-            spot.anchor,
-            name,
-            "class=\"hazard-label\"",
-        );
+    for (name, c) in &input.hazards {
+        let at = px(chart, *c);
+        let spot = placer.place(at, f64::from(HAZARD_R), name, label_px);
+        drawn(chart.draw_series(std::iter::once(
+            EmptyElement::at(m(*c))
+                + Rectangle::new(spot.backing(at), key::backing())
+                + Text::new(
+                    name.clone(),
+                    spot.offset,
+                    anchored(&text(label_px), spot.anchor),
+                ),
+        )))?;
     }
-}
-
-/// A scale bar of a round length in the freest corner of the map.
-fn draw_scale_bar(doc: &mut Doc, m_per_px: f64, placer: &Placer) {
-    // About a fifth of the plot wide, a length of 1, 2 or 5 × 10ᵏ metres.
-    let want = PLOT_W / 5.0 * m_per_px;
-    let mag = 10f64.powf(want.log10().floor());
-    let len_m = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|f| f * mag)
-        .rfind(|&l| l <= want)
-        .unwrap_or(mag);
-    let len_px = len_m / m_per_px;
-    // A round length: 500 m, 2 km.
-    let label = if len_m >= 1000.0 {
-        format!("{} km", len_m / 1000.0)
-    } else {
-        format!("{len_m} m")
-    };
-    let (w, h) = (len_px.max(doc::text_width(&label, TICK_PX)) + 20.0, 36.0);
-    let r = placer.free_corner(w, h, 8.0);
-    doc.open_group("class=\"scale-bar\"");
-    doc.rect(
-        r.x,
-        r.y,
-        r.w,
-        r.h,
-        "fill=\"#ffffff\" fill-opacity=\"0.8\" stroke=\"#999999\" stroke-width=\"0.8\" rx=\"3\"",
-    );
-    let (bx, by) = (r.x + (r.w - len_px) / 2.0, r.bottom() - 10.0);
-    doc.rect(
-        bx,
-        by - 5.0,
-        len_px / 2.0,
-        5.0,
-        &format!("class=\"scale-bar-half\" fill=\"{INK}\""),
-    );
-    doc.rect(
-        bx,
-        by - 5.0,
-        len_px,
-        5.0,
-        &format!(
-            "class=\"scale-bar-bar\" data-length-m=\"{len_m}\" fill=\"none\" stroke=\"{INK}\" stroke-width=\"1\""
-        ),
-    );
-    doc.text(
-        (r.x + r.w / 2.0, by - 10.0),
-        TICK_PX,
-        Anchor::Middle,
-        &label,
-        "class=\"scale-bar-label\"",
-    );
-    doc.close_group();
+    Ok(())
 }

@@ -5,14 +5,14 @@
 //! Each picture is a pure function from a plain input struct (filled by the caller from the
 //! plan) to the SVG document; writing it is the caller's job, with
 //! [`write_atomic`](super::write_atomic) or [`write_all_atomic`](super::write_all_atomic).
-//! The SVG is written directly rather than through a plotting crate so that contour regions
-//! can have holes, coordinates keep sub-pixel precision, the map's scale is exactly the same
-//! on both axes, and the elements carry classes (`route`, `contour`, `tick-x`, ...) by which
-//! tools and tests can find them. Text stays text (`<text>` elements): no font files needed.
+//!
+//! `plotters` draws the pictures (its SVG backend, charts, meshes, series and legends). Our own
+//! code is what plotters does not do: the contours of the hazard field and the order to paint
+//! them in, the map's box at one scale on both axes, the scale bar and colour bar, and placing
+//! labels clear of each other. Text stays text (`<text>` elements): no font files needed.
 
-mod axes;
+mod chart;
 mod contour;
-mod doc;
 mod key;
 mod map;
 mod place;
@@ -97,5 +97,47 @@ fn metres(m: f64) -> String {
         format!("{} km", pretty(m / 1000.0, 3))
     } else {
         format!("{} m", m.round())
+    }
+}
+
+/// A tick label with as many decimals as the step needs (2.5 needs one, 0.25 two), with a
+/// minus sign rather than a hyphen, and never "−0".
+fn tick_label(v: f64, step: f64) -> String {
+    let decimals = (0..=9)
+        .find(|&d| {
+            let scaled = step * 10f64.powi(d);
+            (scaled - scaled.round()).abs() < 1e-6 * scaled.abs().max(1.0)
+        })
+        .unwrap_or(9) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s.replacen('-', "−", 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_have_the_decimals_the_step_needs() {
+        assert_eq!(tick_label(-200.0, 100.0), "−200");
+        assert_eq!(tick_label(0.5, 0.5), "0.5");
+        assert_eq!(tick_label(1.25, 0.25), "1.25");
+        assert_eq!(tick_label(7.5, 2.5), "7.5");
+        assert_eq!(tick_label(-0.0, 0.1), "0.0");
+    }
+
+    #[test]
+    fn lengths_and_numbers_read_naturally() {
+        assert_eq!(metres(1456.2), "1456 m");
+        assert_eq!(metres(12_345.0), "12.3 km");
+        assert_eq!(pretty(5.7012, 3), "5.70");
+        assert_eq!(short(57.0, 3), "57");
     }
 }

@@ -1,15 +1,76 @@
 //! Label placement: each label goes to whichever of eight spots round its anchor overlaps the
 //! least with labels already placed, with markers and lines, and with the edge of the plot.
+//! Everything here is in pixels of the picture, as plotters maps the data
+//! (`ChartContext::backend_coord`).
 
-use super::axes::Rect;
-use super::doc::{text_width, Anchor};
+use plotters::style::text_anchor::HPos;
 
-/// Where a label was put: its text's baseline point, anchor, and the box it covers.
-#[derive(Debug, Clone, Copy)]
+/// A rectangle in pixels: left, top, width, height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Rect {
+    pub x: f64,
+    pub y: f64,
+    pub w: f64,
+    pub h: f64,
+}
+
+impl Rect {
+    pub(super) fn right(&self) -> f64 {
+        self.x + self.w
+    }
+    pub(super) fn bottom(&self) -> f64 {
+        self.y + self.h
+    }
+    /// The area the two rectangles share.
+    pub(super) fn overlap(&self, o: &Rect) -> f64 {
+        let w = self.right().min(o.right()) - self.x.max(o.x);
+        let h = self.bottom().min(o.bottom()) - self.y.max(o.y);
+        if w > 0.0 && h > 0.0 {
+            w * h
+        } else {
+            0.0
+        }
+    }
+    pub(super) fn contains(&self, p: (f64, f64)) -> bool {
+        p.0 >= self.x && p.0 <= self.right() && p.1 >= self.y && p.1 <= self.bottom()
+    }
+}
+
+/// An estimate of the width of `text` at `size` px in DejaVu Sans (about 0.57 em a character),
+/// for placing labels without a font file (measured: 0.50–0.56 em for labels like these; a
+/// little more keeps the estimate on the safe side).
+pub(super) fn text_width(text: &str, size: f64) -> f64 {
+    // Combining marks (the macron of V̄) take no room of their own.
+    let n = text
+        .chars()
+        .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+        .count();
+    0.57 * size * n as f64
+}
+
+/// Where a label was put: its text's anchor as an offset in whole pixels from the point it
+/// labels (vertically the middle of the text), which end of the text that is, and the box it
+/// covers in the picture.
+#[derive(Clone, Copy)]
 pub(super) struct Spot {
-    pub at: (f64, f64),
-    pub anchor: Anchor,
+    pub offset: (i32, i32),
+    pub anchor: HPos,
     pub bbox: Rect,
+}
+
+impl Spot {
+    /// The box round the text relative to the point it labels, in whole pixels: for a pale
+    /// backing that keeps the label readable over contours and lines.
+    pub(super) fn backing(&self, at: (f64, f64)) -> [(i32, i32); 2] {
+        let b = self.bbox;
+        [
+            ((b.x - at.0).floor() as i32, (b.y - at.1).floor() as i32),
+            (
+                (b.right() - at.0).ceil() as i32,
+                (b.bottom() - at.1).ceil() as i32,
+            ),
+        ]
+    }
 }
 
 /// Labels placed so far and what they must not cover.
@@ -28,6 +89,11 @@ impl Placer {
             taken: Vec::new(),
             points: Vec::new(),
         }
+    }
+
+    /// The plot the labels go in.
+    pub(super) fn bounds(&self) -> Rect {
+        self.bounds
     }
 
     /// Something a label should not hide (a marker): a box.
@@ -55,33 +121,38 @@ impl Placer {
     /// reserves it.
     pub(super) fn place(&mut self, anchor: (f64, f64), gap: f64, text: &str, size: f64) -> Spot {
         let w = text_width(text, size);
-        let (x, y) = anchor;
         // Clear of the marker by a few pixels on every side, diagonals included.
         let g = gap + 4.0;
-        let (above, below) = (y - g - 0.2 * size, y + g + 0.8 * size);
-        // Candidates in order of preference: upper right first, as map makers do.
+        let (above, below) = (-g - 0.5 * size, g + 0.5 * size);
+        // Candidates (offsets of the text's middle) in order of preference: upper right first,
+        // as map makers do.
         let candidates = [
-            (x + g, above, Anchor::Start),
-            (x + g, below, Anchor::Start),
-            (x - g, above, Anchor::End),
-            (x - g, below, Anchor::End),
-            (x + g + 2.0, y + 0.35 * size, Anchor::Start),
-            (x - g - 2.0, y + 0.35 * size, Anchor::End),
-            (x, above - 2.0, Anchor::Middle),
-            (x, below + 2.0, Anchor::Middle),
+            (g, above, HPos::Left),
+            (g, below, HPos::Left),
+            (-g, above, HPos::Right),
+            (-g, below, HPos::Right),
+            (g + 2.0, 0.0, HPos::Left),
+            (-g - 2.0, 0.0, HPos::Right),
+            (0.0, above - 2.0, HPos::Center),
+            (0.0, below + 2.0, HPos::Center),
         ];
         let mut best: Option<(f64, Spot)> = None;
-        for (rank, &(bx, by, a)) in candidates.iter().enumerate() {
+        for (rank, &(dx, dy, a)) in candidates.iter().enumerate() {
+            let offset = (dx.round() as i32, dy.round() as i32);
+            let (bx, by) = (
+                anchor.0 + f64::from(offset.0),
+                anchor.1 + f64::from(offset.1),
+            );
             let left = match a {
-                Anchor::Start => bx,
-                Anchor::Middle => bx - w / 2.0,
-                Anchor::End => bx - w,
+                HPos::Left => bx,
+                HPos::Center => bx - w / 2.0,
+                HPos::Right => bx - w,
             };
             let bbox = Rect {
-                x: left - 1.0,
-                y: by - 0.8 * size - 1.0,
-                w: w + 2.0,
-                h: size + 2.0,
+                x: left - 2.0,
+                y: by - 0.55 * size - 1.0,
+                w: w + 4.0,
+                h: 1.1 * size + 2.0,
             };
             let overlap: f64 = self.taken.iter().map(|r| r.overlap(&bbox)).sum();
             let crossed: f64 = self
@@ -97,7 +168,7 @@ impl Placer {
                 best = Some((
                     cost,
                     Spot {
-                        at: (bx, by),
+                        offset,
                         anchor: a,
                         bbox,
                     },

@@ -1,9 +1,14 @@
 //! The altitude profile (paper Fig. 5): the terrain under the route, filled; the clearance band
 //! the straight legs must stay in; the planned altitude; the waypoints and the legs between them.
 
-use super::axes::{self, marker, Axis, Entry, Rect, Scale, Swatch};
-use super::doc::{self, Anchor, Doc, BLUE, GREEN, SMALL_PX, TITLE_PX, VERMILLION};
-use super::{finite, short, SvgError};
+use plotters::prelude::*;
+
+use super::chart::{
+    axis, drawn, fill, legend_height, stroke, text, ticks, titles, Scale, BLUE, BORDER, GREEN, INK,
+    LABEL_PX, LEGEND_SLOT, SIMPLIFY_PX, SWATCH, TICK_PX, VERMILLION,
+};
+use super::contour::simplify;
+use super::{finite, short, tick_label, SvgError};
 
 /// The profile along the route, in metres (filled by the caller from the 3D path).
 #[derive(Debug, Clone, PartialEq)]
@@ -24,14 +29,16 @@ pub struct ProfileInput {
     pub waypoints: Vec<(f64, f64)>,
 }
 
-const WIDTH: f64 = 900.0;
-const HEIGHT: f64 = 620.0;
-const PLOT_LEFT: f64 = 96.0;
-const PLOT_RIGHT: f64 = 28.0;
-const BOTTOM: f64 = 68.0;
+const WIDTH: u32 = 900;
+const HEIGHT: u32 = 620;
+const MARGIN: u32 = 12;
+const Y_LABELS: u32 = 84;
+const MARGIN_RIGHT: u32 = 28;
+const X_LABELS: u32 = 52;
 
-const TERRAIN_FILL: &str = "#d8c6a0";
-const TERRAIN_LINE: &str = "#7a5c32";
+const TERRAIN_FILL: RGBColor = RGBColor(0xd8, 0xc6, 0xa0);
+const TERRAIN_LINE: RGBColor = RGBColor(0x7a, 0x5c, 0x32);
+const WAYPOINT_R: i32 = 4;
 
 /// The altitude profile of `input` as an SVG document.
 ///
@@ -41,6 +48,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
     check(input)?;
     let d = &input.distance_m;
     let (d0, d1) = (d[0], d[d.len() - 1]);
+    let d1 = if d1 > d0 { d1 } else { d0 + 1.0 };
     let band_top: Vec<f64> = input
         .terrain_m
         .iter()
@@ -59,142 +67,164 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         .chain(input.waypoints.iter().map(|w| &w.1))
         .cloned()
         .fold(f64::NEG_INFINITY, f64::max);
-
-    let mut doc = Doc::new(WIDTH, HEIGHT, &format!("{} — altitude profile", input.name));
-    doc.text(
-        (WIDTH / 2.0, 30.0),
-        TITLE_PX,
-        Anchor::Middle,
-        &format!("{} — altitude profile", input.name),
-        "class=\"title\" font-weight=\"bold\"",
-    );
     let least = input
         .altitude_m
         .iter()
         .zip(&input.terrain_m)
         .map(|(a, t)| a - t)
         .fold(f64::INFINITY, f64::min);
-    doc.text(
-        (WIDTH / 2.0, 51.0),
-        SMALL_PX + 1.0,
-        Anchor::Middle,
-        &format!(
-            "lowest height of the planned altitude above the terrain: {} m (clearance {} m, tolerance {} m)",
-            short(least, 3),
-            short(input.clearance_m, 3),
-            short(input.tolerance_m, 3)
+
+    let title = format!("{} — altitude profile", input.name);
+    let subtitle = format!(
+        "lowest height of the planned altitude above the terrain: {} m (clearance {} m, tolerance {} m)",
+        short(least, 3),
+        short(input.clearance_m, 3),
+        short(input.tolerance_m, 3)
+    );
+    let mut legend = vec![
+        "terrain".to_string(),
+        format!(
+            "clearance band, {}–{} m above terrain",
+            short(input.clearance_m - input.tolerance_m, 3),
+            short(input.clearance_m, 3)
         ),
-        "class=\"subtitle\" fill=\"#444444\"",
-    );
-    let legend_h = axes::legend_row(&mut doc, WIDTH / 2.0, 76.0, WIDTH - 40.0, &legend(input));
-    let top = 76.0 + legend_h + 4.0;
-    let area = Rect {
-        x: PLOT_LEFT,
-        y: top,
-        w: WIDTH - PLOT_LEFT - PLOT_RIGHT,
-        h: HEIGHT - top - BOTTOM,
-    };
+        "planned altitude".to_string(),
+    ];
+    if !input.waypoints.is_empty() {
+        legend.push(format!(
+            "{} waypoints, straight legs",
+            input.waypoints.len()
+        ));
+    }
 
-    let km = d1 - d0 > 2000.0;
-    let xstep = axes::nice_step(d1 - d0, 9);
-    let sx = Scale {
-        d0,
-        d1: if d1 > d0 { d1 } else { d0 + 1.0 },
-        p0: area.x,
-        p1: area.right(),
-    };
-    let (ylo, yhi, ystep) = axes::nice_range(lowest, highest, 0.06, 7);
-    let sy = Scale {
-        d0: ylo,
-        d1: yhi,
-        p0: area.bottom(),
-        p1: area.y,
-    };
-    let x_axis = Axis {
-        scale: sx,
-        ticks: axes::ticks(sx.d0, sx.d1, xstep),
-        step: xstep,
-        label_factor: if km { 0.001 } else { 1.0 },
-        title: if km {
-            "distance along the route (km)"
-        } else {
-            "distance along the route (m)"
-        },
-    };
-    let y_axis = Axis {
-        scale: sy,
-        ticks: axes::ticks(ylo, yhi, ystep),
-        step: ystep,
-        label_factor: 1.0,
-        title: "altitude AMSL (m)",
-    };
-    let pt = |x: f64, y: f64| (sx.px(x), sy.px(y));
-    let series =
-        |ys: &[f64]| -> Vec<(f64, f64)> { d.iter().zip(ys).map(|(&x, &y)| pt(x, y)).collect() };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        drawn(root.fill(&WHITE))?;
+        let area = titles(&root, &title, &subtitle)?;
+        let plot_h = area.dim_in_pixel().1 - MARGIN - X_LABELS - MARGIN;
+        // Room above the data for the legend in the upper right.
+        let legend_style = text(TICK_PX);
+        let legend_h = legend_height(&legend_style, &legend, 6) + 16;
+        let free = f64::from(legend_h as u32) / f64::from(plot_h - 1);
+        let span = (highest - lowest).max(1.0);
+        let lo = lowest - 0.06 * span;
+        let hi = lo + (highest + 0.04 * span - lo) / (1.0 - free).max(0.3);
+        let (ylo, yhi, yticks, ystep) = axis(lo, hi, 7);
+        let km = d1 - d0 > 2000.0;
+        let (xticks, xstep) = ticks(d0, d1, 10);
+        let (factor, unit) = if km { (0.001, "km") } else { (1.0, "m") };
 
-    axes::draw_grid(&mut doc, area, &x_axis, &y_axis);
-    let clip = doc.clip_rect(area.x, area.y, area.w, area.h);
-    doc.open_group(&format!("class=\"plot\" clip-path=\"{clip}\""));
+        let mut chart = drawn(
+            ChartBuilder::on(&area)
+                .margin(MARGIN)
+                .margin_right(MARGIN_RIGHT)
+                .x_label_area_size(X_LABELS)
+                .y_label_area_size(Y_LABELS)
+                .build_cartesian_2d(Scale::new(d0, d1, xticks), Scale::new(ylo, yhi, yticks)),
+        )?;
+        let fx = |v: &f64| tick_label(v * factor, xstep * factor);
+        let fy = |v: &f64| tick_label(*v, ystep);
+        drawn(
+            chart
+                .configure_mesh()
+                .bold_line_style(stroke(super::chart::GRID, 1.0, 1))
+                .axis_style(stroke(INK, 1.0, 1))
+                .set_all_tick_mark_size(6)
+                .label_style(text(TICK_PX))
+                .axis_desc_style(text(LABEL_PX))
+                .x_desc(format!("distance along the route ({unit})"))
+                .y_desc("altitude AMSL (m)")
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
+                .draw(),
+        )?;
 
-    // Terrain: filled down to the bottom of the plot.
-    let terrain = doc::simplify(&series(&input.terrain_m), 0.25);
-    let mut ground = terrain.clone();
-    ground.push((sx.px(d1), area.bottom() + 2.0));
-    ground.push((sx.px(d0), area.bottom() + 2.0));
-    doc.polygon(
-        &ground,
-        &format!("class=\"terrain\" fill=\"{TERRAIN_FILL}\" stroke=\"none\""),
-    );
-    doc.polyline(
-        &terrain,
-        &format!("class=\"terrain-line\" stroke=\"{TERRAIN_LINE}\" stroke-width=\"1.5\""),
-    );
+        // Pixels per metre along and up, to simplify the series by.
+        let (w, h) = chart.plotting_area().dim_in_pixel();
+        let scale = [f64::from(w - 1) / (d1 - d0), f64::from(h - 1) / (yhi - ylo)];
+        let series =
+            |ys: &[f64]| -> Vec<[f64; 2]> { d.iter().zip(ys).map(|(&x, &y)| [x, y]).collect() };
+        let pairs = |pts: Vec<[f64; 2]>| -> Vec<(f64, f64)> {
+            pts.into_iter().map(|p| (p[0], p[1])).collect()
+        };
+        let terrain = pairs(simplify(&series(&input.terrain_m), scale, SIMPLIFY_PX));
+        drawn(chart.draw_series(
+            AreaSeries::new(terrain, ylo, fill(TERRAIN_FILL, 1.0)).border_style(stroke(
+                TERRAIN_LINE,
+                1.0,
+                2,
+            )),
+        ))?
+        .label(legend[0].clone())
+        .legend(|(x, y)| {
+            EmptyElement::at((x, y))
+                + Rectangle::new([(0, -6), (SWATCH, 6)], fill(TERRAIN_FILL, 1.0))
+                + Rectangle::new([(0, -6), (SWATCH, 6)], stroke(TERRAIN_LINE, 1.0, 1))
+        });
 
-    // The clearance band: terrain + clearance − tolerance … terrain + clearance.
-    let upper = doc::simplify(&series(&band_top), 0.25);
-    let mut band = upper.clone();
-    band.extend(doc::simplify(&series(&band_bottom), 0.25).into_iter().rev());
-    doc.polygon(
-        &band,
-        &format!("class=\"clearance-band\" fill=\"{GREEN}\" fill-opacity=\"0.3\" stroke=\"none\""),
-    );
-    doc.polyline(
-        &upper,
-        &format!(
-            "class=\"clearance-line\" stroke=\"{GREEN}\" stroke-width=\"1\" stroke-dasharray=\"5 3\""
-        ),
-    );
-
-    // The planned altitude, every sample kept.
-    doc.polyline(
-        &series(&input.altitude_m),
-        &format!(
-            "class=\"altitude\" stroke=\"{BLUE}\" stroke-width=\"2.6\" stroke-linejoin=\"round\""
-        ),
-    );
-
-    doc.close_group();
-    axes::draw_frame(&mut doc, area, &x_axis, &y_axis);
-
-    // The legs the autopilot flies, and the waypoints: over the frame, unclipped, so that the
-    // first and last (at the ends of the axis) show whole.
-    let wps: Vec<(f64, f64)> = input.waypoints.iter().map(|&(x, y)| pt(x, y)).collect();
-    if wps.len() >= 2 {
-        doc.polyline(
-            &wps,
-            &format!(
-                "class=\"legs\" stroke=\"{VERMILLION}\" stroke-width=\"1.3\" stroke-dasharray=\"6 3\""
-            ),
+        // The clearance band: terrain + clearance − tolerance … terrain + clearance.
+        let upper = pairs(simplify(&series(&band_top), scale, SIMPLIFY_PX));
+        let mut band = upper.clone();
+        band.extend(
+            pairs(simplify(&series(&band_bottom), scale, SIMPLIFY_PX))
+                .into_iter()
+                .rev(),
         );
+        drawn(chart.draw_series(std::iter::once(Polygon::new(band, fill(GREEN, 0.3)))))?
+            .label(legend[1].clone())
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + SWATCH, y + 6)], fill(GREEN, 0.3)));
+        drawn(chart.draw_series(DashedLineSeries::new(upper, 5, 3, stroke(GREEN, 1.0, 1))))?;
+
+        // The planned altitude.
+        drawn(chart.draw_series(LineSeries::new(
+            pairs(simplify(&series(&input.altitude_m), scale, SIMPLIFY_PX)),
+            stroke(BLUE, 1.0, 3),
+        )))?
+        .label(legend[2].clone())
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + SWATCH, y)], stroke(BLUE, 1.0, 3)));
+
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        drawn(root.draw(&Rectangle::new(
+            [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
+            stroke(INK, 1.0, 1),
+        )))?;
+
+        // The legs the autopilot flies, and the waypoints, over the frame so that the first
+        // and last (at the ends of the axis) show whole.
+        if !input.waypoints.is_empty() {
+            drawn(chart.draw_series(DashedLineSeries::new(
+                input.waypoints.clone(),
+                6,
+                3,
+                stroke(VERMILLION, 1.0, 1),
+            )))?;
+            drawn(chart.draw_series(input.waypoints.iter().map(|&w| {
+                EmptyElement::at(w)
+                    + Circle::new((0, 0), WAYPOINT_R + 1, fill(WHITE, 1.0))
+                    + Circle::new((0, 0), WAYPOINT_R, fill(VERMILLION, 1.0))
+            })))?
+            .label(legend[3].clone())
+            .legend(|(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (SWATCH, 0)], stroke(VERMILLION, 1.0, 1))
+                    + Circle::new((SWATCH / 2, 0), WAYPOINT_R, fill(VERMILLION, 1.0))
+            });
+        }
+        drawn(
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .legend_area_size(LEGEND_SLOT)
+                .margin(6)
+                .label_font(legend_style)
+                .background_style(fill(WHITE, 0.9))
+                .border_style(stroke(BORDER, 1.0, 1))
+                .draw(),
+        )?;
+        drawn(root.present())?;
     }
-    doc.open_group(&format!(
-        "class=\"waypoints\" fill=\"{VERMILLION}\" stroke=\"#ffffff\" stroke-width=\"1.2\""
-    ));
-    for &w in &wps {
-        doc.circle(w, 4.2, "class=\"waypoint\"");
-    }
-    doc.close_group();
-    Ok(doc.finish())
+    Ok(svg)
 }
 
 fn check(input: &ProfileInput) -> Result<(), SvgError> {
@@ -255,42 +285,4 @@ fn check(input: &ProfileInput) -> Result<(), SvgError> {
         finite(&format!("profile.waypoints[{i}].alt_m"), w.1)?;
     }
     Ok(())
-}
-
-fn legend(input: &ProfileInput) -> Vec<Entry> {
-    let mut entries = vec![
-        Entry {
-            swatch: Swatch::Fill(format!(
-                "fill=\"{TERRAIN_FILL}\" stroke=\"{TERRAIN_LINE}\" stroke-width=\"1\""
-            )),
-            text: "terrain".into(),
-            detail: None,
-        },
-        Entry {
-            swatch: Swatch::Fill(format!("fill=\"{GREEN}\" fill-opacity=\"0.3\"")),
-            text: format!(
-                "clearance band, {}–{} m above terrain",
-                short(input.clearance_m - input.tolerance_m, 3),
-                short(input.clearance_m, 3)
-            ),
-            detail: None,
-        },
-        Entry {
-            swatch: Swatch::Line(format!("stroke=\"{BLUE}\" stroke-width=\"2.6\"")),
-            text: "planned altitude".into(),
-            detail: None,
-        },
-    ];
-    if !input.waypoints.is_empty() {
-        entries.push(Entry {
-            swatch: Swatch::LineMarker(
-                format!("stroke=\"{VERMILLION}\" stroke-width=\"1.3\" stroke-dasharray=\"6 3\""),
-                marker::circle(4.2),
-                format!("fill=\"{VERMILLION}\" stroke=\"#ffffff\" stroke-width=\"1.2\""),
-            ),
-            text: format!("{} waypoints, straight legs", input.waypoints.len()),
-            detail: None,
-        });
-    }
-    entries
 }

@@ -1,10 +1,15 @@
 //! The V̄ sweep (paper Fig. 3): the criterion V̄·J_aux = ∫ f dℓ of each solved boundary problem
 //! against V̄, the rows that did not converge marked on the axis, and the chosen V̄ highlighted.
 
-use super::axes::{self, marker, Axis, Entry, Rect, Scale, Swatch};
-use super::doc::{num, Anchor, Doc, BLUE, INK, LABEL_PX, ORANGE, TITLE_PX, VERMILLION};
-use super::place::Placer;
-use super::{finite, pretty, SvgError};
+use plotters::prelude::*;
+
+use super::chart::{
+    anchored, axis, bold, drawn, fill, legend_entry, legend_height, stroke, text, titles,
+    BackendCoord, Chart, Scale, BLUE, BORDER, INK, LABEL_PX, LEGEND_SLOT, ORANGE, SWATCH, TICK_PX,
+    VERMILLION,
+};
+use super::place::{Placer, Rect};
+use super::{finite, pretty, tick_label, SvgError};
 use crate::plan::SweepRow;
 
 /// The sweep to draw (filled by the caller from the plan).
@@ -18,23 +23,28 @@ pub struct SweepInput<'a> {
     pub best_vbar: f64,
 }
 
-const WIDTH: f64 = 900.0;
-const HEIGHT: f64 = 640.0;
-const PLOT_LEFT: f64 = 96.0;
-const PLOT_RIGHT: f64 = 30.0;
-const BOTTOM: f64 = 68.0;
+const WIDTH: u32 = 900;
+const HEIGHT: u32 = 640;
+const MARGIN: u32 = 12;
+const Y_LABELS: u32 = 84;
+const MARGIN_RIGHT: u32 = 30;
+const X_LABELS: u32 = 52;
 
-const POINT_R: f64 = 3.8;
-const MISS_R: f64 = 5.0;
+/// Marker sizes, pixels: a converged row's dot, an unconverged row's cross, the chosen row's
+/// ring; and how far above the axis the crosses sit.
+const POINT_R: i32 = 4;
+const MISS_R: i32 = 5;
+const BEST_R: i32 = 8;
+const MISS_UP: i32 = 10;
 
-fn point_attrs() -> String {
-    format!("fill=\"{BLUE}\" stroke=\"#ffffff\" stroke-width=\"1\"")
-}
-fn miss_attrs() -> String {
-    format!("fill=\"none\" stroke=\"{VERMILLION}\" stroke-width=\"2.4\" stroke-linecap=\"round\"")
-}
-fn best_attrs() -> String {
-    format!("fill=\"none\" stroke=\"{ORANGE}\" stroke-width=\"3\"")
+/// A converged row's dot: blue on a white rim.
+fn dot<C, DB: DrawingBackend>(
+    at: C,
+) -> plotters::element::ComposedElement<C, DB, Circle<BackendCoord, i32>, Circle<BackendCoord, i32>>
+{
+    EmptyElement::at(at)
+        + Circle::new((0, 0), POINT_R, fill(WHITE, 1.0))
+        + Circle::new((0, 0), POINT_R - 1, fill(BLUE, 1.0))
 }
 
 /// The sweep of `input` as an SVG document.
@@ -57,182 +67,168 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         .expect("checked: one converged row at least");
     let misses = rows.len() - solved.len();
 
-    let mut doc = Doc::new(WIDTH, HEIGHT, &format!("{} — V̄ sweep", input.name));
-    doc.text(
-        (WIDTH / 2.0, 30.0),
-        TITLE_PX,
-        Anchor::Middle,
-        &format!("{} — V̄ sweep", input.name),
-        "class=\"title\" font-weight=\"bold\"",
+    let title = format!("{} — V̄ sweep", input.name);
+    let subtitle = format!(
+        "{} path lengths V̄ tried, {} solved; the least ∫f dℓ is taken",
+        rows.len(),
+        solved.len()
     );
-    doc.text(
-        (WIDTH / 2.0, 51.0),
-        LABEL_PX - 2.0,
-        Anchor::Middle,
-        &format!(
-            "{} path lengths V̄ tried, {} solved; the least ∫f dℓ is taken",
-            rows.len(),
-            solved.len()
-        ),
-        "class=\"subtitle\" fill=\"#444444\"",
-    );
-    let mut entries = vec![Entry {
-        swatch: Swatch::LineMarker(
-            format!("stroke=\"{BLUE}\" stroke-width=\"2\""),
-            marker::circle(POINT_R),
-            point_attrs(),
-        ),
-        text: "converged extremal".into(),
-        detail: None,
-    }];
+    let mut legend = vec!["converged extremal".to_string()];
     if misses > 0 {
-        entries.push(Entry {
-            swatch: Swatch::Marker(marker::cross(MISS_R), miss_attrs()),
-            text: format!("not converged ({misses}), at the axis"),
-            detail: None,
-        });
+        legend.push(format!("not converged ({misses}), at the axis"));
     }
-    entries.push(Entry {
-        swatch: Swatch::Marker(marker::circle(8.0), best_attrs()),
-        text: "chosen V̄*".into(),
-        detail: None,
-    });
-    let legend_h = axes::legend_row(&mut doc, WIDTH / 2.0, 76.0, WIDTH - 60.0, &entries);
-    let top = 76.0 + legend_h + 4.0;
-    let area = Rect {
-        x: PLOT_LEFT,
-        y: top,
-        w: WIDTH - PLOT_LEFT - PLOT_RIGHT,
-        h: HEIGHT - top - BOTTOM,
-    };
+    legend.push("chosen V̄*".to_string());
 
-    let (vlo, vhi) = (rows[0].vbar, rows[rows.len() - 1].vbar);
-    let (xlo, xhi, xstep) = axes::nice_range(vlo, vhi, 0.03, 9);
-    let (jlo, jhi) = solved
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-            (a.min(r.vbar_j_aux), b.max(r.vbar_j_aux))
-        });
-    // Room below the lowest point for the crosses of unconverged rows.
-    let (ylo, yhi, ystep) = axes::nice_range(jlo, jhi, 0.08, 7);
-    let sx = Scale {
-        d0: xlo,
-        d1: xhi,
-        p0: area.x,
-        p1: area.right(),
-    };
-    let sy = Scale {
-        d0: ylo,
-        d1: yhi,
-        p0: area.bottom(),
-        p1: area.y,
-    };
-    let x_axis = Axis {
-        scale: sx,
-        ticks: axes::ticks(xlo, xhi, xstep),
-        step: xstep,
-        label_factor: 1.0,
-        title: "V̄ (map units)",
-    };
-    let y_axis = Axis {
-        scale: sy,
-        ticks: axes::ticks(ylo, yhi, ystep),
-        step: ystep,
-        label_factor: 1.0,
-        title: "V̄·J_aux = ∫f dℓ",
-    };
-    let pt = |r: &SweepRow| (sx.px(r.vbar), sy.px(r.vbar_j_aux));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        drawn(root.fill(&WHITE))?;
+        let area = titles(&root, &title, &subtitle)?;
+        let plot_h = area.dim_in_pixel().1 - MARGIN - X_LABELS - MARGIN;
 
-    axes::draw_grid(&mut doc, area, &x_axis, &y_axis);
-    let clip = doc.clip_rect(area.x, area.y, area.w, area.h);
-    doc.open_group(&format!("class=\"plot\" clip-path=\"{clip}\""));
-    let mut placer = Placer::new(area);
+        let (vlo, vhi) = (rows[0].vbar, rows[rows.len() - 1].vbar);
+        let vspan = if vhi > vlo { vhi - vlo } else { 0.0 };
+        let (xlo, xhi, xticks, xstep) = axis(vlo - 0.03 * vspan, vhi + 0.03 * vspan, 14);
+        let (jlo, jhi) = solved
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                (a.min(r.vbar_j_aux), b.max(r.vbar_j_aux))
+            });
+        // Room below the lowest point for the crosses of unconverged rows, and above the
+        // highest for the legend in the upper right.
+        let legend_style = text(TICK_PX);
+        let legend_h = legend_height(&legend_style, &legend, 6) + 16;
+        let free = f64::from(legend_h as u32) / f64::from(plot_h - 1);
+        let jspan = if jhi > jlo {
+            jhi - jlo
+        } else {
+            jlo.abs().max(1.0) * 0.1
+        };
+        let lo = jlo - 0.08 * jspan;
+        let hi = lo + (jhi + 0.04 * jspan - lo) / (1.0 - free).max(0.3);
+        let (ylo, yhi, yticks, ystep) = axis(lo, hi, 12);
 
-    // The chosen V̄: a dashed vertical line under everything.
-    let bp = pt(best);
-    doc.line(
-        (bp.0, area.y),
-        (bp.0, area.bottom()),
-        &format!(
-            "class=\"best-line\" stroke=\"{ORANGE}\" stroke-width=\"1.5\" stroke-dasharray=\"6 4\""
-        ),
-    );
-    placer.avoid_line(&[(bp.0, area.y), (bp.0, area.bottom())], 0.5);
+        let mut chart = drawn(
+            ChartBuilder::on(&area)
+                .margin(MARGIN)
+                .margin_right(MARGIN_RIGHT)
+                .x_label_area_size(X_LABELS)
+                .y_label_area_size(Y_LABELS)
+                .build_cartesian_2d(Scale::new(xlo, xhi, xticks), Scale::new(ylo, yhi, yticks)),
+        )?;
+        let fx = |v: &f64| tick_label(*v, xstep);
+        let fy = |v: &f64| tick_label(*v, ystep);
+        drawn(
+            chart
+                .configure_mesh()
+                .bold_line_style(stroke(super::chart::GRID, 1.0, 1))
+                .axis_style(stroke(INK, 1.0, 1))
+                .set_all_tick_mark_size(6)
+                .label_style(text(TICK_PX))
+                .axis_desc_style(text(LABEL_PX))
+                .x_desc("V̄ (map units)")
+                // J_aux with Unicode subscripts: plotters writes plain text.
+                .y_desc("V̄·Jₐᵤₓ = ∫f dℓ")
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
+                .draw(),
+        )?;
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        let plot = Rect {
+            x: f64::from(xs.start),
+            y: f64::from(ys.start),
+            w: f64::from(xs.end - xs.start - 1),
+            h: f64::from(ys.end - ys.start - 1),
+        };
+        let mut placer = Placer::new(plot);
+        let px = |chart: &Chart, p: (f64, f64)| {
+            let b = chart.backend_coord(&p);
+            (f64::from(b.0), f64::from(b.1))
+        };
 
-    // Lines through runs of converged rows: a gap where a row failed.
-    for run in rows.split(|r| !r.converged) {
-        let pts: Vec<(f64, f64)> = run.iter().map(|r| pt(r)).collect();
-        if pts.len() >= 2 {
-            placer.avoid_line(&pts, 1.0);
-            doc.polyline(
-                &pts,
-                &format!("class=\"sweep-line\" stroke=\"{BLUE}\" stroke-width=\"2\" stroke-linejoin=\"round\""),
-            );
+        legend_entry(&mut chart, legend[0].clone(), |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (SWATCH, 0)], stroke(BLUE, 1.0, 2))
+                + dot((SWATCH / 2, 0))
+        })?;
+        if misses > 0 {
+            legend_entry(&mut chart, legend[1].clone(), |(x, y)| {
+                Cross::new((x + SWATCH / 2, y), MISS_R, stroke(VERMILLION, 1.0, 2))
+            })?;
         }
-    }
-    let dot = marker::circle(POINT_R);
-    doc.open_group(&format!("class=\"converged\" {}", point_attrs()));
-    for r in &solved {
-        let p = pt(r);
-        placer.block(Rect {
-            x: p.0 - POINT_R,
-            y: p.1 - POINT_R,
-            w: 2.0 * POINT_R,
-            h: 2.0 * POINT_R,
-        });
-        doc.path(
-            &dot,
-            &format!(
-                "class=\"point\" data-vbar=\"{}\" data-value=\"{}\" transform=\"translate({} {})\"",
-                r.vbar,
-                r.vbar_j_aux,
-                num(p.0),
-                num(p.1)
-            ),
-        );
-    }
-    doc.close_group();
-    let cross = marker::cross(MISS_R);
-    doc.open_group(&format!("class=\"unconverged\" {}", miss_attrs()));
-    for r in rows.iter().filter(|r| !r.converged) {
-        let p = (sx.px(r.vbar), area.bottom() - MISS_R - 4.0);
-        doc.path(
-            &cross,
-            &format!(
-                "class=\"miss\" data-vbar=\"{}\" transform=\"translate({} {})\"",
-                r.vbar,
-                num(p.0),
-                num(p.1)
-            ),
-        );
-    }
-    doc.close_group();
+        legend_entry(&mut chart, legend[legend.len() - 1].clone(), |(x, y)| {
+            Circle::new((x + SWATCH / 2, y), BEST_R, stroke(ORANGE, 1.0, 3))
+        })?;
 
-    doc.circle(
-        bp,
-        8.0,
-        &format!(
-            "class=\"best\" data-vbar=\"{}\" {}",
-            best.vbar,
-            best_attrs()
-        ),
-    );
-    let label = format!(
-        "V̄* = {}, ∫f dℓ = {}",
-        pretty(best.vbar, 4),
-        pretty(best.vbar_j_aux, 3)
-    );
-    let spot = placer.place(bp, 9.0, &label, LABEL_PX);
-    doc.halo_text(
-        spot.at,
-        LABEL_PX,
-        spot.anchor,
-        &label,
-        &format!("class=\"best-label\" font-weight=\"bold\" fill=\"{INK}\""),
-    );
-    doc.close_group();
-    axes::draw_frame(&mut doc, area, &x_axis, &y_axis);
-    Ok(doc.finish())
+        // The chosen V̄: a dashed vertical line under everything.
+        let b = (best.vbar, best.vbar_j_aux);
+        let line = [(best.vbar, ylo), (best.vbar, yhi)];
+        placer.avoid_line(&[px(&chart, line[0]), px(&chart, line[1])], 0.5);
+        drawn(chart.draw_series(DashedLineSeries::new(line, 6, 4, stroke(ORANGE, 1.0, 2))))?;
+
+        // Lines through runs of converged rows: a gap where a row failed.
+        for run in rows.split(|r| !r.converged) {
+            let pts: Vec<(f64, f64)> = run.iter().map(|r| (r.vbar, r.vbar_j_aux)).collect();
+            if pts.len() >= 2 {
+                let on_plot: Vec<(f64, f64)> = pts.iter().map(|&p| px(&chart, p)).collect();
+                placer.avoid_line(&on_plot, 1.0);
+                drawn(chart.draw_series(LineSeries::new(pts, stroke(BLUE, 1.0, 2))))?;
+            }
+        }
+        for r in &solved {
+            let (x, y) = px(&chart, (r.vbar, r.vbar_j_aux));
+            let rad = f64::from(POINT_R);
+            placer.block(Rect {
+                x: x - rad,
+                y: y - rad,
+                w: 2.0 * rad,
+                h: 2.0 * rad,
+            });
+        }
+        drawn(chart.draw_series(solved.iter().map(|r| dot((r.vbar, r.vbar_j_aux)))))?;
+        drawn(
+            chart.draw_series(rows.iter().filter(|r| !r.converged).map(|r| {
+                EmptyElement::at((r.vbar, ylo))
+                    + Cross::new((0, -MISS_UP), MISS_R, stroke(VERMILLION, 1.0, 2))
+            })),
+        )?;
+        drawn(chart.draw_series(std::iter::once(Circle::new(
+            b,
+            BEST_R,
+            stroke(ORANGE, 1.0, 3),
+        ))))?;
+
+        let label = format!(
+            "V̄* = {}, ∫f dℓ = {}",
+            pretty(best.vbar, 4),
+            pretty(best.vbar_j_aux, 3)
+        );
+        let at = px(&chart, b);
+        let spot = placer.place(at, f64::from(BEST_R) + 1.0, &label, LABEL_PX);
+        drawn(chart.draw_series(std::iter::once(
+            EmptyElement::at(b)
+                + Rectangle::new(spot.backing(at), fill(WHITE, 0.8))
+                + Text::new(label, spot.offset, anchored(&bold(LABEL_PX), spot.anchor)),
+        )))?;
+
+        drawn(root.draw(&Rectangle::new(
+            [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
+            stroke(INK, 1.0, 1),
+        )))?;
+        drawn(
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .legend_area_size(LEGEND_SLOT)
+                .margin(6)
+                .label_font(legend_style)
+                .background_style(fill(WHITE, 0.9))
+                .border_style(stroke(BORDER, 1.0, 1))
+                .draw(),
+        )?;
+        drawn(root.present())?;
+    }
+    Ok(svg)
 }
 
 fn check(input: &SweepInput) -> Result<(), SvgError> {
