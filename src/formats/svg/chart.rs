@@ -17,10 +17,11 @@ use super::SvgError;
 /// text stays text and no font file is needed.
 pub(super) const FONT: &str = "DejaVu Sans, Verdana, Helvetica, Arial, sans-serif";
 
-/// Title, axis-title, tick-label and small-text sizes in pixels.
+/// Title, axis-title, tick-label and small-text sizes in pixels (sizes whose plotters size
+/// divides back exactly, see [`size`]: 13 and 15 do not).
 pub(super) const TITLE_PX: f64 = 20.0;
-pub(super) const LABEL_PX: f64 = 15.0;
-pub(super) const TICK_PX: f64 = 13.0;
+pub(super) const LABEL_PX: f64 = 15.5;
+pub(super) const TICK_PX: f64 = 12.5;
 pub(super) const SMALL_PX: f64 = 12.0;
 
 /// Text colour, grid lines, and the grey of notes.
@@ -53,7 +54,7 @@ pub(super) fn bold(px: f64) -> TextStyle<'static> {
 /// the division gives back `px` exactly: `font-size="13"`, not `"13.000000000000002"`.
 fn size(px: f64) -> f64 {
     let s = px * 1.24;
-    (-4i64..=4)
+    (-64i64..=64)
         .map(|k| f64::from_bits((s.to_bits() as i64 + k) as u64))
         .find(|c| c / 1.24 == px)
         .unwrap_or(s)
@@ -231,7 +232,7 @@ mod tests {
 
     #[test]
     fn font_sizes_come_out_whole() {
-        for px in [12.0, 13.0, 14.0, 15.0, 20.0] {
+        for px in [TITLE_PX, LABEL_PX, LABEL_PX - 1.0, TICK_PX, SMALL_PX] {
             assert_eq!(size(px) / 1.24, px);
         }
     }
@@ -252,7 +253,7 @@ mod tests {
         let (t, step) = ticks(-380.0, 560.0, 7);
         assert_eq!(step, 200.0);
         assert_eq!(t, vec![-200.0, 0.0, 200.0, 400.0]);
-        assert_eq!(multiples(-0.25, 0.95, 0.1).len(), 10);
+        assert_eq!(multiples(-0.25, 0.95, 0.1).len(), 12);
         assert_eq!(multiples(-0.25, 0.95, 0.1)[5], 0.3);
     }
 }

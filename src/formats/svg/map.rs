@@ -301,9 +301,12 @@ fn draw_paths(
     };
     if !input.family.is_empty() {
         let style = stroke(key::FAMILY, key::family_opacity(input.family.len()), 1);
+        // A label may hide a faint line or two of a large family rather than the route: the
+        // whole family weighs a few paths.
+        let weight = (2.0 / input.family.len() as f64).min(0.3);
         for path in &input.family {
             let pts = metres_of(&contour::simplify(path, [px_per_unit; 2], SIMPLIFY_PX), u);
-            placer.avoid_line(&to_px(chart, &pts), 0.3);
+            placer.avoid_line(&to_px(chart, &pts), weight);
             drawn(chart.draw_series(std::iter::once(PathElement::new(pts, style))))?;
         }
     }
@@ -355,7 +358,7 @@ fn draw_marks(chart: &mut Chart, input: &MapInput, placer: &mut Placer) -> Resul
     let ends = [(input.start, "A (start)"), (input.goal, "B (goal)")];
     for (c, label) in ends {
         let at = px(chart, c);
-        let spot = placer.place(at, f64::from(END_R), label, label_px);
+        let spot = placer.place(at, f64::from(END_R), label, label_px, true);
         drawn(chart.draw_series(std::iter::once(
             EmptyElement::at(m(c))
                 + Rectangle::new(spot.backing(at), key::backing())
@@ -368,7 +371,7 @@ fn draw_marks(chart: &mut Chart, input: &MapInput, placer: &mut Placer) -> Resul
     }
     for (name, c) in &input.hazards {
         let at = px(chart, *c);
-        let spot = placer.place(at, f64::from(HAZARD_R), name, label_px);
+        let spot = placer.place(at, f64::from(HAZARD_R), name, label_px, false);
         drawn(chart.draw_series(std::iter::once(
             EmptyElement::at(m(*c))
                 + Rectangle::new(spot.backing(at), key::backing())

@@ -36,16 +36,16 @@ impl Rect {
     }
 }
 
-/// An estimate of the width of `text` at `size` px in DejaVu Sans (about 0.57 em a character),
-/// for placing labels without a font file (measured: 0.50–0.56 em for labels like these; a
-/// little more keeps the estimate on the safe side).
+/// An estimate of the width of `text` at `size` px in DejaVu Sans (about 0.54 em a character),
+/// for placing labels without a font file (measured in librsvg renders: 0.51–0.53 em for
+/// labels like these, bold about a tenth wider).
 pub(super) fn text_width(text: &str, size: f64) -> f64 {
     // Combining marks (the macron of V̄) take no room of their own.
     let n = text
         .chars()
         .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
         .count();
-    0.57 * size * n as f64
+    0.54 * size * n as f64
 }
 
 /// Where a label was put: its text's anchor as an offset in whole pixels from the point it
@@ -117,10 +117,17 @@ impl Placer {
         }
     }
 
-    /// The best spot for `text` at `size` px beside `anchor` (a marker of radius `gap`), and
-    /// reserves it.
-    pub(super) fn place(&mut self, anchor: (f64, f64), gap: f64, text: &str, size: f64) -> Spot {
-        let w = text_width(text, size);
+    /// The best spot for `text` at `size` px (`bold` or not) beside `anchor` (a marker of
+    /// radius `gap`), and reserves it.
+    pub(super) fn place(
+        &mut self,
+        anchor: (f64, f64),
+        gap: f64,
+        text: &str,
+        size: f64,
+        bold: bool,
+    ) -> Spot {
+        let w = text_width(text, size) * if bold { 1.1 } else { 1.0 };
         // Clear of the marker by a few pixels on every side, diagonals included.
         let g = gap + 4.0;
         let (above, below) = (-g - 0.5 * size, g + 0.5 * size);

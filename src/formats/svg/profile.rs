@@ -110,7 +110,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         let span = (highest - lowest).max(1.0);
         let lo = lowest - 0.06 * span;
         let hi = lo + (highest + 0.04 * span - lo) / (1.0 - free).max(0.3);
-        let (ylo, yhi, yticks, ystep) = axis(lo, hi, 7);
+        let (ylo, yhi, yticks, ystep) = axis(lo, hi, 11);
         let km = d1 - d0 > 2000.0;
         let (xticks, xstep) = ticks(d0, d1, 10);
         let (factor, unit) = if km { (0.001, "km") } else { (1.0, "m") };

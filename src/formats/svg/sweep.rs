@@ -204,7 +204,7 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
             pretty(best.vbar_j_aux, 3)
         );
         let at = px(&chart, b);
-        let spot = placer.place(at, f64::from(BEST_R) + 1.0, &label, LABEL_PX);
+        let spot = placer.place(at, f64::from(BEST_R) + 1.0, &label, LABEL_PX, true);
         drawn(chart.draw_series(std::iter::once(
             EmptyElement::at(b)
                 + Rectangle::new(spot.backing(at), fill(WHITE, 0.8))
