@@ -8,58 +8,105 @@ fn profile_has_terrain_band_altitude_and_waypoints_where_the_axes_say() {
     let svg = profile_svg(&input).unwrap();
     keep("paper-fig2-profile.svg", &svg);
     let doc = parse(&svg);
-    assert!(text_of(one(&doc, "title")).contains("paper-fig2"));
-    assert_eq!(
-        text_of(one(&doc, "axis-label-x")),
-        "distance along the route (m)"
-    );
-    assert_eq!(text_of(one(&doc, "axis-label-y")), "altitude AMSL (m)");
-    let legend = text_of(one(&doc, "legend"));
+    let f = frame(&doc);
+    let legend = grey_box(&doc).expect("a legend box");
+    assert!(label(&doc, "paper-fig2 — altitude profile").bold);
+    assert!(label(&doc, "distance along the route (m)").y > f.b);
+    assert!(label(&doc, "altitude AMSL (m)").rotated);
     for words in [
         "terrain",
         "clearance band, 57–60 m above terrain",
         "planned altitude",
-        "11 waypoints",
+        "11 waypoints, straight legs",
     ] {
-        assert!(legend.contains(words), "legend lacks {words:?}: {legend}");
+        let l = label(&doc, words);
+        assert!(legend.contains((l.x, l.y)), "{words:?} outside the legend");
     }
-    one(&doc, "terrain");
-    one(&doc, "clearance-band");
-    let (kx, x0) = axis_map(&doc, "tick-x");
-    let (ky, y0) = axis_map(&doc, "tick-y");
-    let altitude = points(one(&doc, "altitude"));
-    assert_eq!(altitude.len(), input.distance_m.len());
-    for ((p, d), a) in altitude
+    let (x, y) = (axis(&doc, true), axis(&doc, false));
+    let at = |d: f64, a: f64| (x.px(d), y.px(a));
+    assert_eq!(
+        in_plot(coloured(&doc, "polygon", "fill", TERRAIN), f, Some(legend)).len(),
+        1
+    );
+
+    // The planned altitude: every vertex drawn is a sample, and every sample is within the
+    // simplification's half pixel of the line (plus the pixel of rounding).
+    let lines = in_plot(coloured(&doc, "polyline", "stroke", BLUE), f, Some(legend));
+    assert_eq!(lines.len(), 1);
+    let altitude = points(lines[0]);
+    assert!(altitude.len() >= 10 && altitude.len() < input.distance_m.len());
+    let samples: Vec<(f64, f64)> = input
+        .distance_m
         .iter()
-        .zip(&input.distance_m)
         .zip(&input.altitude_m)
-    {
-        assert!(((p.0 - x0) / kx - d).abs() < 0.05);
-        assert!(((p.1 - y0) / ky - a).abs() < 0.05);
+        .map(|(&d, &a)| at(d, a))
+        .collect();
+    for p in &altitude {
+        let closest = samples
+            .iter()
+            .map(|q| (q.0 - p.0).hypot(q.1 - p.1))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            closest <= 1.5,
+            "vertex {p:?} is {closest} px off the samples"
+        );
     }
-    let wps = with_class(&doc, "waypoint");
-    assert_eq!(wps.len(), input.waypoints.len());
-    for (w, (d, a)) in wps.iter().zip(&input.waypoints) {
-        assert!(((num(*w, "cx") - x0) / kx - d).abs() < 0.05);
-        assert!(((num(*w, "cy") - y0) / ky - a).abs() < 0.05);
+    for q in &samples {
+        assert!(
+            distance_to(*q, &altitude) <= 2.0,
+            "sample {q:?} off the line"
+        );
     }
-    assert_eq!(points(one(&doc, "legs")).len(), input.waypoints.len());
+
+    // Waypoints: vermillion dots (each on a white one), where the axes say.
+    let dots = in_plot(
+        coloured(&doc, "circle", "fill", VERMILLION),
+        f,
+        Some(legend),
+    );
+    assert_eq!(dots.len(), input.waypoints.len());
+    for (w, &(d, a)) in dots.iter().zip(&input.waypoints) {
+        let (px, py) = (num(*w, "cx"), num(*w, "cy"));
+        let q = at(d, a);
+        assert!((px - q.0).abs() <= 1.0 && (py - q.1).abs() <= 1.0, "{d} m");
+    }
+    // The legs between them: dashes, every one on the straight lines between waypoints.
+    let wps: Vec<(f64, f64)> = input.waypoints.iter().map(|&(d, a)| at(d, a)).collect();
+    let dashes = in_plot(
+        coloured(&doc, "polyline", "stroke", VERMILLION),
+        f,
+        Some(legend),
+    );
+    assert!(
+        dashes.len() > input.waypoints.len(),
+        "{} dashes",
+        dashes.len()
+    );
+    for dash in dashes {
+        for p in points(dash) {
+            assert!(distance_to(p, &wps) <= 1.5, "dash point {p:?} off the legs");
+        }
+    }
     // The band's top is terrain + clearance at the highest terrain point.
-    let band = points(one(&doc, "clearance-band"));
-    let top = band
+    let band = in_plot(coloured(&doc, "polygon", "fill", GREEN), f, Some(legend));
+    assert_eq!(band.len(), 1);
+    let top = points(band[0])
         .iter()
-        .map(|p| (p.1 - y0) / ky)
-        .fold(f64::NEG_INFINITY, f64::max);
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
     let expect = input
         .terrain_m
         .iter()
         .cloned()
         .fold(f64::NEG_INFINITY, f64::max)
         + 60.0;
-    assert!((top - expect).abs() < 0.1, "{top} vs {expect}");
+    assert!((top - y.px(expect)).abs() <= 1.0, "{top} px vs {expect} m");
+    // The band and the legend box leave each other alone: the data stays below the legend.
+    assert!(altitude.iter().all(|p| p.1 > legend.b));
     // The note gives the least height of the altitude above the terrain (here the clearance).
-    assert!(
-        text_of(one(&doc, "subtitle")).contains("terrain: 60 m (clearance 60 m, tolerance 3 m)")
+    assert_eq!(
+        labels_with(&doc, "terrain: 60 m (clearance 60 m, tolerance 3 m)").len(),
+        1
     );
 }
 
@@ -72,26 +119,21 @@ fn profile_in_kilometres_when_long() {
     for w in &mut input.waypoints {
         w.0 *= 10.0;
     }
-    let doc_text = profile_svg(&input).unwrap();
-    let doc = parse(&doc_text);
-    assert_eq!(
-        text_of(one(&doc, "axis-label-x")),
-        "distance along the route (km)"
+    let svg = profile_svg(&input).unwrap();
+    let doc = parse(&svg);
+    let f = frame(&doc);
+    label(&doc, "distance along the route (km)");
+    // The tick labels are kilometres: the waypoints (metres) land where they say.
+    let (x, y) = (axis(&doc, true), axis(&doc, false));
+    let dots = in_plot(
+        coloured(&doc, "circle", "fill", VERMILLION),
+        f,
+        grey_box(&doc),
     );
-    // Tick values stay in metres; labels print kilometres.
-    let labels: Vec<String> = with_class(&doc, "tick-label-x")
-        .into_iter()
-        .map(text_of)
-        .collect();
-    let values: Vec<f64> = with_class(&doc, "tick-x")
-        .iter()
-        .map(|t| num(*t, "data-value"))
-        .collect();
-    for (l, v) in labels.iter().zip(&values) {
-        assert!(
-            (l.parse::<f64>().unwrap() - v / 1000.0).abs() < 1e-9,
-            "{l} vs {v}"
-        );
+    assert_eq!(dots.len(), input.waypoints.len());
+    for (w, &(d, a)) in dots.iter().zip(&input.waypoints) {
+        assert!((num(*w, "cx") - x.px(d / 1000.0)).abs() <= 1.0, "{d} m");
+        assert!((num(*w, "cy") - y.px(a)).abs() <= 1.0, "{a} m");
     }
 }
 
@@ -114,40 +156,52 @@ fn sweep_marks_converged_failed_and_chosen_rows() {
     .unwrap();
     keep("paper-fig2-sweep.svg", &svg);
     let doc = parse(&svg);
-    assert!(text_of(one(&doc, "title")).contains("paper-fig2"));
-    assert_eq!(text_of(one(&doc, "axis-label-x")), "V̄ (map units)");
-    // J_aux is set with a subscript; the plain label is the element's aria-label.
-    let y_label = one(&doc, "axis-label-y");
-    assert_eq!(y_label.attribute("aria-label"), Some("V̄·J_aux = ∫f dℓ"));
-    assert_eq!(text_of(y_label), "V̄·Jaux = ∫f dℓ");
-    let legend = text_of(one(&doc, "legend"));
-    assert!(legend.contains("not converged (1)"), "{legend}");
-    assert!(legend.contains("chosen V̄*"), "{legend}");
-
-    let (kx, x0) = axis_map(&doc, "tick-x");
-    let (ky, y0) = axis_map(&doc, "tick-y");
-    let pts = with_class(&doc, "point");
-    assert_eq!(pts.len(), 63);
-    for (p, r) in pts.iter().zip(rows.iter().filter(|r| r.converged)) {
-        let (x, y) = translate(*p);
-        assert!(((x - x0) / kx - r.vbar).abs() < 1e-3);
-        assert!(((y - y0) / ky - r.vbar_j_aux).abs() < 1e-3);
+    let f = frame(&doc);
+    let legend = grey_box(&doc).expect("a legend box");
+    assert!(label(&doc, "paper-fig2 — V̄ sweep").bold);
+    assert!(label(&doc, "V̄ (map units)").y > f.b);
+    // J_aux with Unicode subscripts, as plain text.
+    assert!(label(&doc, "V̄·Jₐᵤₓ = ∫f dℓ").rotated);
+    for words in [
+        "converged extremal",
+        "not converged (1), at the axis",
+        "chosen V̄*",
+    ] {
+        let l = label(&doc, words);
+        assert!(legend.contains((l.x, l.y)), "{words:?} outside the legend");
     }
-    let misses = with_class(&doc, "miss");
-    assert_eq!(misses.len(), 1);
-    let (mx, my) = translate(misses[0]);
-    assert!(((mx - x0) / kx - rows[20].vbar).abs() < 1e-3);
-    // At the axis: below every converged point.
-    let (_, _, _, bottom) = frame(&doc);
-    assert!(my < bottom && pts.iter().all(|p| translate(*p).1 < my));
+
+    let (x, y) = (axis(&doc, true), axis(&doc, false));
+    // The dots: blue on white rims, one per converged row, where the axes say.
+    let dots = in_plot(coloured(&doc, "circle", "fill", BLUE), f, Some(legend));
+    assert_eq!(dots.len(), 63);
+    for (p, r) in dots.iter().zip(rows.iter().filter(|r| r.converged)) {
+        assert!((num(*p, "cx") - x.px(r.vbar)).abs() <= 1.0, "V̄ {}", r.vbar);
+        assert!(
+            (num(*p, "cy") - y.px(r.vbar_j_aux)).abs() <= 1.0,
+            "V̄ {}",
+            r.vbar
+        );
+    }
+    // The row that failed: a cross at its V̄, at the axis below every converged point.
+    let arms = in_plot(
+        coloured(&doc, "line", "stroke", VERMILLION),
+        f,
+        Some(legend),
+    );
+    assert_eq!(arms.len(), 2, "one cross");
+    let (mx, my) = centre_of_line(arms[0]);
+    assert!((mx - x.px(rows[20].vbar)).abs() <= 1.0);
+    assert!(my < f.b && dots.iter().all(|p| num(*p, "cy") < my));
     // The line breaks where the row failed: two runs, 20 and 43 rows.
-    let runs: Vec<usize> = with_class(&doc, "sweep-line")
+    let runs: Vec<usize> = in_plot(coloured(&doc, "polyline", "stroke", BLUE), f, Some(legend))
         .into_iter()
         .map(|l| points(l).len())
         .collect();
     assert_eq!(runs, [20, 43]);
-    let chosen = one(&doc, "best");
-    assert_eq!(num(chosen, "data-vbar"), best);
-    assert!(((num(chosen, "cx") - x0) / kx - best).abs() < 1e-3);
-    assert!(text_of(one(&doc, "best-label")).contains("14.56"));
+    // The chosen row: an orange ring on its dot, and its label.
+    let rings: Vec<Node> = in_plot(coloured(&doc, "circle", "stroke", ORANGE), f, Some(legend));
+    assert_eq!(rings.len(), 1);
+    assert!((num(rings[0], "cx") - x.px(best)).abs() <= 1.0);
+    assert_eq!(labels_with(&doc, "V̄* = 14.56, ∫f dℓ = 5.70").len(), 1);
 }
