@@ -1,6 +1,7 @@
 //! The altitude profile (paper Fig. 5): the terrain under the route, filled; the clearance band
 //! the straight legs must stay in; the planned altitude; the waypoints and the legs between them.
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::chart::{
@@ -207,7 +208,12 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
             .label(legend[3].clone())
             .legend(|(x, y)| {
                 EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (SWATCH, 0)], stroke(VERMILLION, 1.0, 1))
+                    + DashedPathElement::new(
+                        [(0, 0), (SWATCH, 0)],
+                        6,
+                        3,
+                        stroke(VERMILLION, 1.0, 1),
+                    )
                     + Circle::new((SWATCH / 2, 0), WAYPOINT_R, fill(VERMILLION, 1.0))
             });
         }
