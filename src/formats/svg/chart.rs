@@ -1,6 +1,6 @@
 //! What the three pictures share on top of `plotters`: the font and colours, the axis type that
-//! maps data to the nearest whole pixel with our tick values, the ticks themselves, and turning a
-//! drawing error into an [`SvgError`].
+//! maps data to the nearest whole pixel with our tick values, the ticks themselves, titles,
+//! legend lines, and turning a drawing error into an [`SvgError`].
 
 use std::ops::Range;
 
@@ -51,7 +51,8 @@ pub(super) fn bold(px: f64) -> TextStyle<'static> {
 
 /// The plotters font size for text of `px` pixels. plotters writes `font-size` as its size ÷
 /// 1.24 (its em box), so this is `px × 1.24`, nudged by a few units in the last place so that
-/// the division gives back `px` exactly: `font-size="13"`, not `"13.000000000000002"`.
+/// the division gives back `px` exactly: `font-size="12.5"`, not `"12.500000000000002"`. (No
+/// such nudge exists for some sizes, 13 and 15 among them; they are not used.)
 fn size(px: f64) -> f64 {
     let s = px * 1.24;
     (-64i64..=64)

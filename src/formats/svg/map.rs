@@ -146,7 +146,17 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
                     Scale::new(y0, y1, multiples(y0, y1, step)),
                 ),
         )?;
-        debug_assert_eq!(chart.plotting_area().dim_in_pixel(), (PLOT_W, plot_h));
+        // The scale was worked out for this size; plotters' layout must agree with it.
+        let laid_out = chart.plotting_area().dim_in_pixel();
+        if laid_out != (PLOT_W, plot_h) {
+            return Err(SvgError::new(
+                "svg",
+                format!(
+                    "plotters laid the map's plot out at {laid_out:?} px, not ({PLOT_W}, {plot_h}): \
+                     the scale would differ between the axes"
+                ),
+            ));
+        }
         let (xs, ys) = chart.plotting_area().get_pixel_range();
         let area = Rect {
             x: f64::from(xs.start),
@@ -155,7 +165,6 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
             h: f64::from(ys.end - ys.start - 1),
         };
 
-        key::draw_legend_entries(&mut chart, &legend)?;
         draw_bands(&mut chart, &grid, &levels, u, m_per_px)?;
         let fx = |v: &f64| tick_label(v * factor, step * factor);
         drawn(
