@@ -88,8 +88,14 @@ fn lattice(side: usize, (lat0, lon0): (i32, i32)) -> Lattice {
 pub fn read_hgt(path: &Path) -> Result<GeoGrid<i16>, TerrainError> {
     let (name, corner) = name_and_corner(path)?;
     let bytes = std::fs::read(path).map_err(|e| read_error(path, &e))?;
-    let side = side_of_len(bytes.len() as u64)
-        .ok_or_else(|| file_error(path, size_message(bytes.len() as u64)))?;
+    parse_hgt(&name, corner, &bytes).map_err(|m| file_error(path, m))
+}
+
+/// The tile in `bytes` (the whole content of an `.hgt` file) whose south-west corner is
+/// `corner` (lat, lon in whole degrees, as [`corner_of_name`] gives it); `name` names it in
+/// messages. Fails with a message when the length is not that of an SRTM tile.
+pub fn parse_hgt(name: &str, corner: (i32, i32), bytes: &[u8]) -> Result<GeoGrid<i16>, String> {
+    let side = side_of_len(bytes.len() as u64).ok_or_else(|| size_message(bytes.len() as u64))?;
     let values: Vec<i16> = bytes
         .chunks_exact(2)
         .map(|b| i16::from_be_bytes([b[0], b[1]]))
@@ -100,7 +106,6 @@ pub fn read_hgt(path: &Path) -> Result<GeoGrid<i16>, TerrainError> {
         Some(VOID),
         values,
     )
-    .map_err(|m| file_error(path, m))
 }
 
 /// An SRTM tile whose name and size are checked now and whose heights are read on first use.

@@ -224,16 +224,19 @@ impl Tin {
     /// Read and triangulate a point file (see the module's documentation for its format).
     pub fn read(path: &Path, frame: &MapFrame) -> Result<Self, TerrainError> {
         let text = std::fs::read_to_string(path).map_err(|e| read_error(path, &e))?;
-        let parsed = parse_points(&text, frame).map_err(|m| file_error(path, m))?;
-        let points: Vec<[f64; 3]> = parsed.iter().map(|(p, _)| *p).collect();
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        Tin::new(format!("TIN {name}"), frame, &points, |i| {
-            format!("line {}", parsed[i].1)
-        })
-        .map_err(|m| file_error(path, m))
+        Tin::parse(&text, format!("TIN {name}"), frame).map_err(|m| file_error(path, m))
+    }
+
+    /// Parse and triangulate the text of a point file (see the module's documentation for its
+    /// format) under the map of `frame`; `name` names the set in messages.
+    pub fn parse(text: &str, name: String, frame: &MapFrame) -> Result<Self, String> {
+        let parsed = parse_points(text, frame)?;
+        let points: Vec<[f64; 3]> = parsed.iter().map(|(p, _)| *p).collect();
+        Tin::new(name, frame, &points, |i| format!("line {}", parsed[i].1))
     }
 
     /// How many distinct points the triangulation holds.
