@@ -1,0 +1,89 @@
+//! The properties that mavplan's readers must keep on hostile input (issue 6: nothing may crash
+//! mavplan, hang it, or make it say "done" when it is not), one module per reader.
+//!
+//! Each module has a `check(data: &[u8])` that feeds the bytes to the reader and panics when a
+//! property fails; a panic inside the reader fails it too. The libFuzzer targets in
+//! `fuzz/fuzz_targets/` call exactly these functions, and `tests/regressions.rs` includes this
+//! module by `#[path]` to replay the seed files and every crash input found through them, so CI
+//! runs the same checks as the fuzzers, only on fewer inputs.
+
+pub mod grid;
+pub mod plan;
+pub mod spec;
+pub mod tin;
+pub mod wpl;
+
+/// The targets by name (the fuzz target's name and its folders under `fuzz/seeds/` and
+/// `tests/data/fuzz/`), each with its check.
+pub const TARGETS: [(&str, fn(&[u8])); 7] = [
+    ("spec", spec::check),
+    ("wpl", wpl::check),
+    ("plan", plan::check),
+    ("srtm", grid::check_srtm),
+    ("asc", grid::check_asc),
+    ("geotiff", grid::check_geotiff),
+    ("tin", tin::check),
+];
+
+/// A small deterministic generator (SplitMix64) seeded from the input, so that the query points
+/// a check picks are the same each time the same input is replayed.
+pub struct Picks(u64);
+
+impl Picks {
+    /// A generator seeded by the FNV-1a hash of `data`.
+    pub fn new(data: &[u8]) -> Self {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for &b in data {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        Picks(h)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A number uniform in [lo, hi].
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let t = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * t
+    }
+}
+
+/// `a` and `b` are the same `f32` for a mission file: equal bits, or both NaN (files spell
+/// every NaN `nan` or `null`, so the payload is not kept).
+pub fn same_f32(a: f32, b: f32) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// `a` and `b` are the same mission item, with [`same_f32`] for the parameters and altitude.
+pub fn same_item(a: &mavplan::mission::MissionItem, b: &mavplan::mission::MissionItem) -> bool {
+    a.command == b.command
+        && a.frame == b.frame
+        && a.current == b.current
+        && a.autocontinue == b.autocontinue
+        && a.params
+            .iter()
+            .zip(&b.params)
+            .all(|(x, y)| same_f32(*x, *y))
+        && a.lat_e7 == b.lat_e7
+        && a.lon_e7 == b.lon_e7
+        && same_f32(a.alt_m, b.alt_m)
+}
+
+/// Panics, showing both lists, unless `a` and `b` hold the same items (see [`same_item`]).
+pub fn assert_same_items(
+    a: &[mavplan::mission::MissionItem],
+    b: &[mavplan::mission::MissionItem],
+    what: &str,
+) {
+    assert_eq!(a.len(), b.len(), "{what}: item count changed");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(same_item(x, y), "{what}: item {i} changed\n{x:?}\n{y:?}");
+    }
+}

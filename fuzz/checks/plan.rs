@@ -1,0 +1,48 @@
+//! The QGroundControl `.plan` reader, `mavplan::formats::plan::parse`: any text gives `Ok` or
+//! `Err`, never a panic; a mission that reads and can be written (JSON has no infinity) reads
+//! back as the same mission, and writing is then a fixed point.
+
+use mavplan::formats::plan;
+use mavplan::mission::Mission;
+
+use super::assert_same_items;
+
+/// Parse `data` (as UTF-8, invalid bytes replaced) as a `.plan` file and check the outcome.
+pub fn check(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    match plan::parse(&text) {
+        Ok(mission) => check_round_trip(&mission),
+        Err(e) => assert!(!e.message.trim().is_empty(), "an error without a message"),
+    }
+}
+
+/// `mission` written as a `.plan` reads back as the same mission, when it can be written.
+pub fn check_round_trip(mission: &Mission) {
+    assert!(
+        !mission.items.is_empty(),
+        "a read plan always has its home item"
+    );
+    let text = match plan::to_string(mission) {
+        Ok(text) => text,
+        // Only an infinite value cannot be written (JSON has no infinity).
+        Err(e) => {
+            let infinite = mission
+                .items
+                .iter()
+                .any(|it| it.alt_m.is_infinite() || it.params.iter().any(|p| p.is_infinite()));
+            assert!(infinite, "a read plan cannot be written: {e}");
+            return;
+        }
+    };
+    let again = match plan::parse(&text) {
+        Ok(again) => again,
+        Err(e) => panic!("the written plan does not read back: {e}\n{text}"),
+    };
+    assert_eq!(mission.vehicle, again.vehicle, "vehicle changed");
+    assert_same_items(&mission.items, &again.items, "plan round trip");
+    assert_eq!(
+        plan::to_string(&again).ok().as_deref(),
+        Some(text.as_str()),
+        "writing is not a fixed point"
+    );
+}

@@ -1,0 +1,139 @@
+//! The mission-file parser, `mavplan::spec::parse`: any text gives `Ok` or `Err`, never a
+//! panic; an error names the file; an `Ok` mission holds only finite numbers that keep the
+//! invariants the planner relies on (a non-empty length range at or above the chord, positive
+//! widths and offsets, a hazard field that is finite where the planner starts to look at it).
+
+use std::path::Path;
+
+use mavplan::risk::Shape;
+use mavplan::spec::{self, MissionSpec};
+
+/// The file name the fuzzed text is parsed as.
+pub const FILE: &str = "fuzz.toml";
+
+/// Parse `data` (as UTF-8, invalid bytes replaced) as a mission file and check the outcome.
+pub fn check(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    match spec::parse(&text, Path::new(FILE)) {
+        Ok(m) => check_mission(&m),
+        Err(e) => {
+            let shown = e.to_string();
+            assert!(
+                shown.starts_with(FILE),
+                "the error does not name the file: {shown}"
+            );
+            assert!(
+                !e.message.trim().is_empty(),
+                "an error without a message: {shown}"
+            );
+        }
+    }
+}
+
+fn finite(what: &str, v: f64) {
+    assert!(v.is_finite(), "the parsed mission has {what} = {v}");
+}
+
+fn finite_all(what: &str, vs: &[f64]) {
+    for (i, v) in vs.iter().enumerate() {
+        finite(&format!("{what}[{i}]"), *v);
+    }
+}
+
+/// The properties of a mission that parsed.
+pub fn check_mission(m: &MissionSpec) {
+    assert!(!m.name.trim().is_empty(), "empty mission name");
+    assert!(!m.name.contains(['/', '\\', '\0']), "name {:?}", m.name);
+
+    finite("frame.unit_m", m.frame.unit_m);
+    assert!(m.frame.unit_m > 0.0, "unit_m {}", m.frame.unit_m);
+    let o = m.frame.local.origin();
+    finite_all("frame.origin", &[o.lat_deg, o.lon_deg, o.alt_m]);
+
+    finite_all("start", &m.start);
+    finite_all("goal", &m.goal);
+    let chord = m.chord();
+    finite("chord", chord);
+    assert!(chord > 0.0, "start equals goal");
+
+    let l = &m.limits;
+    finite_all("limits.path_length", &l.path_length);
+    assert!(
+        l.path_length[0] <= l.path_length[1],
+        "empty length range {:?}",
+        l.path_length
+    );
+    assert!(
+        l.path_length[0] >= chord && l.path_length[1] >= chord,
+        "length range {:?} below the chord {chord}",
+        l.path_length
+    );
+    for (what, r) in [
+        ("limits.speed_mps", l.speed_mps),
+        ("limits.time_s", l.time_s),
+    ] {
+        if let Some(r) = r {
+            finite_all(what, &r);
+            assert!(0.0 < r[0] && r[0] <= r[1], "{what} {r:?}");
+        }
+    }
+
+    for h in &m.hazards {
+        let s = &h.source;
+        finite_all(
+            &format!("{}: center, a, b, c, d, rotation", h.name),
+            &[s.center[0], s.center[1], s.a, s.b, s.c, s.d, s.rotation],
+        );
+        assert!(s.a >= 0.0 && s.c >= 0.0 && s.d >= 0.0, "{}: {s:?}", h.name);
+        if s.shape == Shape::Rational {
+            assert!(s.b > 0.0, "{}: rational with b = {}", h.name, s.b);
+        }
+    }
+    for (i, b) in m.terrain.bump.iter().enumerate() {
+        finite_all(
+            &format!("terrain.bump[{i}]"),
+            &[b.center[0], b.center[1], b.a, b.b, b.c, b.d, b.rotation_deg],
+        );
+    }
+
+    let a = &m.altitude;
+    finite("altitude.clearance_m", a.clearance_m);
+    finite("altitude.max_climb_deg", a.max_climb_deg);
+    assert!(a.clearance_m >= 0.0 && a.max_climb_deg > 0.0 && a.max_climb_deg < 90.0);
+    if let Some(alt) = a.alt_m {
+        finite("altitude.alt_m", alt);
+    }
+    finite("waypoints.tolerance_m", m.waypoints.tolerance_m);
+    finite("waypoints.max_spacing_m", m.waypoints.max_spacing_m);
+    assert!(m.waypoints.tolerance_m > 0.0);
+    assert!(m.waypoints.max_spacing_m >= m.waypoints.tolerance_m);
+    finite("mission.takeoff_alt_m", m.items.takeoff_alt_m);
+    assert!(m.items.takeoff_alt_m >= 0.0);
+
+    let s = &m.solver;
+    assert!((1..=4096).contains(&s.sweep), "solver.sweep {}", s.sweep);
+    assert!(
+        (64..=200_000).contains(&s.steps),
+        "solver.steps {}",
+        s.steps
+    );
+    assert!(
+        (11..=801).contains(&s.lattice),
+        "solver.lattice {}",
+        s.lattice
+    );
+    finite("solver.k", s.k);
+    assert!(s.k > 0.0);
+
+    // The field and its derivatives where the planner first evaluates them.
+    let field = m.field();
+    let mut at = vec![m.start, m.goal];
+    at.extend(m.hazards.iter().map(|h| h.source.center));
+    for p in at {
+        let j = field.jet(p);
+        finite_all(
+            &format!("the hazard field's value, gradient and Hessian at {p:?}"),
+            &[j.f, j.grad[0], j.grad[1], j.hess[0], j.hess[1], j.hess[2]],
+        );
+    }
+}

@@ -1,0 +1,115 @@
+//! Hostile input (issue 6): every input the fuzzers ever crashed on, and every seed they
+//! start from, replayed through the very checks the fuzz targets run (`fuzz/checks/`, included
+//! here by path), so that CI guards what the long fuzzing runs established.
+//!
+//! Seeds live in `fuzz/seeds/<target>/`, crash inputs in `tests/data/fuzz/<target>/` (one file
+//! per input, named after the bug); a file dropped into either is replayed without any change
+//! here. The bugs are also pinned below by name with their input inline.
+
+#[path = "../fuzz/checks/mod.rs"]
+mod checks;
+
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The files of `dir`, sorted, or none when it does not exist.
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    files
+}
+
+/// Run `check` on every seed and crash input of `target`; fail naming each file that fails.
+fn replay(target: &str) {
+    let check = checks::TARGETS
+        .iter()
+        .find(|(name, _)| *name == target)
+        .map(|(_, check)| *check)
+        .unwrap();
+    let seeds = files(&repo().join("fuzz/seeds").join(target));
+    assert!(!seeds.is_empty(), "no seeds for {target}");
+    let crashes = files(&repo().join("tests/data/fuzz").join(target));
+    let mut failed = Vec::new();
+    for file in seeds.iter().chain(&crashes) {
+        let data = std::fs::read(file).unwrap();
+        if let Err(e) = std::panic::catch_unwind(|| check(&data)) {
+            let why = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            failed.push(format!("{}: {why}", file.display()));
+        }
+    }
+    assert!(failed.is_empty(), "failing inputs:\n{}", failed.join("\n"));
+}
+
+#[test]
+fn spec_inputs_replay() {
+    replay("spec");
+}
+
+#[test]
+fn wpl_inputs_replay() {
+    replay("wpl");
+}
+
+#[test]
+fn plan_inputs_replay() {
+    replay("plan");
+}
+
+#[test]
+fn srtm_inputs_replay() {
+    replay("srtm");
+}
+
+#[test]
+fn asc_inputs_replay() {
+    replay("asc");
+}
+
+#[test]
+fn geotiff_inputs_replay() {
+    replay("geotiff");
+}
+
+#[test]
+fn tin_inputs_replay() {
+    replay("tin");
+}
+
+#[test]
+fn every_target_has_a_fuzzer_and_seeds() {
+    let cargo = std::fs::read_to_string(repo().join("fuzz/Cargo.toml")).unwrap();
+    for (name, _) in checks::TARGETS {
+        assert!(
+            cargo.contains(&format!("name = \"{name}\"")),
+            "fuzz/Cargo.toml lacks the target {name}"
+        );
+        assert!(repo()
+            .join(format!("fuzz/fuzz_targets/{name}.rs"))
+            .is_file());
+        assert!(!files(&repo().join("fuzz/seeds").join(name)).is_empty());
+    }
+}
+
+/// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
+/// `cargo test --release --test regressions -- --ignored write_seeds`.
+#[test]
+#[ignore = "writes fuzz/seeds; run by hand when the seeds change"]
+fn write_seeds() {
+    seeds::write(&repo().join("fuzz/seeds"));
+}
+
+#[path = "regressions/seeds.rs"]
+mod seeds;

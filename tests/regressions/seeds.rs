@@ -1,0 +1,195 @@
+//! The binary seeds of the fuzzers, written from code so that they can be made again: small
+//! GeoTIFFs of each sample type and georeference, SRTM input patterns, binary point sets and
+//! `.plan` files. The text seeds (mission files, `.waypoints`, `.asc`, point files) are
+//! written by hand in `fuzz/seeds/`.
+
+use std::path::Path;
+
+use mavplan::formats::plan;
+use mavplan::mission::{Mission, MissionItem, Vehicle};
+use tiff::encoder::{colortype, TiffEncoder, TiffValue};
+use tiff::tags::Tag;
+
+/// GeoKeyDirectory: geographic model (1024 = 2), WGS-84 (2048 = 4326).
+const GEOGRAPHIC: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
+/// Geographic, pixels are points (1025 = 2), degrees (2054 = 9102).
+const POINT_DEGREES: [u16; 16] = [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 2, 2054, 0, 1, 9102];
+/// Projected (1024 = 1, 3072 = 2056): refused.
+const PROJECTED: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 2056];
+
+/// A small GeoTIFF of `w`×`h` samples with a tie point at (lon0, lat0) and pixel `scale`.
+fn tif<C: colortype::ColorType>(
+    (w, h): (u32, u32),
+    data: &[C::Inner],
+    (lon0, lat0, scale): (f64, f64, f64),
+    keys: &[u16],
+    nodata: Option<&str>,
+) -> Vec<u8>
+where
+    [C::Inner]: TiffValue,
+{
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut enc = TiffEncoder::new(&mut out).unwrap();
+    let mut img = enc.new_image::<C>(w, h).unwrap();
+    img.encoder()
+        .write_tag(Tag::ModelPixelScaleTag, &[scale, scale, 0.0][..])
+        .unwrap();
+    img.encoder()
+        .write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, lon0, lat0, 0.0][..])
+        .unwrap();
+    img.encoder()
+        .write_tag(Tag::GeoKeyDirectoryTag, keys)
+        .unwrap();
+    if let Some(nd) = nodata {
+        img.encoder().write_tag(Tag::GdalNodata, nd).unwrap();
+    }
+    img.write_data(data).unwrap();
+    out.into_inner()
+}
+
+fn put(dir: &Path, name: &str, bytes: &[u8]) {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join(name), bytes).unwrap();
+}
+
+fn geotiffs(dir: &Path) {
+    let i16s: Vec<i16> = (0..12).map(|k| 300 + 7 * k).collect();
+    let g = (8.49, 47.45, 0.002);
+    put(
+        dir,
+        "i16-nodata.tif",
+        &tif::<colortype::GrayI16>((4, 3), &i16s, g, &GEOGRAPHIC, Some("307")),
+    );
+    let u16s: Vec<u16> = (0..6).map(|k| 65535 - k).collect();
+    put(
+        dir,
+        "u16-point.tif",
+        &tif::<colortype::Gray16>((3, 2), &u16s, (-180.0, 90.0, 1.0), &POINT_DEGREES, None),
+    );
+    let i32s: Vec<i32> = vec![i32::MIN, -1, 0, i32::MAX];
+    put(
+        dir,
+        "i32.tif",
+        &tif::<colortype::GrayI32>((2, 2), &i32s, g, &GEOGRAPHIC, Some("-2147483648")),
+    );
+    let f32s = vec![1.5f32, f32::NAN, -0.0, 3.4e38, 1e-45, 8848.0];
+    put(
+        dir,
+        "f32-nan.tif",
+        &tif::<colortype::Gray32Float>((3, 2), &f32s, g, &GEOGRAPHIC, Some("nan")),
+    );
+    let f64s = vec![-1e308, 1e308, 0.0, 5.0];
+    put(
+        dir,
+        "f64.tif",
+        &tif::<colortype::Gray64Float>((2, 2), &f64s, (359.0, -89.0, 0.5), &GEOGRAPHIC, None),
+    );
+    put(
+        dir,
+        "projected.tif",
+        &tif::<colortype::GrayI16>((4, 3), &i16s, g, &PROJECTED, None),
+    );
+    let u8s: Vec<u8> = (0..6).collect();
+    put(
+        dir,
+        "u8.tif",
+        &tif::<colortype::Gray8>((3, 2), &u8s, g, &GEOGRAPHIC, None),
+    );
+}
+
+fn srtm(dir: &Path) {
+    // [lat byte, lon byte, cut flag, cut (u16 LE), pattern...]
+    put(dir, "flat.bin", &[137, 133, 0, 0, 0, 0x01, 0xf4]);
+    put(
+        dir,
+        "voids.bin",
+        &[137, 133, 0, 0, 0, 0x80, 0x00, 0x01, 0xf4, 0x7f, 0xff],
+    );
+    put(dir, "ramp.bin", &(0u8..=255).collect::<Vec<u8>>());
+    put(dir, "short.bin", &[0, 0, 1, 1, 0, 0x12, 0x34]);
+    put(dir, "name.bin", b"N47E008.hgt\x00\x00\x80\x00");
+}
+
+fn points(dir: &Path) {
+    // Mode 1 (binary), scale index, then (east, north, height) as i16 LE triples.
+    let bin = |scale: u8, pts: &[[i16; 3]]| -> Vec<u8> {
+        let mut v = vec![1, scale];
+        for p in pts {
+            for c in p {
+                v.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        v
+    };
+    let square = [
+        [0, 0, 100],
+        [10, 0, 110],
+        [0, 10, 120],
+        [10, 10, 130],
+        [5, 5, 115],
+    ];
+    put(dir, "square.bin", &bin(3, &square));
+    let thin = [[0, 0, 0], [30000, 1, 500], [-30000, -1, -500], [0, 1, 9]];
+    put(dir, "thin.bin", &bin(7, &thin));
+    let line = [[0, 0, 1], [1, 1, 2], [2, 2, 3]];
+    put(dir, "collinear.bin", &bin(1, &line));
+    let repeat = [[1, 1, 5], [1, 1, 6], [2, 1, 5], [1, 2, 5]];
+    put(dir, "repeat.bin", &bin(0, &repeat));
+}
+
+fn plans(dir: &Path) {
+    let item =
+        |command: u16, frame: u8, params: [f32; 4], lat: f64, lon: f64, alt: f32| MissionItem {
+            command,
+            frame,
+            current: false,
+            autocontinue: true,
+            params,
+            lat_e7: (lat * 1e7).round() as i32,
+            lon_e7: (lon * 1e7).round() as i32,
+            alt_m: alt,
+        };
+    let mut home = item(16, 0, [0.0; 4], 47.397742, 8.545594, 488.0);
+    home.current = true;
+    let mission = Mission {
+        vehicle: Vehicle::Copter,
+        items: vec![
+            home,
+            item(22, 3, [0.0, 0.0, 0.0, f32::NAN], 0.0, 0.0, 30.0),
+            item(178, 2, [1.0, 14.0, -1.0, 0.0], 0.0, 0.0, 0.0),
+            item(
+                16,
+                3,
+                [0.0, 0.0, 0.0, f32::NAN],
+                47.3985421,
+                8.5460112,
+                61.25,
+            ),
+            item(16, 10, [0.0; 4], -89.9999999, -180.0, 1e-3),
+            item(16, 6, [0.1, 3.4e38, -1e-45, 0.0], 90.0, 179.9999999, -12.5),
+            item(20, 0, [0.0; 4], 0.0, 0.0, 0.0),
+        ],
+    };
+    put(
+        dir,
+        "copter.plan",
+        plan::to_string(&mission).unwrap().as_bytes(),
+    );
+    let plane = Mission {
+        vehicle: Vehicle::Plane,
+        items: vec![home, item(21, 5, [0.0; 4], 47.4, 8.5, 0.0)],
+    };
+    put(
+        dir,
+        "plane.plan",
+        plan::to_string(&plane).unwrap().as_bytes(),
+    );
+}
+
+/// Write every binary seed under `root` (`fuzz/seeds`).
+pub fn write(root: &Path) {
+    geotiffs(&root.join("geotiff"));
+    srtm(&root.join("srtm"));
+    points(&root.join("tin"));
+    plans(&root.join("plan"));
+}
