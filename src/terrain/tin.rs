@@ -260,7 +260,50 @@ impl Tin {
         let a2 = (px * y2 - x2 * py) / det;
         let a3 = (x1 * py - px * y1) / det;
         let a1 = 1.0 - a2 - a3;
-        a1 * a.alt_m + a2 * b.alt_m + a3 * c.alt_m
+        // The point is in the triangle (exact predicates), so every α lies in [0, 1] up to
+        // rounding, unless the triangle is a sliver of nearly collinear points whose `det`
+        // rounds to (almost) nothing: then the α are NaN or huge, and the sliver is flown as
+        // the line it almost is.
+        let slack = 1e-6;
+        if [a1, a2, a3]
+            .iter()
+            .all(|w| (-slack..=1.0 + slack).contains(w))
+        {
+            a1 * a.alt_m + a2 * b.alt_m + a3 * c.alt_m
+        } else {
+            along_sliver([a, b, c], p)
+        }
+    }
+}
+
+/// The height at `p` on a sliver triangle (its corners nearly on one line): piecewise linear
+/// along the line through its corners in their order on it, so that it agrees with each
+/// corner's height and stays within them.
+fn along_sliver(corners: [Spot; 3], p: [f64; 2]) -> f64 {
+    // The longest side gives the line's direction.
+    let pos = |s: &Spot| [s.position.x, s.position.y];
+    let sides = [(0, 1), (1, 2), (2, 0)];
+    let length = |(i, j): (usize, usize)| {
+        let (u, w) = (pos(&corners[i]), pos(&corners[j]));
+        (w[0] - u[0]).hypot(w[1] - u[1])
+    };
+    let (i, j) = sides
+        .into_iter()
+        .max_by(|&s, &t| length(s).total_cmp(&length(t)))
+        .expect("three sides");
+    let (u, w) = (pos(&corners[i]), pos(&corners[j]));
+    let d = [w[0] - u[0], w[1] - u[1]];
+    let along = |q: [f64; 2]| (q[0] - u[0]) * d[0] + (q[1] - u[1]) * d[1];
+    let mut on_line: Vec<(f64, f64)> = corners.iter().map(|c| (along(pos(c)), c.alt_m)).collect();
+    on_line.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let t = along(p).clamp(on_line[0].0, on_line[2].0);
+    let k = if t <= on_line[1].0 { 0 } else { 1 };
+    let ((t0, h0), (t1, h1)) = (on_line[k], on_line[k + 1]);
+    if t1 > t0 {
+        let s = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        (1.0 - s) * h0 + s * h1
+    } else {
+        h0
     }
 }
 
