@@ -103,6 +103,56 @@ fn every_target_has_a_fuzzer_and_seeds() {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The bugs found, by name, with their inputs.
+
+/// Found by `triangulations_answer_within_their_heights` (tests/props.rs): points that are
+/// collinear up to rounding make spade (exact predicates) build sliver triangles whose
+/// barycentric determinant rounds to 0, and the TIN answered NaN inside them. Fixed in
+/// `src/terrain/tin.rs`: a sliver is interpolated along the line it almost is.
+#[test]
+fn tin_sliver_of_nearly_collinear_points_has_finite_heights() {
+    let points = [
+        [0.0, 0.0, 0.0],
+        [9900.569904149028, -6711.232305096169, 0.0],
+        [2475.142476037257, -1677.8080762740422, 0.0],
+        [4950.284952074514, -3355.6161525480843, 0.0],
+        [29701.709712447082, -20133.696915288507, 0.0],
+        [0.0, 0.0, 0.0],
+    ];
+    checks::tin::check_points(&points, b"sliver");
+    let frame = checks::tin::frame(1.0);
+    let tin =
+        mavplan::terrain::tin::Tin::new("sliver".into(), &frame, &points, |i| format!("point {i}"))
+            .unwrap();
+    use mavplan::terrain::Terrain;
+    // The centroid of points 2..=4, where the answer was NaN; every point is at 0 m.
+    let (e, n) = (11550.664888173866, -7829.771022612197);
+    match tin.height_m(e, n) {
+        Ok(h) => assert_eq!(h, 0.0),
+        Err(err) => assert!(
+            matches!(err, mavplan::terrain::TerrainError::NotCovered { .. }),
+            "{err}"
+        ),
+    }
+    // With heights rising along the line, a point halfway between two of them gets the mean.
+    let rising: Vec<[f64; 3]> = points[1..5]
+        .iter()
+        .map(|p| [p[0], p[1], p[0] / 100.0])
+        .collect();
+    let tin =
+        mavplan::terrain::tin::Tin::new("rising".into(), &frame, &rising, |i| format!("point {i}"))
+            .unwrap();
+    let mid = [
+        0.5 * (rising[0][0] + rising[2][0]),
+        0.5 * (rising[0][1] + rising[2][1]),
+    ];
+    if let Ok(h) = tin.height_m(mid[0], mid[1]) {
+        let want = 0.5 * (rising[0][2] + rising[2][2]);
+        assert!((h - want).abs() < 1e-6 * want.abs(), "{h} vs {want}");
+    }
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]

@@ -89,8 +89,9 @@ fn sample_range<T: Sample>(grid: &GeoGrid<T>) -> Option<(f64, f64)> {
 
 /// The checks of a grid whose samples are known: its nodes answer with their own sample (or a
 /// void), and every height lies within the samples' range.
-pub fn check_grid<T: Sample + 'static>(grid: GeoGrid<T>, data: &[u8]) {
+pub fn check_grid<T: Sample>(grid: GeoGrid<T>, data: &[u8]) {
     let at = *grid.lattice();
+    let range = sample_range(&grid);
     let mut picks = Picks::new(data);
     for _ in 0..8 {
         let r = (picks.next_u64() % at.nrows as u64) as usize;
@@ -98,8 +99,11 @@ pub fn check_grid<T: Sample + 'static>(grid: GeoGrid<T>, data: &[u8]) {
         let lat = at.lat_north - r as f64 * at.dlat;
         let lon = at.lon_west + c as f64 * at.dlon;
         let got = grid.lookup(lat, lon);
-        if let (Some(v), Ok(h)) = (grid.sample(r, c), &got) {
-            let tol = 1e-9 * v.abs().max(1.0);
+        if let (Some(v), Ok(h), Some((lo, hi))) = (grid.sample(r, c), &got, range) {
+            // The node's degrees carry rounding, a fraction of a cell that weighs in the
+            // neighbours; at most the samples' spread per cell of it.
+            let cells = 8.0 * f64::EPSILON * (lat.abs() + lon.abs() + 1.0) / at.dlat.min(at.dlon);
+            let tol = cells * (hi - lo) + 1e-9 * v.abs().max(1.0);
             assert!(
                 (h - v).abs() <= tol,
                 "the node ({r}, {c}) at ({lat}, {lon}) holds {v} but reads {h}"
@@ -107,7 +111,6 @@ pub fn check_grid<T: Sample + 'static>(grid: GeoGrid<T>, data: &[u8]) {
         }
         assert!(got != Err(Miss::Outside), "node ({r}, {c}) is outside");
     }
-    let range = sample_range(&grid);
     check_surface(Box::new(grid), range, data);
 }
 

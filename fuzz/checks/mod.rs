@@ -55,14 +55,29 @@ impl Picks {
     }
 }
 
-/// `a` and `b` are the same `f32` for a mission file: equal bits, or both NaN (files spell
-/// every NaN `nan` or `null`, so the payload is not kept).
-pub fn same_f32(a: f32, b: f32) -> bool {
-    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+/// How strictly two `f32`s of a mission file must agree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Zero {
+    /// Equal bits (or both NaN): the format keeps the sign of zero (`.waypoints` writes `-0`).
+    Signed,
+    /// Equal numbers (or both NaN): the format writes −0 as `0`, as QGroundControl does in a
+    /// `.plan`, and MAVLink's receivers compare numbers.
+    Unsigned,
+}
+
+/// `a` and `b` are the same `f32` for a mission file: equal bits (or equal numbers, for
+/// [`Zero::Unsigned`]), or both NaN (files spell every NaN `nan` or `null`, so the payload is not
+/// kept).
+pub fn same_f32(a: f32, b: f32, zero: Zero) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()) || (zero == Zero::Unsigned && a == b)
 }
 
 /// `a` and `b` are the same mission item, with [`same_f32`] for the parameters and altitude.
-pub fn same_item(a: &mavplan::mission::MissionItem, b: &mavplan::mission::MissionItem) -> bool {
+pub fn same_item(
+    a: &mavplan::mission::MissionItem,
+    b: &mavplan::mission::MissionItem,
+    zero: Zero,
+) -> bool {
     a.command == b.command
         && a.frame == b.frame
         && a.current == b.current
@@ -70,20 +85,24 @@ pub fn same_item(a: &mavplan::mission::MissionItem, b: &mavplan::mission::Missio
         && a.params
             .iter()
             .zip(&b.params)
-            .all(|(x, y)| same_f32(*x, *y))
+            .all(|(x, y)| same_f32(*x, *y, zero))
         && a.lat_e7 == b.lat_e7
         && a.lon_e7 == b.lon_e7
-        && same_f32(a.alt_m, b.alt_m)
+        && same_f32(a.alt_m, b.alt_m, zero)
 }
 
 /// Panics, showing both lists, unless `a` and `b` hold the same items (see [`same_item`]).
 pub fn assert_same_items(
     a: &[mavplan::mission::MissionItem],
     b: &[mavplan::mission::MissionItem],
+    zero: Zero,
     what: &str,
 ) {
     assert_eq!(a.len(), b.len(), "{what}: item count changed");
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        assert!(same_item(x, y), "{what}: item {i} changed\n{x:?}\n{y:?}");
+        assert!(
+            same_item(x, y, zero),
+            "{what}: item {i} changed\n{x:?}\n{y:?}"
+        );
     }
 }

@@ -5,7 +5,7 @@
 use mavplan::formats::plan;
 use mavplan::mission::Mission;
 
-use super::assert_same_items;
+use super::{assert_same_items, Zero};
 
 /// Parse `data` (as UTF-8, invalid bytes replaced) as a `.plan` file and check the outcome.
 pub fn check(data: &[u8]) {
@@ -39,7 +39,12 @@ pub fn check_round_trip(mission: &Mission) {
         Err(e) => panic!("the written plan does not read back: {e}\n{text}"),
     };
     assert_eq!(mission.vehicle, again.vehicle, "vehicle changed");
-    assert_same_items(&mission.items, &again.items, "plan round trip");
+    assert_same_items(
+        &mission.items,
+        &again.items,
+        Zero::Unsigned,
+        "plan round trip",
+    );
     assert_eq!(
         plan::to_string(&again).ok().as_deref(),
         Some(text.as_str()),

@@ -106,7 +106,9 @@ pub fn check_points(points: &[[f64; 3]], data: &[u8]) {
         .iter()
         .map(|p| p[2])
         .fold(f64::NEG_INFINITY, f64::max);
-    let tol = 1e-9 * lo.abs().max(hi.abs()).max(1.0);
+    // Barycentric weights carry rounding (the reader allows 1e-6 before it treats a triangle
+    // as a sliver).
+    let tol = 2e-6 * (hi - lo) + 1e-9 * lo.abs().max(hi.abs()).max(1.0);
     let check_height = |e: f64, n: f64, what: &str| match tin.height_m(e, n) {
         Ok(h) => {
             assert!(h.is_finite(), "{what}: height {h} at ({e}, {n})");

@@ -4,7 +4,7 @@
 
 use mavplan::formats::wpl;
 
-use super::assert_same_items;
+use super::{assert_same_items, Zero};
 
 /// Parse `data` (as UTF-8, invalid bytes replaced) as a `.waypoints` file and check the outcome.
 pub fn check(data: &[u8]) {
@@ -31,6 +31,6 @@ pub fn check_round_trip(items: &[mavplan::mission::MissionItem]) {
         Ok(again) => again,
         Err(e) => panic!("the written text does not read back: {e}\n{text}"),
     };
-    assert_same_items(items, &again, "wpl round trip");
+    assert_same_items(items, &again, Zero::Signed, "wpl round trip");
     assert_eq!(wpl::to_string(&again), text, "writing is not a fixed point");
 }
