@@ -586,7 +586,11 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
             let v = range("limits.speed_mps", v)?;
             let t = range("limits.time_s", t)?;
             // Every V̄ = V·T with V, T in range is admissible (paper §3.6 recovers T*, V from it).
-            ([v[0] * t[0] / unit_m, v[1] * t[1] / unit_m], Some(v), Some(t))
+            let lengths = [v[0] * t[0] / unit_m, v[1] * t[1] / unit_m];
+            if !lengths[1].is_finite() {
+                return Err(("limits".into(), format!("speed_mps[1] · time_s[1] / frame.unit_m = {} · {} / {unit_m} overflows: no path is that long; give physical limits", v[1], t[1])));
+            }
+            (lengths, Some(v), Some(t))
         }
         (Some(_), _, Some(_)) => return Err(("limits.time_s".into(), "goes with speed_mps instead of path_length: give path_length (and optionally speed_mps), or speed_mps and time_s".into())),
         (None, Some(_), None) => return Err(("limits.time_s".into(), "is missing: speed_mps needs time_s (or give path_length)".into())),
@@ -620,6 +624,38 @@ fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
             source: Source::new(center, a, b, c, d, rot, h.shape),
             name,
         });
+    }
+    // A huge a over a tiny b makes the field (or its curvature, ~a / b³) overflow at the
+    // centre; the planner would then answer NaN. Each term peaks at its centre.
+    let mut peaks = [0.0f64; 4];
+    for (i, h) in hazards.iter().enumerate() {
+        let s = &h.source;
+        let j = s.jet(s.center);
+        // g''(0), which multiplies ∇q ⊗ ∇q next to the centre.
+        let g2 = match s.shape {
+            Shape::Rational => 2.0 * (s.a / s.b) / s.b / s.b,
+            Shape::Gaussian => 0.25 * s.a,
+        };
+        let at_centre = [j.f, j.hess[0], j.hess[1], j.hess[2]];
+        if !(g2.is_finite() && at_centre.iter().all(|v| v.is_finite())) {
+            return Err((
+                format!("hazard[{i}]"),
+                format!(
+                    "a = {}, b = {}, c = {}, d = {} make the hazard's value or curvature at its \
+                     centre overflow a 64-bit number; use a smaller a or a larger b",
+                    s.a, s.b, s.c, s.d
+                ),
+            ));
+        }
+        for (p, v) in peaks.iter_mut().zip(at_centre) {
+            *p += v.abs();
+        }
+    }
+    if !peaks.iter().all(|p| p.is_finite()) {
+        return Err((
+            "hazard".into(),
+            "the hazards' peaks add up to more than a 64-bit number holds; use smaller a".into(),
+        ));
     }
     for (i, b) in raw.terrain.bump.iter().enumerate() {
         let k = |f: &str| format!("terrain.bump[{i}].{f}");
