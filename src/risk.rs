@@ -218,7 +218,11 @@ fn simpson(
     let left = h / 12.0 * (fa + 4.0 * lm + fm);
     let right = h / 12.0 * (fm + 4.0 * rm + fb);
     let delta = left + right - whole;
-    if depth == 0 || delta.abs() <= 15.0 * tol {
+    if !delta.is_finite() {
+        // The field overflowed here (or is NaN): no subdivision can bring the error down, and
+        // recursing to the full depth would take 2⁴⁰ steps.
+        left + right
+    } else if depth == 0 || delta.abs() <= 15.0 * tol {
         left + right + delta / 15.0
     } else {
         simpson(f, a, m, fa, lm, fm, left, tol / 2.0, depth - 1)
