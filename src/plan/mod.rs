@@ -145,6 +145,19 @@ pub fn plan(
     } else {
         sweep::run(&input, &vbars, progress)
     };
+    // An extremal whose risk or miss is not a number (a field near overflow) solved nothing.
+    let results: Vec<Result<Extremal, String>> = results
+        .into_iter()
+        .map(|r| match r {
+            Ok(e) if !(e.risk_integral().is_finite() && e.terminal_miss.is_finite()) => Err(
+                "the risk integral or the miss is not a finite number: the hazard field is too \
+                 large for 64-bit arithmetic (use a smaller hazard a)"
+                    .to_string(),
+            ),
+            Ok(e) => Ok(e),
+            Err(e) => Err(e.to_string()),
+        })
+        .collect();
     let sweep: Vec<SweepRow> = results
         .iter()
         .zip(if field.is_empty() {
@@ -218,6 +231,17 @@ pub fn plan(
             })?
         }
     };
+    if !(best.risk_integral().is_finite() && best.terminal_miss.is_finite()) {
+        return Err(PlanError::NoExtremal {
+            tried: 1,
+            first: format!(
+                "the chosen V̄ = {} refined to a risk integral of {} and a miss of {}",
+                best.vbar,
+                best.risk_integral(),
+                best.terminal_miss
+            ),
+        });
+    }
     let timing = timing(spec, best.vbar * spec.frame.unit_m, best.j_aux);
     Ok(Plan2d {
         best,
