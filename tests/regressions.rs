@@ -153,6 +153,96 @@ fn tin_sliver_of_nearly_collinear_points_has_finite_heights() {
     }
 }
 
+/// A mission with `[limits]` and one hazard `a`, `b` between (0, 0) and (1, 0).
+fn hazard_mission(limits: &str, a: &str, b: &str) -> String {
+    format!(
+        "[frame]\norigin = {{ lat = 47.0, lon = 8.0, alt_m = 400.0 }}\n\
+         [route]\nstart = [0.0, 0.0]\ngoal = [1.0, 0.0]\n[limits]\n{limits}\n\
+         [solver]\nsweep = 3\n[[hazard]]\ncenter = [0.5, 0.0]\na = {a}\nb = {b}\n"
+    )
+}
+
+fn spec_error(text: &str) -> mavplan::spec::SpecError {
+    match mavplan::spec::parse(text, Path::new("fuzz.toml")) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+/// Found by the spec check (finite numbers): speed_mps · time_s overflowed to an infinite
+/// path length, and the mission was accepted. Fixed in `src/spec.rs`.
+#[test]
+fn spec_speed_times_time_that_overflows_is_refused() {
+    let text = hazard_mission("speed_mps = [1.0, 1e200]\ntime_s = [1.0, 1e200]", "1", "1");
+    checks::spec::check(text.as_bytes());
+    let e = spec_error(&text);
+    assert_eq!(e.key, "limits");
+    assert!(e.message.contains("overflows"), "{e}");
+}
+
+/// Found by the spec check (finite field): a = 1e300 over b = 1e-300 made the field infinite
+/// at the hazard's centre (and a = 1e100 over b = 1e-100 its curvature ~a/b³); the mission was
+/// accepted, and the planner spent 37 s to return a plan whose risk was NaN. Fixed in
+/// `src/spec.rs`: such a hazard is refused, naming it.
+#[test]
+fn spec_hazard_that_overflows_at_its_centre_is_refused() {
+    for (a, b) in [("1e300", "1e-300"), ("1e100", "1e-100"), ("1", "1e-110")] {
+        let text = hazard_mission("path_length = [1.0, 2.0]", a, b);
+        checks::spec::check(text.as_bytes());
+        let e = spec_error(&text);
+        assert_eq!(e.key, "hazard[0]", "{e}");
+        assert!(e.message.contains("overflow"), "{e}");
+    }
+    // Two hazards that are fine alone but not together.
+    let mut text = hazard_mission("path_length = [1.0, 2.0]", "1e308", "1");
+    text.push_str("shape = \"gaussian\"\n");
+    text.push_str("[[hazard]]\ncenter = [2.0, 0.0]\na = 1e308\nshape = \"gaussian\"\n");
+    checks::spec::check(text.as_bytes());
+    assert_eq!(spec_error(&text).key, "hazard");
+    // A hazard of a = 0 over a tiny b is no hazard, not an overflow.
+    let text = hazard_mission("path_length = [1.0, 2.0]", "0", "1e-300");
+    checks::spec::check(text.as_bytes());
+    assert!(mavplan::spec::parse(&text, Path::new("fuzz.toml")).is_ok());
+}
+
+/// Found while checking the planner on the largest fields the spec accepts: with f near
+/// 1e308, adaptive Simpson's `4 f(m)` overflowed, its error estimate became NaN, never passed
+/// the tolerance, and it recursed to depth 40 on both halves (2⁴⁰ steps: the planner hung for
+/// many minutes). Fixed in `src/risk.rs` (stop refining where the estimate is not finite) and
+/// `src/plan/mod.rs` (an extremal whose risk is not finite is not a solution).
+#[test]
+fn planner_on_a_field_near_overflow_ends_with_a_clear_error() {
+    let field = mavplan::risk::Field::new(vec![mavplan::risk::Source::new(
+        [0.5, 0.0],
+        8e307,
+        1.0,
+        1.0,
+        1.0,
+        0.0,
+        mavplan::risk::Shape::Rational,
+    )]);
+    // Returns (it used to hang) and says the integral overflowed.
+    assert_eq!(
+        field.segment_integral([0.0, 0.0], [1.0, 0.0]),
+        f64::INFINITY
+    );
+    for a in ["8e307", "3e307"] {
+        let text = hazard_mission("path_length = [1.0, 3.0]", a, "1.0");
+        let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
+        match mavplan::plan::plan(&spec, &|_, _| {}) {
+            Ok(p) => panic!("a plan with risk {}", p.best.risk_integral()),
+            Err(e) => assert!(e.to_string().contains("not a finite number"), "{e}"),
+        }
+    }
+    // Just below, the plan is the straight line with the exact risk 2a·atan(1/2).
+    let text = hazard_mission("path_length = [1.0, 3.0]", "1e307", "1.0");
+    let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
+    let plan = mavplan::plan::plan(&spec, &|_, _| {}).unwrap();
+    let exact = 2e307 * 0.5f64.atan();
+    assert!((plan.best.risk_integral() / exact - 1.0).abs() < 1e-9);
+    assert_eq!(plan.best.terminal_miss, 0.0);
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]
