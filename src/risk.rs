@@ -126,13 +126,16 @@ impl Source {
     pub fn jet(&self, p: [f64; 2]) -> Jet {
         let (q, gq) = self.quad(p);
         let (g, g1, g2) = self.profile(q);
+        // Far from a narrow source g' and g'' underflow to 0 while ∇q (or q) overflows; the
+        // products vanish there, where 0 · ∞ would make them NaN.
+        let times = |g: f64, x: f64| if g == 0.0 { 0.0 } else { g * x };
         Jet {
             f: g,
-            grad: [g1 * gq[0], g1 * gq[1]],
+            grad: [times(g1, gq[0]), times(g1, gq[1])],
             hess: [
-                g2 * gq[0] * gq[0] + g1 * self.m[0],
-                g2 * gq[0] * gq[1] + g1 * self.m[1],
-                g2 * gq[1] * gq[1] + g1 * self.m[2],
+                times(times(g2, gq[0]), gq[0]) + times(g1, self.m[0]),
+                times(times(g2, gq[0]), gq[1]) + times(g1, self.m[1]),
+                times(times(g2, gq[1]), gq[1]) + times(g1, self.m[2]),
             ],
         }
     }
