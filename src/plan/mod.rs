@@ -109,6 +109,30 @@ pub fn timing(spec: &MissionSpec, length_m: f64, j_aux: f64) -> Timing {
     }
 }
 
+/// The largest miss |x(1) − B| (map units) of a solution of the exact boundary problem.
+pub const MAX_MISS: f64 = 1e-6;
+
+/// Whether an extremal is a solution: a finite risk integral and miss, and for the exact
+/// problem a miss of at most [`MAX_MISS`]; else why not.
+fn usable(e: &Extremal, exact: bool) -> Result<(), String> {
+    if !(e.risk_integral().is_finite() && e.terminal_miss.is_finite()) {
+        return Err(format!(
+            "the risk integral ({}) or the miss ({}) is not a finite number: the hazard field is \
+             too large for 64-bit arithmetic (use a smaller hazard a)",
+            e.risk_integral(),
+            e.terminal_miss
+        ));
+    }
+    if exact && e.terminal_miss > MAX_MISS {
+        return Err(format!(
+            "the path misses the goal by {:e} map units: the coordinates are too large for the \
+             solver's precision (move frame.origin near the route or use a larger frame.unit_m)",
+            e.terminal_miss
+        ));
+    }
+    Ok(())
+}
+
 /// Plans the mission's 2D path: sweeps V̄ over the admissible range and keeps the least
 /// V̄ · J_aux (the shortest V̄ among ties). `progress(done, total)` follows the sweep.
 pub fn plan(
@@ -145,16 +169,13 @@ pub fn plan(
     } else {
         sweep::run(&input, &vbars, progress)
     };
-    // An extremal whose risk or miss is not a number (a field near overflow) solved nothing.
+    // An extremal whose risk or miss is not a number (a field near overflow), or that misses
+    // the goal of the exact problem (coordinates beyond the solver's precision), solved nothing.
+    let exact = terminal == Terminal::Exact;
     let results: Vec<Result<Extremal, String>> = results
         .into_iter()
         .map(|r| match r {
-            Ok(e) if !(e.risk_integral().is_finite() && e.terminal_miss.is_finite()) => Err(
-                "the risk integral or the miss is not a finite number: the hazard field is too \
-                 large for 64-bit arithmetic (use a smaller hazard a)"
-                    .to_string(),
-            ),
-            Ok(e) => Ok(e),
+            Ok(e) => usable(&e, exact).map(|()| e),
             Err(e) => Err(e.to_string()),
         })
         .collect();
@@ -231,18 +252,26 @@ pub fn plan(
             })?
         }
     };
-    if !(best.risk_integral().is_finite() && best.terminal_miss.is_finite()) {
+    if let Err(why) = usable(&best, exact) {
         return Err(PlanError::NoExtremal {
             tried: 1,
-            first: format!(
-                "the chosen V̄ = {} refined to a risk integral of {} and a miss of {}",
-                best.vbar,
-                best.risk_integral(),
-                best.terminal_miss
-            ),
+            first: format!("the chosen V̄ = {} after refining: {why}", best.vbar),
         });
     }
     let timing = timing(spec, best.vbar * spec.frame.unit_m, best.j_aux);
+    if ![timing.speed_mps, timing.flight_time_s, timing.risk]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return Err(PlanError::NoExtremal {
+            tried: 1,
+            first: format!(
+                "the flight's speed ({} m/s), time ({} s) or risk T·J_aux ({}) is not a finite \
+                 number: the limits or the hazard field are too large for 64-bit arithmetic",
+                timing.speed_mps, timing.flight_time_s, timing.risk
+            ),
+        });
+    }
     Ok(Plan2d {
         best,
         sweep,
