@@ -177,69 +177,109 @@ proptest! {
     }
 }
 
-/// Numbers that a mission file may hold: ordinary ones and the extremes a hostile file picks.
+/// The extremes a hostile file picks for a number.
 fn wild() -> impl Strategy<Value = f64> {
     prop_oneof![
-        3 => -10.0..10.0f64,
         1 => prop::sample::select(vec![
-            0.0, -0.0, 1e-300, -1e-300, 5e-324, 1e-9, 1e9, 1e150, 1e300, -1e300, 1.7e308,
-            -1.7e308, 89.0, 90.0, 180.0,
+            0.0, -0.0, 1e-300, -1e-300, 5e-324, 1e-100, 1e-9, 1e9, 1e100, 1e150, 1e200, 1e300,
+            -1e300, 8e307, 1.7e308, -1.7e308, 89.0, 90.0, 180.0,
         ]),
+        1 => (-308i32..=308, any::<bool>())
+            .prop_map(|(e, neg)| if neg { -10f64.powi(e) } else { 10f64.powi(e) }),
     ]
 }
 
-/// A whole mission file with wild numbers in every numeric key.
+/// The numeric keys of [`wild_mission`] and their ordinary values (the paper's example).
+const KEYS: [(&str, f64); 24] = [
+    ("lat", 47.0),
+    ("lon", 8.0),
+    ("alt", 400.0),
+    ("unit", 100.0),
+    ("sx", -3.0),
+    ("sy", -4.0),
+    ("gx", 3.0),
+    ("gy", 3.0),
+    ("v0", 8.0),
+    ("v1", 14.0),
+    ("t0", 60.0),
+    ("t1", 200.0),
+    ("h0x", -1.3),
+    ("h0y", -1.3),
+    ("h0a", 4.0),
+    ("h0b", 1.0),
+    ("h0c", 1.0),
+    ("h0d", 1.0),
+    ("h0r", 0.0),
+    ("h1x", 0.6),
+    ("h1y", 0.1),
+    ("h1a", 1.0),
+    ("h1b", 0.5),
+    ("clear", 60.0),
+];
+
+/// The paper's mission with one to three numbers replaced by extremes.
 fn wild_mission() -> impl Strategy<Value = String> {
     (
-        proptest::collection::vec(wild(), 26),
-        (1usize..=3, any::<bool>()),
+        proptest::collection::vec((0..KEYS.len(), wild()), 1..=3),
+        any::<bool>(),
     )
-        .prop_map(|(v, (sweep, geo))| {
-            let start = if geo {
-                format!("{{ lat = {}, lon = {} }}", v[2], v[3])
-            } else {
-                format!("[{}, {}]", v[2], v[3])
-            };
+        .prop_map(|(overrides, gaussian)| {
+            let mut v: Vec<f64> = KEYS.iter().map(|k| k.1).collect();
+            for (k, x) in overrides {
+                v[k] = x;
+            }
+            let shape = if gaussian { "gaussian" } else { "rational" };
             format!(
-                "[frame]\norigin = {{ lat = {}, lon = {}, alt_m = {} }}\nunit_m = {}\n\
-                 [route]\nstart = {start}\ngoal = [{}, {}]\n\
-                 [limits]\nspeed_mps = [{}, {}]\ntime_s = [{}, {}]\n\
-                 [[hazard]]\ncenter = [{}, {}]\na = {}\nb = {}\nc = {}\nd = {}\nrotation_deg = {}\n\
-                 [[hazard]]\ncenter = [{}, {}]\na = {}\nb = {}\nshape = \"gaussian\"\n\
-                 [altitude]\nclearance_m = {}\n\
-                 [solver]\nsweep = {sweep}\nsteps = 128\nlattice = 21\n",
-                v[0] * 0.01,
-                v[1] * 0.01,
+                "[frame]\norigin = {{ lat = {:e}, lon = {:e}, alt_m = {:e} }}\nunit_m = {:e}\n\
+                 [route]\nstart = [{:e}, {:e}]\ngoal = [{:e}, {:e}]\n\
+                 [limits]\nspeed_mps = [{:e}, {:e}]\ntime_s = [{:e}, {:e}]\n\
+                 [[hazard]]\ncenter = [{:e}, {:e}]\na = {:e}\nb = {:e}\nc = {:e}\nd = {:e}\n\
+                 rotation_deg = {:e}\n\
+                 [[hazard]]\ncenter = [{:e}, {:e}]\na = {:e}\nb = {:e}\nshape = \"{shape}\"\n\
+                 [altitude]\nclearance_m = {:e}\n\
+                 [solver]\nsweep = 3\nsteps = 128\nlattice = 21\n",
+                v[0],
+                v[1],
+                v[2],
+                v[3],
                 v[4],
-                v[5].abs(),
+                v[5],
                 v[6],
                 v[7],
-                v[8].abs(),
-                v[8].abs().max(v[9].abs()),
-                v[10].abs(),
-                v[10].abs().max(v[11].abs()),
+                v[8],
+                v[9],
+                v[10],
+                v[11],
                 v[12],
                 v[13],
-                v[14].abs(),
-                v[15].abs(),
-                v[16].abs(),
-                v[17].abs(),
+                v[14],
+                v[15],
+                v[16],
+                v[17],
                 v[18],
                 v[19],
                 v[20],
-                v[21].abs(),
+                v[21],
                 v[22],
-                v[23].abs(),
+                v[23],
             )
         })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    #[test]
+    fn wild_numbers_give_a_checked_mission_or_an_error(text in wild_mission()) {
+        checks::spec::check(text.as_bytes());
+    }
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
 
     #[test]
-    fn wild_numbers_give_a_checked_mission_or_an_error(text in wild_mission()) {
-        checks::spec::check(text.as_bytes());
+    fn wild_missions_plan_or_say_why(text in wild_mission()) {
         if let Ok(spec) = spec::parse(&text, Path::new("prop.toml")) {
             check_plan(&spec);
         }

@@ -243,6 +243,69 @@ fn planner_on_a_field_near_overflow_ends_with_a_clear_error() {
     assert_eq!(plan.best.terminal_miss, 0.0);
 }
 
+/// Found by `wild_numbers_give_a_checked_mission_or_an_error` (tests/props.rs): far from a
+/// narrow hazard (d = 8e307) or from one placed at 1.7e308, g'(q) underflows to 0 while ∇q
+/// overflows, and the field's gradient was 0 · ∞ = NaN at the start. Fixed in `src/risk.rs`:
+/// those products are 0. The inputs are also under `tests/data/fuzz/spec/`.
+#[test]
+fn hazard_gradient_far_from_a_narrow_source_is_zero_not_nan() {
+    use mavplan::risk::{Shape, Source};
+    for shape in [Shape::Rational, Shape::Gaussian] {
+        let narrow = Source::new([-1.3, -1.3], 1.0, 1.0, 1.0, 8e307, 0.0, shape);
+        let far = Source::new([1.7e308, 0.1], 1.0, 0.5, 1.0, 1.0, 0.0, shape);
+        for (s, p) in [(&narrow, [0.6, 0.1]), (&far, [-3.0, -4.0])] {
+            let j = s.jet(p);
+            for v in [j.f, j.grad[0], j.grad[1], j.hess[0], j.hess[1], j.hess[2]] {
+                assert!(v.abs() < 1e-300, "{shape:?} at {p:?}: {j:?}");
+            }
+        }
+        // Near the source nothing changes: the analytic value at the centre.
+        let j = narrow.jet([-1.3, -1.3]);
+        assert_eq!(j.f, 1.0);
+        assert_eq!(j.grad, [0.0, 0.0]);
+    }
+}
+
+/// A mission near the paper's with `start`, `speed_mps` and one hazard's `a` given.
+fn paper_like(start: &str, speed: &str, a: &str) -> String {
+    format!(
+        "[frame]\norigin = {{ lat = 47.0, lon = 8.0, alt_m = 400.0 }}\nunit_m = 100.0\n\
+         [route]\nstart = {start}\ngoal = [3.0, 3.0]\n\
+         [limits]\nspeed_mps = {speed}\ntime_s = [60.0, 200.0]\n\
+         [[hazard]]\ncenter = [-1.3, -1.3]\na = {a}\nb = 1.0\n\
+         [[hazard]]\ncenter = [0.6, 0.1]\na = 1.0\nb = 0.5\n\
+         [solver]\nsweep = 3\nsteps = 128\nlattice = 21\n"
+    )
+}
+
+/// Found by `wild_missions_plan_or_say_why` (tests/props.rs): a start 1e100 map units away
+/// cancelled to 0 in the straight line's arithmetic, and the planner returned, as converged,
+/// a path that missed the goal by 3 map units; a hazard of a = 8e307 gave a plan whose
+/// flight risk T·J_aux was infinite. Fixed in `src/plan/mod.rs`: such extremals are not
+/// solutions, and the error says why.
+#[test]
+fn planner_never_returns_a_plan_that_misses_or_overflows() {
+    for (text, why) in [
+        (
+            paper_like("[1e100, -4.0]", "[8.0, 1.0000000000000002e100]", "4.0"),
+            "misses the goal",
+        ),
+        (
+            paper_like("[0.0, -4.0]", "[8.0, 14.0]", "8e307"),
+            "not a finite number",
+        ),
+    ] {
+        let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
+        match mavplan::plan::plan(&spec, &|_, _| {}) {
+            Ok(p) => panic!(
+                "a plan: miss {}, risk {}\n{text}",
+                p.best.terminal_miss, p.timing.risk
+            ),
+            Err(e) => assert!(e.to_string().contains(why), "{e}"),
+        }
+    }
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]
