@@ -13,9 +13,12 @@ pub mod spec;
 pub mod tin;
 pub mod wpl;
 
+/// A check: feeds the bytes to a reader and panics when a property fails.
+pub type Check = fn(&[u8]);
+
 /// The targets by name (the fuzz target's name and its folders under `fuzz/seeds/` and
 /// `tests/data/fuzz/`), each with its check.
-pub const TARGETS: [(&str, fn(&[u8])); 7] = [
+pub const TARGETS: [(&str, Check); 7] = [
     ("spec", spec::check),
     ("wpl", wpl::check),
     ("plan", plan::check),
