@@ -131,6 +131,20 @@ fn number_or_null(v: &Value, path: &str) -> Result<f64, PlanError> {
     }
 }
 
+/// A MAVLink parameter or altitude: a number within the range of an `f32`, or null for NaN.
+/// A larger number would silently become an infinity, which no .plan can carry.
+fn single(v: &Value, path: &str) -> Result<f32, PlanError> {
+    let x = number_or_null(v, path)?;
+    let single = x as f32;
+    if single.is_infinite() {
+        return Err(err(
+            path,
+            format!("is {x}: beyond the ±3.4e38 of the 32-bit float that MAVLink carries"),
+        ));
+    }
+    Ok(single)
+}
+
 fn expect_version(obj: &Map<String, Value>, path: &str, want: i64) -> Result<(), PlanError> {
     let p = join(path, "version");
     let got = integer(field(obj, path, "version")?, &p)?;
@@ -193,7 +207,7 @@ fn home_position(v: &Value) -> Result<MissionItem, PlanError> {
     let lon = position(&a[1], &format!("{path}[1]"), 180.0)?;
     let alt_path = format!("{path}[2]");
     let alt = match &a[2] {
-        Value::Number(n) => n.as_f64().unwrap_or(f64::NAN) as f32,
+        Value::Number(_) => single(&a[2], &alt_path)?,
         other => {
             return Err(err(
                 alt_path,
@@ -270,11 +284,11 @@ fn simple_item(v: &Value, path: &str) -> Result<MissionItem, PlanError> {
     }
     let mut p = [0f32; 4];
     for (k, slot) in p.iter_mut().enumerate() {
-        *slot = number_or_null(&params[k], &format!("{params_path}[{k}]"))? as f32;
+        *slot = single(&params[k], &format!("{params_path}[{k}]"))?;
     }
     let lat_e7 = position(&params[4], &format!("{params_path}[4]"), 90.0)?;
     let lon_e7 = position(&params[5], &format!("{params_path}[5]"), 180.0)?;
-    let alt_m = number_or_null(&params[6], &format!("{params_path}[6]"))? as f32;
+    let alt_m = single(&params[6], &format!("{params_path}[6]"))?;
 
     check_altitude_keys(obj, path, frame, alt_m)?;
 
