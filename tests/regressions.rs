@@ -306,6 +306,31 @@ fn planner_never_returns_a_plan_that_misses_or_overflows() {
     }
 }
 
+/// Found by the plan check (what reads can be written): a finite JSON number beyond the range
+/// of an `f32` (a parameter or altitude of 1e39, a home at -1e300 m) was read as an infinity,
+/// which mavplan would upload and which no .plan can hold. Fixed in
+/// `src/formats/plan/read.rs`: such a number is refused with its JSON path. The inputs are
+/// also under `tests/data/fuzz/plan/`.
+#[test]
+fn plan_numbers_beyond_f32_are_refused() {
+    for (name, path) in [
+        ("param-beyond-f32.plan", "mission.items[0].params[6]"),
+        ("home-beyond-f32.plan", "mission.plannedHomePosition[2]"),
+    ] {
+        let text = std::fs::read_to_string(repo().join("tests/data/fuzz/plan").join(name)).unwrap();
+        checks::plan::check(text.as_bytes());
+        let e = mavplan::formats::plan::parse(&text).unwrap_err();
+        assert_eq!(e.json_path, path, "{e}");
+        assert!(e.message.contains("32-bit float"), "{e}");
+    }
+    // The largest f32 itself is fine (and 3.4028235e38 rounds to it).
+    let text = std::fs::read_to_string(repo().join("tests/data/fuzz/plan/param-beyond-f32.plan"))
+        .unwrap()
+        .replace("1e39", "3.4028235e38");
+    let m = mavplan::formats::plan::parse(&text).unwrap();
+    assert_eq!(m.items[1].alt_m, f32::MAX);
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]

@@ -1,6 +1,6 @@
 //! The QGroundControl `.plan` reader, `mavplan::formats::plan::parse`: any text gives `Ok` or
-//! `Err`, never a panic; a mission that reads and can be written (JSON has no infinity) reads
-//! back as the same mission, and writing is then a fixed point.
+//! `Err`, never a panic; a mission that reads can be written, reads back as the same mission,
+//! and writing is then a fixed point.
 
 use mavplan::formats::plan;
 use mavplan::mission::Mission;
@@ -11,12 +11,19 @@ use super::{assert_same_items, Zero};
 pub fn check(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     match plan::parse(&text) {
-        Ok(mission) => check_round_trip(&mission),
+        Ok(mission) => {
+            // JSON has no infinity, so what was read can always be written.
+            if let Err(e) = plan::to_string(&mission) {
+                panic!("a read plan cannot be written: {e}");
+            }
+            check_round_trip(&mission)
+        }
         Err(e) => assert!(!e.message.trim().is_empty(), "an error without a message"),
     }
 }
 
-/// `mission` written as a `.plan` reads back as the same mission, when it can be written.
+/// `mission` written as a `.plan` reads back as the same mission, when it can be written (a
+/// mission built in memory may hold an infinity, which JSON cannot carry).
 pub fn check_round_trip(mission: &Mission) {
     assert!(
         !mission.items.is_empty(),
