@@ -1,0 +1,343 @@
+//! Hostile input (issue 6): every input the fuzzers ever crashed on, and every seed they
+//! start from, replayed through the very checks the fuzz targets run (`fuzz/checks/`, included
+//! here by path), so that CI guards what the long fuzzing runs established.
+//!
+//! Seeds live in `fuzz/seeds/<target>/`, crash inputs in `tests/data/fuzz/<target>/` (one file
+//! per input, named after the bug); a file dropped into either is replayed without any change
+//! here. The bugs are also pinned below by name with their input inline.
+
+#[path = "../fuzz/checks/mod.rs"]
+mod checks;
+
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The files of `dir`, sorted, or none when it does not exist.
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    files
+}
+
+/// Run `check` on every seed and crash input of `target`; fail naming each file that fails.
+fn replay(target: &str) {
+    let check = checks::TARGETS
+        .iter()
+        .find(|(name, _)| *name == target)
+        .map(|(_, check)| *check)
+        .unwrap();
+    let seeds = files(&repo().join("fuzz/seeds").join(target));
+    assert!(!seeds.is_empty(), "no seeds for {target}");
+    let crashes = files(&repo().join("tests/data/fuzz").join(target));
+    let mut failed = Vec::new();
+    for file in seeds.iter().chain(&crashes) {
+        let data = std::fs::read(file).unwrap();
+        if let Err(e) = std::panic::catch_unwind(|| check(&data)) {
+            let why = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            failed.push(format!("{}: {why}", file.display()));
+        }
+    }
+    assert!(failed.is_empty(), "failing inputs:\n{}", failed.join("\n"));
+}
+
+#[test]
+fn spec_inputs_replay() {
+    replay("spec");
+}
+
+#[test]
+fn wpl_inputs_replay() {
+    replay("wpl");
+}
+
+#[test]
+fn plan_inputs_replay() {
+    replay("plan");
+}
+
+#[test]
+fn srtm_inputs_replay() {
+    replay("srtm");
+}
+
+#[test]
+fn asc_inputs_replay() {
+    replay("asc");
+}
+
+#[test]
+fn geotiff_inputs_replay() {
+    replay("geotiff");
+}
+
+#[test]
+fn tin_inputs_replay() {
+    replay("tin");
+}
+
+#[test]
+fn every_target_has_a_fuzzer_and_seeds() {
+    let cargo = std::fs::read_to_string(repo().join("fuzz/Cargo.toml")).unwrap();
+    for (name, _) in checks::TARGETS {
+        assert!(
+            cargo.contains(&format!("name = \"{name}\"")),
+            "fuzz/Cargo.toml lacks the target {name}"
+        );
+        assert!(repo()
+            .join(format!("fuzz/fuzz_targets/{name}.rs"))
+            .is_file());
+        assert!(!files(&repo().join("fuzz/seeds").join(name)).is_empty());
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The bugs found, by name, with their inputs.
+
+/// Found by `triangulations_answer_within_their_heights` (tests/props.rs): points that are
+/// collinear up to rounding make spade (exact predicates) build sliver triangles whose
+/// barycentric determinant rounds to 0, and the TIN answered NaN inside them. Fixed in
+/// `src/terrain/tin.rs`: a sliver is interpolated along the line it almost is.
+#[test]
+fn tin_sliver_of_nearly_collinear_points_has_finite_heights() {
+    let points = [
+        [0.0, 0.0, 0.0],
+        [9900.569904149028, -6711.232305096169, 0.0],
+        [2475.142476037257, -1677.8080762740422, 0.0],
+        [4950.284952074514, -3355.6161525480843, 0.0],
+        [29701.709712447082, -20133.696915288507, 0.0],
+        [0.0, 0.0, 0.0],
+    ];
+    checks::tin::check_points(&points, b"sliver");
+    let frame = checks::tin::frame(1.0);
+    let tin =
+        mavplan::terrain::tin::Tin::new("sliver".into(), &frame, &points, |i| format!("point {i}"))
+            .unwrap();
+    use mavplan::terrain::Terrain;
+    // The centroid of points 2..=4, where the answer was NaN; every point is at 0 m.
+    let (e, n) = (11550.664888173866, -7829.771022612197);
+    match tin.height_m(e, n) {
+        Ok(h) => assert_eq!(h, 0.0),
+        Err(err) => assert!(
+            matches!(err, mavplan::terrain::TerrainError::NotCovered { .. }),
+            "{err}"
+        ),
+    }
+    // With heights rising along the line, a point halfway between two of them gets the mean.
+    let rising: Vec<[f64; 3]> = points[1..5]
+        .iter()
+        .map(|p| [p[0], p[1], p[0] / 100.0])
+        .collect();
+    let tin =
+        mavplan::terrain::tin::Tin::new("rising".into(), &frame, &rising, |i| format!("point {i}"))
+            .unwrap();
+    let mid = [
+        0.5 * (rising[0][0] + rising[2][0]),
+        0.5 * (rising[0][1] + rising[2][1]),
+    ];
+    if let Ok(h) = tin.height_m(mid[0], mid[1]) {
+        let want = 0.5 * (rising[0][2] + rising[2][2]);
+        assert!((h - want).abs() < 1e-6 * want.abs(), "{h} vs {want}");
+    }
+}
+
+/// A mission with `[limits]` and one hazard `a`, `b` between (0, 0) and (1, 0).
+fn hazard_mission(limits: &str, a: &str, b: &str) -> String {
+    format!(
+        "[frame]\norigin = {{ lat = 47.0, lon = 8.0, alt_m = 400.0 }}\n\
+         [route]\nstart = [0.0, 0.0]\ngoal = [1.0, 0.0]\n[limits]\n{limits}\n\
+         [solver]\nsweep = 3\n[[hazard]]\ncenter = [0.5, 0.0]\na = {a}\nb = {b}\n"
+    )
+}
+
+fn spec_error(text: &str) -> mavplan::spec::SpecError {
+    match mavplan::spec::parse(text, Path::new("fuzz.toml")) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+/// Found by the spec check (finite numbers): speed_mps · time_s overflowed to an infinite
+/// path length, and the mission was accepted. Fixed in `src/spec.rs`.
+#[test]
+fn spec_speed_times_time_that_overflows_is_refused() {
+    let text = hazard_mission("speed_mps = [1.0, 1e200]\ntime_s = [1.0, 1e200]", "1", "1");
+    checks::spec::check(text.as_bytes());
+    let e = spec_error(&text);
+    assert_eq!(e.key, "limits");
+    assert!(e.message.contains("overflows"), "{e}");
+}
+
+/// Found by the spec check (finite field): a = 1e300 over b = 1e-300 made the field infinite
+/// at the hazard's centre (and a = 1e100 over b = 1e-100 its curvature ~a/b³); the mission was
+/// accepted, and the planner spent 37 s to return a plan whose risk was NaN. Fixed in
+/// `src/spec.rs`: such a hazard is refused, naming it.
+#[test]
+fn spec_hazard_that_overflows_at_its_centre_is_refused() {
+    for (a, b) in [("1e300", "1e-300"), ("1e100", "1e-100"), ("1", "1e-110")] {
+        let text = hazard_mission("path_length = [1.0, 2.0]", a, b);
+        checks::spec::check(text.as_bytes());
+        let e = spec_error(&text);
+        assert_eq!(e.key, "hazard[0]", "{e}");
+        assert!(e.message.contains("overflow"), "{e}");
+    }
+    // Two hazards that are fine alone but not together.
+    let mut text = hazard_mission("path_length = [1.0, 2.0]", "1e308", "1");
+    text.push_str("shape = \"gaussian\"\n");
+    text.push_str("[[hazard]]\ncenter = [2.0, 0.0]\na = 1e308\nshape = \"gaussian\"\n");
+    checks::spec::check(text.as_bytes());
+    assert_eq!(spec_error(&text).key, "hazard");
+    // A hazard of a = 0 over a tiny b is no hazard, not an overflow.
+    let text = hazard_mission("path_length = [1.0, 2.0]", "0", "1e-300");
+    checks::spec::check(text.as_bytes());
+    assert!(mavplan::spec::parse(&text, Path::new("fuzz.toml")).is_ok());
+}
+
+/// Found while checking the planner on the largest fields the spec accepts: with f near
+/// 1e308, adaptive Simpson's `4 f(m)` overflowed, its error estimate became NaN, never passed
+/// the tolerance, and it recursed to depth 40 on both halves (2⁴⁰ steps: the planner hung for
+/// many minutes). Fixed in `src/risk.rs` (stop refining where the estimate is not finite) and
+/// `src/plan/mod.rs` (an extremal whose risk is not finite is not a solution).
+#[test]
+fn planner_on_a_field_near_overflow_ends_with_a_clear_error() {
+    let field = mavplan::risk::Field::new(vec![mavplan::risk::Source::new(
+        [0.5, 0.0],
+        8e307,
+        1.0,
+        1.0,
+        1.0,
+        0.0,
+        mavplan::risk::Shape::Rational,
+    )]);
+    // Returns (it used to hang) and says the integral overflowed.
+    assert_eq!(
+        field.segment_integral([0.0, 0.0], [1.0, 0.0]),
+        f64::INFINITY
+    );
+    for a in ["8e307", "3e307"] {
+        let text = hazard_mission("path_length = [1.0, 3.0]", a, "1.0");
+        let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
+        match mavplan::plan::plan(&spec, &|_, _| {}) {
+            Ok(p) => panic!("a plan with risk {}", p.best.risk_integral()),
+            Err(e) => assert!(e.to_string().contains("not a finite number"), "{e}"),
+        }
+    }
+    // Just below, the plan is the straight line with the exact risk 2a·atan(1/2).
+    let text = hazard_mission("path_length = [1.0, 3.0]", "1e307", "1.0");
+    let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
+    let plan = mavplan::plan::plan(&spec, &|_, _| {}).unwrap();
+    let exact = 2e307 * 0.5f64.atan();
+    assert!((plan.best.risk_integral() / exact - 1.0).abs() < 1e-9);
+    assert_eq!(plan.best.terminal_miss, 0.0);
+}
+
+/// Found by `wild_numbers_give_a_checked_mission_or_an_error` (tests/props.rs): far from a
+/// narrow hazard (d = 8e307) or from one placed at 1.7e308, g'(q) underflows to 0 while ∇q
+/// overflows, and the field's gradient was 0 · ∞ = NaN at the start. Fixed in `src/risk.rs`:
+/// those products are 0. The inputs are also under `tests/data/fuzz/spec/`.
+#[test]
+fn hazard_gradient_far_from_a_narrow_source_is_zero_not_nan() {
+    use mavplan::risk::{Shape, Source};
+    for shape in [Shape::Rational, Shape::Gaussian] {
+        let narrow = Source::new([-1.3, -1.3], 1.0, 1.0, 1.0, 8e307, 0.0, shape);
+        let far = Source::new([1.7e308, 0.1], 1.0, 0.5, 1.0, 1.0, 0.0, shape);
+        for (s, p) in [(&narrow, [0.6, 0.1]), (&far, [-3.0, -4.0])] {
+            let j = s.jet(p);
+            for v in [j.f, j.grad[0], j.grad[1], j.hess[0], j.hess[1], j.hess[2]] {
+                assert!(v.abs() < 1e-300, "{shape:?} at {p:?}: {j:?}");
+            }
+        }
+        // Near the source nothing changes: the analytic value at the centre.
+        let j = narrow.jet([-1.3, -1.3]);
+        assert_eq!(j.f, 1.0);
+        assert_eq!(j.grad, [0.0, 0.0]);
+    }
+}
+
+/// A mission near the paper's with `start`, `speed_mps` and one hazard's `a` given.
+fn paper_like(start: &str, speed: &str, a: &str) -> String {
+    format!(
+        "[frame]\norigin = {{ lat = 47.0, lon = 8.0, alt_m = 400.0 }}\nunit_m = 100.0\n\
+         [route]\nstart = {start}\ngoal = [3.0, 3.0]\n\
+         [limits]\nspeed_mps = {speed}\ntime_s = [60.0, 200.0]\n\
+         [[hazard]]\ncenter = [-1.3, -1.3]\na = {a}\nb = 1.0\n\
+         [[hazard]]\ncenter = [0.6, 0.1]\na = 1.0\nb = 0.5\n\
+         [solver]\nsweep = 3\nsteps = 128\nlattice = 21\n"
+    )
+}
+
+/// Found by `wild_missions_plan_or_say_why` (tests/props.rs): a start 1e100 map units away
+/// cancelled to 0 in the straight line's arithmetic, and the planner returned, as converged,
+/// a path that missed the goal by 3 map units; a hazard of a = 8e307 gave a plan whose
+/// flight risk T·J_aux was infinite. Fixed in `src/plan/mod.rs`: such extremals are not
+/// solutions, and the error says why.
+#[test]
+fn planner_never_returns_a_plan_that_misses_or_overflows() {
+    for (text, why) in [
+        (
+            paper_like("[1e100, -4.0]", "[8.0, 1.0000000000000002e100]", "4.0"),
+            "misses the goal",
+        ),
+        (
+            paper_like("[0.0, -4.0]", "[8.0, 14.0]", "8e307"),
+            "not a finite number",
+        ),
+    ] {
+        let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
+        match mavplan::plan::plan(&spec, &|_, _| {}) {
+            Ok(p) => panic!(
+                "a plan: miss {}, risk {}\n{text}",
+                p.best.terminal_miss, p.timing.risk
+            ),
+            Err(e) => assert!(e.to_string().contains(why), "{e}"),
+        }
+    }
+}
+
+/// Found by the plan check (what reads can be written): a finite JSON number beyond the range
+/// of an `f32` (a parameter or altitude of 1e39, a home at -1e300 m) was read as an infinity,
+/// which mavplan would upload and which no .plan can hold. Fixed in
+/// `src/formats/plan/read.rs`: such a number is refused with its JSON path. The inputs are
+/// also under `tests/data/fuzz/plan/`.
+#[test]
+fn plan_numbers_beyond_f32_are_refused() {
+    for (name, path) in [
+        ("param-beyond-f32.plan", "mission.items[0].params[6]"),
+        ("home-beyond-f32.plan", "mission.plannedHomePosition[2]"),
+    ] {
+        let text = std::fs::read_to_string(repo().join("tests/data/fuzz/plan").join(name)).unwrap();
+        checks::plan::check(text.as_bytes());
+        let e = mavplan::formats::plan::parse(&text).unwrap_err();
+        assert_eq!(e.json_path, path, "{e}");
+        assert!(e.message.contains("32-bit float"), "{e}");
+    }
+    // The largest f32 itself is fine (and 3.4028235e38 rounds to it).
+    let text = std::fs::read_to_string(repo().join("tests/data/fuzz/plan/param-beyond-f32.plan"))
+        .unwrap()
+        .replace("1e39", "3.4028235e38");
+    let m = mavplan::formats::plan::parse(&text).unwrap();
+    assert_eq!(m.items[1].alt_m, f32::MAX);
+}
+
+/// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
+/// `cargo test --release --test regressions -- --ignored write_seeds`.
+#[test]
+#[ignore = "writes fuzz/seeds; run by hand when the seeds change"]
+fn write_seeds() {
+    seeds::write(&repo().join("fuzz/seeds"));
+}
+
+#[path = "regressions/seeds.rs"]
+mod seeds;
