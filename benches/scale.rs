@@ -1,0 +1,448 @@
+//! Scale (issue 6): how time and memory grow with the number of hazards, of mission items and of
+//! SRTM tiles along a route.
+//!
+//! - **Planner vs hazards**: `plan()` between the paper's A and B over seeded random sets of 10,
+//!   100 and 1,000 rational hazards (a = 8 / N each, so Σa = 8 as in the paper's four, spread
+//!   over the 10 × 10 map box), with `solver.sweep = 16` (not the default 64) so the
+//!   1,000-hazard case stays bearable. Random fields of different N are different problems, so
+//!   Newton and the continuation do different amounts of work; to see the cost of the hazards
+//!   alone, the same 10-hazard field is also planned written as 100 and 1,000 sources (each
+//!   hazard split into identical copies: the same field, the same work, N times the terms).
+//! - **Upload vs items**: 500, 1,000 and 5,000 items to the pymavlink mock over clean loopback
+//!   UDP, without `--store` (the store rewrites its whole JSON file per item), timed from
+//!   MISSION_COUNT to MISSION_ACK.
+//! - **Terrain across four SRTM tiles**: four 1″ tiles (3601², 26 MB each) loaded as a folder,
+//!   profiled along a route inside one tile and along one that tours all four.
+//! - **Memory**: the peak resident set (VmHWM, reset through `/proc/self/clear_refs` before each
+//!   case) above the resident set before it, for the planner, the tiles, and a 5,000-item
+//!   mission written as `.waypoints` and `.plan` and read back.
+//!
+//! Each case prints its median and per-unit cost at the end of its group.
+//!
+//! `MAVPLAN_PYTHON=/path/to/venv/bin/python cargo bench --bench scale`
+
+#[path = "../tests/scale/fixtures.rs"]
+mod fixtures;
+#[path = "../tests/support/mock.rs"]
+mod mock;
+#[path = "../tests/support/mod.rs"]
+mod support;
+
+use std::cell::RefCell;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
+use mavplan::formats::{plan as plan_format, wpl};
+use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
+use mavplan::link::{LinkOptions, Session};
+use mavplan::spec::MissionSpec;
+use mavplan::terrain::{self, Terrain, TerrainSpec};
+use mock::{Mock, Transport};
+
+/// The seed of the random hazard sets (the one `tests/scale.rs` also plans).
+const SEED: u64 = 6;
+/// V̄ values per plan here (the default is 64).
+const SWEEP: usize = 16;
+
+// -- measuring ------------------------------------------------------------------------------
+
+/// A `kB` line of `/proc/self/status` (`VmRSS`, `VmHWM`).
+fn status_kb(key: &str) -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':'))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap_or_else(|| panic!("no {key} in /proc/self/status"))
+}
+
+/// What one run of a case cost in memory, kB.
+struct Memory {
+    /// VmRSS before.
+    before: u64,
+    /// VmHWM after: the peak during the run (when the peak could be reset first).
+    peak: u64,
+    /// VmRSS after (while the result is still alive).
+    after: u64,
+    /// Whether the peak was reset to the current RSS before the run (Linux ≥ 4.0).
+    reset: bool,
+}
+
+impl Memory {
+    fn show(&self) -> String {
+        let mb = |kb: u64| kb as f64 / 1024.0;
+        if self.reset {
+            format!(
+                "peak +{:.1} MB, held +{:.1} MB (RSS {:.1} → peak {:.1} → {:.1} MB)",
+                mb(self.peak.saturating_sub(self.before)),
+                mb(self.after.saturating_sub(self.before)),
+                mb(self.before),
+                mb(self.peak),
+                mb(self.after)
+            )
+        } else {
+            format!(
+                "process peak {:.1} MB (could not reset VmHWM), RSS {:.1} → {:.1} MB",
+                mb(self.peak),
+                mb(self.before),
+                mb(self.after)
+            )
+        }
+    }
+}
+
+/// Run `f` once and measure its peak memory; the result is dropped after `after` is read.
+fn measure<T>(f: impl FnOnce() -> T) -> (T, Memory, Duration) {
+    // "5" resets VmHWM to the current RSS (proc(5), clear_refs).
+    let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
+    let before = status_kb("VmRSS");
+    let t = Instant::now();
+    let out = f();
+    let took = t.elapsed();
+    let mem = Memory {
+        before,
+        peak: status_kb("VmHWM"),
+        after: status_kb("VmRSS"),
+        reset,
+    };
+    (out, mem, took)
+}
+
+fn median(v: &[Duration]) -> Duration {
+    assert!(!v.is_empty());
+    let mut v = v.to_vec();
+    v.sort();
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2
+    }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// A group for cases that take up to seconds: 10 samples, flat sampling (the same iteration
+/// count in every sample), next to no warm-up; each case sets its measurement time from one
+/// timed run so that the samples are one or two iterations each.
+fn slow_group<'a>(
+    c: &'a mut Criterion,
+    name: &str,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut g = c.benchmark_group(name);
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(1));
+    g
+}
+
+/// Times of every sample of `iter_custom` after criterion's warm-up call.
+struct Samples(RefCell<(bool, Vec<Duration>)>);
+
+impl Samples {
+    fn new() -> Samples {
+        Samples(RefCell::new((false, Vec::new())))
+    }
+    /// Record one call of `iter_custom` (`iters` runs, each timed by `run`); the first call is
+    /// criterion's warm-up and is not kept.
+    fn record(&self, iters: u64, mut run: impl FnMut() -> Duration) -> Duration {
+        let mut total = Duration::ZERO;
+        let mut each = Vec::new();
+        for _ in 0..iters {
+            let d = run();
+            each.push(d);
+            total += d;
+        }
+        let mut s = self.0.borrow_mut();
+        if s.0 {
+            s.1.extend(each);
+        }
+        s.0 = true;
+        total
+    }
+    fn median(&self) -> Duration {
+        median(&self.0.borrow().1)
+    }
+}
+
+// -- planner vs hazards ---------------------------------------------------------------------
+
+fn plan_once(spec: &MissionSpec) -> mavplan::plan::Plan2d {
+    mavplan::plan::plan(spec, &|_, _| {}).expect("the hazard set plans")
+}
+
+fn bench_planner(c: &mut Criterion) {
+    let cases: Vec<(&str, usize, MissionSpec)> = [10, 100, 1000]
+        .into_iter()
+        .map(|n| ("random", n, fixtures::hazard_mission(n, SEED, SWEEP)))
+        .chain([1, 10, 100].into_iter().map(|copies| {
+            (
+                "same 10-hazard field",
+                10 * copies,
+                fixtures::split_hazard_mission(10, copies, SEED, SWEEP),
+            )
+        }))
+        .collect();
+    let mut report = Vec::new();
+    for (kind, n, spec) in &cases {
+        let (plan, mem, once) = measure(|| plan_once(spec));
+        let converged = plan.sweep.iter().filter(|r| r.converged).count();
+        let failures: Vec<String> = plan
+            .sweep
+            .iter()
+            .filter_map(|r| r.error.as_ref().map(|e| format!("V̄ {:.3}: {e}", r.vbar)))
+            .collect();
+        let summary = format!(
+            "{converged}/{} V̄ converged, best V̄ {:.3}, ∫f dℓ {:.5}, miss {:.1e}{}",
+            plan.sweep.len(),
+            plan.best.vbar,
+            plan.best.risk_integral(),
+            plan.best.terminal_miss,
+            if failures.is_empty() {
+                String::new()
+            } else {
+                format!("; failed: {}", failures.join("; "))
+            }
+        );
+        drop(plan);
+        let mut g = slow_group(c, &format!("scale/plan/{kind}"));
+        g.measurement_time(once.mul_f64(10.0));
+        let samples = Samples::new();
+        g.bench_with_input(BenchmarkId::from_parameter(n), spec, |b, spec| {
+            b.iter_custom(|iters| {
+                samples.record(iters, || {
+                    let t = Instant::now();
+                    black_box(plan_once(spec));
+                    t.elapsed()
+                })
+            })
+        });
+        g.finish();
+        report.push((kind, *n, samples.median(), mem, summary));
+    }
+    println!("\nplanner, {SWEEP} V̄, A = (−3, −4), B = (3, 3), seed {SEED}:");
+    for (kind, n, med, mem, summary) in &report {
+        println!(
+            "  {kind:>20} {n:>5} hazards: median {:9.1} ms, {:7.3} ms per hazard; {}; {summary}",
+            ms(*med),
+            ms(*med) / *n as f64,
+            mem.show()
+        );
+    }
+}
+
+// -- upload vs items ------------------------------------------------------------------------
+
+// MAVLink's MISSION_COUNT carries a uint16, so no mission can have more than 65,535 items.
+// Real autopilots hold far fewer: ArduPilot packs each item into 15 bytes of its parameter/
+// mission storage, which leaves room for a few hundred items on small boards and ~700 on a
+// Pixhawk-class board with 16 KB FRAM; with BRD_SD_MISSION (up to 64 kB on the microSD card) it
+// holds ~4,300. A 5,000-item mission is beyond every ArduPilot board: the vehicle answers
+// MISSION_COUNT with MISSION_ACK(NO_SPACE) (the link tests cover that with the mock's
+// `--capacity`). The mock has no limit, so this measures mavplan and the protocol alone.
+
+fn bench_upload(c: &mut Criterion) {
+    let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    let mut session = runtime
+        .block_on(Session::connect(&vehicle.url, &LinkOptions::default()))
+        .expect("mavplan cannot reach the mock");
+    let mut report = Vec::new();
+    let mut g = c.benchmark_group("scale/upload");
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(500));
+    for n in [500, 1000, 5000] {
+        let mission = fixtures::long_mission(n);
+        let first = runtime
+            .block_on(session.upload(&mission))
+            .expect("clean upload");
+        g.measurement_time(first.elapsed.mul_f64(12.0).max(Duration::from_secs(2)));
+        let samples = Samples::new();
+        g.bench_with_input(BenchmarkId::from_parameter(n), &mission, |b, mission| {
+            b.iter_custom(|iters| {
+                samples.record(iters, || {
+                    let r = runtime
+                        .block_on(session.upload(mission))
+                        .expect("clean upload");
+                    assert_eq!(r.stats.item_sends as usize, n, "a clean link: no resends");
+                    r.elapsed
+                })
+            })
+        });
+        report.push((n, samples.median()));
+    }
+    g.finish();
+    println!("\nupload to the mock, clean loopback UDP, MISSION_COUNT to ACK:");
+    for (n, med) in report {
+        println!(
+            "  {n:>5} items: median {:8.1} ms, {:6.1} µs per item",
+            ms(med),
+            med.as_secs_f64() * 1e6 / n as f64
+        );
+    }
+}
+
+// -- terrain across four tiles --------------------------------------------------------------
+
+/// The map at the tiles' common corner, 48° N 9° E, in metres.
+fn corner_frame() -> MapFrame {
+    MapFrame {
+        local: LocalFrame::new(Geodetic {
+            lat_deg: 48.0,
+            lon_deg: 9.0,
+            alt_m: 500.0,
+        }),
+        unit_m: 1.0,
+    }
+}
+
+fn profile(t: &dyn Terrain, pts: &[[f64; 2]]) -> f64 {
+    pts.iter()
+        .map(|p| t.height_m(p[0], p[1]).expect("the tiles cover the route"))
+        .sum()
+}
+
+fn bench_terrain(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("dem");
+    std::fs::create_dir(&dem).unwrap();
+    fixtures::write_tiles(&dem, 3601);
+    let frame = corner_frame();
+    let spec = TerrainSpec {
+        file: Some("dem/".into()),
+        ..TerrainSpec::default()
+    };
+    let load = || terrain::load(&spec, &frame, 500.0, dir.path()).expect("the four tiles");
+    let map = |corners: &[(f64, f64)]| -> Vec<[f64; 2]> {
+        corners
+            .iter()
+            .map(|&(lat, lon)| frame.from_latlon(lat, lon))
+            .collect()
+    };
+    // One tile: a 80 km diagonal inside N47E008. Four tiles: a straight line meets at most
+    // three of four tiles around a corner (the diagonal 47.5N 8.5E → 48.5N 9.5E runs through the
+    // corner itself), so the route tours them: N47E008 → N47E009 → N48E009 → N48E008 (260 km).
+    let one = map(&[(47.2, 8.2), (47.8, 8.8)]);
+    let four = map(&[(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)]);
+    let routes = [
+        ("1 tile", "every 30 m", fixtures::along(&one, 30.0)),
+        ("1 tile", "every 5 m", fixtures::along(&one, 5.0)),
+        ("4 tiles", "every 30 m", fixtures::along(&four, 30.0)),
+        ("4 tiles", "every 5 m", fixtures::along(&four, 5.0)),
+    ];
+    let mut report = Vec::new();
+    let mut g = slow_group(c, "scale/terrain");
+    for (tiles, step, pts) in &routes {
+        let ((t, sum), mem, once) = measure(|| {
+            let t = load();
+            let s = profile(&*t, pts);
+            (t, s)
+        });
+        black_box(sum);
+        drop(t);
+        g.measurement_time(once.mul_f64(12.0).max(Duration::from_secs(2)));
+        let samples = Samples::new();
+        let id = format!("load {tiles} + profile {step} ({} queries)", pts.len());
+        g.bench_function(&id, |b| {
+            b.iter_custom(|iters| {
+                samples.record(iters, || {
+                    let t0 = Instant::now();
+                    let t = load();
+                    black_box(profile(&*t, pts));
+                    t0.elapsed()
+                })
+            })
+        });
+        report.push((tiles, step, pts.len(), samples.median(), mem));
+    }
+    // The profile alone, on tiles already read.
+    let t = load();
+    profile(&*t, &routes[3].2);
+    let samples = Samples::new();
+    g.bench_function("profile 4 tiles every 5 m, tiles loaded", |b| {
+        b.iter_custom(|iters| {
+            samples.record(iters, || {
+                let t0 = Instant::now();
+                black_box(profile(&*t, &routes[3].2));
+                t0.elapsed()
+            })
+        })
+    });
+    g.finish();
+    println!("\nterrain: four 1″ SRTM tiles (3601², 26 MB each) as a folder, load + profile:");
+    for (tiles, step, n, med, mem) in &report {
+        println!(
+            "  {tiles:>7} touched, {step:>10}: {n:>6} queries, median {:7.1} ms \
+             ({:5.2} µs per query incl. load); {}",
+            ms(*med),
+            med.as_secs_f64() * 1e6 / *n as f64,
+            mem.show()
+        );
+    }
+    let n = routes[3].2.len();
+    let med = samples.median();
+    println!(
+        "  profile alone, 4 tiles loaded: {n} queries, median {:.1} ms ({:.3} µs per query)",
+        ms(med),
+        med.as_secs_f64() * 1e6 / n as f64
+    );
+}
+
+// -- the 5,000-item mission in files --------------------------------------------------------
+
+fn bench_mission_files(c: &mut Criterion) {
+    const ITEMS: usize = 5000;
+    let round_trip = || {
+        let m = fixtures::long_mission(ITEMS);
+        let wp = wpl::to_string(&m.items);
+        let plan = plan_format::to_string(&m).expect("the mission writes as .plan");
+        let a = wpl::parse(&wp).expect("reads back");
+        let b = plan_format::parse(&plan).expect("reads back");
+        (m, wp, plan, a, b)
+    };
+    let ((m, wp, plan, a, b), mem, _) = measure(round_trip);
+    assert_eq!((a.len(), b.items.len()), (ITEMS, ITEMS));
+    let sizes = (wp.len(), plan.len());
+    drop((a, b));
+    let mut g = c.benchmark_group("scale/mission-5000");
+    g.sample_size(10);
+    g.bench_function("build", |bch| {
+        bch.iter(|| fixtures::long_mission(ITEMS))
+    });
+    g.bench_function("write .waypoints", |bch| {
+        bch.iter(|| wpl::to_string(&m.items))
+    });
+    g.bench_function("write .plan", |bch| {
+        bch.iter(|| plan_format::to_string(&m).unwrap())
+    });
+    g.bench_function("read .waypoints", |bch| {
+        bch.iter(|| wpl::parse(&wp).unwrap())
+    });
+    g.bench_function("read .plan", |bch| {
+        bch.iter(|| plan_format::parse(&plan).unwrap())
+    });
+    g.finish();
+    println!(
+        "\n5000-item mission: .waypoints {:.2} MB, .plan {:.2} MB; build + write both + read \
+         both back: {}",
+        sizes.0 as f64 / 1e6,
+        sizes.1 as f64 / 1e6,
+        mem.show()
+    );
+}
+
+criterion_group!(
+    benches,
+    bench_mission_files,
+    bench_terrain,
+    bench_upload,
+    bench_planner
+);
+criterion_main!(benches);

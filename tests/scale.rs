@@ -1,0 +1,320 @@
+//! Correctness at scale (issue 6), not timing (that is `benches/scale.rs`): a 5,000-item mission
+//! through `.waypoints`, `.plan` and an upload to the mock vehicle; 1,000 hazards through the
+//! planner; a route across four SRTM tiles and their seams.
+
+#[path = "support/mock.rs"]
+mod mock;
+mod support;
+
+#[path = "scale/fixtures.rs"]
+mod fixtures;
+
+use std::process::Command;
+use std::time::Duration;
+
+use mavplan::formats::{plan as plan_format, wpl};
+use mavplan::geo::{Geodetic, MapFrame};
+use mavplan::link::{self, LinkOptions};
+use mavplan::mission::{cmd, frame, MissionItem};
+use mavplan::terrain::{self, TerrainError, TerrainSpec};
+use mock::{Mock, Transport};
+
+const ITEMS: usize = 5000;
+
+/// Items equal field by field, NaN equal to NaN (`MissionItem`'s `==` says NaN != NaN).
+fn assert_same_items(a: &[MissionItem], b: &[MissionItem], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: item count");
+    let bits = |x: f32| if x.is_nan() { u32::MAX } else { x.to_bits() };
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        let key = |m: &MissionItem| {
+            (
+                m.command,
+                m.frame,
+                m.current,
+                m.autocontinue,
+                m.params.map(bits),
+                m.lat_e7,
+                m.lon_e7,
+                bits(m.alt_m),
+            )
+        };
+        assert_eq!(key(x), key(y), "{what}: item {i}");
+    }
+}
+
+// -- a 5,000-item mission -------------------------------------------------------------------
+
+#[test]
+fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
+    let m = fixtures::long_mission(ITEMS);
+
+    let text = wpl::to_string(&m.items);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), ITEMS + 1, "header + one line per item");
+    // Read the columns ourselves: seq, command and the 8-decimal positions of every line.
+    for (seq, (line, it)) in lines[1..].iter().zip(&m.items).enumerate() {
+        let f: Vec<&str> = line.split('\t').collect();
+        assert_eq!(f.len(), 12, "line {}", seq + 2);
+        assert_eq!(f[0].parse::<usize>().unwrap(), seq);
+        assert_eq!(f[3].parse::<u16>().unwrap(), it.command, "item {seq} command");
+        let lat: f64 = f[8].parse().unwrap();
+        assert_eq!((lat * 1e7).round() as i32, it.lat_e7, "item {seq} latitude");
+        assert!(f[8].split('.').nth(1).is_some_and(|d| d.len() >= 8));
+    }
+    let back = wpl::parse(&text).unwrap();
+    assert_same_items(&back, &m.items, ".waypoints");
+    assert_eq!(wpl::to_string(&back), text, "write → read → write is identical");
+
+    let plan = plan_format::to_string(&m).unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&plan).unwrap();
+    let items = doc["mission"]["items"].as_array().unwrap();
+    assert_eq!(items.len(), ITEMS - 1, "home is not an item of a .plan");
+    assert_eq!(items[ITEMS - 2]["doJumpId"], ITEMS - 1);
+    let back = plan_format::parse(&plan).unwrap();
+    assert_eq!(back.vehicle, m.vehicle);
+    assert_same_items(&back.items, &m.items, ".plan");
+    assert_eq!(plan_format::to_string(&back).unwrap(), plan);
+
+    // pymavlink's own reader takes the whole file, item for item.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("long.waypoints");
+    wpl::write(&path, &m.items).unwrap();
+    let script = "import sys\nfrom pymavlink import mavwp\nw = mavwp.MAVWPLoader()\n\
+                  n = w.load(sys.argv[1])\nlast = w.wp(n - 2)\n\
+                  print(n, last.command, '%.8f' % last.x, '%.8f' % last.y)\n";
+    let out = Command::new(support::python())
+        .args(["-c", script])
+        .arg(&path)
+        .output()
+        .expect("cannot run Python with pymavlink");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let last = &m.items[ITEMS - 2];
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        format!(
+            "{ITEMS} {} {:.8} {:.8}",
+            last.command,
+            last.lat_deg(),
+            last.lon_deg()
+        )
+    );
+}
+
+/// The 5,000 items go to the mock without `--store`: with a store it rewrites its whole JSON
+/// file (and fsyncs it) after every item, O(n²) work that would take minutes at 5,000. The mock
+/// keeps the mission in memory either way, so the read-back over MAVLink checks what it holds;
+/// the test compares that read-back itself, independently of `link::verify`.
+#[test]
+fn a_5000_item_upload_to_the_mock_verifies() {
+    let m = fixtures::long_mission(ITEMS);
+    let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
+    let o = LinkOptions {
+        timeout: Duration::from_millis(300),
+        retries: 5,
+        connect_timeout: Duration::from_secs(3),
+        ..LinkOptions::default()
+    };
+    let report = link::blocking::upload_and_verify(&vehicle.url, &m, &o)
+        .unwrap_or_else(|e| panic!("5000-item upload: {e}"));
+    assert!(report.verified && report.confirmed, "{report:?}");
+    assert_eq!(report.items, ITEMS);
+    assert_eq!(report.stats.item_sends as usize, ITEMS, "a clean link sends each item once");
+
+    let got = link::blocking::download(&vehicle.url, &o).unwrap();
+    assert_eq!(got.items.len(), ITEMS);
+    for (k, (g, it)) in got.items.iter().zip(&m.items).enumerate().skip(1) {
+        assert_eq!(g.command, it.command, "item {k} command");
+        let positionless = matches!(it.command, cmd::NAV_RETURN_TO_LAUNCH | cmd::DO_CHANGE_SPEED);
+        if !positionless {
+            assert_eq!(
+                frame::canonical(g.frame),
+                frame::canonical(it.frame),
+                "item {k} frame"
+            );
+            assert_eq!((g.lat_e7, g.lon_e7), (it.lat_e7, it.lon_e7), "item {k} position");
+            assert!(
+                (g.alt_m - it.alt_m).abs() < 0.0101,
+                "item {k} altitude {} vs {}",
+                g.alt_m,
+                it.alt_m
+            );
+        }
+        for p in 0..4 {
+            let (a, b) = (g.params[p], it.params[p]);
+            let b = if b.is_nan() { 0.0 } else { b };
+            let a = if a.is_nan() { 0.0 } else { a };
+            assert_eq!(a, b, "item {k} param{}", p + 1);
+        }
+    }
+}
+
+// -- 1,000 hazards --------------------------------------------------------------------------
+
+#[test]
+fn a_thousand_hazards_plan_to_a_converged_best() {
+    let spec = fixtures::hazard_mission(1000, 6, 4);
+    assert_eq!(spec.hazards.len(), 1000);
+    let field = spec.field();
+    let plan = mavplan::plan::plan(&spec, &|_, _| {}).expect("1000 hazards plan");
+    let converged = plan.sweep.iter().filter(|r| r.converged).count();
+    eprintln!(
+        "1000 hazards, sweep 4: {converged}/4 V̄ converged, best V̄ {} ∫f dℓ {}",
+        plan.best.vbar,
+        plan.best.risk_integral()
+    );
+    assert!(converged >= 1);
+    let best = &plan.best;
+    assert!(best.terminal_miss < 1e-6, "miss {}", best.terminal_miss);
+
+    // Independent checks on the path itself: it joins A to B, is V̄ long, and its ∫ f dℓ
+    // (adaptive Simpson along the polyline) is the planner's V̄·J_aux.
+    let pts: Vec<[f64; 2]> = best.states.iter().map(|z| [z[0], z[1]]).collect();
+    let (a, b) = (pts[0], pts[pts.len() - 1]);
+    assert!((a[0] - spec.start[0]).hypot(a[1] - spec.start[1]) < 1e-12);
+    assert!((b[0] - spec.goal[0]).hypot(b[1] - spec.goal[1]) < 1e-6);
+    let length: f64 = pts
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    assert!((length - best.vbar).abs() < 1e-4 * best.vbar, "{length} vs {}", best.vbar);
+    let risk = field.path_integral(&pts);
+    assert!(
+        (risk - best.risk_integral()).abs() < 1e-4 * risk,
+        "∫f dℓ {risk} vs {}",
+        best.risk_integral()
+    );
+    // The straight line A→B is admissible (V̄ = |B − A| is the range's lower end), so the
+    // optimum can be no riskier than it.
+    let straight = field.segment_integral(spec.start, spec.goal);
+    assert!(
+        best.risk_integral() <= straight * (1.0 + 1e-9),
+        "best {} vs straight line {straight}",
+        best.risk_integral()
+    );
+}
+
+// -- four SRTM tiles ------------------------------------------------------------------------
+
+/// The map at the tiles' common corner, 48° N 9° E, in metres.
+fn corner_frame() -> MapFrame {
+    MapFrame {
+        local: mavplan::geo::LocalFrame::new(Geodetic {
+            lat_deg: 48.0,
+            lon_deg: 9.0,
+            alt_m: 500.0,
+        }),
+        unit_m: 1.0,
+    }
+}
+
+/// Rounding each sample to whole metres (±0.5 m) plus bilinear interpolation of waves this
+/// long on a 3″ lattice (≤ 0.05 m).
+const TOLERANCE_M: f64 = 0.6;
+
+#[test]
+fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("dem");
+    std::fs::create_dir(&dem).unwrap();
+    fixtures::write_tiles(&dem, 1201);
+    let frame = corner_frame();
+    let spec = TerrainSpec {
+        file: Some("dem/".into()),
+        ..TerrainSpec::default()
+    };
+    let t = terrain::load(&spec, &frame, 500.0, dir.path()).unwrap();
+    assert!(t.describe().contains("4 DEM tiles"), "{}", t.describe());
+    let at = |lat: f64, lon: f64| {
+        let p = frame.from_latlon(lat, lon);
+        t.height_m(p[0], p[1])
+            .unwrap_or_else(|e| panic!("({lat}, {lon}): {e}"))
+    };
+
+    // On the samples themselves the tile's integer comes back (no interpolation error).
+    let mut rng = fixtures::Rng::new(11);
+    for (lat0, lon0) in fixtures::TILES {
+        for _ in 0..200 {
+            let (r, c) = (
+                (rng.uniform(0.0, 1201.0) as usize).min(1200),
+                (rng.uniform(0.0, 1201.0) as usize).min(1200),
+            );
+            let lat = f64::from(lat0 + 1) - r as f64 / 1200.0;
+            let lon = f64::from(lon0) + c as f64 / 1200.0;
+            let want = fixtures::ground_m(lat, lon).round();
+            let got = at(lat, lon);
+            assert!(
+                (got - want).abs() < 1e-3,
+                "sample row {r} col {c} of N{lat0}E{lon0:03}: {got} vs {want}"
+            );
+        }
+        // Anywhere in the tile: the known function, within rounding.
+        for _ in 0..500 {
+            let lat = f64::from(lat0) + rng.uniform(0.0, 1.0);
+            let lon = f64::from(lon0) + rng.uniform(0.0, 1.0);
+            let (got, want) = (at(lat, lon), fixtures::ground_m(lat, lon));
+            assert!((got - want).abs() < TOLERANCE_M, "({lat}, {lon}): {got} vs {want}");
+        }
+    }
+
+    // The seams: on them, just either side, and the common corner.
+    for k in 0..=400 {
+        let s = k as f64 / 400.0;
+        for eps in [0.0, 1e-7, -1e-7, 1e-4, -1e-4] {
+            for (lat, lon) in [
+                (48.0 + eps, 8.0 + 2.0 * s),  // the east–west seam
+                (47.0 + 2.0 * s, 9.0 + eps), // the north–south seam
+            ] {
+                let (got, want) = (at(lat, lon), fixtures::ground_m(lat, lon));
+                assert!((got - want).abs() < TOLERANCE_M, "seam ({lat}, {lon}): {got} vs {want}");
+            }
+        }
+    }
+    let corner = at(48.0, 9.0);
+    assert!((corner - fixtures::ground_m(48.0, 9.0).round()).abs() < 1e-3);
+
+    // A route through all four tiles (SW → SE → NE → NW), every 250 m.
+    let corners: Vec<[f64; 2]> = [(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)]
+        .iter()
+        .map(|&(lat, lon)| frame.from_latlon(lat, lon))
+        .collect();
+    let route = fixtures::along(&corners, 250.0);
+    let mut visited = [false; 4];
+    for p in &route {
+        let (lat, lon) = frame.to_latlon(*p);
+        let got = t.height_m(p[0], p[1]).unwrap();
+        let want = fixtures::ground_m(lat, lon);
+        assert!((got - want).abs() < TOLERANCE_M, "route ({lat}, {lon}): {got} vs {want}");
+        visited[usize::from(lat >= 48.0) * 2 + usize::from(lon >= 9.0)] = true;
+    }
+    assert_eq!(visited, [true; 4], "the route crosses all four tiles");
+
+    // Just outside the four tiles: refused, naming what is covered.
+    let p = frame.from_latlon(46.99, 8.5);
+    match t.height_m(p[0], p[1]) {
+        Err(TerrainError::NotCovered { what, .. }) => {
+            assert!(what.contains("N47E008"), "{what}")
+        }
+        other => panic!("expected NotCovered, got {other:?}"),
+    }
+}
+
+#[test]
+#[ignore]
+fn explore() {
+    let n: usize = std::env::var("N").unwrap().parse().unwrap();
+    let sweep: usize = std::env::var("SWEEP").unwrap().parse().unwrap();
+    let copies: usize = std::env::var("COPIES").unwrap().parse().unwrap();
+    let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
+    let spec = fixtures::split_hazard_mission(n, copies, seed, sweep);
+    let t = std::time::Instant::now();
+    let plan = mavplan::plan::plan(&spec, &|_, _| {}).unwrap();
+    eprintln!("N {n} sweep {sweep}: {:?}", t.elapsed());
+    for r in &plan.sweep {
+        eprintln!("  {:.3} {:.5} {} {:e} {}", r.vbar, r.vbar_j_aux, r.converged, r.terminal_miss, r.iterations);
+    }
+    eprintln!("best {} {}", plan.best.vbar, plan.best.risk_integral());
+}
