@@ -13,8 +13,11 @@
 //!   MISSION_COUNT to MISSION_ACK.
 //! - **Terrain across four SRTM tiles**: four 1″ tiles (3601², 26 MB each) loaded as a folder,
 //!   profiled along a route inside one tile and along one that tours all four.
-//! - **Memory**: the peak resident set (VmHWM, reset through `/proc/self/clear_refs` before each
-//!   case) above the resident set before it, for the planner, the tiles, and a 5,000-item
+//! - **Memory**: each case runs once more in a child process of its own (this binary, started
+//!   with `MAVPLAN_SCALE_MEMORY=<case>`), so that no heap left over from another case hides or
+//!   inflates it: the peak resident set (VmHWM, reset through `/proc/self/clear_refs` once the
+//!   inputs are built) above the resident set before the run, and what is still resident while
+//!   the result lives. For the planner at 10, 100 and 1,000 hazards, the tiles, and a 5,000-item
 //!   mission written as `.waypoints` and `.plan` and read back.
 //!
 //! Each case prints its median and per-unit cost at the end of its group.
@@ -32,7 +35,7 @@ use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
+use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use mavplan::formats::{plan as plan_format, wpl};
 use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::link::{LinkOptions, Session};
@@ -57,13 +60,18 @@ fn status_kb(key: &str) -> u64 {
         .unwrap_or_else(|| panic!("no {key} in /proc/self/status"))
 }
 
+/// The environment variable that makes this binary measure one case's memory and exit.
+const MEMORY_CASE: &str = "MAVPLAN_SCALE_MEMORY";
+/// The folder of the four 1″ tiles, for a terrain case.
+const MEMORY_DEM: &str = "MAVPLAN_SCALE_DEM";
+
 /// What one run of a case cost in memory, kB.
 struct Memory {
-    /// VmRSS before.
+    /// VmRSS before the run (inputs built).
     before: u64,
-    /// VmHWM after: the peak during the run (when the peak could be reset first).
+    /// VmHWM after: the peak during the run (of the whole child when it could not be reset).
     peak: u64,
-    /// VmRSS after (while the result is still alive).
+    /// VmRSS after, the result still alive.
     after: u64,
     /// Whether the peak was reset to the current RSS before the run (Linux ≥ 4.0).
     reset: bool,
@@ -72,41 +80,93 @@ struct Memory {
 impl Memory {
     fn show(&self) -> String {
         let mb = |kb: u64| kb as f64 / 1024.0;
-        if self.reset {
-            format!(
-                "peak +{:.1} MB, held +{:.1} MB (RSS {:.1} → peak {:.1} → {:.1} MB)",
-                mb(self.peak.saturating_sub(self.before)),
-                mb(self.after.saturating_sub(self.before)),
-                mb(self.before),
-                mb(self.peak),
-                mb(self.after)
-            )
-        } else {
-            format!(
-                "process peak {:.1} MB (could not reset VmHWM), RSS {:.1} → {:.1} MB",
-                mb(self.peak),
-                mb(self.before),
-                mb(self.after)
-            )
-        }
+        format!(
+            "peak +{:.1} MB, held +{:.1} MB (RSS {:.1} → peak {:.1} → {:.1} MB{})",
+            mb(self.peak.saturating_sub(self.before)),
+            mb(self.after.saturating_sub(self.before)),
+            mb(self.before),
+            mb(self.peak),
+            mb(self.after),
+            if self.reset {
+                ""
+            } else {
+                "; VmHWM not reset: the peak includes building the inputs"
+            }
+        )
     }
 }
 
-/// Run `f` once and measure its peak memory; the result is dropped after `after` is read.
-fn measure<T>(f: impl FnOnce() -> T) -> (T, Memory, Duration) {
+/// In the child: run `f` once (its inputs already built) and print its memory for the parent.
+fn report_memory<T>(f: impl FnOnce() -> T) {
     // "5" resets VmHWM to the current RSS (proc(5), clear_refs).
     let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
     let before = status_kb("VmRSS");
-    let t = Instant::now();
-    let out = f();
-    let took = t.elapsed();
-    let mem = Memory {
-        before,
-        peak: status_kb("VmHWM"),
-        after: status_kb("VmRSS"),
-        reset,
-    };
-    (out, mem, took)
+    let out = black_box(f());
+    let (peak, after) = (status_kb("VmHWM"), status_kb("VmRSS"));
+    drop(out);
+    println!("MEMORY {before} {peak} {after} {}", u8::from(reset));
+}
+
+/// In the parent: run `case` in a child process and read back its [`report_memory`] line.
+fn child_memory(case: &str, dem: Option<&std::path::Path>) -> Memory {
+    let mut cmd = std::process::Command::new(std::env::current_exe().expect("this bench"));
+    cmd.env(MEMORY_CASE, case);
+    if let Some(d) = dem {
+        cmd.env(MEMORY_DEM, d);
+    }
+    let out = cmd.output().expect("cannot start the memory child");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("MEMORY "))
+        .unwrap_or_else(|| {
+            panic!(
+                "memory case {case} printed no MEMORY line: {}",
+                String::from_utf8_lossy(&out.stderr)
+            )
+        });
+    let v: Vec<u64> = line
+        .split_whitespace()
+        .map(|x| x.parse().expect("MEMORY numbers"))
+        .collect();
+    Memory {
+        before: v[0],
+        peak: v[1],
+        after: v[2],
+        reset: v[3] == 1,
+    }
+}
+
+/// The child's side: build the inputs of `case`, then [`report_memory`] its run.
+fn memory_case(case: &str) {
+    let parts: Vec<&str> = case.split(':').collect();
+    match parts.as_slice() {
+        ["plan", kind, n] => {
+            let n: usize = n.parse().expect("a hazard count");
+            let spec = match *kind {
+                "random" => fixtures::hazard_mission(n, SEED, SWEEP),
+                _ => fixtures::split_hazard_mission(10, n / 10, SEED, SWEEP),
+            };
+            report_memory(|| plan_once(&spec));
+        }
+        ["terrain", route, step] => {
+            let dem = std::env::var_os(MEMORY_DEM).expect("the tiles' folder");
+            let dem = std::path::PathBuf::from(dem);
+            let pts = route_points(route, step.parse().expect("a step in metres"));
+            let frame = corner_frame();
+            let spec = TerrainSpec {
+                file: Some(dem.clone()),
+                ..TerrainSpec::default()
+            };
+            report_memory(|| {
+                let t = terrain::load(&spec, &frame, 500.0, &dem).expect("the four tiles");
+                let sum = profile(&*t, &pts);
+                (t, sum)
+            });
+        }
+        ["mission"] => report_memory(mission_round_trip),
+        _ => panic!("unknown memory case {case}"),
+    }
 }
 
 fn median(v: &[Duration]) -> Duration {
@@ -174,13 +234,35 @@ fn plan_once(spec: &MissionSpec) -> mavplan::plan::Plan2d {
     mavplan::plan::plan(spec, &|_, _| {}).expect("the hazard set plans")
 }
 
+/// How the sweep went: converged count, the best V̄ and its ∫ f dℓ and miss, every failure.
+fn sweep_summary(plan: &mavplan::plan::Plan2d) -> String {
+    let converged = plan.sweep.iter().filter(|r| r.converged).count();
+    let failures: Vec<String> = plan
+        .sweep
+        .iter()
+        .filter_map(|r| r.error.as_ref().map(|e| format!("V̄ {:.3}: {e}", r.vbar)))
+        .collect();
+    format!(
+        "{converged}/{} V̄ converged, best V̄ {:.3}, ∫f dℓ {:.5}, miss {:.1e}{}",
+        plan.sweep.len(),
+        plan.best.vbar,
+        plan.best.risk_integral(),
+        plan.best.terminal_miss,
+        if failures.is_empty() {
+            String::new()
+        } else {
+            format!("; failed: {}", failures.join("; "))
+        }
+    )
+}
+
 fn bench_planner(c: &mut Criterion) {
     let cases: Vec<(&str, usize, MissionSpec)> = [10, 100, 1000]
         .into_iter()
         .map(|n| ("random", n, fixtures::hazard_mission(n, SEED, SWEEP)))
         .chain([1, 10, 100].into_iter().map(|copies| {
             (
-                "same 10-hazard field",
+                "split",
                 10 * copies,
                 fixtures::split_hazard_mission(10, copies, SEED, SWEEP),
             )
@@ -188,28 +270,11 @@ fn bench_planner(c: &mut Criterion) {
         .collect();
     let mut report = Vec::new();
     for (kind, n, spec) in &cases {
-        let (plan, mem, once) = measure(|| plan_once(spec));
-        let converged = plan.sweep.iter().filter(|r| r.converged).count();
-        let failures: Vec<String> = plan
-            .sweep
-            .iter()
-            .filter_map(|r| r.error.as_ref().map(|e| format!("V̄ {:.3}: {e}", r.vbar)))
-            .collect();
-        let summary = format!(
-            "{converged}/{} V̄ converged, best V̄ {:.3}, ∫f dℓ {:.5}, miss {:.1e}{}",
-            plan.sweep.len(),
-            plan.best.vbar,
-            plan.best.risk_integral(),
-            plan.best.terminal_miss,
-            if failures.is_empty() {
-                String::new()
-            } else {
-                format!("; failed: {}", failures.join("; "))
-            }
-        );
-        drop(plan);
+        let t = Instant::now();
+        let summary = sweep_summary(&plan_once(spec));
+        let once = t.elapsed();
         let mut g = slow_group(c, &format!("scale/plan/{kind}"));
-        g.measurement_time(once.mul_f64(10.0));
+        g.measurement_time(once.mul_f64(13.0));
         let samples = Samples::new();
         g.bench_with_input(BenchmarkId::from_parameter(n), spec, |b, spec| {
             b.iter_custom(|iters| {
@@ -221,12 +286,18 @@ fn bench_planner(c: &mut Criterion) {
             })
         });
         g.finish();
+        let mem = child_memory(&format!("plan:{kind}:{n}"), None);
         report.push((kind, *n, samples.median(), mem, summary));
     }
-    println!("\nplanner, {SWEEP} V̄, A = (−3, −4), B = (3, 3), seed {SEED}:");
+    println!(
+        "\nplanner, {SWEEP} V̄ over [{}, {}], A = (−3, −4), B = (3, 3), seed {SEED} \
+         (split: the random 10-hazard field written as N sources):",
+        fixtures::PATH_LENGTH[0],
+        fixtures::PATH_LENGTH[1]
+    );
     for (kind, n, med, mem, summary) in &report {
         println!(
-            "  {kind:>20} {n:>5} hazards: median {:9.1} ms, {:7.3} ms per hazard; {}; {summary}",
+            "  {kind:>6} {n:>5} hazards: median {:9.1} ms, {:7.3} ms per hazard; {}; {summary}",
             ms(*med),
             ms(*med) / *n as f64,
             mem.show()
@@ -263,7 +334,7 @@ fn bench_upload(c: &mut Criterion) {
         let first = runtime
             .block_on(session.upload(&mission))
             .expect("clean upload");
-        g.measurement_time(first.elapsed.mul_f64(12.0).max(Duration::from_secs(2)));
+        g.measurement_time(first.elapsed.mul_f64(13.0).max(Duration::from_secs(2)));
         let samples = Samples::new();
         g.bench_with_input(BenchmarkId::from_parameter(n), &mission, |b, mission| {
             b.iter_custom(|iters| {
@@ -303,6 +374,25 @@ fn corner_frame() -> MapFrame {
     }
 }
 
+/// The profile points of `route` ("1" or "4" tiles) every `step_m` metres, in map metres.
+///
+/// One tile: an 80 km diagonal inside N47E008. Four tiles: a straight line meets at most three
+/// of the four tiles around a corner (the diagonal 47.5N 8.5E → 48.5N 9.5E runs through the
+/// corner itself), so the route tours them: N47E008 → N47E009 → N48E009 → N48E008 (260 km).
+fn route_points(route: &str, step_m: f64) -> Vec<[f64; 2]> {
+    let frame = corner_frame();
+    let corners: &[(f64, f64)] = match route {
+        "1" => &[(47.2, 8.2), (47.8, 8.8)],
+        "4" => &[(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)],
+        _ => panic!("unknown route {route}"),
+    };
+    let map: Vec<[f64; 2]> = corners
+        .iter()
+        .map(|&(lat, lon)| frame.from_latlon(lat, lon))
+        .collect();
+    fixtures::along(&map, step_m)
+}
+
 fn profile(t: &dyn Terrain, pts: &[[f64; 2]]) -> f64 {
     pts.iter()
         .map(|p| t.height_m(p[0], p[1]).expect("the tiles cover the route"))
@@ -320,121 +410,111 @@ fn bench_terrain(c: &mut Criterion) {
         ..TerrainSpec::default()
     };
     let load = || terrain::load(&spec, &frame, 500.0, dir.path()).expect("the four tiles");
-    let map = |corners: &[(f64, f64)]| -> Vec<[f64; 2]> {
-        corners
-            .iter()
-            .map(|&(lat, lon)| frame.from_latlon(lat, lon))
-            .collect()
-    };
-    // One tile: a 80 km diagonal inside N47E008. Four tiles: a straight line meets at most
-    // three of four tiles around a corner (the diagonal 47.5N 8.5E → 48.5N 9.5E runs through the
-    // corner itself), so the route tours them: N47E008 → N47E009 → N48E009 → N48E008 (260 km).
-    let one = map(&[(47.2, 8.2), (47.8, 8.8)]);
-    let four = map(&[(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)]);
-    let routes = [
-        ("1 tile", "every 30 m", fixtures::along(&one, 30.0)),
-        ("1 tile", "every 5 m", fixtures::along(&one, 5.0)),
-        ("4 tiles", "every 30 m", fixtures::along(&four, 30.0)),
-        ("4 tiles", "every 5 m", fixtures::along(&four, 5.0)),
-    ];
+    let cases = [("1", 30.0), ("1", 5.0), ("4", 30.0), ("4", 5.0)];
     let mut report = Vec::new();
     let mut g = slow_group(c, "scale/terrain");
-    for (tiles, step, pts) in &routes {
-        let ((t, sum), mem, once) = measure(|| {
-            let t = load();
-            let s = profile(&*t, pts);
-            (t, s)
-        });
-        black_box(sum);
-        drop(t);
-        g.measurement_time(once.mul_f64(12.0).max(Duration::from_secs(2)));
+    for (route, step) in cases {
+        let pts = route_points(route, step);
+        let t0 = Instant::now();
+        black_box(profile(&*load(), &pts));
+        let once = t0.elapsed();
+        g.measurement_time(once.mul_f64(13.0).max(Duration::from_secs(2)));
         let samples = Samples::new();
-        let id = format!("load {tiles} + profile {step} ({} queries)", pts.len());
+        let id = format!(
+            "load + profile, {route} tile(s), every {step} m ({} queries)",
+            pts.len()
+        );
         g.bench_function(&id, |b| {
             b.iter_custom(|iters| {
                 samples.record(iters, || {
                     let t0 = Instant::now();
                     let t = load();
-                    black_box(profile(&*t, pts));
+                    black_box(profile(&*t, &pts));
                     t0.elapsed()
                 })
             })
         });
-        report.push((tiles, step, pts.len(), samples.median(), mem));
+        let mem = child_memory(&format!("terrain:{route}:{step}"), Some(&dem));
+        report.push((route, step, pts.len(), samples.median(), mem));
     }
     // The profile alone, on tiles already read.
+    let pts = route_points("4", 5.0);
     let t = load();
-    profile(&*t, &routes[3].2);
+    profile(&*t, &pts);
     let samples = Samples::new();
-    g.bench_function("profile 4 tiles every 5 m, tiles loaded", |b| {
+    g.bench_function("profile alone, 4 tiles read, every 5 m", |b| {
         b.iter_custom(|iters| {
             samples.record(iters, || {
                 let t0 = Instant::now();
-                black_box(profile(&*t, &routes[3].2));
+                black_box(profile(&*t, &pts));
                 t0.elapsed()
             })
         })
     });
     g.finish();
-    println!("\nterrain: four 1″ SRTM tiles (3601², 26 MB each) as a folder, load + profile:");
-    for (tiles, step, n, med, mem) in &report {
+    println!("\nterrain: four 1″ SRTM tiles (3601², 25.9 MB each) as a folder, load + profile:");
+    for (route, step, n, med, mem) in &report {
         println!(
-            "  {tiles:>7} touched, {step:>10}: {n:>6} queries, median {:7.1} ms \
-             ({:5.2} µs per query incl. load); {}",
+            "  {route} tile(s) touched, every {step:>2} m: {n:>6} queries, median {:7.1} ms \
+             ({:5.2} µs per query with the load); {}",
             ms(*med),
             med.as_secs_f64() * 1e6 / *n as f64,
             mem.show()
         );
     }
-    let n = routes[3].2.len();
     let med = samples.median();
     println!(
-        "  profile alone, 4 tiles loaded: {n} queries, median {:.1} ms ({:.3} µs per query)",
+        "  profile alone, 4 tiles read, every  5 m: {:>6} queries, median {:7.1} ms ({:.3} µs \
+         per query)",
+        pts.len(),
         ms(med),
-        med.as_secs_f64() * 1e6 / n as f64
+        med.as_secs_f64() * 1e6 / pts.len() as f64
     );
 }
 
 // -- the 5,000-item mission in files --------------------------------------------------------
 
+const MISSION_ITEMS: usize = 5000;
+
+/// A 5,000-item mission built, written as `.waypoints` and `.plan`, and both read back.
+fn mission_round_trip() -> (
+    mavplan::mission::Mission,
+    String,
+    String,
+    Vec<mavplan::mission::MissionItem>,
+    mavplan::mission::Mission,
+) {
+    let m = fixtures::long_mission(MISSION_ITEMS);
+    let wp = wpl::to_string(&m.items);
+    let plan = plan_format::to_string(&m).expect("the mission writes as .plan");
+    let a = wpl::parse(&wp).expect("reads back");
+    let b = plan_format::parse(&plan).expect("reads back");
+    assert_eq!((a.len(), b.items.len()), (MISSION_ITEMS, MISSION_ITEMS));
+    (m, wp, plan, a, b)
+}
+
 fn bench_mission_files(c: &mut Criterion) {
-    const ITEMS: usize = 5000;
-    let round_trip = || {
-        let m = fixtures::long_mission(ITEMS);
-        let wp = wpl::to_string(&m.items);
-        let plan = plan_format::to_string(&m).expect("the mission writes as .plan");
-        let a = wpl::parse(&wp).expect("reads back");
-        let b = plan_format::parse(&plan).expect("reads back");
-        (m, wp, plan, a, b)
-    };
-    let ((m, wp, plan, a, b), mem, _) = measure(round_trip);
-    assert_eq!((a.len(), b.items.len()), (ITEMS, ITEMS));
-    let sizes = (wp.len(), plan.len());
-    drop((a, b));
+    let (m, wp, plan, _, _) = mission_round_trip();
     let mut g = c.benchmark_group("scale/mission-5000");
     g.sample_size(10);
-    g.bench_function("build", |bch| {
-        bch.iter(|| fixtures::long_mission(ITEMS))
+    g.bench_function("build", |b| {
+        b.iter(|| fixtures::long_mission(MISSION_ITEMS))
     });
-    g.bench_function("write .waypoints", |bch| {
-        bch.iter(|| wpl::to_string(&m.items))
+    g.bench_function("write .waypoints", |b| b.iter(|| wpl::to_string(&m.items)));
+    g.bench_function("write .plan", |b| {
+        b.iter(|| plan_format::to_string(&m).unwrap())
     });
-    g.bench_function("write .plan", |bch| {
-        bch.iter(|| plan_format::to_string(&m).unwrap())
-    });
-    g.bench_function("read .waypoints", |bch| {
-        bch.iter(|| wpl::parse(&wp).unwrap())
-    });
-    g.bench_function("read .plan", |bch| {
-        bch.iter(|| plan_format::parse(&plan).unwrap())
+    g.bench_function("read .waypoints", |b| b.iter(|| wpl::parse(&wp).unwrap()));
+    g.bench_function("read .plan", |b| {
+        b.iter(|| plan_format::parse(&plan).unwrap())
     });
     g.finish();
     println!(
         "\n5000-item mission: .waypoints {:.2} MB, .plan {:.2} MB; build + write both + read \
          both back: {}",
-        sizes.0 as f64 / 1e6,
-        sizes.1 as f64 / 1e6,
-        mem.show()
+        wp.len() as f64 / 1e6,
+        plan.len() as f64 / 1e6,
+        child_memory("mission", None).show()
     );
 }
 
@@ -445,4 +525,13 @@ criterion_group!(
     bench_upload,
     bench_planner
 );
-criterion_main!(benches);
+
+fn main() {
+    // A child started by `child_memory` measures its one case and leaves criterion alone.
+    if let Ok(case) = std::env::var(MEMORY_CASE) {
+        memory_case(&case);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

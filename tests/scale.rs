@@ -56,14 +56,22 @@ fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
         let f: Vec<&str> = line.split('\t').collect();
         assert_eq!(f.len(), 12, "line {}", seq + 2);
         assert_eq!(f[0].parse::<usize>().unwrap(), seq);
-        assert_eq!(f[3].parse::<u16>().unwrap(), it.command, "item {seq} command");
+        assert_eq!(
+            f[3].parse::<u16>().unwrap(),
+            it.command,
+            "item {seq} command"
+        );
         let lat: f64 = f[8].parse().unwrap();
         assert_eq!((lat * 1e7).round() as i32, it.lat_e7, "item {seq} latitude");
         assert!(f[8].split('.').nth(1).is_some_and(|d| d.len() >= 8));
     }
     let back = wpl::parse(&text).unwrap();
     assert_same_items(&back, &m.items, ".waypoints");
-    assert_eq!(wpl::to_string(&back), text, "write → read → write is identical");
+    assert_eq!(
+        wpl::to_string(&back),
+        text,
+        "write → read → write is identical"
+    );
 
     let plan = plan_format::to_string(&m).unwrap();
     let doc: serde_json::Value = serde_json::from_str(&plan).unwrap();
@@ -122,7 +130,10 @@ fn a_5000_item_upload_to_the_mock_verifies() {
         .unwrap_or_else(|e| panic!("5000-item upload: {e}"));
     assert!(report.verified && report.confirmed, "{report:?}");
     assert_eq!(report.items, ITEMS);
-    assert_eq!(report.stats.item_sends as usize, ITEMS, "a clean link sends each item once");
+    assert_eq!(
+        report.stats.item_sends as usize, ITEMS,
+        "a clean link sends each item once"
+    );
 
     let got = link::blocking::download(&vehicle.url, &o).unwrap();
     assert_eq!(got.items.len(), ITEMS);
@@ -135,7 +146,11 @@ fn a_5000_item_upload_to_the_mock_verifies() {
                 frame::canonical(it.frame),
                 "item {k} frame"
             );
-            assert_eq!((g.lat_e7, g.lon_e7), (it.lat_e7, it.lon_e7), "item {k} position");
+            assert_eq!(
+                (g.lat_e7, g.lon_e7),
+                (it.lat_e7, it.lon_e7),
+                "item {k} position"
+            );
             assert!(
                 (g.alt_m - it.alt_m).abs() < 0.0101,
                 "item {k} altitude {} vs {}",
@@ -167,6 +182,14 @@ fn a_thousand_hazards_plan_to_a_converged_best() {
         plan.best.risk_integral()
     );
     assert!(converged >= 1);
+    for r in plan.sweep.iter().filter(|r| r.converged) {
+        assert!(
+            r.terminal_miss < 1e-6,
+            "V̄ {}: miss {}",
+            r.vbar,
+            r.terminal_miss
+        );
+    }
     let best = &plan.best;
     assert!(best.terminal_miss < 1e-6, "miss {}", best.terminal_miss);
 
@@ -180,7 +203,11 @@ fn a_thousand_hazards_plan_to_a_converged_best() {
         .windows(2)
         .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
         .sum();
-    assert!((length - best.vbar).abs() < 1e-4 * best.vbar, "{length} vs {}", best.vbar);
+    assert!(
+        (length - best.vbar).abs() < 1e-4 * best.vbar,
+        "{length} vs {}",
+        best.vbar
+    );
     let risk = field.path_integral(&pts);
     assert!(
         (risk - best.risk_integral()).abs() < 1e-4 * risk,
@@ -256,7 +283,10 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
             let lat = f64::from(lat0) + rng.uniform(0.0, 1.0);
             let lon = f64::from(lon0) + rng.uniform(0.0, 1.0);
             let (got, want) = (at(lat, lon), fixtures::ground_m(lat, lon));
-            assert!((got - want).abs() < TOLERANCE_M, "({lat}, {lon}): {got} vs {want}");
+            assert!(
+                (got - want).abs() < TOLERANCE_M,
+                "({lat}, {lon}): {got} vs {want}"
+            );
         }
     }
 
@@ -265,11 +295,14 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
         let s = k as f64 / 400.0;
         for eps in [0.0, 1e-7, -1e-7, 1e-4, -1e-4] {
             for (lat, lon) in [
-                (48.0 + eps, 8.0 + 2.0 * s),  // the east–west seam
+                (48.0 + eps, 8.0 + 2.0 * s), // the east–west seam
                 (47.0 + 2.0 * s, 9.0 + eps), // the north–south seam
             ] {
                 let (got, want) = (at(lat, lon), fixtures::ground_m(lat, lon));
-                assert!((got - want).abs() < TOLERANCE_M, "seam ({lat}, {lon}): {got} vs {want}");
+                assert!(
+                    (got - want).abs() < TOLERANCE_M,
+                    "seam ({lat}, {lon}): {got} vs {want}"
+                );
             }
         }
     }
@@ -287,7 +320,10 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
         let (lat, lon) = frame.to_latlon(*p);
         let got = t.height_m(p[0], p[1]).unwrap();
         let want = fixtures::ground_m(lat, lon);
-        assert!((got - want).abs() < TOLERANCE_M, "route ({lat}, {lon}): {got} vs {want}");
+        assert!(
+            (got - want).abs() < TOLERANCE_M,
+            "route ({lat}, {lon}): {got} vs {want}"
+        );
         visited[usize::from(lat >= 48.0) * 2 + usize::from(lon >= 9.0)] = true;
     }
     assert_eq!(visited, [true; 4], "the route crosses all four tiles");
@@ -300,21 +336,4 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
         }
         other => panic!("expected NotCovered, got {other:?}"),
     }
-}
-
-#[test]
-#[ignore]
-fn explore() {
-    let n: usize = std::env::var("N").unwrap().parse().unwrap();
-    let sweep: usize = std::env::var("SWEEP").unwrap().parse().unwrap();
-    let copies: usize = std::env::var("COPIES").unwrap().parse().unwrap();
-    let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
-    let spec = fixtures::split_hazard_mission(n, copies, seed, sweep);
-    let t = std::time::Instant::now();
-    let plan = mavplan::plan::plan(&spec, &|_, _| {}).unwrap();
-    eprintln!("N {n} sweep {sweep}: {:?}", t.elapsed());
-    for r in &plan.sweep {
-        eprintln!("  {:.3} {:.5} {} {:e} {}", r.vbar, r.vbar_j_aux, r.converged, r.terminal_miss, r.iterations);
-    }
-    eprintln!("best {} {}", plan.best.vbar, plan.best.risk_integral());
 }
