@@ -117,6 +117,11 @@ fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
     out
 }
 
+/// Iterations over which a multiple-shooting solve must cut its residual tenfold.
+const STALL_WINDOW: usize = 5;
+/// Damping increases tried per Levenberg–Marquardt step (μ grows 4× each: 4⁸ ≈ 6.6e4).
+const LM_TRIALS: usize = 8;
+
 /// Newton on the multiple-shooting system, damped by a line search, with Levenberg–Marquardt
 /// steps where the Newton direction leads nowhere (a seed far from the extremal, a costate
 /// about to flip); returns the converged nodes and the iterations spent.
@@ -139,9 +144,15 @@ pub fn multiple_shooting(
         Ok((tr, Some(tj), _)) if tr.norm().is_finite() => Some((tr, tj)),
         _ => None,
     };
+    // A solve that has not cut its residual tenfold in five iterations has found a valley of
+    // the residual, not a root: give up rather than pay for the remaining iterations.
+    let mut history = vec![norm];
     for it in 0..max_iter {
         if norm < tol {
             return Ok((nodes, it));
+        }
+        if it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW] {
+            return Err(PmpError::Stalled(norm));
         }
         let mut accepted = None;
         if let Some(delta) = jm.clone().lu().solve(&r) {
@@ -161,7 +172,7 @@ pub fn multiple_shooting(
             // Levenberg–Marquardt: (JᵀJ + μ diag JᵀJ) δ = Jᵀ r, μ raised until the step helps.
             let jtj = jm.transpose() * &jm;
             let jtr = jm.transpose() * &r;
-            for _ in 0..16 {
+            for _ in 0..LM_TRIALS {
                 let mut a = jtj.clone();
                 for i in 0..a.nrows() {
                     a[(i, i)] += mu * jtj[(i, i)].max(1e-12);
@@ -186,6 +197,7 @@ pub fn multiple_shooting(
         r = nr;
         jm = nj;
         norm = r.norm();
+        history.push(norm);
     }
     if norm < tol {
         Ok((nodes, max_iter))
