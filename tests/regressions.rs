@@ -89,6 +89,36 @@ fn tin_inputs_replay() {
 }
 
 #[test]
+fn link_inputs_replay() {
+    replay("link");
+}
+
+/// The link seeds drive the machines where they are meant to go, so the fuzzer starts from
+/// real transfers and not only from refusals.
+#[test]
+fn link_seeds_end_as_the_protocol_says() {
+    let seed = |name: &str| std::fs::read(repo().join("fuzz/seeds/link").join(name)).unwrap();
+    for ok in [
+        "upload-clean",
+        "upload-legacy-dup-invalid",
+        "download-clean",
+        "clear",
+    ] {
+        assert_eq!(checks::link::run(&seed(ok)), Ok(()), "{ok}");
+    }
+    for (bad, says) in [
+        ("upload-silent", "timed out"),
+        ("upload-early-accept", "ACCEPTED after asking for only"),
+        ("download-hostile-count", "65535"),
+        ("download-bad-seq", "item"),
+        ("clear-silent", "timed out"),
+    ] {
+        let e = checks::link::run(&seed(bad)).unwrap_err();
+        assert!(e.contains(says), "{bad}: {e}");
+    }
+}
+
+#[test]
 fn every_target_has_a_fuzzer_and_seeds() {
     let cargo = std::fs::read_to_string(repo().join("fuzz/Cargo.toml")).unwrap();
     for (name, _) in checks::TARGETS {

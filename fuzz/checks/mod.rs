@@ -8,6 +8,7 @@
 //! runs the same checks as the fuzzers, only on fewer inputs.
 
 pub mod grid;
+pub mod link;
 pub mod plan;
 pub mod spec;
 pub mod tin;
@@ -18,7 +19,7 @@ pub type Check = fn(&[u8]);
 
 /// The targets by name (the fuzz target's name and its folders under `fuzz/seeds/` and
 /// `tests/data/fuzz/`), each with its check.
-pub const TARGETS: [(&str, Check); 7] = [
+pub const TARGETS: [(&str, Check); 8] = [
     ("spec", spec::check),
     ("wpl", wpl::check),
     ("plan", plan::check),
@@ -26,6 +27,7 @@ pub const TARGETS: [(&str, Check); 7] = [
     ("asc", grid::check_asc),
     ("geotiff", grid::check_geotiff),
     ("tin", tin::check),
+    ("link", link::check),
 ];
 
 /// A small deterministic generator (SplitMix64) seeded from the input, so that the query points

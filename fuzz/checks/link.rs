@@ -1,0 +1,327 @@
+//! The link's handling of incoming MAVLink messages: the upload, download and clear state
+//! machines fed a hostile vehicle's messages and clock ticks, decoded from the fuzz input.
+//!
+//! Properties: nothing panics; a machine that reports done says nothing more; an upload that
+//! succeeds was asked for every item; a downloaded mission has exactly the announced count,
+//! at most `max_items`, with finite positions; and when the vehicle falls silent every machine
+//! ends within retries + 1 of its own deadlines (no hang beyond the configured timeouts).
+
+// The vehicle side speaks the deprecated MISSION_REQUEST and MISSION_ITEM too (ArduPilot does).
+#![allow(deprecated)]
+
+use std::time::{Duration, Instant};
+
+use mavlink::dialects::common::*;
+use mavplan::link::clear::Clear;
+use mavplan::link::download::Download;
+use mavplan::link::machine::{Action, Timing, Transfer};
+use mavplan::link::upload::Upload;
+use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
+use num_traits::FromPrimitive;
+
+/// Reads the fuzz input as little-endian fields; past the end it reads zeros.
+struct Bytes<'a>(&'a [u8]);
+
+impl Bytes<'_> {
+    fn u8(&mut self) -> u8 {
+        let (b, rest) = self.0.split_first().map_or((0, &[][..]), |(b, r)| (*b, r));
+        self.0 = rest;
+        b
+    }
+    fn u16(&mut self) -> u16 {
+        u16::from_le_bytes([self.u8(), self.u8()])
+    }
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
+    }
+    fn f32(&mut self) -> f32 {
+        f32::from_bits(self.u32())
+    }
+    fn empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+const US: (u8, u8) = (255, 190);
+const VEHICLE: (u8, u8) = (1, 1);
+const MAX_ITEMS: usize = 64;
+
+fn timing() -> Timing {
+    Timing {
+        timeout: Duration::from_millis(100),
+        retries: 3,
+    }
+}
+
+fn mission(n: usize) -> Mission {
+    let wp = |k: usize| MissionItem {
+        command: cmd::NAV_WAYPOINT,
+        frame: frame::GLOBAL_RELATIVE_ALT,
+        current: k == 0,
+        autocontinue: true,
+        params: [0.0, 0.0, 0.0, 0.0],
+        lat_e7: 473_977_420 + k as i32 * 100,
+        lon_e7: 85_455_940 - k as i32 * 100,
+        alt_m: 30.0 + k as f32,
+    };
+    Mission {
+        vehicle: Vehicle::Copter,
+        items: (0..n).map(wp).collect(),
+    }
+}
+
+fn mission_type(b: u8) -> MavMissionType {
+    // Mostly the mission, sometimes fence, rally or garbage (which decodes as the mission).
+    MavMissionType::from_u8(if b < 200 { 0 } else { b % 4 })
+        .unwrap_or(MavMissionType::MAV_MISSION_TYPE_MISSION)
+}
+
+/// One event from the vehicle's side: a message, an undecodable frame, or time passing.
+enum Event {
+    Message(MavMessage),
+    Undecodable(u32),
+    Wait(u64),
+}
+
+fn event(b: &mut Bytes) -> Event {
+    let (ts, tc) = US;
+    match b.u8() % 10 {
+        0 => Event::Wait(u64::from(b.u16() % 2000)),
+        1 | 2 => Event::Message(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+            seq: b.u16() % 80,
+            target_system: ts,
+            target_component: tc,
+            mission_type: mission_type(b.u8()),
+        })),
+        3 => Event::Message(MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
+            seq: b.u16() % 80,
+            target_system: ts,
+            target_component: tc,
+            mission_type: mission_type(b.u8()),
+        })),
+        4 => Event::Message(MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+            target_system: ts,
+            target_component: tc,
+            mavtype: MavMissionResult::from_u8(b.u8() % 16)
+                .unwrap_or(MavMissionResult::MAV_MISSION_ACCEPTED),
+            mission_type: mission_type(b.u8()),
+            opaque_id: b.u32(),
+        })),
+        5 => {
+            let c = b.u16();
+            Event::Message(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+                count: if c & 0x8000 != 0 { c } else { c % 80 },
+                target_system: ts,
+                target_component: tc,
+                mission_type: mission_type(b.u8()),
+                opaque_id: b.u32(),
+            }))
+        }
+        6 | 7 => Event::Message(MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+            param1: b.f32(),
+            param2: b.f32(),
+            param3: b.f32(),
+            param4: b.f32(),
+            x: b.u32() as i32,
+            y: b.u32() as i32,
+            z: b.f32(),
+            seq: b.u16() % 80,
+            command: MavCmd::from_u16(b.u16() % 300).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT),
+            target_system: ts,
+            target_component: tc,
+            frame: MavFrame::from_u8(b.u8() % 12).unwrap_or(MavFrame::MAV_FRAME_GLOBAL),
+            current: b.u8() % 2,
+            autocontinue: b.u8() % 2,
+            mission_type: mission_type(b.u8()),
+        })),
+        8 => Event::Message(MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
+            param1: b.f32(),
+            param2: b.f32(),
+            param3: b.f32(),
+            param4: b.f32(),
+            x: b.f32(),
+            y: b.f32(),
+            z: b.f32(),
+            seq: b.u16() % 80,
+            command: MavCmd::from_u16(b.u16() % 300).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT),
+            target_system: ts,
+            target_component: tc,
+            frame: MavFrame::from_u8(b.u8() % 12).unwrap_or(MavFrame::MAV_FRAME_GLOBAL),
+            current: b.u8() % 2,
+            autocontinue: b.u8() % 2,
+            mission_type: mission_type(b.u8()),
+        })),
+        _ => {
+            if b.u8() % 2 == 0 {
+                Event::Undecodable(b.u32() % 100_000)
+            } else {
+                Event::Message(MavMessage::HEARTBEAT(HEARTBEAT_DATA::default()))
+            }
+        }
+    }
+}
+
+/// What the check remembers of one transfer.
+struct Log<T> {
+    done: Option<Result<T, String>>,
+    /// Upload items the vehicle asked for (by MISSION_REQUEST_INT or MISSION_REQUEST).
+    asked: Vec<bool>,
+    /// The last mission-typed MISSION_COUNT the vehicle sent (download).
+    count: Option<u16>,
+}
+
+fn take<T>(log: &mut Log<T>, actions: Vec<Action<T>>) {
+    assert!(
+        actions.len() <= 8,
+        "one event made {} actions",
+        actions.len()
+    );
+    for a in actions {
+        match a {
+            Action::Done(r) => {
+                assert!(log.done.is_none(), "a transfer reported done twice");
+                log.done = Some(r.map_err(|e| e.to_string()));
+            }
+            _ => assert!(log.done.is_none(), "a transfer acted after it was done"),
+        }
+    }
+}
+
+fn drive<M: Transfer>(
+    machine: &mut M,
+    input: &mut Bytes,
+    log: &mut Log<M::Output>,
+    n_items: usize,
+) {
+    let t0 = Instant::now();
+    let mut now = t0;
+    take(log, machine.start(now));
+    let mut events = 0;
+    while !input.empty() && events < 2_000 {
+        events += 1;
+        match event(input) {
+            Event::Wait(ms) => {
+                now += Duration::from_millis(ms);
+                take(log, machine.on_tick(now));
+            }
+            Event::Undecodable(id) => take(log, machine.on_undecodable(id, "fuzz", now)),
+            Event::Message(m) => {
+                match &m {
+                    MavMessage::MISSION_REQUEST_INT(r)
+                        if r.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION =>
+                    {
+                        if let Some(a) = log.asked.get_mut(usize::from(r.seq)) {
+                            *a = true;
+                        }
+                    }
+                    MavMessage::MISSION_REQUEST(r)
+                        if r.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION =>
+                    {
+                        if let Some(a) = log.asked.get_mut(usize::from(r.seq)) {
+                            *a = true;
+                        }
+                    }
+                    MavMessage::MISSION_COUNT(c)
+                        if c.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION =>
+                    {
+                        log.count = Some(c.count);
+                    }
+                    _ => {}
+                }
+                take(log, machine.on_message(&m, now));
+            }
+        }
+    }
+    // The vehicle falls silent: the machine must end by its own deadlines, within retries + 1
+    // waits per step it can still take (one per item at most, plus the listing).
+    let steps = (timing().retries as usize + 2) * (n_items + 2);
+    for _ in 0..steps {
+        match machine.deadline() {
+            None => break,
+            Some(d) => {
+                assert!(
+                    d <= now + timing().timeout * 2,
+                    "a deadline {:?} past the timeout",
+                    d - now
+                );
+                now = now.max(d);
+                take(log, machine.on_tick(now));
+            }
+        }
+    }
+    assert!(
+        machine.deadline().is_none() && log.done.is_some(),
+        "a silent vehicle left the transfer running"
+    );
+}
+
+/// Feeds the decoded events to an upload, a download or a clear, checking the properties.
+pub fn check(data: &[u8]) {
+    let _ended = run(data);
+}
+
+/// [`check`], returning how the transfer ended: `Ok(())` or its error message.
+pub fn run(data: &[u8]) -> Result<(), String> {
+    let mut input = Bytes(data);
+    let which = input.u8();
+    match which % 3 {
+        0 => {
+            let n = 1 + usize::from(input.u8() % 40);
+            let m = mission(n);
+            let mut up = Upload::new(&m, VEHICLE, timing()).expect("a plain mission uploads");
+            let mut log = Log {
+                done: None,
+                asked: vec![false; n],
+                count: None,
+            };
+            drive(&mut up, &mut input, &mut log, n);
+            if let Some(Ok(_)) = &log.done {
+                assert!(
+                    log.asked.iter().all(|&a| a),
+                    "the upload succeeded before every item was asked for"
+                );
+            }
+            log.done.expect("checked in drive").map(|_| ())
+        }
+        1 => {
+            let mut down = Download::new(VEHICLE, Vehicle::Copter, timing(), MAX_ITEMS);
+            let mut log = Log {
+                done: None,
+                asked: Vec::new(),
+                count: None,
+            };
+            drive(&mut down, &mut input, &mut log, MAX_ITEMS);
+            if let Some(Ok(got)) = &log.done {
+                assert!(
+                    got.items.len() <= MAX_ITEMS,
+                    "{} items kept, more than the limit",
+                    got.items.len()
+                );
+                assert_eq!(
+                    Some(got.items.len()),
+                    log.count.map(usize::from),
+                    "the mission has the announced count"
+                );
+                for (k, it) in got.items.iter().enumerate() {
+                    assert!(it.alt_m.is_finite(), "item {k} has a non-finite altitude");
+                    assert!(
+                        (-900_000_000..=900_000_000).contains(&it.lat_e7) || it.lat_e7 == 0,
+                        "item {k} latitude {}",
+                        it.lat_e7
+                    );
+                }
+            }
+            log.done.expect("checked in drive").map(|_| ())
+        }
+        _ => {
+            let mut clear = Clear::new(VEHICLE, timing());
+            let mut log = Log {
+                done: None,
+                asked: Vec::new(),
+                count: None,
+            };
+            drive(&mut clear, &mut input, &mut log, 0);
+            log.done.expect("checked in drive")
+        }
+    }
+}
