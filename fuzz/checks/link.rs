@@ -77,6 +77,8 @@ fn mission_type(b: u8) -> MavMissionType {
 }
 
 /// One event from the vehicle's side: a message, an undecodable frame, or time passing.
+// Events are made and consumed one at a time: boxing the message would only add an allocation.
+#[allow(clippy::large_enum_variant)]
 enum Event {
     Message(MavMessage),
     Undecodable(u32),
