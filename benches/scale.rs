@@ -223,8 +223,10 @@ impl Samples {
         s.0 = true;
         total
     }
-    fn median(&self) -> Duration {
-        median(&self.0.borrow().1)
+    /// The median sample; `None` when criterion skipped the case (a filter on the command line).
+    fn median(&self) -> Option<Duration> {
+        let s = self.0.borrow();
+        (!s.1.is_empty()).then(|| median(&s.1))
     }
 }
 
@@ -286,8 +288,9 @@ fn bench_planner(c: &mut Criterion) {
             })
         });
         g.finish();
+        let Some(med) = samples.median() else { continue };
         let mem = child_memory(&format!("plan:{kind}:{n}"), None);
-        report.push((kind, *n, samples.median(), mem, summary));
+        report.push((kind, *n, med, mem, summary));
     }
     println!(
         "\nplanner, {SWEEP} V̄ over [{}, {}], A = (−3, −4), B = (3, 3), seed {SEED} \
@@ -347,7 +350,9 @@ fn bench_upload(c: &mut Criterion) {
                 })
             })
         });
-        report.push((n, samples.median()));
+        if let Some(med) = samples.median() {
+            report.push((n, med));
+        }
     }
     g.finish();
     println!("\nupload to the mock, clean loopback UDP, MISSION_COUNT to ACK:");
@@ -434,8 +439,9 @@ fn bench_terrain(c: &mut Criterion) {
                 })
             })
         });
+        let Some(med) = samples.median() else { continue };
         let mem = child_memory(&format!("terrain:{route}:{step}"), Some(&dem));
-        report.push((route, step, pts.len(), samples.median(), mem));
+        report.push((route, step, pts.len(), med, mem));
     }
     // The profile alone, on tiles already read.
     let pts = route_points("4", 5.0);
@@ -462,7 +468,7 @@ fn bench_terrain(c: &mut Criterion) {
             mem.show()
         );
     }
-    let med = samples.median();
+    let Some(med) = samples.median() else { return };
     println!(
         "  profile alone, 4 tiles read, every  5 m: {:>6} queries, median {:7.1} ms ({:.3} µs \
          per query)",
