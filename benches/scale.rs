@@ -288,7 +288,9 @@ fn bench_planner(c: &mut Criterion) {
             })
         });
         g.finish();
-        let Some(med) = samples.median() else { continue };
+        let Some(med) = samples.median() else {
+            continue;
+        };
         let mem = child_memory(&format!("plan:{kind}:{n}"), None);
         report.push((kind, *n, med, mem, summary));
     }
@@ -439,7 +441,9 @@ fn bench_terrain(c: &mut Criterion) {
                 })
             })
         });
-        let Some(med) = samples.median() else { continue };
+        let Some(med) = samples.median() else {
+            continue;
+        };
         let mem = child_memory(&format!("terrain:{route}:{step}"), Some(&dem));
         report.push((route, step, pts.len(), med, mem));
     }

@@ -306,10 +306,16 @@ pub fn run(data: &[u8]) -> Result<(), String> {
                 );
                 for (k, it) in got.items.iter().enumerate() {
                     assert!(it.alt_m.is_finite(), "item {k} has a non-finite altitude");
+                    // What a .waypoints or .plan file can hold.
                     assert!(
-                        (-900_000_000..=900_000_000).contains(&it.lat_e7) || it.lat_e7 == 0,
+                        it.lat_e7.unsigned_abs() <= 900_000_000,
                         "item {k} latitude {}",
                         it.lat_e7
+                    );
+                    assert!(
+                        it.lon_e7.unsigned_abs() <= 1_800_000_000,
+                        "item {k} longitude {}",
+                        it.lon_e7
                     );
                 }
             }

@@ -62,10 +62,24 @@ pub fn item_to_wire(
     })
 }
 
-/// A received MISSION_ITEM_INT as a [`MissionItem`]; fails on a non-finite altitude.
+/// A received MISSION_ITEM_INT as a [`MissionItem`]; fails on a non-finite altitude, and on a
+/// latitude beyond ±90° or longitude beyond ±180° (what no mission file can hold: the
+/// `.waypoints` reader refuses them too, so a download never writes a file mavplan cannot read).
 pub fn item_from_wire(m: &MISSION_ITEM_INT_DATA) -> Result<MissionItem, String> {
     if !m.z.is_finite() {
         return Err(format!("its altitude (z) is {}", m.z));
+    }
+    if m.x.unsigned_abs() > 900_000_000 {
+        return Err(format!(
+            "its latitude (x) {}° is outside ±90°",
+            f64::from(m.x) * 1e-7
+        ));
+    }
+    if m.y.unsigned_abs() > 1_800_000_000 {
+        return Err(format!(
+            "its longitude (y) {}° is outside ±180°",
+            f64::from(m.y) * 1e-7
+        ));
     }
     Ok(MissionItem {
         command: m.command as u16,
