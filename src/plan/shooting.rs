@@ -117,8 +117,9 @@ fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
     out
 }
 
-/// Iterations over which a multiple-shooting solve must cut its residual tenfold.
-const STALL_WINDOW: usize = 5;
+/// Iterations over which a multiple-shooting solve must cut its residual tenfold (5 gave up on a
+/// nearly straight V̄ that converges slowly at first; stalled solves sit at one residual for good).
+const STALL_WINDOW: usize = 8;
 /// Damping increases tried per Levenberg–Marquardt step (μ grows 4× each: 4⁸ ≈ 6.6e4).
 const LM_TRIALS: usize = 8;
 
@@ -144,7 +145,7 @@ pub fn multiple_shooting(
         Ok((tr, Some(tj), _)) if tr.norm().is_finite() => Some((tr, tj)),
         _ => None,
     };
-    // A solve that has not cut its residual tenfold in five iterations has found a valley of
+    // A solve that has not cut its residual tenfold in eight iterations has found a valley of
     // the residual, not a root: give up rather than pay for the remaining iterations.
     let mut history = vec![norm];
     for it in 0..max_iter {
