@@ -144,7 +144,9 @@ pub fn parse_asc(text: &str, name: String) -> Result<GeoGrid<f32>, String> {
         .ok_or_else(|| format!("{ncols}×{nrows} cells is too many"))?;
     // Stored as f32: ~0.1 mm at 2 km, far below any DEM's accuracy, and half the memory.
     let nodata = h.nodata.map(|v| v as f32);
-    let mut values: Vec<f32> = Vec::with_capacity(total);
+    // Reserve no more than the text can hold (a value and a separator each): a header that
+    // promises more must not make us allocate it before the data proves it wrong.
+    let mut values: Vec<f32> = Vec::with_capacity(total.min(text.len() / 2 + 1));
     for (i, line) in lines {
         for tok in line.split_whitespace() {
             let v: f32 = tok
