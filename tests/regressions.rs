@@ -331,6 +331,23 @@ fn plan_numbers_beyond_f32_are_refused() {
     assert_eq!(m.items[1].alt_m, f32::MAX);
 }
 
+/// Found by the `asc` fuzzer (libFuzzer, 66 s): a header promising ncols 1844674407370955161
+/// × 3 values made the reader reserve them all before reading one, and `Vec::with_capacity`
+/// panicked ("capacity overflow"); a smaller huge header aborted on allocation. Fixed in
+/// `src/terrain/asc.rs`: reserve no more than the text can hold. The crash input is
+/// `tests/data/fuzz/asc/header-promises-capacity-overflow.asc`.
+#[test]
+fn asc_header_promising_too_many_cells_is_an_error() {
+    for (ncols, nrows) in [("1844674407370955161", "3"), ("100000", "100000")] {
+        let text = format!(
+            "ncols {ncols}\nnrows {nrows}\nxllcorner 8\nyllcorner 47\ncellsize 0.001\n1 2 3\n"
+        );
+        checks::grid::check_asc(text.as_bytes());
+        let e = mavplan::terrain::asc::parse_asc(&text, "t".into()).unwrap_err();
+        assert!(e.contains("truncated"), "{e}");
+    }
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]
