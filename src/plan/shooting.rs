@@ -118,8 +118,8 @@ fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
 }
 
 /// Iterations over which a multiple-shooting solve must cut its residual tenfold (5 gave up on a
-/// nearly straight V̄ that converges slowly at first; stalled solves sit at one residual for good).
-const STALL_WINDOW: usize = 8;
+/// nearly straight V̄ that converges slowly at first).
+const STALL_WINDOW: usize = 6;
 /// Damping increases tried per Levenberg–Marquardt step (μ grows 4× each: 4⁸ ≈ 6.6e4).
 const LM_TRIALS: usize = 8;
 
@@ -145,14 +145,16 @@ pub fn multiple_shooting(
         Ok((tr, Some(tj), _)) if tr.norm().is_finite() => Some((tr, tj)),
         _ => None,
     };
-    // A solve that has not cut its residual tenfold in eight iterations has found a valley of
-    // the residual, not a root: give up rather than pay for the remaining iterations.
+    // A solve whose residual stays flat (under 1 % progress in three iterations) or has not
+    // fallen tenfold in STALL_WINDOW has found a valley of the residual, not a root: give up
+    // rather than pay for the remaining iterations (a stalled solve cost ~50 good ones).
     let mut history = vec![norm];
     for it in 0..max_iter {
         if norm < tol {
             return Ok((nodes, it));
         }
-        if it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW] {
+        let flat = it >= 3 && norm > 0.99 * history[it - 3];
+        if flat || (it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW]) {
             return Err(PmpError::Stalled(norm));
         }
         let mut accepted = None;
