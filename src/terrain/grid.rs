@@ -173,6 +173,19 @@ impl<T: Sample> GeoGrid<T> {
                 values.len()
             ));
         }
+        // An infinite sample is no height, and would make every height beside it infinite.
+        if let Some(i) = values
+            .iter()
+            .position(|&v| v.to_f64().is_infinite() && nodata != Some(v))
+        {
+            return Err(format!(
+                "the sample at row {}, column {} is {}, not a height; mark voids with NODATA \
+                 instead",
+                i / at.ncols,
+                i % at.ncols,
+                values[i].to_f64()
+            ));
+        }
         let spacing_ok = |d: f64| d.is_finite() && d > 0.0;
         if !spacing_ok(at.dlat) || !spacing_ok(at.dlon) {
             return Err(format!(
