@@ -46,6 +46,8 @@ pub struct Tin {
     frame: LocalFrame,
     triangulation: DelaunayTriangulation<Spot>,
     coverage: String,
+    /// The points' box [west, east, south, north] in metres, which holds the convex hull.
+    bounds: [f64; 4],
 }
 
 /// How a point file gives positions.
@@ -218,6 +220,7 @@ impl Tin {
             frame: frame.local,
             triangulation,
             coverage,
+            bounds: [lo[0], hi[0], lo[1], hi[1]],
         })
     }
 
@@ -319,7 +322,10 @@ impl Terrain for Tin {
                 what: self.coverage.clone(),
             }
         };
-        if !(east_m.is_finite() && north_m.is_finite()) {
+        // Outside the points' box there is no triangle; and spade's search fails (panics) for
+        // points far beyond the coordinates it was built with (1e300 m).
+        let [west, east, south, north] = self.bounds;
+        if !((west..=east).contains(&east_m) && (south..=north).contains(&north_m)) {
             return Err(outside());
         }
         let p = [east_m, north_m];
