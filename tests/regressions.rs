@@ -348,6 +348,74 @@ fn asc_header_promising_too_many_cells_is_an_error() {
     }
 }
 
+/// Found by the `geotiff` fuzzer (libFuzzer, 23 min, 6.1 million runs): a float raster with an
+/// infinite sample (not NODATA) loaded, and the heights beside it were infinite. Fixed in
+/// `src/terrain/grid.rs`: a grid with an infinite sample is refused, naming the sample (the
+/// ESRI reader already refused one). The crash input is
+/// `tests/data/fuzz/geotiff/infinite-f32-sample.tif`.
+#[test]
+fn geotiff_with_an_infinite_sample_is_refused() {
+    use tiff::encoder::colortype::Gray32Float;
+    let g = (8.49, 47.45, 0.002);
+    let inf = seeds::tif::<Gray32Float>(
+        (2, 2),
+        &[1.0, 2.0, f32::INFINITY, 4.0],
+        g,
+        &seeds::GEOGRAPHIC,
+        None,
+    );
+    checks::grid::check_geotiff(&inf);
+    let e = mavplan::terrain::geotiff::decode(std::io::Cursor::new(inf), "t".into())
+        .err()
+        .unwrap();
+    assert!(e.contains("row 1, column 0 is inf"), "{e}");
+    // An infinite NODATA marks voids, and the other samples answer.
+    let voids = seeds::tif::<Gray32Float>(
+        (2, 2),
+        &[1.0, 2.0, f32::NEG_INFINITY, 4.0],
+        g,
+        &seeds::GEOGRAPHIC,
+        Some("-inf"),
+    );
+    checks::grid::check_geotiff(&voids);
+    let s = mavplan::terrain::geotiff::decode(std::io::Cursor::new(voids), "t".into()).unwrap();
+    let b = s.bounds();
+    assert_eq!(s.lookup(b.north, b.west), Ok(1.0));
+    assert_eq!(
+        s.lookup(b.south, b.west),
+        Err(mavplan::terrain::grid::Miss::Void)
+    );
+}
+
+/// Found by the `tin` fuzzer (libFuzzer, 11 s): a spot height of 1e300 m made the check query
+/// points 1e300 m away, and spade's point location panicked ("Failed to locate position. This
+/// is a bug in spade."). Fixed in `src/terrain/tin.rs`: a point outside the points' box is
+/// not covered, without asking spade. The crash input is
+/// `tests/data/fuzz/tin/height-1e300-query-far-outside.bin`.
+#[test]
+fn tin_query_far_outside_its_points_is_not_covered() {
+    use mavplan::terrain::{Terrain, TerrainError};
+    let crash = repo().join("tests/data/fuzz/tin/height-1e300-query-far-outside.bin");
+    checks::tin::check(&std::fs::read(crash).unwrap());
+    let points = [[0.0, 0.0, 1.0], [10.0, 0.0, 2.0], [0.0, 10.0, 1e300]];
+    let tin = mavplan::terrain::tin::Tin::new("t".into(), &checks::tin::frame(1.0), &points, |i| {
+        format!("point {i}")
+    })
+    .unwrap();
+    for (e, n) in [
+        (1e300, -1e300),
+        (-3e299, 5e299),
+        (1e60, 1e60),
+        (10.000001, 0.0),
+    ] {
+        assert!(
+            matches!(tin.height_m(e, n), Err(TerrainError::NotCovered { .. })),
+            "({e}, {n})"
+        );
+    }
+    assert_eq!(tin.height_m(10.0, 0.0).unwrap(), 2.0);
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]

@@ -11,14 +11,14 @@ use tiff::encoder::{colortype, TiffEncoder, TiffValue};
 use tiff::tags::Tag;
 
 /// GeoKeyDirectory: geographic model (1024 = 2), WGS-84 (2048 = 4326).
-const GEOGRAPHIC: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
+pub const GEOGRAPHIC: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
 /// Geographic, pixels are points (1025 = 2), degrees (2054 = 9102).
 const POINT_DEGREES: [u16; 16] = [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 2, 2054, 0, 1, 9102];
 /// Projected (1024 = 1, 3072 = 2056): refused.
 const PROJECTED: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 2056];
 
 /// A small GeoTIFF of `w`×`h` samples with a tie point at (lon0, lat0) and pixel `scale`.
-fn tif<C: colortype::ColorType>(
+pub fn tif<C: colortype::ColorType>(
     (w, h): (u32, u32),
     data: &[C::Inner],
     (lon0, lat0, scale): (f64, f64, f64),
