@@ -39,11 +39,28 @@ pub fn check_srtm(data: &[u8]) {
         full
     };
     let pattern = data.get(5..).filter(|p| !p.is_empty()).unwrap_or(&[0, 0]);
-    let bytes: Vec<u8> = pattern.iter().copied().cycle().take(len).collect();
+    // Whole copies of the pattern (memcpy: a byte loop would dominate the fuzzer's time).
+    let mut bytes = Vec::with_capacity(len + pattern.len());
+    while bytes.len() < len {
+        bytes.extend_from_slice(pattern);
+    }
+    bytes.truncate(len);
     match srtm::parse_hgt("fuzz.hgt", corner, &bytes) {
         Ok(grid) => {
             assert_eq!(len, full, "a tile of {len} bytes was read");
-            check_grid(grid, data);
+            // The samples are the pattern's big-endian pairs at both phases (an odd pattern
+            // shifts by a byte each copy): their range, voids left out, found independently.
+            let twice: Vec<u8> = pattern.iter().chain(pattern).copied().collect();
+            let range = twice
+                .chunks_exact(2)
+                .map(|b| i16::from_be_bytes([b[0], b[1]]))
+                .filter(|&v| v != srtm::VOID)
+                .map(f64::from)
+                .fold(None, |r: Option<(f64, f64)>, v| {
+                    Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
+                });
+            check_nodes(&grid, range, data);
+            check_surface(Box::new(grid), range, data);
         }
         Err(m) => {
             assert!(len != full, "a full-size tile was refused: {m}");
@@ -90,8 +107,14 @@ fn sample_range<T: Sample>(grid: &GeoGrid<T>) -> Option<(f64, f64)> {
 /// The checks of a grid whose samples are known: its nodes answer with their own sample (or a
 /// void), and every height lies within the samples' range.
 pub fn check_grid<T: Sample>(grid: GeoGrid<T>, data: &[u8]) {
-    let at = *grid.lattice();
     let range = sample_range(&grid);
+    check_nodes(&grid, range, data);
+    check_surface(Box::new(grid), range, data);
+}
+
+/// A few random nodes of `grid` answer with their own sample (`range` being the samples').
+fn check_nodes<T: Sample>(grid: &GeoGrid<T>, range: Option<(f64, f64)>, data: &[u8]) {
+    let at = *grid.lattice();
     let mut picks = Picks::new(data);
     for _ in 0..8 {
         let r = (picks.next_u64() % at.nrows as u64) as usize;
@@ -111,7 +134,6 @@ pub fn check_grid<T: Sample>(grid: GeoGrid<T>, data: &[u8]) {
         }
         assert!(got != Err(Miss::Outside), "node ({r}, {c}) is outside");
     }
-    check_surface(Box::new(grid), range, data);
 }
 
 /// Whether `h` lies in `range`, up to rounding.
