@@ -168,7 +168,7 @@ struct Log<T> {
     done: Option<Result<T, String>>,
     /// Upload items the vehicle asked for (by MISSION_REQUEST_INT or MISSION_REQUEST).
     asked: Vec<bool>,
-    /// The last mission-typed MISSION_COUNT the vehicle sent (download).
+    /// The first mission-typed MISSION_COUNT the vehicle sent before the end (download).
     count: Option<u16>,
 }
 
@@ -226,7 +226,11 @@ fn drive<M: Transfer>(
                     MavMessage::MISSION_COUNT(c)
                         if c.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION =>
                     {
-                        log.count = Some(c.count);
+                        // The count the download acts on: the first one, while it lists
+                        // (later ones are duplicates, a protocol error, or after the end).
+                        if log.done.is_none() && log.count.is_none() {
+                            log.count = Some(c.count);
+                        }
                     }
                     _ => {}
                 }
