@@ -223,14 +223,14 @@ fn drive<M: Transfer>(
                             *a = true;
                         }
                     }
+                    // The count the download acts on: the first one, while it lists (later ones
+                    // are duplicates, a protocol error, or after the end).
                     MavMessage::MISSION_COUNT(c)
-                        if c.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION =>
+                        if c.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION
+                            && log.done.is_none()
+                            && log.count.is_none() =>
                     {
-                        // The count the download acts on: the first one, while it lists
-                        // (later ones are duplicates, a protocol error, or after the end).
-                        if log.done.is_none() && log.count.is_none() {
-                            log.count = Some(c.count);
-                        }
+                        log.count = Some(c.count);
                     }
                     _ => {}
                 }
