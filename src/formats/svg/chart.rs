@@ -10,6 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::place::Rect;
 use super::SvgError;
 
 /// The font stack of every text: DejaVu Sans first (it has V̄, ∫, ℓ and the subscripts of J_aux),
@@ -219,6 +220,87 @@ pub(super) fn legend_height(style: &TextStyle, lines: &[String], margin: i32) ->
         text.push_line(l.as_str());
     }
     text.estimate_dimension().map(|d| d.1).unwrap_or(0) + 2 * margin
+}
+
+/// The margin round a legend's lines, pixels, and the gap between its box and the data below.
+pub(super) const LEGEND_MARGIN: i32 = 6;
+const LEGEND_GAP: i32 = 16;
+
+/// The top of a y axis that runs from `lo` and leaves room for a legend of `lines` in `style`
+/// in the upper right of a plot `plot_h` pixels high, above data that reach `top`.
+pub(super) fn top_above_legend(
+    lo: f64,
+    top: f64,
+    plot_h: u32,
+    style: &TextStyle,
+    lines: &[String],
+) -> f64 {
+    let legend_h = legend_height(style, lines, LEGEND_MARGIN) + LEGEND_GAP;
+    let free = f64::from(legend_h as u32) / f64::from(plot_h - 1);
+    lo + (top - lo) / (1.0 - free).max(0.3)
+}
+
+/// The plot's pixel rectangle inside the axes, for placing labels.
+pub(super) fn plot_rect(chart: &Chart) -> Rect {
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    Rect {
+        x: f64::from(xs.start),
+        y: f64::from(ys.start),
+        w: f64::from(xs.end - xs.start - 1),
+        h: f64::from(ys.end - ys.start - 1),
+    }
+}
+
+/// A thin frame round the plot, drawn on `root` so that it lies over the data.
+pub(super) fn draw_frame(root: &Area, chart: &Chart) -> Result<(), SvgError> {
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    drawn(root.draw(&Rectangle::new(
+        [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
+        stroke(INK, 1.0, 1),
+    )))
+}
+
+/// The grid, axes and tick labels of every picture: `x_desc` and `y_desc` name the axes,
+/// `fx` and `fy` write the ticks.
+pub(super) fn draw_axes(
+    chart: &mut Chart,
+    x_desc: &str,
+    y_desc: &str,
+    fx: &dyn Fn(&f64) -> String,
+    fy: &dyn Fn(&f64) -> String,
+) -> Result<(), SvgError> {
+    drawn(
+        chart
+            .configure_mesh()
+            .bold_line_style(stroke(GRID, 1.0, 1))
+            .axis_style(stroke(INK, 1.0, 1))
+            .set_all_tick_mark_size(6)
+            .label_style(text(TICK_PX))
+            .axis_desc_style(text(LABEL_PX))
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .x_label_formatter(fx)
+            .y_label_formatter(fy)
+            .draw(),
+    )
+}
+
+/// The legend of the series drawn so far, in a white box in the plot's upper right.
+pub(super) fn draw_corner_legend<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    style: TextStyle,
+) -> Result<(), SvgError> {
+    drawn(
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .legend_area_size(LEGEND_SLOT)
+            .margin(LEGEND_MARGIN as u32)
+            .label_font(style)
+            .background_style(fill(WHITE, 0.9))
+            .border_style(stroke(BORDER, 1.0, 1))
+            .draw(),
+    )
 }
 
 /// A drawing error from plotters as an [`SvgError`]. The SVG backend writes into a string, so

@@ -5,8 +5,9 @@
 use plotters::prelude::*;
 
 use super::chart::{
-    anchored, bold, drawn, legend_height, multiples, stroke, text, ticks, title_height, Chart,
-    Scale, INK, LABEL_PX, LEGEND_SLOT, SIMPLIFY_PX, TICK_PX, TITLE_PX,
+    anchored, bold, draw_axes, draw_frame, drawn, legend_height, multiples, plot_rect, stroke,
+    text, ticks, title_height, Chart, Scale, LABEL_PX, LEGEND_MARGIN, LEGEND_SLOT, SIMPLIFY_PX,
+    TICK_PX, TITLE_PX,
 };
 use super::contour::{self, Grid};
 use super::key::{self, marker, END_R, HAZARD_R, WAYPOINT_R};
@@ -158,37 +159,22 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
             ));
         }
         let (xs, ys) = chart.plotting_area().get_pixel_range();
-        let area = Rect {
-            x: f64::from(xs.start),
-            y: f64::from(ys.start),
-            w: f64::from(xs.end - xs.start - 1),
-            h: f64::from(ys.end - ys.start - 1),
-        };
+        let area = plot_rect(&chart);
 
         draw_bands(&mut chart, &grid, &levels, u, m_per_px)?;
         let fx = |v: &f64| tick_label(v * factor, step * factor);
-        drawn(
-            chart
-                .configure_mesh()
-                .bold_line_style(stroke(super::chart::GRID, 1.0, 1))
-                .axis_style(stroke(INK, 1.0, 1))
-                .set_all_tick_mark_size(6)
-                .label_style(text(TICK_PX))
-                .axis_desc_style(text(LABEL_PX))
-                .x_desc(format!("east of origin ({unit})"))
-                .y_desc(format!("north of origin ({unit})"))
-                .x_label_formatter(&fx)
-                .y_label_formatter(&fx)
-                .draw(),
+        draw_axes(
+            &mut chart,
+            &format!("east of origin ({unit})"),
+            &format!("north of origin ({unit})"),
+            &fx,
+            &fx,
         )?;
         let mut placer = Placer::new(area);
         draw_paths(&mut chart, input, m_per_px, &mut placer)?;
         draw_marks(&mut chart, input, &mut placer)?;
         key::draw_scale_bar(&root, m_per_px, &placer)?;
-        drawn(root.draw(&Rectangle::new(
-            [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
-            stroke(INK, 1.0, 1),
-        )))?;
+        draw_frame(&root, &chart)?;
 
         // The right-hand column, a chart of its own with no axes: the legend, then the
         // colour bar.
@@ -200,7 +186,7 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
         )?;
         key::draw_legend_entries(&mut key_chart, &legend)?;
         let legend_style = text(TICK_PX);
-        let margin = 6;
+        let margin = LEGEND_MARGIN;
         drawn(
             key_chart
                 .configure_series_labels()

@@ -5,8 +5,8 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::chart::{
-    axis, drawn, fill, legend_height, stroke, text, ticks, titles, Scale, BLUE, BORDER, GREEN, INK,
-    LABEL_PX, LEGEND_SLOT, SIMPLIFY_PX, SWATCH, TICK_PX, VERMILLION,
+    axis, draw_axes, draw_corner_legend, draw_frame, drawn, fill, stroke, text, ticks, titles,
+    top_above_legend, Scale, BLUE, GREEN, SIMPLIFY_PX, SWATCH, TICK_PX, VERMILLION,
 };
 use super::contour::simplify;
 use super::{finite, short, tick_label, SvgError};
@@ -106,11 +106,9 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         let plot_h = area.dim_in_pixel().1 - MARGIN - X_LABELS - MARGIN;
         // Room above the data for the legend in the upper right.
         let legend_style = text(TICK_PX);
-        let legend_h = legend_height(&legend_style, &legend, 6) + 16;
-        let free = f64::from(legend_h as u32) / f64::from(plot_h - 1);
         let span = (highest - lowest).max(1.0);
         let lo = lowest - 0.06 * span;
-        let hi = lo + (highest + 0.04 * span - lo) / (1.0 - free).max(0.3);
+        let hi = top_above_legend(lo, highest + 0.04 * span, plot_h, &legend_style, &legend);
         let (ylo, yhi, yticks, ystep) = axis(lo, hi, 11);
         let km = d1 - d0 > 2000.0;
         let (xticks, xstep) = ticks(d0, d1, 10);
@@ -126,19 +124,12 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         )?;
         let fx = |v: &f64| tick_label(v * factor, xstep * factor);
         let fy = |v: &f64| tick_label(*v, ystep);
-        drawn(
-            chart
-                .configure_mesh()
-                .bold_line_style(stroke(super::chart::GRID, 1.0, 1))
-                .axis_style(stroke(INK, 1.0, 1))
-                .set_all_tick_mark_size(6)
-                .label_style(text(TICK_PX))
-                .axis_desc_style(text(LABEL_PX))
-                .x_desc(format!("distance along the route ({unit})"))
-                .y_desc("altitude AMSL (m)")
-                .x_label_formatter(&fx)
-                .y_label_formatter(&fy)
-                .draw(),
+        draw_axes(
+            &mut chart,
+            &format!("distance along the route ({unit})"),
+            "altitude AMSL (m)",
+            &fx,
+            &fy,
         )?;
 
         // Pixels per metre along and up, to simplify the series by.
@@ -185,11 +176,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         .label(legend[2].clone())
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + SWATCH, y)], stroke(BLUE, 1.0, 3)));
 
-        let (xs, ys) = chart.plotting_area().get_pixel_range();
-        drawn(root.draw(&Rectangle::new(
-            [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
-            stroke(INK, 1.0, 1),
-        )))?;
+        draw_frame(&root, &chart)?;
 
         // The legs the autopilot flies, and the waypoints, over the frame so that the first
         // and last (at the ends of the axis) show whole.
@@ -217,17 +204,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
                     + Circle::new((SWATCH / 2, 0), WAYPOINT_R, fill(VERMILLION, 1.0))
             });
         }
-        drawn(
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .legend_area_size(LEGEND_SLOT)
-                .margin(6)
-                .label_font(legend_style)
-                .background_style(fill(WHITE, 0.9))
-                .border_style(stroke(BORDER, 1.0, 1))
-                .draw(),
-        )?;
+        draw_corner_legend(&mut chart, legend_style)?;
         drawn(root.present())?;
     }
     Ok(svg)

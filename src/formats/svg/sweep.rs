@@ -4,9 +4,9 @@
 use plotters::prelude::*;
 
 use super::chart::{
-    anchored, axis, bold, drawn, fill, legend_entry, legend_height, stroke, text, titles,
-    BackendCoord, Chart, Scale, BLUE, BORDER, INK, LABEL_PX, LEGEND_SLOT, ORANGE, SWATCH, TICK_PX,
-    VERMILLION,
+    anchored, axis, bold, draw_axes, draw_corner_legend, draw_frame, drawn, fill, legend_entry,
+    plot_rect, stroke, text, titles, top_above_legend, BackendCoord, Chart, Scale, BLUE, LABEL_PX,
+    ORANGE, SWATCH, TICK_PX, VERMILLION,
 };
 use super::place::{Placer, Rect};
 use super::{finite, pretty, tick_label, SvgError};
@@ -97,15 +97,13 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         // Room below the lowest point for the crosses of unconverged rows, and above the
         // highest for the legend in the upper right.
         let legend_style = text(TICK_PX);
-        let legend_h = legend_height(&legend_style, &legend, 6) + 16;
-        let free = f64::from(legend_h as u32) / f64::from(plot_h - 1);
         let jspan = if jhi > jlo {
             jhi - jlo
         } else {
             jlo.abs().max(1.0) * 0.1
         };
         let lo = jlo - 0.08 * jspan;
-        let hi = lo + (jhi + 0.04 * jspan - lo) / (1.0 - free).max(0.3);
+        let hi = top_above_legend(lo, jhi + 0.04 * jspan, plot_h, &legend_style, &legend);
         let (ylo, yhi, yticks, ystep) = axis(lo, hi, 12);
 
         let mut chart = drawn(
@@ -118,29 +116,9 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         )?;
         let fx = |v: &f64| tick_label(*v, xstep);
         let fy = |v: &f64| tick_label(*v, ystep);
-        drawn(
-            chart
-                .configure_mesh()
-                .bold_line_style(stroke(super::chart::GRID, 1.0, 1))
-                .axis_style(stroke(INK, 1.0, 1))
-                .set_all_tick_mark_size(6)
-                .label_style(text(TICK_PX))
-                .axis_desc_style(text(LABEL_PX))
-                .x_desc("V̄ (map units)")
-                // J_aux with Unicode subscripts: plotters writes plain text.
-                .y_desc("V̄·Jₐᵤₓ = ∫f dℓ")
-                .x_label_formatter(&fx)
-                .y_label_formatter(&fy)
-                .draw(),
-        )?;
-        let (xs, ys) = chart.plotting_area().get_pixel_range();
-        let plot = Rect {
-            x: f64::from(xs.start),
-            y: f64::from(ys.start),
-            w: f64::from(xs.end - xs.start - 1),
-            h: f64::from(ys.end - ys.start - 1),
-        };
-        let mut placer = Placer::new(plot);
+        // J_aux with Unicode subscripts: plotters writes plain text.
+        draw_axes(&mut chart, "V̄ (map units)", "V̄·Jₐᵤₓ = ∫f dℓ", &fx, &fy)?;
+        let mut placer = Placer::new(plot_rect(&chart));
         let px = |chart: &Chart, p: (f64, f64)| {
             let b = chart.backend_coord(&p);
             (f64::from(b.0), f64::from(b.1))
@@ -211,21 +189,8 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
                 + Text::new(label, spot.offset, anchored(&bold(LABEL_PX), spot.anchor)),
         )))?;
 
-        drawn(root.draw(&Rectangle::new(
-            [(xs.start, ys.start), (xs.end - 1, ys.end - 1)],
-            stroke(INK, 1.0, 1),
-        )))?;
-        drawn(
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .legend_area_size(LEGEND_SLOT)
-                .margin(6)
-                .label_font(legend_style)
-                .background_style(fill(WHITE, 0.9))
-                .border_style(stroke(BORDER, 1.0, 1))
-                .draw(),
-        )?;
+        draw_frame(&root, &chart)?;
+        draw_corner_legend(&mut chart, legend_style)?;
         drawn(root.present())?;
     }
     Ok(svg)
