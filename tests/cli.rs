@@ -2,8 +2,9 @@
 
 mod support;
 
+use support::mavplan;
+
 use std::path::Path;
-use std::process::Command;
 
 const GOOD: &str = r#"
 [frame]
@@ -21,19 +22,6 @@ b = 1.0
 [solver]
 sweep = 8
 "#;
-
-fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
 
 /// Runs `plan` on `text` and checks: exit 2, one message naming the file and `key`, no output.
 fn refused(text: &str, key: &str, what: &str) {

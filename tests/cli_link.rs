@@ -6,25 +6,21 @@ mod mock;
 mod support;
 
 use std::path::Path;
-use std::process::Command;
 
 use mock::{Mock, Transport};
-
-fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use support::mavplan;
 
 fn repo_str(p: &str) -> String {
     support::repo().join(p).display().to_string()
+}
+
+/// `mavplan upload` of the paper's mission to `url`, writing the planned files to `out` in
+/// `dir`, with `flags` after.
+fn upload_fig2(url: &str, flags: &[&str], dir: &Path) -> (i32, String, String) {
+    let mission = repo_str("missions/paper-fig2.toml");
+    let mut args = vec!["upload", &mission, "--connect", url, "--out", "out"];
+    args.extend_from_slice(flags);
+    mavplan(&args, dir)
 }
 
 #[test]
@@ -32,19 +28,7 @@ fn upload_a_toml_then_download_and_clear() {
     let dir = tempfile::tempdir().unwrap();
     let mock = Mock::start(Transport::UdpOut, &[]);
     let out = dir.path().join("out");
-    let (code, stdout, stderr) = mavplan(
-        &[
-            "upload",
-            &repo_str("missions/paper-fig2.toml"),
-            "--connect",
-            &mock.url,
-            "--timeout-ms",
-            "300",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let (code, stdout, stderr) = upload_fig2(&mock.url, &["--timeout-ms", "300"], dir.path());
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("uploaded 20 items") && stdout.contains("read back and verified"),
@@ -111,19 +95,7 @@ fn upload_a_toml_then_download_and_clear() {
 fn a_refused_item_is_named_with_its_result_and_exits_1() {
     let dir = tempfile::tempdir().unwrap();
     let mock = Mock::start(Transport::Tcp, &["--nack", "MAV_MISSION_INVALID_PARAM1@5"]);
-    let (code, stdout, stderr) = mavplan(
-        &[
-            "upload",
-            &repo_str("missions/paper-fig2.toml"),
-            "--connect",
-            &mock.url,
-            "--timeout-ms",
-            "300",
-            "--out",
-            "out",
-        ],
-        dir.path(),
-    );
+    let (code, stdout, stderr) = upload_fig2(&mock.url, &["--timeout-ms", "300"], dir.path());
     assert_eq!(code, 1, "{stdout}{stderr}");
     assert!(
         stderr.contains("item 5")
@@ -137,19 +109,9 @@ fn a_refused_item_is_named_with_its_result_and_exits_1() {
 fn a_silent_vehicle_exits_1_saying_the_mission_may_be_partial() {
     let dir = tempfile::tempdir().unwrap();
     let mock = Mock::start(Transport::UdpOut, &["--silent-after", "4"]);
-    let (code, _, stderr) = mavplan(
-        &[
-            "upload",
-            &repo_str("missions/paper-fig2.toml"),
-            "--connect",
-            &mock.url,
-            "--timeout-ms",
-            "100",
-            "--retries",
-            "2",
-            "--out",
-            "out",
-        ],
+    let (code, _, stderr) = upload_fig2(
+        &mock.url,
+        &["--timeout-ms", "100", "--retries", "2"],
         dir.path(),
     );
     assert_eq!(code, 1, "{stderr}");
@@ -223,39 +185,23 @@ fn signing_with_the_right_key_works_and_a_wrong_one_gets_nothing_through() {
         Transport::UdpOut,
         &["--require-signing", "correct horse battery staple"],
     );
-    let toml = repo_str("missions/paper-fig2.toml");
-    let (code, _, stderr) = mavplan(
+    let (code, _, stderr) = upload_fig2(
+        &mock.url,
         &[
-            "upload",
-            &toml,
-            "--connect",
-            &mock.url,
             "--timeout-ms",
             "200",
             "--retries",
             "1",
             "--signing-key",
             "wrong.key",
-            "--out",
-            "out",
         ],
         dir.path(),
     );
     assert_eq!(code, 1, "{stderr}");
     assert!(mock.stored().is_empty(), "nothing got through");
-    let (code, stdout, stderr) = mavplan(
-        &[
-            "upload",
-            &toml,
-            "--connect",
-            &mock.url,
-            "--timeout-ms",
-            "300",
-            "--signing-key",
-            "right.key",
-            "--out",
-            "out",
-        ],
+    let (code, stdout, stderr) = upload_fig2(
+        &mock.url,
+        &["--timeout-ms", "300", "--signing-key", "right.key"],
         dir.path(),
     );
     assert_eq!(code, 0, "{stderr}");

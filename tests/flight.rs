@@ -7,28 +7,20 @@ use std::process::Command;
 
 use mavplan::mission::{cmd, frame};
 use serde_json::Value;
+use support::mavplan;
 
 /// Runs `mavplan plan` on a bundled mission into a temporary folder; returns the folder and
 /// the JSON summary.
 fn plan(mission: &str) -> (tempfile::TempDir, Value) {
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
-        .args([
-            "plan",
-            &format!("missions/{mission}.toml"),
-            "--json",
-            "--out",
-        ])
-        .arg(dir.path())
-        .current_dir(support::repo())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let mission = format!("missions/{mission}.toml");
+    let out = dir.path().to_str().unwrap();
+    let (code, stdout, stderr) = mavplan(
+        &["plan", &mission, "--json", "--out", out],
+        &support::repo(),
     );
-    (dir, serde_json::from_slice(&out.stdout).unwrap())
+    assert_eq!(code, 0, "{stderr}");
+    (dir, serde_json::from_str(&stdout).unwrap())
 }
 
 /// The items as pymavlink's mavwp reads them: (command, frame, lat, lon, alt).
@@ -217,18 +209,13 @@ fn a_transit_from_home_into_a_hill_is_reported() {
     let text = std::fs::read_to_string(support::repo().join("missions/paper-fig6.toml")).unwrap();
     let text = text.replace("home = \"start\"", "home = \"origin\"");
     std::fs::write(dir.path().join("m.toml"), text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
-        .args(["plan", "m.toml", "--json"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (code, stdout, stderr) = mavplan(&["plan", "m.toml", "--json"], dir.path());
+    assert_eq!(code, 0, "{stderr}");
     assert!(
         stderr.contains("warning") && stderr.contains("transit from home"),
         "{stderr}"
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: Value = serde_json::from_str(&stdout).unwrap();
     assert!(v["altitude"]["transit_clearance_m"].as_f64().unwrap() < 0.0);
     // With home at the start there is no transit, and no warning.
     let (_, summary) = plan("paper-fig6");
