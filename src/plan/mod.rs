@@ -13,6 +13,17 @@ pub mod sweep;
 use crate::spec::{Method, MissionSpec};
 use pmp::{Extremal, Terminal};
 
+/// The unit tests' field: the paper's rational source and a rotated Gaussian beside it, so that
+/// the gradients and curvatures have every term.
+#[cfg(test)]
+pub(crate) fn test_field() -> crate::risk::Field {
+    use crate::risk::{Field, Shape, Source};
+    Field::new(vec![
+        Source::new([-1.3, -1.3], 4.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
+        Source::new([1.0, 0.5], 1.5, 0.5, 2.0, 0.5, 40.0, Shape::Gaussian),
+    ])
+}
+
 /// The cruise speed assumed when the mission gives only `limits.path_length`.
 pub const DEFAULT_SPEED_MPS: f64 = 10.0;
 

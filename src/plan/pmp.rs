@@ -293,14 +293,7 @@ pub fn straight(p: &Problem, steps: usize) -> Extremal {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::risk::{Shape, Source};
-
-    fn field() -> Field {
-        Field::new(vec![
-            Source::new([-1.3, -1.3], 4.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
-            Source::new([1.0, 0.5], 1.5, 0.5, 2.0, 0.5, 40.0, Shape::Gaussian),
-        ])
-    }
+    use crate::plan::test_field as field;
 
     #[test]
     fn variational_equations_match_finite_differences_of_the_flow() {

@@ -374,14 +374,7 @@ pub fn solve(p: &Problem, guess: &Guess, steps: usize) -> Result<Extremal, PmpEr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::risk::{Field, Shape, Source};
-
-    fn field() -> Field {
-        Field::new(vec![
-            Source::new([-1.3, -1.3], 4.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
-            Source::new([1.0, 0.5], 1.5, 0.5, 2.0, 0.5, 40.0, Shape::Gaussian),
-        ])
-    }
+    use crate::plan::test_field as field;
 
     #[test]
     fn penalty_solution_satisfies_its_transversality_condition() {
