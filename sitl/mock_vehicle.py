@@ -6,8 +6,8 @@ ArduCopter quadrotor, and serves mission upload, download and clear the way Ardu
 mission_server.py and mission_store.py).  Faults (drop, duplicate, delay, reorder, NACK, capacity,
 silence, signing) and hostile behaviours (absurd counts, wrong seqs, wrong mission types, NaN
 items, an impostor system, floods, garbage bytes) are injected per packet from a seeded random
-stream.  As soon as it listens it prints exactly one line, ``READY <transport> 127.0.0.1:<port>``,
-on stdout.  Run with ``--help`` for the flags; sitl/README.md describes them all.
+stream.  As soon as it listens it prints exactly one line, ``READY <transport> 127.0.0.1:<port>``
+(``READY pty <path>`` for ``--pty``), on stdout.  Run with ``--help`` for the flags; sitl/README.md describes them all.
 """
 
 import argparse
@@ -29,7 +29,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 import faults  # noqa: E402
 import mission_server  # noqa: E402
 import mission_store  # noqa: E402
-from transports import LOOPBACK, TcpListen, UdpListen, UdpSend  # noqa: E402
+from transports import Pty, TcpConnect, TcpListen, UdpListen, UdpSend  # noqa: E402
 
 HEARTBEAT_PERIOD_S = 1.0
 SIGNING_EPOCH = 1420070400  # MAVLink signing timestamps count 10 us units from 2015-01-01
@@ -256,8 +256,12 @@ class Vehicle:
             self.transport = UdpListen(args.udp)
         elif args.udp_send is not None:
             self.transport = UdpSend(args.udp_send)
-        else:
+        elif args.tcp is not None:
             self.transport = TcpListen(args.tcp, self._new_client)
+        elif args.tcp_connect is not None:
+            self.transport = TcpConnect(args.tcp_connect, self._new_client)
+        else:
+            self.transport = Pty()
         self.link = Link(args, self.transport, self.timers, self.log)
         self.store = mission_store.MissionStore(args.home, args.store, args.lossy_params)
         if args.preload:
@@ -323,7 +327,7 @@ class Vehicle:
 
     def run(self):
         """Announce READY, then serve until a signal, or stdin closing with --exit-on-stdin-eof."""
-        sys.stdout.write("READY %s %s:%d\n" % (self.transport.name, LOOPBACK, self.transport.port))
+        sys.stdout.write("READY %s %s\n" % (self.transport.name, self.transport.address))
         sys.stdout.flush()
         self.log("vehicle %d/%d, home %s, %d stored items"
                  % (self.args.sysid, self.args.compid, self.args.home, len(self.store)))
@@ -434,6 +438,10 @@ def parse_args(argv):
                    help="send to 127.0.0.1:PORT like SITL to 14550 (client: udpin)")
     t.add_argument("--tcp", type=port, metavar="PORT",
                    help="listen on 127.0.0.1:PORT, one client at a time (client: tcpout)")
+    t.add_argument("--tcp-connect", type=port, metavar="PORT",
+                   help="connect to 127.0.0.1:PORT, retrying until it listens (client: tcpin)")
+    t.add_argument("--pty", action="store_true",
+                   help="a pseudo-terminal as a serial line; READY shows its path (client: serial)")
     v = p.add_argument_group("vehicle")
     v.add_argument("--sysid", type=int, default=1)
     v.add_argument("--compid", type=int, default=1)

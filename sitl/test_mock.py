@@ -12,6 +12,7 @@ import math
 import os
 import select
 import signal
+import socket
 import struct
 import subprocess
 import sys
@@ -71,10 +72,11 @@ def expected_readback(items, home=HOME):
 class Mock:
     """One mock_vehicle.py process; ``url`` is the pymavlink URL that reaches it."""
 
-    def __init__(self, test, *flags, transport="--udp"):
+    def __init__(self, test, *flags, transport="--udp", port="0"):
         self.tmp = tempfile.mkdtemp(prefix="mockveh-")
         self.store = os.path.join(self.tmp, "store.json")
-        cmd = [sys.executable, MOCK, transport, "0", "--store", self.store,
+        where = [] if transport == "--pty" else [port]
+        cmd = [sys.executable, MOCK, transport] + where + ["--store", self.store,
                "--home", "%r,%r,%r" % HOME, "--exit-on-stdin-eof"] + list(flags)
         verbose = bool(os.environ.get("MOCK_TEST_VERBOSE"))
         if verbose:
@@ -88,8 +90,12 @@ class Mock:
         if len(parts) != 3 or parts[0] != "READY":
             raise AssertionError("mock did not print READY: %r" % line)
         self.transport, self.addr = parts[1], parts[2]
+        if self.transport == "pty":
+            self.port, self.url = None, self.addr
+            return
         self.port = int(self.addr.rsplit(":", 1)[1])
-        scheme = {"udp": "udpout:", "tcp": "tcp:", "udp-send": "udpin:"}[self.transport]
+        scheme = {"udp": "udpout:", "tcp": "tcp:", "udp-send": "udpin:",
+                  "tcp-connect": "tcpin:"}[self.transport]
         self.url = scheme + self.addr
 
     def json(self):
@@ -425,6 +431,40 @@ class MockVehicleTest(unittest.TestCase):
         result, _ = gcs.upload(plan(5))
         self.assertEqual(result, ACCEPTED)
         self.assertEqual(len(gcs.download()), 5)
+
+    def test_tcp_connect_to_a_listening_ground_station(self):
+        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+        s.close()
+        mock = Mock(self, transport="--tcp-connect", port=str(port))
+        self.assertEqual(mock.url, "tcpin:127.0.0.1:%d" % port)
+        gcs = Gcs(self, mock.url)  # listens; the mock keeps trying until it connects
+        self.assertIsNotNone(gcs.recv("HEARTBEAT", 3.0))
+        result, _ = gcs.upload(plan(5))
+        self.assertEqual(result, ACCEPTED)
+        self.assertEqual(len(gcs.download()), 5)
+
+    def test_pty_is_a_raw_serial_line(self):
+        mock = Mock(self, transport="--pty")
+        self.assertTrue(mock.url.startswith("/dev/"), mock.url)
+        fd = os.open(mock.url, os.O_RDWR | os.O_NOCTTY)
+        self.addCleanup(os.close, fd)
+        from pymavlink.dialects.v20 import ardupilotmega as mavlink
+        mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
+
+        def expect(kind, timeout=3.0):
+            deadline = time.time() + timeout
+            while time.time() < deadline:
+                ready, _, _ = select.select([fd], [], [], 0.1)
+                for m in (mav.parse_buffer(os.read(fd, 4096)) if ready else None) or []:
+                    if m.get_type() == kind and m.get_srcSystem() == 1:
+                        return m
+            raise AssertionError("no %s on the pty" % kind)
+
+        expect("HEARTBEAT")
+        os.write(fd, mav.mission_request_list_encode(1, 1).pack(mav))
+        self.assertEqual(expect("MISSION_COUNT").count, 0)  # raw: nothing echoed or mangled
 
     def test_exit_on_stdin_eof_and_sigterm(self):
         mock = Mock(self)

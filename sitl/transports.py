@@ -1,10 +1,13 @@
-"""Loopback transports of the mock vehicle: UDP listen, UDP send (as SITL does), TCP listen.
+"""Loopback transports of the mock vehicle: UDP listen, UDP send (as SITL does), TCP listen,
+TCP connect (to a ground station that listens), and a pseudo-terminal for a serial line.
 
 Each offers ``fds()`` for select, ``readable(fd)`` -> bytes, ``accept_peer()``, ``has_peer()``,
-``write(bytes)``, ``close()`` and the ``name`` and ``port`` that the READY line shows.
+``write(bytes)``, ``close()``, and the ``name`` and ``address`` that the READY line shows.
 """
 
+import os
 import socket
+import tty
 
 LOOPBACK = "127.0.0.1"
 
@@ -51,6 +54,10 @@ class UdpListen:
         if new:
             self.peer = self.pending_peer
         return new
+
+    @property
+    def address(self):
+        return "%s:%d" % (LOOPBACK, self.port)
 
     def has_peer(self):
         return self.peer is not None
@@ -115,6 +122,10 @@ class TcpListen:
             self.client = None
         return data
 
+    @property
+    def address(self):
+        return "%s:%d" % (LOOPBACK, self.port)
+
     def accept_peer(self):
         return False  # a new client is greeted on accept
 
@@ -133,4 +144,76 @@ class TcpListen:
     def close(self):
         if self.client is not None:
             self.client.close()
-        self.server.close()
+        if self.server is not None:
+            self.server.close()
+
+
+class TcpConnect(TcpListen):
+    """``--tcp-connect PORT``: connect to a ground station listening on 127.0.0.1:PORT (mavplan's
+    ``tcpin:``), trying again on every turn of the loop until it listens, and again after it
+    closes, as a vehicle's telemetry client would."""
+
+    name = "tcp-connect"
+
+    def __init__(self, port, on_new_client):
+        if not port:
+            raise ValueError("--tcp-connect needs the port the ground station listens on, not 0")
+        self.server = None
+        self.port = port
+        self.client = None
+        self.on_new_client = on_new_client
+
+    def fds(self):
+        if self.client is None:
+            try:
+                self.client = socket.create_connection((LOOPBACK, self.port), timeout=0.2)
+            except OSError:
+                return []  # not listening yet: the loop's next turn tries again
+            self.client.settimeout(None)
+            self.client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            self.on_new_client()
+        return [self.client] if self.client is not None else []
+
+
+class Pty:
+    """``--pty``: a pseudo-terminal standing in for a serial cable.  The ground station opens the
+    other end (the READY line's path) as ``serial:PATH:BAUD``; the baud rate means nothing here.
+
+    The mock keeps the far end open itself, in raw mode (no echo, no line editing: bytes pass as
+    through a UART), so that the line survives the ground station closing and opening it again.
+    What the mock sends while nobody reads waits in the terminal's buffer, and what does not fit
+    is lost, as on a serial line nobody listens to.
+    """
+
+    name = "pty"
+
+    def __init__(self):
+        self.master, self.far = os.openpty()
+        tty.setraw(self.far)
+        os.set_blocking(self.master, False)
+        self.address = os.ttyname(self.far)
+
+    def fds(self):
+        return [self.master]
+
+    def readable(self, fd):
+        try:
+            return os.read(self.master, 65536)
+        except (BlockingIOError, OSError):
+            return b""
+
+    def accept_peer(self):
+        return False  # a terminal cannot tell who opened it
+
+    def has_peer(self):
+        return True
+
+    def write(self, data):
+        try:
+            os.write(self.master, data)
+        except (BlockingIOError, OSError):
+            pass  # the buffer is full: nobody has been reading
+
+    def close(self):
+        os.close(self.master)
+        os.close(self.far)

@@ -1,5 +1,6 @@
 //! The link against sitl/mock_vehicle.py: uploads that verify through loss, duplication,
-//! delay and reordering over every transport; refusals, silence, signing, downloads, clears, and
+//! delay and reordering over every transport (UDP both ways, TCP both ways, a serial line on a
+//! pseudo-terminal); refusals, silence, signing, downloads, clears, and
 //! hostile vehicles. Each test starts its own mock on free loopback ports.
 //!
 //! Under loss the tests use 25 ms timeouts (and a mock that re-asks after 20 ms) with many
@@ -122,6 +123,19 @@ fn clean_upload_over_udpin_stores_exactly_the_mission() {
 #[test]
 fn clean_upload_over_tcp_stores_exactly_the_mission() {
     upload_verifies(Transport::Tcp, &[], 150, &opts(150, 5));
+}
+
+#[test]
+fn clean_upload_over_tcpin_stores_exactly_the_mission() {
+    // mavplan listens; the mock connects once it does, as a vehicle's telemetry client would.
+    upload_verifies(Transport::TcpIn, &[], 150, &opts(150, 5));
+}
+
+#[test]
+fn upload_verifies_over_a_serial_line_through_loss_and_duplication_seed_7() {
+    // A pseudo-terminal stands in for the cable: the bytes go through the tty layer and the
+    // `mavlink` crate's serial transport as they would to a radio on /dev/ttyUSB0.
+    upload_verifies(Transport::Serial, &lossy("7"), 500, &lossy_opts());
 }
 
 #[test]
@@ -346,6 +360,26 @@ fn download_through_loss_and_duplication() {
 }
 
 #[test]
+fn download_over_a_serial_line_and_over_tcpin() {
+    let m = mission(150);
+    for (transport, flags) in [
+        (Transport::Serial, lossy("8")),
+        (Transport::TcpIn, Vec::new()),
+    ] {
+        let mock = Mock::start_with(transport, &flags, Some(&m));
+        let o = if flags.is_empty() {
+            opts(150, 5)
+        } else {
+            lossy_opts()
+        };
+        let got = link::blocking::download(&mock.url, &o)
+            .unwrap_or_else(|e| panic!("{transport:?}: {e}"));
+        assert_eq!(got.items.len(), 150, "{transport:?}");
+        assert_eq!(link::verify(&m, &got), Ok(()), "{transport:?}");
+    }
+}
+
+#[test]
 fn clear_empties_the_mission() {
     let mock = Mock::start_with(
         Transport::Tcp,
@@ -443,4 +477,22 @@ fn nothing_listening_is_a_connect_error_or_no_vehicle() {
     let err = link::blocking::clear(&format!("udpout:127.0.0.1:{port}"), &o).unwrap_err();
     assert!(matches!(err, LinkError::NoVehicle { .. }), "{err}");
     assert!(err.to_string().contains("HEARTBEAT"), "{err}");
+
+    // Listening with nobody to connect ends after the connect timeout, saying so.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let err = link::blocking::clear(&format!("tcpin:127.0.0.1:{port}"), &o).unwrap_err();
+    assert!(matches!(err, LinkError::NoVehicle { .. }), "{err}");
+    assert!(err.to_string().contains("no TCP client connected"), "{err}");
+
+    // A serial port that is not there is a connect error that names it.
+    let err = link::blocking::clear("serial:/dev/mavplan-no-such-port:57600", &o).unwrap_err();
+    assert!(matches!(err, LinkError::Connect { .. }), "{err}");
+    assert!(
+        err.to_string().contains("/dev/mavplan-no-such-port"),
+        "{err}"
+    );
 }

@@ -22,6 +22,10 @@ pub enum Transport {
     UdpIn,
     /// The mock listens on TCP (`--tcp 0`); we use `tcpout:`.
     Tcp,
+    /// We listen on TCP (`tcpin:` on a free port); the mock connects (`--tcp-connect PORT`).
+    TcpIn,
+    /// A serial line: the mock opens a pseudo-terminal (`--pty`); we use `serial:PATH:57600`.
+    Serial,
 }
 
 /// A running mock vehicle.
@@ -97,14 +101,15 @@ impl Mock {
     ) -> Mock {
         let dir = tempfile::tempdir().expect("a temporary directory");
         let mut cmd = Command::new(python());
-        cmd.arg(repo().join("sitl/mock_vehicle.py"))
-            .arg(match transport {
-                Transport::UdpOut => "--udp",
-                Transport::UdpIn => "--udp-send",
-                Transport::Tcp => "--tcp",
-            })
-            .arg("0")
-            .args(["--home", "47.397742,8.545594,488.0", "--exit-on-stdin-eof"])
+        cmd.arg(repo().join("sitl/mock_vehicle.py"));
+        match transport {
+            Transport::UdpOut => cmd.args(["--udp", "0"]),
+            Transport::UdpIn => cmd.args(["--udp-send", "0"]),
+            Transport::Tcp => cmd.args(["--tcp", "0"]),
+            Transport::TcpIn => cmd.args(["--tcp-connect", &free_tcp_port().to_string()]),
+            Transport::Serial => cmd.arg("--pty"),
+        };
+        cmd.args(["--home", "47.397742,8.545594,488.0", "--exit-on-stdin-eof"])
             .args(flags);
         if store {
             cmd.arg("--store").arg(dir.path().join("store.json"));
@@ -136,17 +141,15 @@ impl Mock {
             parts.len() == 3 && parts[0] == "READY",
             "mock_vehicle.py {flags:?} did not print READY but {line:?} (run with MAVPLAN_MOCK_VERBOSE=1)"
         );
-        let scheme = match (transport, parts[1]) {
-            (Transport::UdpOut, "udp") => "udpout",
-            (Transport::UdpIn, "udp-send") => "udpin",
-            (Transport::Tcp, "tcp") => "tcpout",
+        let url = match (transport, parts[1]) {
+            (Transport::UdpOut, "udp") => format!("udpout:{}", parts[2]),
+            (Transport::UdpIn, "udp-send") => format!("udpin:{}", parts[2]),
+            (Transport::Tcp, "tcp") => format!("tcpout:{}", parts[2]),
+            (Transport::TcpIn, "tcp-connect") => format!("tcpin:{}", parts[2]),
+            (Transport::Serial, "pty") => format!("serial:{}:57600", parts[2]),
             other => panic!("unexpected READY transport {other:?}"),
         };
-        Mock {
-            child,
-            url: format!("{scheme}:{}", parts[2]),
-            dir,
-        }
+        Mock { child, url, dir }
     }
 
     /// The mission the mock holds now, as it stored it (the mock must have a store).
@@ -166,6 +169,12 @@ impl Drop for Mock {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+}
+
+/// A TCP port on 127.0.0.1 that was free a moment ago, for mavplan to listen on (`tcpin:`).
+fn free_tcp_port() -> u16 {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("a free loopback port");
+    listener.local_addr().expect("its address").port()
 }
 
 /// Write `m` as the mock's JSON store format to `path`.
