@@ -226,8 +226,10 @@ fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
 }
 
 #[test]
-fn a_mission_beyond_the_vehicles_capacity_gets_no_space() {
-    let mock = Mock::start(Transport::UdpOut, &["--capacity", "100"]);
+fn a_mission_beyond_the_vehicles_capacity_gets_no_space_and_changes_nothing() {
+    let old = mock::sample_mission(20, 5);
+    let mock = Mock::start_with(Transport::UdpOut, &["--capacity", "100"], Some(&old));
+    let before = mock.stored();
     let err = link::blocking::upload(&mock.url, &mission(500), &opts(150, 5)).unwrap_err();
     assert!(matches!(
         err.cause(),
@@ -237,7 +239,12 @@ fn a_mission_beyond_the_vehicles_capacity_gets_no_space() {
             ..
         }
     ));
-    assert!(err.to_string().contains("MAV_MISSION_NO_SPACE"), "{err}");
+    let text = err.to_string();
+    assert!(
+        text.contains("MAV_MISSION_NO_SPACE") && text.contains("unchanged"),
+        "{text}"
+    );
+    assert_eq!(mock.stored(), before, "the vehicle kept its mission");
 }
 
 #[test]

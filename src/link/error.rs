@@ -182,6 +182,14 @@ pub enum LinkError {
         stats: UploadStats,
     },
 
+    /// The vehicle refused the MISSION_COUNT itself (too many items, busy, unsupported), before
+    /// asking for any item: ArduPilot checks these before it truncates, so nothing changed.
+    #[error("{cause}. The vehicle's mission is unchanged (ArduPilot refuses a MISSION_COUNT before it touches the stored mission)")]
+    CountRefused {
+        /// The refusal.
+        cause: Box<LinkError>,
+    },
+
     /// The read-back mission differs from the one sent.
     #[error(
         "the mission read back differs from the one uploaded in {} place(s): {}; upload again",
@@ -199,10 +207,11 @@ pub enum LinkError {
 }
 
 impl LinkError {
-    /// The underlying error of an [`LinkError::UploadIncomplete`], else the error itself.
+    /// The underlying error of an [`LinkError::UploadIncomplete`] or
+    /// [`LinkError::CountRefused`], else the error itself.
     pub fn cause(&self) -> &LinkError {
         match self {
-            LinkError::UploadIncomplete { cause, .. } => cause,
+            LinkError::UploadIncomplete { cause, .. } | LinkError::CountRefused { cause } => cause,
             other => other,
         }
     }

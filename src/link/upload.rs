@@ -5,9 +5,10 @@
 //! request is answered, duplicates again; a request beyond the count is a protocol error, and so
 //! is an ACCEPTED before every item was asked for; MISSION_ACK(INVALID_SEQUENCE) keeps the
 //! transfer going (ArduPilot sends it for an item that crossed a lost request); any other NACK
-//! ends it. After the first request, a timeout resends the item last asked for. Every failure
-//! says that the vehicle's mission may now be partial, because ArduPilot truncates its stored
-//! mission as soon as MISSION_COUNT arrives.
+//! ends it. After the first request, a timeout resends the item last asked for. A failure says
+//! that the vehicle's mission may now be partial, because ArduPilot truncates its stored
+//! mission as soon as MISSION_COUNT arrives, unless the vehicle refused the COUNT itself
+//! (NO_SPACE, DENIED, UNSUPPORTED before any request), which ArduPilot does before truncating.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
@@ -313,6 +314,22 @@ impl Transfer for Upload {
     }
 
     fn abort(&self, cause: LinkError) -> LinkError {
+        // ArduPilot answers MISSION_COUNT with these before it truncates (MissionItemProtocol::
+        // handle_mission_count): nothing was asked for, nothing changed. OPERATION_CANCELLED
+        // and the rest can follow a COUNT that truncated and a first request that was lost.
+        use MavMissionResult::{MAV_MISSION_DENIED, MAV_MISSION_NO_SPACE, MAV_MISSION_UNSUPPORTED};
+        if let LinkError::Rejected { result, .. } = cause {
+            if self.n_requested == 0
+                && matches!(
+                    result,
+                    MAV_MISSION_NO_SPACE | MAV_MISSION_DENIED | MAV_MISSION_UNSUPPORTED
+                )
+            {
+                return LinkError::CountRefused {
+                    cause: Box::new(cause),
+                };
+            }
+        }
         LinkError::UploadIncomplete {
             cause: Box::new(cause),
             requested: self.n_requested,

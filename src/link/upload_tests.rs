@@ -473,3 +473,46 @@ fn timeout_after_every_item_may_be_complete_but_mid_way_is_not() {
         .unwrap_err();
     assert!(!err.upload_may_be_complete());
 }
+
+#[test]
+fn a_refused_count_says_the_mission_is_unchanged_but_a_cancel_says_partial() {
+    for result in [
+        R::MAV_MISSION_NO_SPACE,
+        R::MAV_MISSION_DENIED,
+        R::MAV_MISSION_UNSUPPORTED,
+    ] {
+        let clock = Clock::new();
+        let mut up = upload(10);
+        up.start(clock.at(0));
+        let err = done(up.on_message(&ack(result), clock.at(1)))
+            .unwrap()
+            .unwrap_err();
+        assert!(matches!(err, LinkError::CountRefused { .. }), "{err:?}");
+        assert!(
+            matches!(err.cause(), LinkError::Rejected { seq: None, result: r, .. } if *r == result)
+        );
+        let text = err.to_string();
+        assert!(
+            text.contains("unchanged") && !text.contains("partial"),
+            "{text}"
+        );
+    }
+    // OPERATION_CANCELLED comes from ArduPilot's upload timeout, after a COUNT that truncated.
+    let clock = Clock::new();
+    let mut up = upload(10);
+    up.start(clock.at(0));
+    let err = done(up.on_message(&ack(R::MAV_MISSION_OPERATION_CANCELLED), clock.at(1)))
+        .unwrap()
+        .unwrap_err();
+    assert!(err.to_string().contains("partial"), "{err}");
+    // A refusal after the first request (storage full mid-way) leaves a partial mission.
+    let clock = Clock::new();
+    let mut up = upload(10);
+    up.start(clock.at(0));
+    up.on_message(&request_int(0), clock.at(1));
+    let err = done(up.on_message(&ack(R::MAV_MISSION_NO_SPACE), clock.at(2)))
+        .unwrap()
+        .unwrap_err();
+    assert!(matches!(err, LinkError::UploadIncomplete { .. }), "{err:?}");
+    assert!(err.to_string().contains("partial"), "{err}");
+}
