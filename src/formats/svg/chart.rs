@@ -240,6 +240,36 @@ pub(super) fn top_above_legend(
     lo + (top - lo) / (1.0 - free).max(0.3)
 }
 
+/// The layout of the profile and the sweep: margins round the chart, and the room for the
+/// tick labels below and to the left of the plot, pixels.
+const MARGIN: u32 = 12;
+const X_LABELS: u32 = 52;
+const Y_LABELS: u32 = 84;
+
+/// The height of the plot that [`line_chart`] lays out on `area`, pixels (for fitting the
+/// y axis before the chart exists).
+pub(super) fn line_plot_height(area: &Area) -> u32 {
+    area.dim_in_pixel().1 - MARGIN - X_LABELS - MARGIN
+}
+
+/// A chart on `area` with axes `x` and `y`, in the layout the profile and the sweep share,
+/// `margin_right` pixels clear of the right edge.
+pub(super) fn line_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    margin_right: u32,
+    x: Scale,
+    y: Scale,
+) -> Result<Chart<'a, 'b>, SvgError> {
+    drawn(
+        ChartBuilder::on(area)
+            .margin(MARGIN)
+            .margin_right(margin_right)
+            .x_label_area_size(X_LABELS)
+            .y_label_area_size(Y_LABELS)
+            .build_cartesian_2d(x, y),
+    )
+}
+
 /// The plot's pixel rectangle inside the axes, for placing labels.
 pub(super) fn plot_rect(chart: &Chart) -> Rect {
     let (xs, ys) = chart.plotting_area().get_pixel_range();

@@ -5,8 +5,9 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::chart::{
-    axis, draw_axes, draw_corner_legend, draw_frame, drawn, fill, stroke, text, ticks, titles,
-    top_above_legend, Scale, BLUE, GREEN, SIMPLIFY_PX, SWATCH, TICK_PX, VERMILLION,
+    axis, draw_axes, draw_corner_legend, draw_frame, drawn, fill, line_chart, line_plot_height,
+    stroke, text, ticks, titles, top_above_legend, Scale, BLUE, GREEN, SIMPLIFY_PX, SWATCH,
+    TICK_PX, VERMILLION,
 };
 use super::contour::simplify;
 use super::{finite, short, tick_label, SvgError};
@@ -32,10 +33,7 @@ pub struct ProfileInput {
 
 const WIDTH: u32 = 900;
 const HEIGHT: u32 = 620;
-const MARGIN: u32 = 12;
-const Y_LABELS: u32 = 84;
 const MARGIN_RIGHT: u32 = 28;
-const X_LABELS: u32 = 52;
 
 const TERRAIN_FILL: RGBColor = RGBColor(0xd8, 0xc6, 0xa0);
 const TERRAIN_LINE: RGBColor = RGBColor(0x7a, 0x5c, 0x32);
@@ -103,7 +101,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
         drawn(root.fill(&WHITE))?;
         let area = titles(&root, &title, &subtitle)?;
-        let plot_h = area.dim_in_pixel().1 - MARGIN - X_LABELS - MARGIN;
+        let plot_h = line_plot_height(&area);
         // Room above the data for the legend in the upper right.
         let legend_style = text(TICK_PX);
         let span = (highest - lowest).max(1.0);
@@ -114,13 +112,11 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         let (xticks, xstep) = ticks(d0, d1, 10);
         let (factor, unit) = if km { (0.001, "km") } else { (1.0, "m") };
 
-        let mut chart = drawn(
-            ChartBuilder::on(&area)
-                .margin(MARGIN)
-                .margin_right(MARGIN_RIGHT)
-                .x_label_area_size(X_LABELS)
-                .y_label_area_size(Y_LABELS)
-                .build_cartesian_2d(Scale::new(d0, d1, xticks), Scale::new(ylo, yhi, yticks)),
+        let mut chart = line_chart(
+            &area,
+            MARGIN_RIGHT,
+            Scale::new(d0, d1, xticks),
+            Scale::new(ylo, yhi, yticks),
         )?;
         let fx = |v: &f64| tick_label(v * factor, xstep * factor);
         let fy = |v: &f64| tick_label(*v, ystep);

@@ -5,8 +5,8 @@ use plotters::prelude::*;
 
 use super::chart::{
     anchored, axis, bold, draw_axes, draw_corner_legend, draw_frame, drawn, fill, legend_entry,
-    plot_rect, stroke, text, titles, top_above_legend, BackendCoord, Chart, Scale, BLUE, LABEL_PX,
-    ORANGE, SWATCH, TICK_PX, VERMILLION,
+    line_chart, line_plot_height, plot_rect, stroke, text, titles, top_above_legend, BackendCoord,
+    Chart, Scale, BLUE, LABEL_PX, ORANGE, SWATCH, TICK_PX, VERMILLION,
 };
 use super::place::{Placer, Rect};
 use super::{finite, pretty, tick_label, SvgError};
@@ -25,10 +25,7 @@ pub struct SweepInput<'a> {
 
 const WIDTH: u32 = 900;
 const HEIGHT: u32 = 640;
-const MARGIN: u32 = 12;
-const Y_LABELS: u32 = 84;
 const MARGIN_RIGHT: u32 = 30;
-const X_LABELS: u32 = 52;
 
 /// Marker sizes, pixels: a converged row's dot, an unconverged row's cross, the chosen row's
 /// ring; and how far above the axis the crosses sit.
@@ -84,7 +81,7 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
         drawn(root.fill(&WHITE))?;
         let area = titles(&root, &title, &subtitle)?;
-        let plot_h = area.dim_in_pixel().1 - MARGIN - X_LABELS - MARGIN;
+        let plot_h = line_plot_height(&area);
 
         let (vlo, vhi) = (rows[0].vbar, rows[rows.len() - 1].vbar);
         let vspan = if vhi > vlo { vhi - vlo } else { 0.0 };
@@ -106,13 +103,11 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         let hi = top_above_legend(lo, jhi + 0.04 * jspan, plot_h, &legend_style, &legend);
         let (ylo, yhi, yticks, ystep) = axis(lo, hi, 12);
 
-        let mut chart = drawn(
-            ChartBuilder::on(&area)
-                .margin(MARGIN)
-                .margin_right(MARGIN_RIGHT)
-                .x_label_area_size(X_LABELS)
-                .y_label_area_size(Y_LABELS)
-                .build_cartesian_2d(Scale::new(xlo, xhi, xticks), Scale::new(ylo, yhi, yticks)),
+        let mut chart = line_chart(
+            &area,
+            MARGIN_RIGHT,
+            Scale::new(xlo, xhi, xticks),
+            Scale::new(ylo, yhi, yticks),
         )?;
         let fx = |v: &f64| tick_label(*v, xstep);
         let fy = |v: &f64| tick_label(*v, ystep);
