@@ -38,7 +38,6 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use mavplan::formats::{plan as plan_format, wpl};
 use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
-use mavplan::link::{LinkOptions, Session};
 use mavplan::spec::MissionSpec;
 use mavplan::terrain::{self, Terrain, TerrainSpec};
 use mock::{Mock, Transport};
@@ -322,13 +321,7 @@ fn bench_planner(c: &mut Criterion) {
 
 fn bench_upload(c: &mut Criterion) {
     let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .unwrap();
-    let mut session = runtime
-        .block_on(Session::connect(&vehicle.url, &LinkOptions::default()))
-        .expect("mavplan cannot reach the mock");
+    let (runtime, mut session) = vehicle.session();
     let mut report = Vec::new();
     let mut g = c.benchmark_group("scale/upload");
     g.sample_size(10)

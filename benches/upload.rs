@@ -1,5 +1,5 @@
 //! The 500-item mission upload on a clean loopback link, timed from MISSION_COUNT to the
-//! vehicle's MISSION_ACK: mavplan's [`Session::upload`] against a plain pymavlink loop
+//! vehicle's MISSION_ACK: mavplan's [`mavplan::link::Session::upload`] against a plain pymavlink loop
 //! (`benches/pymavlink_upload.py`) uploading the same items to the same mock vehicle in the same
 //! run. The mock runs without `--store`, so it writes no file per item. Prints both medians.
 //!
@@ -14,7 +14,6 @@ use std::process::Command;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
-use mavplan::link::{LinkOptions, Session};
 use mock::{Mock, Transport};
 
 const ITEMS: usize = 500;
@@ -62,13 +61,7 @@ fn bench_upload(c: &mut Criterion) {
 
     let mut baseline = pymavlink_runs(&vehicle.url, &json, PYMAVLINK_RUNS / 2);
 
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .unwrap();
-    let mut session = runtime
-        .block_on(Session::connect(&vehicle.url, &LinkOptions::default()))
-        .expect("mavplan cannot reach the mock");
+    let (runtime, mut session) = vehicle.session();
     let mut ours = Vec::new();
     let mut group = c.benchmark_group("upload");
     group

@@ -152,6 +152,22 @@ impl Mock {
         Mock { child, url, dir }
     }
 
+    /// A mavplan link session to this mock on a single-threaded runtime of its own, for
+    /// benchmarks that time one transfer after another on one connection.
+    pub fn session(&self) -> (tokio::runtime::Runtime, mavplan::link::Session) {
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("a tokio runtime");
+        let session = runtime
+            .block_on(mavplan::link::Session::connect(
+                &self.url,
+                &mavplan::link::LinkOptions::default(),
+            ))
+            .expect("mavplan cannot reach the mock");
+        (runtime, session)
+    }
+
     /// The mission the mock holds now, as it stored it (the mock must have a store).
     pub fn stored(&self) -> Vec<StoredItem> {
         let text =
