@@ -8,12 +8,11 @@
 
 #[path = "../fuzz/checks/mod.rs"]
 mod checks;
+mod support;
 
 use std::path::{Path, PathBuf};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use support::repo;
 
 /// The files of `dir`, sorted, or none when it does not exist.
 fn files(dir: &Path) -> Vec<PathBuf> {
@@ -387,7 +386,7 @@ fn asc_header_promising_too_many_cells_is_an_error() {
 fn geotiff_with_an_infinite_sample_is_refused() {
     use tiff::encoder::colortype::Gray32Float;
     let g = (8.49, 47.45, 0.002);
-    let inf = seeds::tif::<Gray32Float>(
+    let inf = support::geotiff::<Gray32Float>(
         (2, 2),
         &[1.0, 2.0, f32::INFINITY, 4.0],
         g,
@@ -400,7 +399,7 @@ fn geotiff_with_an_infinite_sample_is_refused() {
         .unwrap();
     assert!(e.contains("row 1, column 0 is inf"), "{e}");
     // An infinite NODATA marks voids, and the other samples answer.
-    let voids = seeds::tif::<Gray32Float>(
+    let voids = support::geotiff::<Gray32Float>(
         (2, 2),
         &[1.0, 2.0, f32::NEG_INFINITY, 4.0],
         g,

@@ -8,6 +8,8 @@ use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::risk::Shape;
 use mavplan::terrain::{load, BumpSpec, Terrain, TerrainError, TerrainSpec};
 
+mod support;
+
 fn frame_at(lat_deg: f64, lon_deg: f64, unit_m: f64) -> MapFrame {
     MapFrame {
         local: LocalFrame::new(Geodetic {

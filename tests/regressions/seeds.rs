@@ -7,8 +7,9 @@ use std::path::Path;
 
 use mavplan::formats::plan;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
-use tiff::encoder::{colortype, TiffEncoder, TiffValue};
-use tiff::tags::Tag;
+use tiff::encoder::colortype;
+
+use crate::support::geotiff;
 
 /// GeoKeyDirectory: geographic model (1024 = 2), WGS-84 (2048 = 4326).
 pub const GEOGRAPHIC: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
@@ -16,36 +17,6 @@ pub const GEOGRAPHIC: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
 const POINT_DEGREES: [u16; 16] = [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 2, 2054, 0, 1, 9102];
 /// Projected (1024 = 1, 3072 = 2056): refused.
 const PROJECTED: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 2056];
-
-/// A small GeoTIFF of `w`×`h` samples with a tie point at (lon0, lat0) and pixel `scale`.
-pub fn tif<C: colortype::ColorType>(
-    (w, h): (u32, u32),
-    data: &[C::Inner],
-    (lon0, lat0, scale): (f64, f64, f64),
-    keys: &[u16],
-    nodata: Option<&str>,
-) -> Vec<u8>
-where
-    [C::Inner]: TiffValue,
-{
-    let mut out = std::io::Cursor::new(Vec::new());
-    let mut enc = TiffEncoder::new(&mut out).unwrap();
-    let mut img = enc.new_image::<C>(w, h).unwrap();
-    img.encoder()
-        .write_tag(Tag::ModelPixelScaleTag, &[scale, scale, 0.0][..])
-        .unwrap();
-    img.encoder()
-        .write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, lon0, lat0, 0.0][..])
-        .unwrap();
-    img.encoder()
-        .write_tag(Tag::GeoKeyDirectoryTag, keys)
-        .unwrap();
-    if let Some(nd) = nodata {
-        img.encoder().write_tag(Tag::GdalNodata, nd).unwrap();
-    }
-    img.write_data(data).unwrap();
-    out.into_inner()
-}
 
 fn put(dir: &Path, name: &str, bytes: &[u8]) {
     std::fs::create_dir_all(dir).unwrap();
@@ -58,42 +29,42 @@ fn geotiffs(dir: &Path) {
     put(
         dir,
         "i16-nodata.tif",
-        &tif::<colortype::GrayI16>((4, 3), &i16s, g, &GEOGRAPHIC, Some("307")),
+        &geotiff::<colortype::GrayI16>((4, 3), &i16s, g, &GEOGRAPHIC, Some("307")),
     );
     let u16s: Vec<u16> = (0..6).map(|k| 65535 - k).collect();
     put(
         dir,
         "u16-point.tif",
-        &tif::<colortype::Gray16>((3, 2), &u16s, (-180.0, 90.0, 1.0), &POINT_DEGREES, None),
+        &geotiff::<colortype::Gray16>((3, 2), &u16s, (-180.0, 90.0, 1.0), &POINT_DEGREES, None),
     );
     let i32s: Vec<i32> = vec![i32::MIN, -1, 0, i32::MAX];
     put(
         dir,
         "i32.tif",
-        &tif::<colortype::GrayI32>((2, 2), &i32s, g, &GEOGRAPHIC, Some("-2147483648")),
+        &geotiff::<colortype::GrayI32>((2, 2), &i32s, g, &GEOGRAPHIC, Some("-2147483648")),
     );
     let f32s = vec![1.5f32, f32::NAN, -0.0, 3.4e38, 1e-45, 8848.0];
     put(
         dir,
         "f32-nan.tif",
-        &tif::<colortype::Gray32Float>((3, 2), &f32s, g, &GEOGRAPHIC, Some("nan")),
+        &geotiff::<colortype::Gray32Float>((3, 2), &f32s, g, &GEOGRAPHIC, Some("nan")),
     );
     let f64s = vec![-1e308, 1e308, 0.0, 5.0];
     put(
         dir,
         "f64.tif",
-        &tif::<colortype::Gray64Float>((2, 2), &f64s, (359.0, -89.0, 0.5), &GEOGRAPHIC, None),
+        &geotiff::<colortype::Gray64Float>((2, 2), &f64s, (359.0, -89.0, 0.5), &GEOGRAPHIC, None),
     );
     put(
         dir,
         "projected.tif",
-        &tif::<colortype::GrayI16>((4, 3), &i16s, g, &PROJECTED, None),
+        &geotiff::<colortype::GrayI16>((4, 3), &i16s, g, &PROJECTED, None),
     );
     let u8s: Vec<u8> = (0..6).collect();
     put(
         dir,
         "u8.tif",
-        &tif::<colortype::Gray8>((3, 2), &u8s, g, &GEOGRAPHIC, None),
+        &geotiff::<colortype::Gray8>((3, 2), &u8s, g, &GEOGRAPHIC, None),
     );
 }
 

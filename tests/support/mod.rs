@@ -36,3 +36,38 @@ pub fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into(),
     )
 }
+
+/// A GeoTIFF of `w`×`h` samples (`data`, row by row), tied at pixel (0, 0) to (lon0, lat0) with
+/// pixels `scale` degrees square, with the GeoKeyDirectory `keys` (none when empty) and an
+/// optional GDAL_NODATA text.
+pub fn geotiff<C: tiff::encoder::colortype::ColorType>(
+    (w, h): (u32, u32),
+    data: &[C::Inner],
+    (lon0, lat0, scale): (f64, f64, f64),
+    keys: &[u16],
+    nodata: Option<&str>,
+) -> Vec<u8>
+where
+    [C::Inner]: tiff::encoder::TiffValue,
+{
+    use tiff::tags::Tag;
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut enc = tiff::encoder::TiffEncoder::new(&mut out).unwrap();
+    let mut img = enc.new_image::<C>(w, h).unwrap();
+    img.encoder()
+        .write_tag(Tag::ModelPixelScaleTag, &[scale, scale, 0.0][..])
+        .unwrap();
+    img.encoder()
+        .write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, lon0, lat0, 0.0][..])
+        .unwrap();
+    if !keys.is_empty() {
+        img.encoder()
+            .write_tag(Tag::GeoKeyDirectoryTag, keys)
+            .unwrap();
+    }
+    if let Some(nd) = nodata {
+        img.encoder().write_tag(Tag::GdalNodata, nd).unwrap();
+    }
+    img.write_data(data).unwrap();
+    out.into_inner()
+}

@@ -1,40 +1,26 @@
 //! GeoTIFF: every sample type, PixelIsPoint, NODATA, refusals.
 
 use super::*;
-use tiff::encoder::{colortype, TiffEncoder};
-use tiff::tags::Tag;
+use tiff::encoder::colortype;
 
 const GEOGRAPHIC_KEYS: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
 
 /// Write a GeoTIFF with a tie point (0, 0) → (lon0, lat0), a pixel scale and geo keys.
 fn write_tif<C: colortype::ColorType>(
     path: &Path,
-    (w, h): (u32, u32),
+    size: (u32, u32),
     data: &[C::Inner],
-    (lon0, lat0, scale): (f64, f64, f64),
+    tie: (f64, f64, f64),
     keys: &[u16],
     nodata: Option<&str>,
 ) where
     [C::Inner]: tiff::encoder::TiffValue,
 {
-    let mut file = std::fs::File::create(path).unwrap();
-    let mut tif = TiffEncoder::new(&mut file).unwrap();
-    let mut img = tif.new_image::<C>(w, h).unwrap();
-    img.encoder()
-        .write_tag(Tag::ModelPixelScaleTag, &[scale, scale, 0.0][..])
-        .unwrap();
-    img.encoder()
-        .write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, lon0, lat0, 0.0][..])
-        .unwrap();
-    if !keys.is_empty() {
-        img.encoder()
-            .write_tag(Tag::GeoKeyDirectoryTag, keys)
-            .unwrap();
-    }
-    if let Some(nd) = nodata {
-        img.encoder().write_tag(Tag::GdalNodata, nd).unwrap();
-    }
-    img.write_data(data).unwrap();
+    std::fs::write(
+        path,
+        crate::support::geotiff::<C>(size, data, tie, keys, nodata),
+    )
+    .unwrap();
 }
 
 /// Heights 300 + 2 col + row over a 60×50 raster of 0.002° from (47.45 N, 8.49 E), pixels
