@@ -28,10 +28,11 @@
 mod fixtures;
 #[path = "../tests/support/mock.rs"]
 mod mock;
+#[path = "common/samples.rs"]
+mod samples;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -41,6 +42,7 @@ use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::spec::MissionSpec;
 use mavplan::terrain::{self, Terrain, TerrainSpec};
 use mock::{Mock, Transport};
+use samples::Samples;
 
 /// The seed of the random hazard sets (the one `tests/scale.rs` also plans).
 const SEED: u64 = 6;
@@ -168,18 +170,6 @@ fn memory_case(case: &str) {
     }
 }
 
-fn median(v: &[Duration]) -> Duration {
-    assert!(!v.is_empty());
-    let mut v = v.to_vec();
-    v.sort();
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2
-    }
-}
-
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -194,39 +184,8 @@ fn slow_group<'a>(
     let mut g = c.benchmark_group(name);
     g.sample_size(10)
         .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(Duration::from_millis(1));
+        .warm_up_time(samples::ONE_WARM_UP_CALL);
     g
-}
-
-/// Times of every sample of `iter_custom` after criterion's warm-up call.
-struct Samples(RefCell<(bool, Vec<Duration>)>);
-
-impl Samples {
-    fn new() -> Samples {
-        Samples(RefCell::new((false, Vec::new())))
-    }
-    /// Record one call of `iter_custom` (`iters` runs, each timed by `run`); the first call is
-    /// criterion's warm-up and is not kept.
-    fn record(&self, iters: u64, mut run: impl FnMut() -> Duration) -> Duration {
-        let mut total = Duration::ZERO;
-        let mut each = Vec::new();
-        for _ in 0..iters {
-            let d = run();
-            each.push(d);
-            total += d;
-        }
-        let mut s = self.0.borrow_mut();
-        if s.0 {
-            s.1.extend(each);
-        }
-        s.0 = true;
-        total
-    }
-    /// The median sample; `None` when criterion skipped the case (a filter on the command line).
-    fn median(&self) -> Option<Duration> {
-        let s = self.0.borrow();
-        (!s.1.is_empty()).then(|| median(&s.1))
-    }
 }
 
 // -- planner vs hazards ---------------------------------------------------------------------
@@ -326,7 +285,7 @@ fn bench_upload(c: &mut Criterion) {
     let mut g = c.benchmark_group("scale/upload");
     g.sample_size(10)
         .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(Duration::from_millis(500));
+        .warm_up_time(samples::ONE_WARM_UP_CALL);
     for n in [500, 1000, 5000] {
         let mission = fixtures::long_mission(n);
         let first = runtime

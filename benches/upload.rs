@@ -7,6 +7,8 @@
 
 #[path = "../tests/support/mock.rs"]
 mod mock;
+#[path = "common/samples.rs"]
+mod samples;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
@@ -15,6 +17,7 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use mock::{Mock, Transport};
+use samples::Samples;
 
 const ITEMS: usize = 500;
 /// pymavlink uploads, half before and half after mavplan's, so that both see the same machine.
@@ -62,24 +65,28 @@ fn bench_upload(c: &mut Criterion) {
     let mut baseline = pymavlink_runs(&vehicle.url, &json, PYMAVLINK_RUNS / 2);
 
     let (runtime, mut session) = vehicle.session();
-    let mut ours = Vec::new();
+    // Uploads before the measured ones warm up the link and the mock; criterion's own warm-up
+    // is one call, which `Samples` leaves out, so the median holds measured uploads only.
+    for _ in 0..5 {
+        runtime
+            .block_on(session.upload(&mission))
+            .expect("clean upload");
+    }
+    let ours = Samples::new();
     let mut group = c.benchmark_group("upload");
     group
         .sample_size(20)
         .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(Duration::from_secs(2))
+        .warm_up_time(samples::ONE_WARM_UP_CALL)
         .measurement_time(Duration::from_secs(15));
     group.bench_function("mavplan_500_items_count_to_ack", |b| {
         b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let report = runtime
+            ours.record(iters, || {
+                runtime
                     .block_on(session.upload(&mission))
-                    .expect("clean upload");
-                ours.push(report.elapsed.as_secs_f64() * 1000.0);
-                total += report.elapsed;
-            }
-            total
+                    .expect("clean upload")
+                    .elapsed
+            })
         })
     });
     group.finish();
@@ -90,8 +97,10 @@ fn bench_upload(c: &mut Criterion) {
         &json,
         PYMAVLINK_RUNS - PYMAVLINK_RUNS / 2,
     ));
+    let Some(m_ours) = ours.median() else { return };
+    let m_ours = m_ours.as_secs_f64() * 1e3;
     let (n_ours, n_base) = (ours.len(), baseline.len());
-    let (m_ours, m_base) = (median_ms(ours), median_ms(baseline));
+    let m_base = median_ms(baseline);
     println!(
         "upload of {ITEMS} items, MISSION_COUNT to ACK, clean loopback UDP: \
          mavplan median {m_ours:.1} ms ({n_ours} uploads), pymavlink median {m_base:.1} ms \

@@ -248,17 +248,12 @@ fn download(link: &LinkArgs, output: &std::path::Path) -> Result<(), Failure> {
         )));
     }
     let mission = mavplan::link::blocking::download(&link.connect, &opts).map_err(link_failure)?;
-    let bytes = if ext.as_deref() == Some("plan") {
-        mavplan::formats::plan::to_string(&mission).map_err(|source| {
-            Failure::other(mavplan::formats::FormatError::Plan {
-                path: output.to_path_buf(),
-                source,
-            })
-        })?
+    if ext.as_deref() == Some("plan") {
+        mavplan::formats::plan::write(output, &mission)
     } else {
-        mavplan::formats::wpl::to_string(&mission.items)
-    };
-    mavplan::formats::write_atomic(output, bytes.as_bytes()).map_err(Failure::other)?;
+        mavplan::formats::wpl::write(output, &mission.items)
+    }
+    .map_err(Failure::other)?;
     println!(
         "downloaded {} items into {}",
         mission.items.len(),

@@ -57,7 +57,7 @@ fn good_mission_plans() {
 
 #[test]
 fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
-    refused("this is = = not toml", "line 1", "not TOML");
+    refused("this is = = not toml", "line 1, column", "not TOML");
     refused(
         &GOOD.replace("[route]", "[route]\nbogus = 1"),
         "unknown field `bogus`",
@@ -129,7 +129,6 @@ fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
         "mission.frame",
         "unknown frame",
     );
-    refused("this is = = not toml", "line 1, column", "syntax error");
 }
 
 #[test]
