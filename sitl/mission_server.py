@@ -225,7 +225,7 @@ class MissionServer:
             msg = self.mav.mission_request_encode(sysid, compid, seq, MISSION_TYPE_MISSION)
         else:
             msg = self.mav.mission_request_int_encode(sysid, compid, seq, MISSION_TYPE_MISSION)
-        self._impostor_request(msg)
+        self._impostor_request()
         self.out.send(msg)
 
     # -- download and clear -------------------------------------------------------------------
@@ -343,7 +343,7 @@ class MissionServer:
                           "other")
         self.out.send(self.mav.mission_ack_encode(dest[0], dest[1], result, mission_type))
 
-    def _impostor_request(self, msg):
+    def _impostor_request(self):
         if not self.opt.other_sysid:
             return
         sysid, compid = self.dest

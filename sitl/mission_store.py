@@ -238,7 +238,11 @@ class MissionStore:
         return [self.readback(k) for k in range(len(self.items))]
 
     def save(self):
-        """Write the JSON store atomically (temporary file, then rename), if a path is set."""
+        """Write the JSON store atomically (temporary file, then rename), if a path is set.
+
+        The rename is what readers need (they never see half a file); no fsync, as nothing
+        needs the store to survive a crash, and one per item slowed the mock's answers.
+        """
         if not self.path:
             return
         directory = os.path.dirname(os.path.abspath(self.path))
@@ -246,8 +250,6 @@ class MissionStore:
         with open(tmp, "w", encoding="utf-8") as f:
             json.dump(self.as_json_list(), f, indent=1)
             f.write("\n")
-            f.flush()
-            os.fsync(f.fileno())
         os.replace(tmp, self.path)
 
     def load(self, path):

@@ -114,6 +114,11 @@ class Link:
                            if args.fault_dir in ("out", "both") else None)
         self.faults_in = (faults.PacketFaults(faults.stream(args.seed, "in"), **fault_args)
                           if args.fault_dir in ("in", "both") else None)
+        # Heartbeats go out on a timer: their own stream, so that the mission packets' faults
+        # stay reproducible from --seed whatever the timing.
+        self.faults_heartbeat = (faults.PacketFaults(faults.stream(args.seed, "heartbeat"),
+                                                     drop=args.drop)
+                                 if args.drop_heartbeats and self.faults_out is not None else None)
         self.garbage = faults.Garbage(faults.stream(args.seed, "garbage"), args.garbage)
         self.silent = False
         self.held_out = None
@@ -145,8 +150,8 @@ class Link:
         kind = msg.get_type()
         if kind.startswith("MISSION_") and self.faults_out is not None:
             copies = self.faults_out.decide()
-        elif kind == "HEARTBEAT" and self.args.drop_heartbeats and self.faults_out is not None:
-            copies = [] if self.faults_out.drops() else [(0.0, False)]
+        elif kind == "HEARTBEAT" and self.faults_heartbeat is not None:
+            copies = [] if self.faults_heartbeat.drops() else [(0.0, False)]
         else:
             copies = [(0.0, False)]
         if kind.startswith("MISSION_"):

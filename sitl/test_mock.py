@@ -420,7 +420,8 @@ class MockVehicleTest(unittest.TestCase):
         items = plan(20)
         result, requests = gcs.upload(items, patient=True)
         self.assertEqual(result, ACCEPTED)
-        self.assertGreater(len(requests), 0)
+        # Lost items and duplicated requests show as requests beyond one per item.
+        self.assertGreater(len(requests), len(items))
         self.assert_readback(mock.json(), expected_readback(items))
 
     def test_udp_send_like_sitl(self):

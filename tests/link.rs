@@ -464,11 +464,7 @@ fn a_bad_url_is_refused_before_any_io() {
 
 #[test]
 fn nothing_listening_is_a_connect_error_or_no_vehicle() {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
+    let port = mock::free_tcp_port();
     let err = link::blocking::clear(&format!("tcpout:127.0.0.1:{port}"), &opts(50, 1)).unwrap_err();
     assert!(matches!(err, LinkError::Connect { .. }), "{err}");
 
@@ -486,11 +482,7 @@ fn nothing_listening_is_a_connect_error_or_no_vehicle() {
     assert!(err.to_string().contains("HEARTBEAT"), "{err}");
 
     // Listening with nobody to connect ends after the connect timeout, saying so.
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
+    let port = mock::free_tcp_port();
     let err = link::blocking::clear(&format!("tcpin:127.0.0.1:{port}"), &o).unwrap_err();
     assert!(matches!(err, LinkError::NoVehicle { .. }), "{err}");
     assert!(err.to_string().contains("no TCP client connected"), "{err}");

@@ -113,7 +113,7 @@ fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
 }
 
 /// The 5,000 items go to the mock without `--store`: with a store it rewrites its whole JSON
-/// file (and fsyncs it) after every item, O(n²) work that would take minutes at 5,000. The mock
+/// file after every item, O(n²) work that would take minutes at 5,000. The mock
 /// keeps the mission in memory either way, so the read-back over MAVLink checks what it holds;
 /// the test compares that read-back itself, independently of `link::verify`.
 #[test]

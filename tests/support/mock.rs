@@ -5,7 +5,7 @@
 //! the [`Mock`] is dropped. Set `MAVPLAN_MOCK_VERBOSE=1` to see its protocol log on stderr.
 #![allow(dead_code)]
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
@@ -178,17 +178,15 @@ impl Mock {
 
 impl Drop for Mock {
     fn drop(&mut self) {
-        // Closing stdin ends it (--exit-on-stdin-eof); kill it if it does not go at once.
-        if let Some(mut stdin) = self.child.stdin.take() {
-            let _ = stdin.flush();
-        }
+        // Killed at once; `--exit-on-stdin-eof` is for when the test process dies instead and
+        // this never runs.
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
 }
 
 /// A TCP port on 127.0.0.1 that was free a moment ago, for mavplan to listen on (`tcpin:`).
-fn free_tcp_port() -> u16 {
+pub fn free_tcp_port() -> u16 {
     let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("a free loopback port");
     listener.local_addr().expect("its address").port()
 }
