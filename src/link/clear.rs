@@ -98,11 +98,8 @@ impl Transfer for Clear {
     }
 
     fn deadline(&self) -> Option<Instant> {
-        if self.done {
-            None
-        } else {
-            self.retry.deadline()
-        }
+        // Finishing stops the retry timer.
+        self.retry.deadline()
     }
 }
 

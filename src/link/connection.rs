@@ -33,8 +33,6 @@ pub enum Scheme {
 pub struct Endpoint {
     /// The transport.
     pub scheme: Scheme,
-    /// `HOST:PORT`, or `PATH:BAUD` for serial.
-    pub address: String,
     /// The URL as given.
     pub url: String,
 }
@@ -97,7 +95,6 @@ pub fn parse_url(url: &str) -> Result<Endpoint, LinkError> {
     }
     Ok(Endpoint {
         scheme,
-        address: address.to_string(),
         url: url.to_string(),
     })
 }

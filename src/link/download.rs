@@ -367,10 +367,8 @@ impl Transfer for Download {
     }
 
     fn deadline(&self) -> Option<Instant> {
-        match self.phase {
-            Phase::Done => None,
-            _ => self.retry.deadline(),
-        }
+        // Every way into Phase::Done stops the retry timer.
+        self.retry.deadline()
     }
 }
 

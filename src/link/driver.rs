@@ -10,7 +10,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use mavlink::dialects::common::{MavAutopilot, MavMessage, MavType};
+use mavlink::dialects::common::{MavAutopilot, MavMessage, MavType, HEARTBEAT_DATA};
 use mavlink::{AsyncConnection, AsyncMavConnection, MavHeader, Message};
 use tokio::sync::mpsc;
 use tokio::time::Instant;
@@ -127,11 +127,6 @@ impl Session {
         self.target
     }
 
-    /// The vehicle's kind, from its HEARTBEAT (copter until heard otherwise).
-    pub fn vehicle(&self) -> Vehicle {
-        self.vehicle
-    }
-
     fn timing(&self) -> Timing {
         Timing {
             timeout: self.opts.timeout,
@@ -144,7 +139,7 @@ impl Session {
     pub async fn upload(&mut self, mission: &Mission) -> Result<UploadReport, LinkError> {
         let machine = Upload::new(mission, self.target, self.timing())?;
         let started = std::time::Instant::now();
-        let stats = self.run(machine, "upload").await?;
+        let stats = self.run(machine).await?;
         Ok(UploadReport {
             items: mission.items.len(),
             target: self.target,
@@ -163,21 +158,17 @@ impl Session {
             self.timing(),
             self.opts.max_items,
         );
-        self.run(machine, "download").await
+        self.run(machine).await
     }
 
     /// Erase the vehicle's mission.
     pub async fn clear(&mut self) -> Result<(), LinkError> {
         let machine = Clear::new(self.target, self.timing());
-        self.run(machine, "clear").await
+        self.run(machine).await
     }
 
     /// Run one transfer to its end.
-    pub async fn run<T: Transfer>(
-        &mut self,
-        mut machine: T,
-        label: &'static str,
-    ) -> Result<T::Output, LinkError> {
+    pub async fn run<T: Transfer>(&mut self, mut machine: T) -> Result<T::Output, LinkError> {
         let operation = machine.operation();
         // Leftovers of an earlier transfer (late duplicates) are not answers to this one.
         while let Ok(inbound) = self.inbox.try_recv() {
@@ -185,20 +176,19 @@ impl Session {
                 return Err(LinkError::Link { operation, detail });
             }
         }
-        let progress = Progress::new(self.opts.progress, label);
+        // Dropped on every way out, which clears the bar.
+        let progress = Progress::new(self.opts.progress, operation);
         let mut actions = machine.start(Instant::now().into_std());
         loop {
             for action in actions.drain(..) {
                 match action {
                     Action::Send(msg) => {
                         if let Err(detail) = self.send(&msg).await {
-                            progress.finish();
                             return Err(machine.abort(LinkError::Link { operation, detail }));
                         }
                     }
                     Action::Progress { done, total } => progress.set(done, total),
                     Action::Done(result) => {
-                        progress.finish();
                         return result;
                     }
                 }
@@ -222,11 +212,9 @@ impl Session {
                         }
                     }
                     Some(Inbound::Closed(detail)) => {
-                        progress.finish();
                         return Err(machine.abort(LinkError::Link { operation, detail }));
                     }
                     None => {
-                        progress.finish();
                         let detail = "the receiving task stopped".to_string();
                         return Err(machine.abort(LinkError::Link { operation, detail }));
                     }
@@ -235,7 +223,6 @@ impl Session {
             }
             // Checked after every wake-up, so that a flood of traffic cannot starve the timers.
             if let Err(detail) = self.heartbeat_if_due().await {
-                progress.finish();
                 return Err(machine.abort(LinkError::Link { operation, detail }));
             }
             let now = Instant::now();
@@ -245,12 +232,17 @@ impl Session {
         }
     }
 
+    /// Note the vehicle's kind from its HEARTBEAT: a fixed wing flies a plane's mission.
+    fn note_heartbeat(&mut self, h: &HEARTBEAT_DATA) {
+        if h.mavtype == MavType::MAV_TYPE_FIXED_WING {
+            self.vehicle = Vehicle::Plane;
+        }
+    }
+
     /// Keep `msg` (from the target system) if it concerns us; note the vehicle's kind.
     fn relevant(&mut self, msg: MavMessage) -> Option<MavMessage> {
         if let MavMessage::HEARTBEAT(h) = &msg {
-            if h.mavtype == MavType::MAV_TYPE_FIXED_WING {
-                self.vehicle = Vehicle::Plane;
-            }
+            self.note_heartbeat(h);
             return None;
         }
         let for_other = |to: Option<u8>, us: u8| to.is_some_and(|t| t != 0 && t != us);
@@ -304,9 +296,7 @@ impl Session {
                             _ => None,
                         };
                         if let Some(h) = heartbeat {
-                            if h.mavtype == MavType::MAV_TYPE_FIXED_WING {
-                                self.vehicle = Vehicle::Plane;
-                            }
+                            self.note_heartbeat(h);
                         }
                         match wanted {
                             Some((sys, _)) if sys == system8 => return Ok(()),

@@ -255,7 +255,7 @@ fn first_mismatches(m: &[Mismatch]) -> String {
 }
 
 /// What a MAV_MISSION_RESULT means for the user.
-pub fn result_hint(result: MavMissionResult) -> &'static str {
+fn result_hint(result: MavMissionResult) -> &'static str {
     use MavMissionResult::*;
     match result {
         MAV_MISSION_ACCEPTED => "accepted",

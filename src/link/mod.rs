@@ -122,11 +122,7 @@ pub async fn upload_and_verify(
     let started = std::time::Instant::now();
     let mut report = match session.upload(mission).await {
         Ok(report) => report,
-        Err(e) if e.upload_may_be_complete() => {
-            let stats = match &e {
-                LinkError::UploadIncomplete { stats, .. } => *stats,
-                _ => UploadStats::default(),
-            };
+        Err(e @ LinkError::UploadIncomplete { stats, .. }) if e.upload_may_be_complete() => {
             let elapsed = started.elapsed();
             match session.download().await {
                 Ok(got) if verify(mission, &got).is_ok() => {

@@ -5,20 +5,24 @@ use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::error::Operation;
+
 /// A progress bar that may be absent (then every call does nothing).
 pub(crate) struct Progress {
     bar: Option<ProgressBar>,
 }
 
 impl Progress {
-    /// A bar labelled `label` when `wanted` and stderr is a terminal, else nothing.
-    pub(crate) fn new(wanted: bool, label: &'static str) -> Progress {
+    /// A bar labelled with `operation` when `wanted` and stderr is a terminal, else nothing.
+    pub(crate) fn new(wanted: bool, operation: Operation) -> Progress {
         let bar = (wanted && std::io::stderr().is_terminal()).then(|| {
             let style =
                 ProgressStyle::with_template("{msg:>9} [{bar:40}] {pos}/{len} items {elapsed}")
                     .expect("the template is valid")
                     .progress_chars("=> ");
-            ProgressBar::new(0).with_style(style).with_message(label)
+            ProgressBar::new(0)
+                .with_style(style)
+                .with_message(operation.to_string())
         });
         Progress { bar }
     }
@@ -30,9 +34,11 @@ impl Progress {
             bar.set_position(done as u64);
         }
     }
+}
 
-    /// The transfer is over: remove the bar.
-    pub(crate) fn finish(&self) {
+impl Drop for Progress {
+    /// The transfer is over, however it ended: remove the bar.
+    fn drop(&mut self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }

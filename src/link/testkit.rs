@@ -133,9 +133,9 @@ pub fn count(n: u16) -> MavMessage {
 
 /// `mission`'s item `seq` as the vehicle sends it back (MISSION_ITEM_INT).
 pub fn item(mission: &Mission, seq: u16) -> MavMessage {
-    let mut w = wire::item_to_wire(&mission.items[usize::from(seq)], seq, (255, 190)).unwrap();
-    w.target_system = 255;
-    MavMessage::MISSION_ITEM_INT(w)
+    MavMessage::MISSION_ITEM_INT(
+        wire::item_to_wire(&mission.items[usize::from(seq)], seq, (255, 190)).unwrap(),
+    )
 }
 
 /// The messages among `actions`.

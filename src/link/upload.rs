@@ -210,8 +210,9 @@ impl Upload {
                 self.stats.invalid_sequence_acks += 1;
                 Vec::new()
             }
-            // The answer to our repeat of the last item after its ACCEPTED was lost, most likely.
-            other if self.resent_last && self.first_missing().is_none() => {
+            // The answer to our repeat of the last item after its ACCEPTED was lost, most likely
+            // (`resent_last` is set only once every item has been asked for).
+            other if self.resent_last => {
                 self.fail(LinkError::Unconfirmed { result: other }, false)
             }
             other => {
@@ -290,7 +291,7 @@ impl Transfer for Upload {
             Phase::Sending { current } => {
                 if self.retry.retry(now) {
                     self.stats.timeouts += 1;
-                    self.resent_last |= self.first_missing().is_none();
+                    self.resent_last |= self.n_requested == self.items.len();
                     vec![self.send_item(current)]
                 } else {
                     let waiting_for = match self.first_missing() {
@@ -307,10 +308,8 @@ impl Transfer for Upload {
     }
 
     fn deadline(&self) -> Option<Instant> {
-        match self.phase {
-            Phase::Done => None,
-            _ => self.retry.deadline(),
-        }
+        // Every way into Phase::Done stops the retry timer.
+        self.retry.deadline()
     }
 
     fn abort(&self, cause: LinkError) -> LinkError {

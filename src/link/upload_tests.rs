@@ -216,25 +216,6 @@ fn nack_names_the_item_and_the_result_and_warns_of_a_partial_mission() {
 }
 
 #[test]
-fn no_space_answer_to_count_is_an_error_without_an_item() {
-    let clock = Clock::new();
-    let mut up = upload(10);
-    up.start(clock.at(0));
-    let err = done(up.on_message(&ack(R::MAV_MISSION_NO_SPACE), clock.at(3)))
-        .unwrap()
-        .unwrap_err();
-    assert!(matches!(
-        err.cause(),
-        LinkError::Rejected {
-            seq: None,
-            result: R::MAV_MISSION_NO_SPACE,
-            ..
-        }
-    ));
-    assert!(err.to_string().contains("MAV_MISSION_NO_SPACE"));
-}
-
-#[test]
 fn request_beyond_the_count_is_a_protocol_error_and_cancels() {
     let clock = Clock::new();
     let mut up = upload(5);
@@ -492,6 +473,7 @@ fn a_refused_count_says_the_mission_is_unchanged_but_a_cancel_says_partial() {
             matches!(err.cause(), LinkError::Rejected { seq: None, result: r, .. } if *r == result)
         );
         let text = err.to_string();
+        assert!(text.contains(&format!("{result:?}")), "{text}");
         assert!(
             text.contains("unchanged") && !text.contains("partial"),
             "{text}"
