@@ -38,7 +38,6 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use mavplan::formats::{plan as plan_format, wpl};
-use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::spec::MissionSpec;
 use mavplan::terrain::{self, Terrain, TerrainSpec};
 use mock::{Mock, Transport};
@@ -154,7 +153,7 @@ fn memory_case(case: &str) {
             let dem = std::env::var_os(MEMORY_DEM).expect("the tiles' folder");
             let dem = std::path::PathBuf::from(dem);
             let pts = route_points(route, step.parse().expect("a step in metres"));
-            let frame = corner_frame();
+            let frame = fixtures::corner_frame();
             let spec = TerrainSpec {
                 file: Some(dem.clone()),
                 ..TerrainSpec::default()
@@ -321,28 +320,16 @@ fn bench_upload(c: &mut Criterion) {
 
 // -- terrain across four tiles --------------------------------------------------------------
 
-/// The map at the tiles' common corner, 48° N 9° E, in metres.
-fn corner_frame() -> MapFrame {
-    MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg: 48.0,
-            lon_deg: 9.0,
-            alt_m: 500.0,
-        }),
-        unit_m: 1.0,
-    }
-}
-
 /// The profile points of `route` ("1" or "4" tiles) every `step_m` metres, in map metres.
 ///
 /// One tile: an 80 km diagonal inside N47E008. Four tiles: a straight line meets at most three
 /// of the four tiles around a corner (the diagonal 47.5N 8.5E → 48.5N 9.5E runs through the
 /// corner itself), so the route tours them: N47E008 → N47E009 → N48E009 → N48E008 (260 km).
 fn route_points(route: &str, step_m: f64) -> Vec<[f64; 2]> {
-    let frame = corner_frame();
+    let frame = fixtures::corner_frame();
     let corners: &[(f64, f64)] = match route {
         "1" => &[(47.2, 8.2), (47.8, 8.8)],
-        "4" => &[(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)],
+        "4" => &fixtures::TOUR,
         _ => panic!("unknown route {route}"),
     };
     let map: Vec<[f64; 2]> = corners
@@ -363,7 +350,7 @@ fn bench_terrain(c: &mut Criterion) {
     let dem = dir.path().join("dem");
     std::fs::create_dir(&dem).unwrap();
     fixtures::write_tiles(&dem, 3601);
-    let frame = corner_frame();
+    let frame = fixtures::corner_frame();
     let spec = TerrainSpec {
         file: Some("dem/".into()),
         ..TerrainSpec::default()

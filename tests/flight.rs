@@ -6,11 +6,12 @@ mod support;
 use std::process::Command;
 
 use mavplan::mission::{cmd, frame};
+use mavplan::spec::Home;
 use serde_json::Value;
 use support::mavplan;
 
 /// Runs `mavplan plan` on a bundled mission into a temporary folder; returns the folder and
-/// the JSON summary.
+/// the JSON summary, after checking that it warned of no transit from home into the ground.
 fn plan(mission: &str) -> (tempfile::TempDir, Value) {
     let dir = tempfile::tempdir().unwrap();
     let mission = format!("missions/{mission}.toml");
@@ -20,6 +21,7 @@ fn plan(mission: &str) -> (tempfile::TempDir, Value) {
         &support::repo(),
     );
     assert_eq!(code, 0, "{stderr}");
+    assert!(!stderr.contains("transit from home"), "{stderr}");
     (dir, serde_json::from_str(&stdout).unwrap())
 }
 
@@ -71,19 +73,7 @@ fn check_flight(mission: &str) {
     // The .plan of the same plan carries the same items.
     let plan =
         mavplan::formats::plan::read(&dir.path().join(format!("{}.plan", spec.name))).unwrap();
-    assert_eq!(plan.items.len(), ours.len());
-    for (p, w) in plan.items.iter().zip(&ours).skip(1) {
-        assert_eq!(
-            (p.command, p.frame, p.lat_e7, p.lon_e7),
-            (w.command, w.frame, w.lat_e7, w.lon_e7)
-        );
-        assert!(p
-            .params
-            .iter()
-            .zip(&w.params)
-            .all(|(a, b)| a == b || (a.is_nan() && b.is_nan())));
-        assert!((p.alt_m - w.alt_m).abs() < 1e-3);
-    }
+    support::assert_same_items(&plan.items, &ours, ".plan vs .waypoints");
     let geojson =
         std::fs::read_to_string(dir.path().join(format!("{}.geojson", spec.name))).unwrap();
     let geo: Value = serde_json::from_str(&geojson).unwrap();
@@ -96,8 +86,27 @@ fn check_flight(mission: &str) {
                 && (a.alt_m as f64 - b.4).abs() < 1e-3
         );
     }
-    // Item 0 is home, at its altitude AMSL: what relative altitudes are above.
-    let home_alt = items[0].4;
+    // Item 0 is home, at its altitude AMSL: what relative altitudes are above. Worked out
+    // from the mission, not read from the file under test.
+    let home_alt = match spec.items.home {
+        Home::Origin => spec.frame.local.origin().alt_m,
+        Home::Start => {
+            let s = spec.frame.to_metres(spec.start);
+            terrain.height_m(s[0], s[1]).unwrap()
+        }
+    };
+    assert!(
+        (items[0].4 - home_alt).abs() < 1e-3,
+        "home at {} m AMSL, expected {home_alt}",
+        items[0].4
+    );
+    if spec.items.home == Home::Start {
+        // No transit from home to check, and the key says so.
+        assert_eq!(
+            summary["altitude"].get("transit_clearance_m"),
+            Some(&Value::Null)
+        );
+    }
     // Waypoints as (east m, north m, AMSL m).
     let wps: Vec<[f64; 3]> = items
         .iter()
@@ -217,7 +226,6 @@ fn a_transit_from_home_into_a_hill_is_reported() {
     );
     let v: Value = serde_json::from_str(&stdout).unwrap();
     assert!(v["altitude"]["transit_clearance_m"].as_f64().unwrap() < 0.0);
-    // With home at the start there is no transit, and no warning.
-    let (_, summary) = plan("paper-fig6");
-    assert!(summary["altitude"]["transit_clearance_m"].is_null());
+    // With home at the start (the bundled missions) `check_flight` sees no transit and no
+    // warning.
 }

@@ -19,6 +19,7 @@ use std::process::Command;
 use mavplan::formats::plan as plan_format;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 use serde_json::Value;
+use support::assert_same_items;
 
 pub(crate) const NAN: f32 = f32::NAN;
 
@@ -71,38 +72,6 @@ pub(crate) fn sample_mission(vehicle: Vehicle) -> Mission {
             ),
             item(20, 3, [0.0; 4], 0, 0, 0.0),
         ],
-    }
-}
-
-/// Items equal field by field, NaN equal to NaN (MissionItem's `==` says NaN != NaN).
-pub(crate) fn assert_same_items(a: &[MissionItem], b: &[MissionItem]) {
-    assert_eq!(a.len(), b.len(), "item count");
-    let bits = |x: f32| if x.is_nan() { u32::MAX } else { x.to_bits() };
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        let (px, py) = (x.params.map(bits), y.params.map(bits));
-        assert_eq!(
-            (
-                x.command,
-                x.frame,
-                x.current,
-                x.autocontinue,
-                px,
-                x.lat_e7,
-                x.lon_e7,
-                bits(x.alt_m)
-            ),
-            (
-                y.command,
-                y.frame,
-                y.current,
-                y.autocontinue,
-                py,
-                y.lat_e7,
-                y.lon_e7,
-                bits(y.alt_m)
-            ),
-            "item {i}: {x:?} vs {y:?}"
-        );
     }
 }
 

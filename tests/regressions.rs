@@ -164,22 +164,21 @@ fn tin_sliver_of_nearly_collinear_points_has_finite_heights() {
             "{err}"
         ),
     }
-    // With heights rising along the line, a point halfway between two of them gets the mean.
-    let rising: Vec<[f64; 3]> = points[1..5]
-        .iter()
-        .map(|p| [p[0], p[1], p[0] / 100.0])
-        .collect();
+    // With heights rising along the line, a point halfway between two of them gets the mean
+    // (inside the slivers: the same six points, so the same triangles).
+    let rising: Vec<[f64; 3]> = points.iter().map(|p| [p[0], p[1], p[0] / 100.0]).collect();
     let tin =
         mavplan::terrain::tin::Tin::new("rising".into(), &frame, &rising, |i| format!("point {i}"))
             .unwrap();
     let mid = [
-        0.5 * (rising[0][0] + rising[2][0]),
-        0.5 * (rising[0][1] + rising[2][1]),
+        0.5 * (rising[1][0] + rising[3][0]),
+        0.5 * (rising[1][1] + rising[3][1]),
     ];
-    if let Ok(h) = tin.height_m(mid[0], mid[1]) {
-        let want = 0.5 * (rising[0][2] + rising[2][2]);
-        assert!((h - want).abs() < 1e-6 * want.abs(), "{h} vs {want}");
-    }
+    let h = tin
+        .height_m(mid[0], mid[1])
+        .expect("the midpoint lies in the slivers");
+    let want = 0.5 * (rising[1][2] + rising[3][2]);
+    assert!((h - want).abs() < 1e-6 * want.abs(), "{h} vs {want}");
 }
 
 /// A mission with `[limits]` and one hazard `a`, `b` between (0, 0) and (1, 0).

@@ -16,7 +16,7 @@ fn plan_round_trips_through_items() {
         let text = plan::to_string(&m).unwrap();
         let back = plan::parse(&text).unwrap();
         assert_eq!(back.vehicle, vehicle);
-        assert_same_items(&back.items, &m.items);
+        assert_same_items(&back.items, &m.items, ".plan round trip");
         assert_eq!(
             plan::to_string(&back).unwrap(),
             text,
@@ -122,8 +122,8 @@ fn plan_and_waypoints_of_one_mission_carry_the_same_items() {
     plan::write(&p, &m).unwrap();
     let from_wpl = formats::read_mission(&w).unwrap();
     let from_plan = formats::read_mission(&p).unwrap();
-    assert_same_items(&from_wpl.items, &from_plan.items);
-    assert_same_items(&from_plan.items, &m.items);
+    assert_same_items(&from_wpl.items, &from_plan.items, ".waypoints vs .plan");
+    assert_same_items(&from_plan.items, &m.items, ".plan vs the mission");
     assert_eq!(from_plan.vehicle, Vehicle::Plane);
     assert!(matches!(
         formats::read_mission(&dir.path().join("m.kml")),
@@ -169,6 +169,7 @@ fn a_plan_written_by_qgroundcontrol_reads() {
     assert_same_items(
         &m.items[..1],
         &[plan::home_item(473_977_419, 85_455_938, 488.1)],
+        "home",
     );
     assert_eq!(
         (m.items[2].lat_e7, m.items[2].lon_e7, m.items[2].alt_m),

@@ -21,7 +21,7 @@ fn waypoints_write_then_read_is_exact() {
         text.contains("\t-33.86881970\t-151.20929550\t60\t"),
         "{text}"
     );
-    assert_same_items(&wpl::parse(&text).unwrap(), &m.items);
+    assert_same_items(&wpl::parse(&text).unwrap(), &m.items, ".waypoints");
 }
 
 #[test]

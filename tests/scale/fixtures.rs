@@ -155,6 +155,22 @@ pub fn long_mission(items: usize) -> Mission {
 /// The four SRTM tiles around 48° N, 9° E: their south-west corners (lat, lon).
 pub const TILES: [(i32, i32); 4] = [(47, 8), (47, 9), (48, 8), (48, 9)];
 
+/// A route through all four tiles, SW → SE → NE → NW, as (lat, lon) corners: a straight line
+/// meets at most three of four tiles round a corner, so the route tours them.
+pub const TOUR: [(f64, f64); 4] = [(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)];
+
+/// The map at the tiles' common corner, 48° N 9° E, in metres.
+pub fn corner_frame() -> mavplan::geo::MapFrame {
+    mavplan::geo::MapFrame {
+        local: mavplan::geo::LocalFrame::new(Geodetic {
+            lat_deg: 48.0,
+            lon_deg: 9.0,
+            alt_m: 500.0,
+        }),
+        unit_m: 1.0,
+    }
+}
+
 /// The known ground of the generated tiles, metres AMSL at (lat, lon) in degrees: two smooth
 /// waves (wavelengths ~10–60 km) between about 270 and 930 m, one function over all four tiles so
 /// the seams are continuous.

@@ -71,3 +71,29 @@ where
     img.write_data(data).unwrap();
     out.into_inner()
 }
+
+/// Panics unless `a` and `b` hold the same items field by field, bit for bit, NaN equal to NaN
+/// (`MissionItem`'s `==` says NaN != NaN); `what` names the comparison.
+pub fn assert_same_items(
+    a: &[mavplan::mission::MissionItem],
+    b: &[mavplan::mission::MissionItem],
+    what: &str,
+) {
+    assert_eq!(a.len(), b.len(), "{what}: item count");
+    let bits = |x: f32| if x.is_nan() { u32::MAX } else { x.to_bits() };
+    let key = |m: &mavplan::mission::MissionItem| {
+        (
+            m.command,
+            m.frame,
+            m.current,
+            m.autocontinue,
+            m.params.map(bits),
+            m.lat_e7,
+            m.lon_e7,
+            bits(m.alt_m),
+        )
+    };
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert_eq!(key(x), key(y), "{what}: item {i}");
+    }
+}
