@@ -281,10 +281,7 @@ fn bench_upload(c: &mut Criterion) {
     let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
     let (runtime, mut session) = vehicle.session();
     let mut report = Vec::new();
-    let mut g = c.benchmark_group("scale/upload");
-    g.sample_size(10)
-        .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(samples::ONE_WARM_UP_CALL);
+    let mut g = slow_group(c, "scale/upload");
     for n in [500, 1000, 5000] {
         let mission = fixtures::long_mission(n);
         let first = runtime

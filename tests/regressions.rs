@@ -198,7 +198,7 @@ fn spec_error(text: &str) -> mavplan::spec::SpecError {
 }
 
 /// Found by the spec check (finite numbers): speed_mps · time_s overflowed to an infinite
-/// path length, and the mission was accepted. Fixed in `src/spec.rs`.
+/// path length, and the mission was accepted. Fixed in `src/spec/check.rs`.
 #[test]
 fn spec_speed_times_time_that_overflows_is_refused() {
     let text = hazard_mission("speed_mps = [1.0, 1e200]\ntime_s = [1.0, 1e200]", "1", "1");
@@ -211,7 +211,7 @@ fn spec_speed_times_time_that_overflows_is_refused() {
 /// Found by the spec check (finite field): a = 1e300 over b = 1e-300 made the field infinite
 /// at the hazard's centre (and a = 1e100 over b = 1e-100 its curvature ~a/b³); the mission was
 /// accepted, and the planner spent 37 s to return a plan whose risk was NaN. Fixed in
-/// `src/spec.rs`: such a hazard is refused, naming it.
+/// `src/spec/check.rs`: such a hazard is refused, naming it.
 #[test]
 fn spec_hazard_that_overflows_at_its_centre_is_refused() {
     for (a, b) in [("1e300", "1e-300"), ("1e100", "1e-100"), ("1", "1e-110")] {

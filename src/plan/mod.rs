@@ -218,7 +218,7 @@ pub fn plan(
                 terminal_miss: f64::NAN,
                 hamiltonian_drift: f64::NAN,
                 iterations: 0,
-                error: Some(err.to_string()),
+                error: Some(err.clone()),
             },
         })
         .collect();

@@ -68,7 +68,6 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
         }
     }
     let bare = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
-    let rest = &text[offset.min(text.len())..];
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let here: String = match before[line_start..].split_once('=') {
         // The error is in a value: the key is the one this line assigns.

@@ -432,5 +432,11 @@ mod tests {
             tin.height_m(f64::NAN, 0.0),
             Err(TerrainError::NotCovered { .. })
         ));
+        // Inside the points' bounding box but beyond the hull (past edge BC): the hull, not
+        // the box check, refuses it.
+        assert!(matches!(
+            tin.height_m(80.0, 70.0),
+            Err(TerrainError::NotCovered { .. })
+        ));
     }
 }

@@ -3,8 +3,16 @@
 use super::*;
 
 fn refuses<T: std::fmt::Debug>(r: Result<T, SvgError>, what: &str) {
+    refuses_saying(r, what, "");
+}
+
+/// Like [`refuses`], and the message says `says`.
+fn refuses_saying<T: std::fmt::Debug>(r: Result<T, SvgError>, what: &str, says: &str) {
     match r {
-        Err(e) => assert!(e.what.contains(what), "error {e} should name {what}"),
+        Err(e) => assert!(
+            e.what.contains(what) && e.message.contains(says),
+            "error {e} should name {what} and say {says:?}"
+        ),
         Ok(v) => panic!("accepted bad input ({what}): {v:?}"),
     }
 }
@@ -43,7 +51,7 @@ fn bad_map_input_is_an_error_not_a_panic() {
         Shape::Rational,
     )]);
     refuses(map_svg(&paper_map(&nan_field)), "map.field");
-    // f = 1/(0 + r²) is infinite at a centre that falls on a grid node.
+    // f = 1/(0 + r²) is infinite at its centre, and the path runs through it: ∫ f dℓ is ∞.
     let singular = Field::new(vec![Source::new(
         [0.0, 0.0],
         1.0,
@@ -62,7 +70,28 @@ fn bad_map_input_is_an_error_not_a_panic() {
         waypoints: vec![],
         ..paper_map(&singular)
     };
-    refuses(map_svg(&m), "map.field");
+    refuses_saying(map_svg(&m), "map.field", "finite on the path");
+    // f = 1e306/(1e-300 + r²) overflows to ∞ near its centre but not on a path 1 away from it
+    // (∫ f dℓ ≈ 1.6e306): the map's grid finds it.
+    let overflowing = Field::new(vec![Source::new(
+        [0.0, 0.0],
+        1e306,
+        1e-300,
+        1.0,
+        1.0,
+        0.0,
+        Shape::Rational,
+    )]);
+    let m = MapInput {
+        path: vec![[-1.0, 1.0], [1.0, 1.0]],
+        start: [-1.0, 1.0],
+        goal: [1.0, 1.0],
+        hazards: vec![],
+        family: vec![],
+        waypoints: vec![],
+        ..paper_map(&overflowing)
+    };
+    refuses_saying(map_svg(&m), "map.field", "finite over the map");
     let m = MapInput {
         path: vec![[1.0, 1.0], [1.0, 1.0]],
         start: [1.0, 1.0],
