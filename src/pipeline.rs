@@ -147,9 +147,13 @@ pub fn plan_mission(
         })?;
     let field = spec.field();
     // Both ends must be on the terrain model before a sweep is spent on the route.
-    for (key, p) in [("route.start", spec.start), ("route.goal", spec.goal)] {
+    let mut ground_m = [0.0; 2];
+    for (g, (key, p)) in ground_m
+        .iter_mut()
+        .zip([("route.start", spec.start), ("route.goal", spec.goal)])
+    {
         let m = spec.frame.to_metres(p);
-        terrain
+        *g = terrain
             .height_m(m[0], m[1])
             .map_err(|source| PipelineError::Route {
                 file: file.clone(),
@@ -158,24 +162,25 @@ pub fn plan_mission(
             })?;
     }
     // Home: the origin at its altitude, or the start on the terrain there.
-    let home_map = match spec.items.home {
-        Home::Origin => [0.0, 0.0],
-        Home::Start => spec.frame.to_metres(spec.start),
-    };
-    let home_terrain_m = terrain
-        .height_m(home_map[0], home_map[1])
-        .map_err(|source| PipelineError::Terrain {
-            file: file.clone(),
-            source,
-        })?;
-    let (lat_deg, lon_deg) = spec.frame.local.map_to_latlon(home_map[0], home_map[1]);
-    let home = match spec.items.home {
-        Home::Origin => origin,
-        Home::Start => Geodetic {
-            lat_deg,
-            lon_deg,
-            alt_m: home_terrain_m,
-        },
+    let (home, home_map, home_terrain_m) = match spec.items.home {
+        Home::Origin => {
+            let under = terrain
+                .height_m(0.0, 0.0)
+                .map_err(|source| PipelineError::Terrain {
+                    file: file.clone(),
+                    source,
+                })?;
+            (origin, [0.0, 0.0], under)
+        }
+        Home::Start => {
+            let (lat_deg, lon_deg) = spec.frame.to_latlon(spec.start);
+            let at = Geodetic {
+                lat_deg,
+                lon_deg,
+                alt_m: ground_m[0],
+            };
+            (at, spec.frame.to_metres(spec.start), ground_m[0])
+        }
     };
     let plan = plan::plan(&spec, progress).map_err(|source| PipelineError::Plan {
         file: file.clone(),
@@ -266,7 +271,7 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
     let name = &planned.spec.name;
     let at = |ext: &str| out.join(format!("{name}{ext}"));
     type Job<'a> = Box<dyn Fn(PathBuf) -> Result<Vec<u8>, FormatError> + Sync + 'a>;
-    let svg = |e: svg::SvgError, path| FormatError::Svg { path, source: e };
+    let svg_error = |e: svg::SvgError, path| FormatError::Svg { path, source: e };
     // The map is by far the heaviest, so it goes first and the rest share the other core.
     let jobs: Vec<(&str, Job)> = vec![
         (
@@ -274,7 +279,7 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
             Box::new(|path| {
                 svg::map_svg(&map_input(planned))
                     .map(String::into_bytes)
-                    .map_err(|e| svg(e, path))
+                    .map_err(|e| svg_error(e, path))
             }),
         ),
         (
@@ -282,7 +287,7 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
             Box::new(|path| {
                 svg::profile_svg(&profile_input(planned))
                     .map(String::into_bytes)
-                    .map_err(|e| svg(e, path))
+                    .map_err(|e| svg_error(e, path))
             }),
         ),
         (
@@ -295,7 +300,7 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
                 };
                 svg::sweep_svg(&input)
                     .map(String::into_bytes)
-                    .map_err(|e| svg(e, path))
+                    .map_err(|e| svg_error(e, path))
             }),
         ),
         (
@@ -326,7 +331,10 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
     let files = jobs
         .par_iter()
         .with_max_len(1)
-        .map(|(ext, job)| Ok((at(ext), job(at(ext))?)))
+        .map(|(ext, job)| {
+            let path = at(ext);
+            Ok((path.clone(), job(path)?))
+        })
         .collect::<Result<Vec<_>, FormatError>>()?;
     Ok(files)
 }

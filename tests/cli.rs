@@ -26,21 +26,12 @@ sweep = 8
 /// Runs `plan` on `text` and checks: exit 2, one message naming the file and `key`, no output.
 fn refused(text: &str, key: &str, what: &str) {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("bad.toml"), text).unwrap();
-    let (code, stdout, stderr) =
-        mavplan(&["plan", "bad.toml", "--out", "out", "--json"], dir.path());
-    assert_eq!(code, 2, "{what}: exit code; stderr: {stderr}");
-    assert!(
-        stderr.contains("bad.toml") && stderr.contains(key),
-        "{what}: the message names the file and `{key}`: {stderr}"
-    );
+    let stderr = refused_in(dir.path(), text, &["bad.toml", key], what);
     assert_eq!(
         stderr.trim().lines().count(),
         1,
         "{what}: one message: {stderr}"
     );
-    assert!(stdout.is_empty(), "{what}: nothing on stdout: {stdout}");
-    assert!(!dir.path().join("out").exists(), "{what}: nothing written");
 }
 
 #[test]
@@ -201,7 +192,9 @@ fn with_dem() -> tempfile::TempDir {
     dir
 }
 
-fn refused_in(dir: &Path, text: &str, needles: &[&str], what: &str) {
+/// Runs `plan` on `text` in `dir` and checks: exit 2, a message with every one of `needles`,
+/// nothing on stdout or written; returns the message.
+fn refused_in(dir: &Path, text: &str, needles: &[&str], what: &str) -> String {
     std::fs::write(dir.join("bad.toml"), text).unwrap();
     let (code, stdout, stderr) = mavplan(&["plan", "bad.toml", "--out", "out", "--json"], dir);
     assert_eq!(code, 2, "{what}: exit code; stderr: {stderr}");
@@ -211,8 +204,9 @@ fn refused_in(dir: &Path, text: &str, needles: &[&str], what: &str) {
             "{what}: the message names `{n}`: {stderr}"
         );
     }
-    assert!(stdout.is_empty(), "{what}: nothing on stdout");
+    assert!(stdout.is_empty(), "{what}: nothing on stdout: {stdout}");
     assert!(!dir.join("out").exists(), "{what}: nothing written");
+    stderr
 }
 
 #[test]

@@ -73,13 +73,6 @@ pub struct Plan2d {
     pub timing: Timing,
 }
 
-impl Plan2d {
-    /// The optimal control γ(s) = atan2(ψy, ψx) at each state (radians, from east).
-    pub fn heading(&self) -> Vec<f64> {
-        self.best.states.iter().map(|z| z[3].atan2(z[2])).collect()
-    }
-}
-
 /// Why planning failed.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum PlanError {
