@@ -270,6 +270,12 @@ pub(super) fn line_chart<'a, 'b>(
     )
 }
 
+/// Where the data point `p` lands on the picture, pixels (for placing labels).
+pub(super) fn pixel(chart: &Chart, p: (f64, f64)) -> (f64, f64) {
+    let b = chart.backend_coord(&p);
+    (f64::from(b.0), f64::from(b.1))
+}
+
 /// The plot's pixel rectangle inside the axes, for placing labels.
 pub(super) fn plot_rect(chart: &Chart) -> Rect {
     let (xs, ys) = chart.plotting_area().get_pixel_range();

@@ -5,9 +5,9 @@
 use plotters::prelude::*;
 
 use super::chart::{
-    anchored, bold, draw_axes, draw_frame, drawn, legend_height, multiples, plot_rect, stroke,
-    text, ticks, title_height, Chart, Scale, LABEL_PX, LEGEND_MARGIN, LEGEND_SLOT, SIMPLIFY_PX,
-    TICK_PX, TITLE_PX,
+    anchored, bold, draw_axes, draw_frame, drawn, legend_height, multiples, pixel, plot_rect,
+    stroke, text, ticks, title_height, Chart, Scale, LABEL_PX, LEGEND_MARGIN, LEGEND_SLOT,
+    SIMPLIFY_PX, TICK_PX, TITLE_PX,
 };
 use super::contour::{self, Grid};
 use super::key::{self, marker, END_R, HAZARD_R, WAYPOINT_R};
@@ -287,12 +287,7 @@ fn draw_paths(
     let u = input.unit_m;
     let px_per_unit = u / m_per_px;
     let to_px = |chart: &Chart, pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
-        pts.iter()
-            .map(|p| {
-                let b = chart.backend_coord(p);
-                (f64::from(b.0), f64::from(b.1))
-            })
-            .collect()
+        pts.iter().map(|&p| pixel(chart, p)).collect()
     };
     if !input.family.is_empty() {
         let style = stroke(key::FAMILY, key::family_opacity(input.family.len()), 1);
@@ -321,18 +316,9 @@ fn draw_paths(
 fn draw_marks(chart: &mut Chart, input: &MapInput, placer: &mut Placer) -> Result<(), SvgError> {
     let u = input.unit_m;
     let m = |p: [f64; 2]| (p[0] * u, p[1] * u);
-    let px = |chart: &Chart, p: [f64; 2]| {
-        let b = chart.backend_coord(&m(p));
-        (f64::from(b.0), f64::from(b.1))
-    };
-    let square = |c: (f64, f64), r: f64| Rect {
-        x: c.0 - r,
-        y: c.1 - r,
-        w: 2.0 * r,
-        h: 2.0 * r,
-    };
+    let px = |chart: &Chart, p: [f64; 2]| pixel(chart, m(p));
     for &w in &input.waypoints {
-        placer.block(square(px(chart, w), f64::from(WAYPOINT_R)));
+        placer.block(Rect::square(px(chart, w), f64::from(WAYPOINT_R)));
     }
     drawn(chart.draw_series(input.waypoints.iter().map(|&w| marker::waypoint(m(w)))))?;
 
@@ -342,7 +328,7 @@ fn draw_marks(chart: &mut Chart, input: &MapInput, placer: &mut Placer) -> Resul
         .map(|h| &h.1)
         .chain([&input.start, &input.goal])
     {
-        placer.block(square(px(chart, c), f64::from(HAZARD_R)));
+        placer.block(Rect::square(px(chart, c), f64::from(HAZARD_R)));
     }
     drawn(chart.draw_series(input.hazards.iter().map(|h| marker::hazard(m(h.1)))))?;
     drawn(chart.draw_series(std::iter::once(marker::start(m(input.start)))))?;

@@ -15,6 +15,15 @@ pub(super) struct Rect {
 }
 
 impl Rect {
+    /// The square of half-side `r` round `c` (a marker's footprint).
+    pub(super) fn square(c: (f64, f64), r: f64) -> Rect {
+        Rect {
+            x: c.0 - r,
+            y: c.1 - r,
+            w: 2.0 * r,
+            h: 2.0 * r,
+        }
+    }
     pub(super) fn right(&self) -> f64 {
         self.x + self.w
     }

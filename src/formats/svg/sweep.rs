@@ -5,8 +5,8 @@ use plotters::prelude::*;
 
 use super::chart::{
     anchored, axis, bold, draw_axes, draw_corner_legend, draw_frame, drawn, fill, legend_entry,
-    line_chart, line_plot_height, plot_rect, stroke, text, titles, top_above_legend, BackendCoord,
-    Chart, Scale, BLUE, LABEL_PX, ORANGE, SWATCH, TICK_PX, VERMILLION,
+    line_chart, line_plot_height, pixel, plot_rect, stroke, text, titles, top_above_legend,
+    BackendCoord, Scale, BLUE, LABEL_PX, ORANGE, SWATCH, TICK_PX, VERMILLION,
 };
 use super::place::{Placer, Rect};
 use super::{finite, pretty, tick_label, SvgError};
@@ -114,10 +114,6 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         // J_aux with Unicode subscripts: plotters writes plain text.
         draw_axes(&mut chart, "V̄ (map units)", "V̄·Jₐᵤₓ = ∫f dℓ", &fx, &fy)?;
         let mut placer = Placer::new(plot_rect(&chart));
-        let px = |chart: &Chart, p: (f64, f64)| {
-            let b = chart.backend_coord(&p);
-            (f64::from(b.0), f64::from(b.1))
-        };
 
         legend_entry(&mut chart, legend[0].clone(), |(x, y)| {
             EmptyElement::at((x, y))
@@ -136,27 +132,23 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
         // The chosen V̄: a dashed vertical line under everything.
         let b = (best.vbar, best.vbar_j_aux);
         let line = [(best.vbar, ylo), (best.vbar, yhi)];
-        placer.avoid_line(&[px(&chart, line[0]), px(&chart, line[1])], 0.5);
+        placer.avoid_line(&[pixel(&chart, line[0]), pixel(&chart, line[1])], 0.5);
         drawn(chart.draw_series(DashedLineSeries::new(line, 6, 4, stroke(ORANGE, 1.0, 2))))?;
 
         // Lines through runs of converged rows: a gap where a row failed.
         for run in rows.split(|r| !r.converged) {
             let pts: Vec<(f64, f64)> = run.iter().map(|r| (r.vbar, r.vbar_j_aux)).collect();
             if pts.len() >= 2 {
-                let on_plot: Vec<(f64, f64)> = pts.iter().map(|&p| px(&chart, p)).collect();
+                let on_plot: Vec<(f64, f64)> = pts.iter().map(|&p| pixel(&chart, p)).collect();
                 placer.avoid_line(&on_plot, 1.0);
                 drawn(chart.draw_series(LineSeries::new(pts, stroke(BLUE, 1.0, 2))))?;
             }
         }
         for r in &solved {
-            let (x, y) = px(&chart, (r.vbar, r.vbar_j_aux));
-            let rad = f64::from(POINT_R);
-            placer.block(Rect {
-                x: x - rad,
-                y: y - rad,
-                w: 2.0 * rad,
-                h: 2.0 * rad,
-            });
+            placer.block(Rect::square(
+                pixel(&chart, (r.vbar, r.vbar_j_aux)),
+                f64::from(POINT_R),
+            ));
         }
         drawn(chart.draw_series(solved.iter().map(|r| dot((r.vbar, r.vbar_j_aux)))))?;
         drawn(
@@ -176,7 +168,7 @@ pub fn sweep_svg(input: &SweepInput) -> Result<String, SvgError> {
             pretty(best.vbar, 4),
             pretty(best.vbar_j_aux, 3)
         );
-        let at = px(&chart, b);
+        let at = pixel(&chart, b);
         let spot = placer.place(at, f64::from(BEST_R) + 1.0, &label, LABEL_PX, true);
         drawn(chart.draw_series(std::iter::once(
             EmptyElement::at(b)
