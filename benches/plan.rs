@@ -19,14 +19,14 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper-fig2");
     g.sample_size(30);
     g.bench_function("plan, 64 V̄, all cores", |b| {
-        b.iter(|| mavplan::plan::plan(&spec, &|_, _| {}).unwrap())
+        b.iter(|| mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap())
     });
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     g.bench_function("plan, 64 V̄, one thread (baseline)", |b| {
-        b.iter(|| one.install(|| mavplan::plan::plan(&spec, &|_, _| {}).unwrap()))
+        b.iter(|| one.install(|| mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap()))
     });
     let field = spec.field();
     g.bench_function("lattice 81, one geodesic", |b| {

@@ -12,6 +12,7 @@ pub mod mission;
 pub mod path3d;
 pub mod pipeline;
 pub mod plan;
+pub mod progress;
 pub mod risk;
 pub mod spec;
 pub mod summary;

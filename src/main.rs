@@ -151,16 +151,7 @@ fn plan_and_write(
     out: &std::path::Path,
 ) -> Result<(mavplan::pipeline::Planned, Vec<PathBuf>), Failure> {
     let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
-    let bar = progress_bar(spec.solver.sweep as u64, "sweeping V̄");
-    let planned = mavplan::pipeline::plan_mission(spec, &|done, _| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-        }
-    });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let planned = planned.map_err(pipeline_failure)?;
+    let planned = mavplan::pipeline::plan_mission(spec, &Bars::new()).map_err(pipeline_failure)?;
     for w in planned.warnings() {
         eprintln!("mavplan: warning: {w}");
     }
@@ -268,20 +259,57 @@ fn clear(link: &LinkArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// A progress bar on a terminal; nothing when stderr is piped.
-fn progress_bar(len: u64, what: &'static str) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return None;
+/// The library's progress drawn as one bar per task on stderr, only when it is a terminal:
+/// piped output stays clean.
+struct Bars {
+    on_terminal: bool,
+    bar: std::sync::Mutex<Option<(String, indicatif::ProgressBar)>>,
+}
+
+impl Bars {
+    fn new() -> Bars {
+        use std::io::IsTerminal;
+        Bars {
+            on_terminal: std::io::stderr().is_terminal(),
+            bar: std::sync::Mutex::new(None),
+        }
     }
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len}")
-            .ok()?
-            .progress_chars("=> "),
-    );
-    bar.set_message(what);
-    Some(bar)
+}
+
+impl mavplan::progress::Progress for Bars {
+    fn update(&self, task: &str, done: usize, total: usize) {
+        if !self.on_terminal {
+            return;
+        }
+        let mut slot = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.as_ref().is_none_or(|(t, _)| t != task) {
+            let style = indicatif::ProgressStyle::with_template(
+                "{msg:>11} [{bar:40}] {pos}/{len} {elapsed}",
+            )
+            .expect("the template is valid")
+            .progress_chars("=> ");
+            if let Some((_, old)) = slot.take() {
+                old.finish_and_clear();
+            }
+            let bar = indicatif::ProgressBar::new(total as u64)
+                .with_style(style)
+                .with_message(task.to_string());
+            *slot = Some((task.to_string(), bar));
+        }
+        if let Some((_, bar)) = slot.as_ref() {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
+    }
+
+    fn finish(&self, task: &str) {
+        let mut slot = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.as_ref().is_some_and(|(t, _)| t == task) {
+            if let Some((_, bar)) = slot.take() {
+                bar.finish_and_clear();
+            }
+        }
+    }
 }
 
 fn main() -> ExitCode {

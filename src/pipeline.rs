@@ -9,6 +9,7 @@ use crate::geo::Geodetic;
 use crate::mission::{self, Mission};
 use crate::path3d::{self, Path3d, Path3dError};
 use crate::plan::{self, Plan2d, PlanError};
+use crate::progress::Progress;
 use crate::spec::{Home, MissionSpec};
 use crate::terrain::{self, Terrain, TerrainError};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
@@ -129,12 +130,8 @@ impl Planned {
     }
 }
 
-/// Plans a checked mission from terrain to mission items; `progress(done, total)` follows the
-/// V̄ sweep.
-pub fn plan_mission(
-    spec: MissionSpec,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Planned, PipelineError> {
+/// Plans a checked mission from terrain to mission items; `progress` follows the V̄ sweep.
+pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planned, PipelineError> {
     let file = spec.file.clone();
     let origin = spec.frame.local.origin();
     // Terrain first: a missing DEM should not cost a sweep.

@@ -18,12 +18,10 @@ fn mission(body: &str) -> MissionSpec {
     spec::parse(&text, std::path::Path::new("test.toml")).unwrap()
 }
 
-fn quiet(_: usize, _: usize) {}
-
 #[test]
 fn paper_example_finds_the_true_optimum_and_a_monotone_sweep() {
     let spec = paper();
-    let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     assert_eq!(plan.sweep.len(), 64);
     assert!(plan.sweep.iter().all(|r| r.converged), "every V̄ converges");
     let best = plan.best.risk_integral();
@@ -72,7 +70,7 @@ fn no_hazards_gives_the_straight_line() {
     let spec = mission(
         "[route]\nstart = [-2.0, 1.0]\ngoal = [5.0, -3.0]\n[limits]\npath_length = [1.0, 20.0]\n",
     );
-    let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let (a, b) = (spec.start, spec.goal);
     let chord = spec.chord();
     assert!((plan.best.vbar - chord).abs() < 1e-12);
@@ -138,7 +136,7 @@ fn sweep_slope_is_minus_the_hamiltonian() {
     // Envelope theorem: min ∫ f dℓ over paths of length L has derivative −λ, and λ = H.
     let spec = paper();
     let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let e = plan
         .extremals
         .iter()
@@ -171,7 +169,7 @@ fn a_fine_lattice_finds_no_better_corridor() {
     // V̄ = 10: nearer the chord the lattice has many staircases of equal cost to the straight line.
     let spec = paper();
     let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let lat = Lattice::new(
         &field,
         spec.start,
@@ -217,7 +215,7 @@ fn a_fine_lattice_finds_no_better_corridor() {
 fn risk_integral_does_not_depend_on_the_step() {
     let spec = paper();
     let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let p = Problem {
         field: &field,
         start: spec.start,
@@ -245,7 +243,7 @@ fn speed_and_time_limits_give_t_star_and_v() {
     );
     // V̄ = V·T over V ∈ [10, 16], T ∈ [90, 140], in map units, clipped below by the chord.
     assert_eq!(spec.limits.path_length, [spec.chord(), 22.4]);
-    let plan = mavplan::plan::plan(&spec, &quiet).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let l = plan.best.vbar * 100.0;
     let t = plan.timing;
     let expect_t = (l / 16.0).max(90.0);

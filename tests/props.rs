@@ -16,8 +16,6 @@ use mavplan::mission::{Mission, MissionItem, Vehicle};
 use mavplan::spec::{self, Method, MissionSpec};
 use proptest::prelude::*;
 
-fn quiet(_: usize, _: usize) {}
-
 // ---------------------------------------------------------------------------------------------
 // The planner.
 
@@ -107,7 +105,7 @@ fn mission() -> impl Strategy<Value = String> {
 /// The planner's promise: a plan, or an error that says why; a plan's extremal reaches the
 /// goal (exact method) and every sweep row that says converged is one.
 fn check_plan(spec: &MissionSpec) {
-    let plan = match mavplan::plan::plan(spec, &quiet) {
+    let plan = match mavplan::plan::plan(spec, &mavplan::progress::Silent) {
         Ok(plan) => plan,
         Err(e) => {
             assert!(!e.to_string().trim().is_empty());

@@ -154,7 +154,7 @@ fn a_thousand_hazards_plan_to_a_converged_best() {
     let spec = fixtures::hazard_mission(1000, 6, 4);
     assert_eq!(spec.hazards.len(), 1000);
     let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &|_, _| {}).expect("1000 hazards plan");
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).expect("1000 hazards plan");
     let converged = plan.sweep.iter().filter(|r| r.converged).count();
     eprintln!(
         "1000 hazards, sweep 4: {converged}/4 V̄ converged, best V̄ {} ∫f dℓ {}",

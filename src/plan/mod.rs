@@ -10,6 +10,7 @@ pub mod seed;
 pub mod shooting;
 pub mod sweep;
 
+use crate::progress::Progress;
 use crate::spec::{Method, MissionSpec};
 use pmp::{Extremal, Terminal};
 
@@ -140,11 +141,8 @@ fn usable(e: &Extremal, exact: bool) -> Result<(), String> {
 }
 
 /// Plans the mission's 2D path: sweeps V̄ over the admissible range and keeps the least
-/// V̄ · J_aux (the shortest V̄ among ties). `progress(done, total)` follows the sweep.
-pub fn plan(
-    spec: &MissionSpec,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Plan2d, PlanError> {
+/// V̄ · J_aux (the shortest V̄ among ties). `progress` follows the sweep ([`sweep::SWEEP_TASK`]).
+pub fn plan(spec: &MissionSpec, progress: &dyn Progress) -> Result<Plan2d, PlanError> {
     let field = spec.field();
     let vbars = vbar_grid(spec.limits.path_length, spec.solver.sweep);
     let terminal = match spec.solver.method {
@@ -173,7 +171,9 @@ pub fn plan(
         };
         vec![Ok(pmp::straight(&p, spec.solver.steps))]
     } else {
-        sweep::run(&input, &vbars, progress)
+        let rows = sweep::run(&input, &vbars, progress);
+        progress.finish(sweep::SWEEP_TASK);
+        rows
     };
     // An extremal whose risk or miss is not a number (a field near overflow), or that misses
     // the goal of the exact problem (coordinates beyond the solver's precision), solved nothing.

@@ -6,6 +6,7 @@
 //! solution to its neighbours until no V̄ improves, so neighbouring V̄ end up on the best branch
 //! any of them found; only then is each polished at the fine step.
 
+use crate::progress::Progress;
 use rayon::prelude::*;
 
 use super::pmp::{self, Extremal, PmpError, Problem, Terminal};
@@ -15,6 +16,9 @@ use crate::risk::Field;
 
 /// Segments of the multiple-shooting stage.
 pub const SEGMENTS: usize = 8;
+
+/// The task name the sweep reports its progress under.
+pub const SWEEP_TASK: &str = "sweeping V̄";
 
 /// What the sweep needs besides the V̄ values.
 #[derive(Debug, Clone, Copy)]
@@ -98,12 +102,12 @@ fn better(a: &Option<Coarse>, b: &Coarse) -> bool {
     a.as_ref().is_none_or(|a| b.j_aux < a.j_aux * (1.0 - 1e-9))
 }
 
-/// Solves the boundary problem for every V̄ in `vbars`; `progress(done, total)` is called as
-/// polished extremals come in.
+/// Solves the boundary problem for every V̄ in `vbars`; `progress` hears of each polished
+/// extremal as it comes in.
 pub fn run(
     input: &SweepInput,
     vbars: &[f64],
-    progress: &(dyn Fn(usize, usize) + Sync),
+    progress: &dyn Progress,
 ) -> Vec<Result<Extremal, PmpError>> {
     let chord = (input.goal[0] - input.start[0]).hypot(input.goal[1] - input.start[1]);
     let problem = |vbar: f64| Problem {
@@ -226,7 +230,8 @@ pub fn run(
                     None => Err(PmpError::Stalled(f64::NAN)),
                 }
             };
-            progress(
+            progress.update(
+                SWEEP_TASK,
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 vbars.len(),
             );

@@ -389,7 +389,7 @@ fn map_of_the_planned_paper_mission() {
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/paper-fig2.toml"),
     )
     .unwrap();
-    let plan = mavplan::plan::plan(&spec, &|_, _| {}).unwrap();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let field = spec.field();
     let path = plan.best.points();
     let input = MapInput {
