@@ -3,10 +3,11 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::path3d;
+use mavplan::path3d::{AltitudeMode, AltitudeOptions};
 use mavplan::risk::{Field, Shape, Source};
-use mavplan::spec::{AltitudeMode, AltitudeSpec, WaypointSpec};
 use mavplan::terrain::Analytic;
 use mavplan::waypoints;
+use mavplan::waypoints::LegLimits;
 
 fn setup() -> (MapFrame, Analytic, Vec<[f64; 2]>) {
     let frame = MapFrame {
@@ -40,13 +41,13 @@ fn setup() -> (MapFrame, Analytic, Vec<[f64; 2]>) {
 
 fn bench(c: &mut Criterion) {
     let (frame, terrain, route) = setup();
-    let altitude = AltitudeSpec {
+    let altitude = AltitudeOptions {
         mode: AltitudeMode::Terrain,
         clearance_m: 60.0,
         max_climb_deg: 12.0,
         alt_m: None,
     };
-    let spec = WaypointSpec {
+    let spec = LegLimits {
         tolerance_m: 3.0,
         max_spacing_m: 250.0,
     };

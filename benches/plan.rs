@@ -19,29 +19,31 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper-fig2");
     g.sample_size(30);
     g.bench_function("plan, 64 V̄, all cores", |b| {
-        b.iter(|| mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap())
+        b.iter(|| mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap())
     });
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     g.bench_function("plan, 64 V̄, one thread (baseline)", |b| {
-        b.iter(|| one.install(|| mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap()))
+        b.iter(|| {
+            one.install(|| mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap())
+        })
     });
-    let field = spec.field();
+    let field = spec.plan.field.clone();
     g.bench_function("lattice 81, one geodesic", |b| {
         b.iter(|| {
-            Lattice::new(&field, spec.start, spec.goal, 14.56, 81)
+            Lattice::new(&field, spec.plan.start, spec.plan.goal, 14.56, 81)
                 .geodesic(0.3)
                 .unwrap()
         })
     });
-    let lat = Lattice::new(&field, spec.start, spec.goal, 14.56, 81);
+    let lat = Lattice::new(&field, spec.plan.start, spec.plan.goal, 14.56, 81);
     let lp = lat.geodesic(0.3).unwrap();
     let p = Problem {
         field: &field,
-        start: spec.start,
-        goal: spec.goal,
+        start: spec.plan.start,
+        goal: spec.plan.goal,
         vbar: 14.56,
         terminal: Terminal::Exact,
     };

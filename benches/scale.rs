@@ -190,7 +190,7 @@ fn slow_group<'a>(
 // -- planner vs hazards ---------------------------------------------------------------------
 
 fn plan_once(spec: &MissionSpec) -> mavplan::plan::Plan2d {
-    mavplan::plan::plan(spec, &mavplan::progress::Silent).expect("the hazard set plans")
+    mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).expect("the hazard set plans")
 }
 
 /// How the sweep went: converged count, the best V̄ and its ∫ f dℓ and miss, every failure.

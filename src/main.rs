@@ -156,7 +156,7 @@ fn plan_and_write(
         eprintln!("mavplan: warning: {w}");
     }
     let files = mavplan::pipeline::render(&planned, out).map_err(pipeline_failure)?;
-    mavplan::pipeline::write(&files, out).map_err(pipeline_failure)?;
+    mavplan::formats::write_files(&files, out).map_err(Failure::other)?;
     let paths: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
     Ok((planned, paths))
 }

@@ -114,8 +114,72 @@ pub struct Mission {
 }
 
 use crate::geo::Geodetic;
-use crate::spec::{AltFrame, Finish, ItemsSpec};
 use crate::waypoints::Waypoint;
+
+/// `mission.frame`: the altitude frame of the uploaded items.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AltFrame {
+    /// Above home (MAV_FRAME_GLOBAL_RELATIVE_ALT = 3).
+    #[default]
+    Relative,
+    /// Above mean sea level (MAV_FRAME_GLOBAL = 0).
+    Amsl,
+    /// Above the terrain (MAV_FRAME_GLOBAL_TERRAIN_ALT = 10).
+    Terrain,
+}
+
+/// What the vehicle does after the last waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Finish {
+    /// MAV_CMD_NAV_RETURN_TO_LAUNCH.
+    #[default]
+    Rtl,
+    /// MAV_CMD_NAV_LAND at the goal.
+    Land,
+    /// Nothing: the vehicle loiters or holds at the goal.
+    None,
+}
+
+/// Where item 0 (home) is, and so what "relative" altitudes are above.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Home {
+    /// The map's origin, at its altitude.
+    #[default]
+    Origin,
+    /// The route's start, on the terrain there: the vehicle takes off where the route begins.
+    Start,
+}
+
+/// How waypoints become mission items.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ItemOptions {
+    /// Altitude frame of the items.
+    pub frame: AltFrame,
+    /// Takeoff altitude above home, metres (0: no takeoff item).
+    pub takeoff_alt_m: f64,
+    /// The last item.
+    pub finish: Finish,
+    /// What flies it.
+    pub vehicle: Vehicle,
+    /// Where the vehicle is launched.
+    pub home: Home,
+}
+
+impl Default for ItemOptions {
+    /// Relative altitudes, a 30 m takeoff, RTL at the end, a copter launched at the origin.
+    fn default() -> Self {
+        ItemOptions {
+            frame: AltFrame::Relative,
+            takeoff_alt_m: 30.0,
+            finish: Finish::Rtl,
+            vehicle: Vehicle::Copter,
+            home: Home::Origin,
+        }
+    }
+}
 
 /// The MAV_FRAME of the items' altitudes for `mission.frame`: relative 3, amsl 0, terrain 10
 /// (the plain frames, as ArduPilot reads them back).
@@ -131,7 +195,7 @@ pub fn alt_frame(f: AltFrame) -> u8 {
 /// (QGroundControl's and Mission Planner's default; ArduCopter ignores p1).
 pub const PLANE_TAKEOFF_PITCH_DEG: f32 = 15.0;
 
-/// The mission items that fly `waypoints` (DESIGN §6, ArduPilot conventions).
+/// The mission items that fly `waypoints` (ArduPilot conventions: docs/mavlink.md).
 ///
 /// - 0: home — NAV_WAYPOINT at `home` (lat, lon, alt AMSL), frame 0, current.
 /// - NAV_TAKEOFF when `takeoff_alt_m > 0`, to `takeoff_alt_m` above home given in the mission
@@ -155,9 +219,9 @@ pub fn build(
     home_terrain_m: f64,
     waypoints: &[Waypoint],
     speed_mps: f64,
-    spec: &ItemsSpec,
+    options: &ItemOptions,
 ) -> Mission {
-    let frame_no = alt_frame(spec.frame);
+    let frame_no = alt_frame(options.frame);
     let item = |command, frame, params, lat_e7, lon_e7, alt_m: f64| MissionItem {
         command,
         frame,
@@ -179,13 +243,13 @@ pub fn build(
             home.alt_m,
         )
     }];
-    if spec.takeoff_alt_m > 0.0 {
-        let alt = match spec.frame {
-            AltFrame::Relative => spec.takeoff_alt_m,
-            AltFrame::Amsl => home.alt_m + spec.takeoff_alt_m,
-            AltFrame::Terrain => home.alt_m + spec.takeoff_alt_m - home_terrain_m,
+    if options.takeoff_alt_m > 0.0 {
+        let alt = match options.frame {
+            AltFrame::Relative => options.takeoff_alt_m,
+            AltFrame::Amsl => home.alt_m + options.takeoff_alt_m,
+            AltFrame::Terrain => home.alt_m + options.takeoff_alt_m - home_terrain_m,
         };
-        let pitch = match spec.vehicle {
+        let pitch = match options.vehicle {
             Vehicle::Copter => 0.0,
             Vehicle::Plane => PLANE_TAKEOFF_PITCH_DEG,
         };
@@ -207,7 +271,7 @@ pub fn build(
         0.0,
     ));
     for w in waypoints {
-        let alt = match spec.frame {
+        let alt = match options.frame {
             AltFrame::Relative => w.alt_amsl_m - home.alt_m,
             AltFrame::Amsl => w.alt_amsl_m,
             AltFrame::Terrain => w.alt_terrain_m,
@@ -221,7 +285,7 @@ pub fn build(
             alt,
         ));
     }
-    match (spec.finish, waypoints.last()) {
+    match (options.finish, waypoints.last()) {
         (Finish::Rtl, _) => items.push(item(
             cmd::NAV_RETURN_TO_LAUNCH,
             frame::GLOBAL,
@@ -242,7 +306,7 @@ pub fn build(
         (Finish::None, _) => {}
     }
     Mission {
-        vehicle: spec.vehicle,
+        vehicle: options.vehicle,
         items,
     }
 }
@@ -279,13 +343,18 @@ mod build_tests {
         ]
     }
 
-    fn spec(frame: AltFrame, takeoff_alt_m: f64, finish: Finish, vehicle: Vehicle) -> ItemsSpec {
-        ItemsSpec {
+    fn options(
+        frame: AltFrame,
+        takeoff_alt_m: f64,
+        finish: Finish,
+        vehicle: Vehicle,
+    ) -> ItemOptions {
+        ItemOptions {
             frame,
             takeoff_alt_m,
             finish,
             vehicle,
-            home: crate::spec::Home::Origin,
+            home: Home::Origin,
         }
     }
 
@@ -306,7 +375,7 @@ mod build_tests {
                         home_terrain,
                         &wps,
                         14.0,
-                        &spec(af, takeoff, finish, Vehicle::Copter),
+                        &options(af, takeoff, finish, Vehicle::Copter),
                     );
                     let it = &m.items;
                     // Home.
@@ -380,7 +449,7 @@ mod build_tests {
             488.0,
             &waypoints(),
             20.0,
-            &spec(AltFrame::Relative, 50.0, Finish::Land, Vehicle::Plane),
+            &options(AltFrame::Relative, 50.0, Finish::Land, Vehicle::Plane),
         );
         assert_eq!(m.vehicle, Vehicle::Plane);
         assert_eq!(m.items[1].command, 22);

@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
-use crate::mission::{self, Mission};
+use crate::mission::{self, Home, Mission};
 use crate::path3d::{self, Path3d, Path3dError};
 use crate::plan::{self, Plan2d, PlanError};
 use crate::progress::Progress;
-use crate::spec::{Home, MissionSpec};
+use crate::spec::MissionSpec;
 use crate::terrain::{self, Terrain, TerrainError};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
 
@@ -96,8 +96,6 @@ pub struct Planned {
     pub legs: LegReport,
     /// The MAVLink mission items.
     pub mission: Mission,
-    /// The hazard field f = Σ fᵢ.
-    pub field: crate::risk::Field,
     /// Home (item 0): where relative altitudes are measured from.
     pub home: Geodetic,
     /// The straight transit from home at takeoff altitude to the first waypoint, when home is
@@ -109,7 +107,7 @@ impl Planned {
     /// What the user should know before flying this plan (one sentence each).
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
-        let floor = self.spec.altitude.clearance_m - self.spec.waypoints.tolerance_m;
+        let floor = self.spec.altitude.clearance_m - self.spec.legs.tolerance_m;
         if let Some(c) = self.transit_clearance_m.filter(|&c| c < floor) {
             out.push(format!(
                 "the straight transit from home (takeoff to {:.0} m) to the first waypoint passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): put route.start at home or raise mission.takeoff_alt_m",
@@ -142,13 +140,12 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
                 source,
             }
         })?;
-    let field = spec.field();
     // Both ends must be on the terrain model before a sweep is spent on the route.
     let mut ground_m = [0.0; 2];
-    for (g, (key, p)) in ground_m
-        .iter_mut()
-        .zip([("route.start", spec.start), ("route.goal", spec.goal)])
-    {
+    for (g, (key, p)) in ground_m.iter_mut().zip([
+        ("route.start", spec.plan.start),
+        ("route.goal", spec.plan.goal),
+    ]) {
         let m = spec.frame.to_metres(p);
         *g = terrain
             .height_m(m[0], m[1])
@@ -170,16 +167,16 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
             (origin, [0.0, 0.0], under)
         }
         Home::Start => {
-            let (lat_deg, lon_deg) = spec.frame.to_latlon(spec.start);
+            let (lat_deg, lon_deg) = spec.frame.to_latlon(spec.plan.start);
             let at = Geodetic {
                 lat_deg,
                 lon_deg,
                 alt_m: ground_m[0],
             };
-            (at, spec.frame.to_metres(spec.start), ground_m[0])
+            (at, spec.frame.to_metres(spec.plan.start), ground_m[0])
         }
     };
-    let plan = plan::plan(&spec, progress).map_err(|source| PipelineError::Plan {
+    let plan = plan::plan(&spec.plan, progress).map_err(|source| PipelineError::Plan {
         file: file.clone(),
         source,
     })?;
@@ -194,19 +191,18 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         file: file.clone(),
         source,
     })?;
-    let waypoints =
-        waypoints::select(&path, terrain.as_ref(), &spec.waypoints).map_err(|source| {
-            PipelineError::Waypoints {
-                file: file.clone(),
-                source,
-            }
-        })?;
-    let legs = waypoints::check_legs(&waypoints, terrain.as_ref(), &field).map_err(|source| {
-        PipelineError::Terrain {
+    let waypoints = waypoints::select(&path, terrain.as_ref(), &spec.legs).map_err(|source| {
+        PipelineError::Waypoints {
             file: file.clone(),
             source,
         }
     })?;
+    let legs = waypoints::check_legs(&waypoints, terrain.as_ref(), &spec.plan.field).map_err(
+        |source| PipelineError::Terrain {
+            file: file.clone(),
+            source,
+        },
+    )?;
     let mission = mission::build(
         home,
         home_terrain_m,
@@ -229,7 +225,6 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         waypoints,
         legs,
         mission,
-        field,
         home,
         transit_clearance_m,
     })
@@ -245,7 +240,7 @@ fn transit_clearance(
     first: &Waypoint,
 ) -> Result<Option<f64>, TerrainError> {
     let apart = (first.east_m - home_map[0]).hypot(first.north_m - home_map[1]);
-    if apart <= spec.waypoints.tolerance_m {
+    if apart <= spec.legs.tolerance_m {
         return Ok(None);
     }
     let home = [
@@ -342,12 +337,13 @@ fn map_input(p: &Planned) -> svg::MapInput<'_> {
     svg::MapInput {
         name: p.spec.name.clone(),
         unit_m: p.spec.frame.unit_m,
-        field: &p.field,
+        field: &p.spec.plan.field,
         hazards: p
             .spec
-            .hazards
+            .hazard_names
             .iter()
-            .map(|h| (h.name.clone(), h.source.center))
+            .zip(&p.spec.plan.field.sources)
+            .map(|(name, s)| (name.clone(), s.center))
             .collect(),
         path: p.plan.best.points(),
         family: p
@@ -358,8 +354,8 @@ fn map_input(p: &Planned) -> svg::MapInput<'_> {
             .map(|e| e.points())
             .collect(),
         waypoints: p.waypoints.iter().map(|w| w.map).collect(),
-        start: p.spec.start,
-        goal: p.spec.goal,
+        start: p.spec.plan.start,
+        goal: p.spec.plan.goal,
     }
 }
 
@@ -372,7 +368,7 @@ fn profile_input(p: &Planned) -> svg::ProfileInput {
         terrain_m: pts.iter().map(|q| q.terrain_m).collect(),
         altitude_m: pts.iter().map(|q| q.alt_m).collect(),
         clearance_m: p.spec.altitude.clearance_m,
-        tolerance_m: p.spec.waypoints.tolerance_m,
+        tolerance_m: p.spec.legs.tolerance_m,
         waypoints: p
             .waypoints
             .iter()
@@ -429,11 +425,12 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
             .collect(),
         hazards: p
             .spec
-            .hazards
+            .plan
+            .field
+            .sources
             .iter()
             .enumerate()
-            .map(|(index, h)| {
-                let s = &h.source;
+            .map(|(index, s)| {
                 let (lat_deg, lon_deg) = frame.to_latlon(s.center);
                 geojson::HazardFeature {
                     index,
@@ -448,23 +445,9 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
                 }
             })
             .collect(),
-        start: frame.to_latlon(p.spec.start),
-        goal: frame.to_latlon(p.spec.goal),
+        start: frame.to_latlon(p.spec.plan.start),
+        goal: frame.to_latlon(p.spec.plan.goal),
     }
-}
-
-/// Writes rendered files all or nothing (every temporary first, then the renames), making
-/// `out` if needed.
-pub fn write(files: &[(PathBuf, Vec<u8>)], out: &Path) -> Result<(), PipelineError> {
-    std::fs::create_dir_all(out).map_err(|source| formats::FormatError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
-    let refs: Vec<(&Path, &[u8])> = files
-        .iter()
-        .map(|(p, b)| (p.as_path(), b.as_slice()))
-        .collect();
-    Ok(formats::write_all_atomic(&refs)?)
 }
 
 /// About `most` indices spread evenly over `0..n`, the last one always included.

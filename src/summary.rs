@@ -1,12 +1,13 @@
-//! The JSON summary of `mavplan plan --json` (DESIGN §4) and the table a person reads.
+//! The JSON summary of `mavplan plan --json` (docs/formats.md) and the table a person reads.
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use crate::mission::AltFrame;
+use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;
 use crate::plan::{SweepRow, Timing};
-use crate::spec::{AltFrame, AltitudeMode};
 
 /// `path`: the chosen 2D path.
 #[derive(Debug, Clone, Serialize)]
@@ -187,7 +188,7 @@ impl Summary {
         );
         out += &format!(
             "  speed {:.2} m/s, flight time {:.1} s (3D path {:.1} s), risk ∫f dt = {:.4}\n",
-            t.speed_mps, t.flight_time_s, a.flight_time_3d_s, t.risk
+            t.speed_mps, t.flight_time_s, a.flight_time_3d_s, t.risk_over_time
         );
         out += &format!(
             "  altitude {}: least clearance over the legs {:.1} m, steepest leg {:.1}°, highest {:.0} m AMSL\n",

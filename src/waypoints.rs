@@ -21,7 +21,6 @@
 
 use crate::path3d::Path3d;
 use crate::risk::Field;
-use crate::spec::WaypointSpec;
 use crate::terrain::{Terrain, TerrainError};
 
 /// The longest step between two terrain samples along a leg, metres.
@@ -122,6 +121,25 @@ pub enum WaypointError {
 
 /// The fewest waypoints whose legs all fit (a)–(d), from the start to the goal.
 ///
+/// How finely the smooth path is cut into straight legs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegLimits {
+    /// How far a straight leg may stray from the smooth 3D path, metres.
+    pub tolerance_m: f64,
+    /// Longest leg, metres.
+    pub max_spacing_m: f64,
+}
+
+impl Default for LegLimits {
+    /// Legs within 3 m of the path, at most 250 m long.
+    fn default() -> Self {
+        LegLimits {
+            tolerance_m: 3.0,
+            max_spacing_m: 250.0,
+        }
+    }
+}
+
 /// Greedy farthest reach: from each waypoint, the next is the farthest sample that a fitting leg
 /// reaches (all candidates up to twice `max_spacing_m` along the path are tried, farthest
 /// first, so a leg refused in the middle does not hide a longer one that fits). Why this is
@@ -136,12 +154,12 @@ pub enum WaypointError {
 pub fn select(
     path: &Path3d,
     terrain: &dyn Terrain,
-    spec: &WaypointSpec,
+    limits: &LegLimits,
 ) -> Result<Vec<Waypoint>, WaypointError> {
-    check_spec(spec)?;
+    check_limits(limits)?;
     let pts = &path.points;
     let n = pts.len();
-    let reach_m = 2.0 * spec.max_spacing_m;
+    let reach_m = 2.0 * limits.max_spacing_m;
     let mut chosen = vec![0usize];
     let mut i = 0;
     while i < n - 1 {
@@ -151,13 +169,13 @@ pub fn select(
         }
         let mut next = None;
         for j in (i + 1..=last).rev() {
-            if leg_fault(path, terrain, spec, i, j)?.is_none() {
+            if leg_fault(path, terrain, limits, i, j)?.is_none() {
                 next = Some(j);
                 break;
             }
         }
         let Some(j) = next else {
-            let fault = leg_fault(path, terrain, spec, i, i + 1)?
+            let fault = leg_fault(path, terrain, limits, i, i + 1)?
                 .expect("the leg to the next sample was just refused");
             return Err(WaypointError::NoLeg {
                 dist_m: pts[i].dist_m,
@@ -172,10 +190,10 @@ pub fn select(
     Ok(chosen.into_iter().map(|k| waypoint(path, k)).collect())
 }
 
-fn check_spec(spec: &WaypointSpec) -> Result<(), WaypointError> {
+fn check_limits(limits: &LegLimits) -> Result<(), WaypointError> {
     for (key, v) in [
-        ("tolerance_m", spec.tolerance_m),
-        ("max_spacing_m", spec.max_spacing_m),
+        ("tolerance_m", limits.tolerance_m),
+        ("max_spacing_m", limits.max_spacing_m),
     ] {
         if !(v.is_finite() && v > 0.0) {
             return Err(WaypointError::BadSpec {
@@ -211,7 +229,7 @@ pub fn waypoint(path: &Path3d, k: usize) -> Waypoint {
 pub fn leg_fault(
     path: &Path3d,
     terrain: &dyn Terrain,
-    spec: &WaypointSpec,
+    limits: &LegLimits,
     i: usize,
     j: usize,
 ) -> Result<Option<LegFault>, TerrainError> {
@@ -225,7 +243,7 @@ pub fn leg_fault(
     let lh = lh2.sqrt();
     let length_m = lh.hypot(dz);
     // A hair of slack so that float rounding does not cost a waypoint on a grid of samples.
-    if length_m > spec.max_spacing_m * (1.0 + 1e-9) {
+    if length_m > limits.max_spacing_m * (1.0 + 1e-9) {
         return Ok(Some(LegFault::TooLong { length_m }));
     }
     let limit = path.climb_limit_deg.to_radians().tan();
@@ -234,7 +252,7 @@ pub fn leg_fault(
             climb_deg: dz.abs().atan2(lh).to_degrees(),
         }));
     }
-    let tol = spec.tolerance_m;
+    let tol = limits.tolerance_m;
     let off = |e: f64, n: f64, z: f64, dist_m: f64| {
         let u = if lh2 > 0.0 {
             (((e - a.east_m) * de + (n - a.north_m) * dn) / lh2).clamp(0.0, 1.0)

@@ -5,8 +5,8 @@ mod support;
 
 use std::process::Command;
 
+use mavplan::mission::Home;
 use mavplan::mission::{cmd, frame};
-use mavplan::spec::Home;
 use serde_json::Value;
 use support::mavplan;
 
@@ -91,7 +91,7 @@ fn check_flight(mission: &str) {
     let home_alt = match spec.items.home {
         Home::Origin => spec.frame.local.origin().alt_m,
         Home::Start => {
-            let s = spec.frame.to_metres(spec.start);
+            let s = spec.frame.to_metres(spec.plan.start);
             terrain.height_m(s[0], s[1]).unwrap()
         }
     };
@@ -129,13 +129,13 @@ fn check_flight(mission: &str) {
     );
     let (clearance, tol, climb) = (
         spec.altitude.clearance_m,
-        spec.waypoints.tolerance_m,
+        spec.legs.tolerance_m,
         spec.altitude.max_climb_deg,
     );
     // First and last waypoint at start and goal.
     let (s, g) = (
-        spec.frame.to_metres(spec.start),
-        spec.frame.to_metres(spec.goal),
+        spec.frame.to_metres(spec.plan.start),
+        spec.frame.to_metres(spec.plan.goal),
     );
     assert!(
         (wps[0][0] - s[0]).hypot(wps[0][1] - s[1]) < tol,
@@ -157,7 +157,7 @@ fn check_flight(mission: &str) {
             angle <= climb + 1e-6,
             "leg {a:?} → {b:?} climbs at {angle:.3}° > {climb}°"
         );
-        assert!(horiz <= spec.waypoints.max_spacing_m + 1e-6);
+        assert!(horiz <= spec.legs.max_spacing_m + 1e-6);
         let n = (horiz.ceil() as usize).max(2);
         for k in 0..=n {
             let t = k as f64 / n as f64;
@@ -181,7 +181,7 @@ fn check_flight(mission: &str) {
         "summary says {reported:.2} m, the walk found {least:.2} m"
     );
     // The risk flown along the straight legs is within 1 % of the smooth path's.
-    let field = spec.field();
+    let field = spec.plan.field.clone();
     let legs: Vec<[f64; 2]> = wps
         .iter()
         .map(|w| [w[0] / spec.frame.unit_m, w[1] / spec.frame.unit_m])

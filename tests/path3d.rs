@@ -3,10 +3,12 @@
 
 use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::mission::{self, cmd};
+use mavplan::mission::{AltFrame, Finish, Home, ItemOptions};
 use mavplan::path3d::{self, Path3d};
+use mavplan::path3d::{AltitudeMode, AltitudeOptions};
 use mavplan::risk::{Field, Shape, Source};
-use mavplan::spec::{AltFrame, AltitudeMode, AltitudeSpec, Finish, ItemsSpec, WaypointSpec};
 use mavplan::terrain::{Analytic, Terrain};
+use mavplan::waypoints::LegLimits;
 use mavplan::waypoints::{self, Waypoint};
 
 const UNIT_M: f64 = 100.0;
@@ -79,8 +81,8 @@ fn curvy() -> Vec<[f64; 2]> {
     })
 }
 
-fn altitude() -> AltitudeSpec {
-    AltitudeSpec {
+fn altitude() -> AltitudeOptions {
+    AltitudeOptions {
         mode: AltitudeMode::Terrain,
         clearance_m: 60.0,
         max_climb_deg: 12.0,
@@ -88,8 +90,8 @@ fn altitude() -> AltitudeSpec {
     }
 }
 
-fn wp_spec() -> WaypointSpec {
-    WaypointSpec {
+fn wp_spec() -> LegLimits {
+    LegLimits {
         tolerance_m: 3.0,
         max_spacing_m: 250.0,
     }
@@ -109,7 +111,7 @@ fn independent_check(
     p: &Path3d,
     wps: &[Waypoint],
     terrain: &dyn Terrain,
-    spec: &WaypointSpec,
+    spec: &LegLimits,
 ) -> (f64, f64, f64) {
     let (mut min_clear, mut max_h, mut max_v) = (f64::INFINITY, 0.0f64, 0.0f64);
     let step = 0.25;
@@ -247,7 +249,7 @@ fn fixed_altitude_flies_level_legs() {
         .iter()
         .map(|q| t.height_m(q[0] * UNIT_M, q[1] * UNIT_M).unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
-    let fixed = AltitudeSpec {
+    let fixed = AltitudeOptions {
         mode: AltitudeMode::Fixed,
         alt_m: Some(top + 100.0),
         ..altitude()
@@ -261,7 +263,7 @@ fn fixed_altitude_flies_level_legs() {
     let (min_clear, max_h, _) = independent_check(&p, &wps, &t, &spec);
     assert!(min_clear >= 97.0 - 1e-3 && max_h <= 3.0 + 1e-3);
     // Too low: refused, naming the key.
-    let low = AltitudeSpec {
+    let low = AltitudeOptions {
         alt_m: Some(top + 10.0),
         ..fixed
     };
@@ -287,12 +289,12 @@ fn mission_items_fly_the_waypoints() {
         (AltFrame::Amsl, 0),
         (AltFrame::Terrain, 10),
     ] {
-        let spec = ItemsSpec {
+        let spec = ItemOptions {
             frame: af,
             takeoff_alt_m: 30.0,
             finish: Finish::Rtl,
             vehicle: mavplan::mission::Vehicle::Copter,
-            home: mavplan::spec::Home::Origin,
+            home: Home::Origin,
         };
         let m = mission::build(home, home_terrain, &wps, 14.0, &spec);
         assert_eq!(m.items.len(), 3 + wps.len() + 1);

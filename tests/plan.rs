@@ -21,7 +21,7 @@ fn mission(body: &str) -> MissionSpec {
 #[test]
 fn paper_example_finds_the_true_optimum_and_a_monotone_sweep() {
     let spec = paper();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
     assert_eq!(plan.sweep.len(), 64);
     assert!(plan.sweep.iter().all(|r| r.converged), "every V̄ converges");
     let best = plan.best.risk_integral();
@@ -62,7 +62,7 @@ fn paper_example_finds_the_true_optimum_and_a_monotone_sweep() {
     // Paper §3.6: the risk in time is T* · J_aux and the speed V̄/T*.
     let t = plan.timing;
     assert!((t.speed_mps * t.flight_time_s - plan.best.vbar * spec.frame.unit_m).abs() < 1e-6);
-    assert!((t.risk - t.flight_time_s * plan.best.j_aux).abs() < 1e-9);
+    assert!((t.risk_over_time - t.flight_time_s * plan.best.j_aux).abs() < 1e-9);
 }
 
 #[test]
@@ -70,9 +70,9 @@ fn no_hazards_gives_the_straight_line() {
     let spec = mission(
         "[route]\nstart = [-2.0, 1.0]\ngoal = [5.0, -3.0]\n[limits]\npath_length = [1.0, 20.0]\n",
     );
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
-    let (a, b) = (spec.start, spec.goal);
-    let chord = spec.chord();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
+    let (a, b) = (spec.plan.start, spec.plan.goal);
+    let chord = spec.plan.chord();
     assert!((plan.best.vbar - chord).abs() < 1e-12);
     assert_eq!(plan.best.risk_integral(), 0.0);
     for z in &plan.best.states {
@@ -80,7 +80,7 @@ fn no_hazards_gives_the_straight_line() {
         let cross = ((b[0] - a[0]) * (z[1] - a[1]) - (b[1] - a[1]) * (z[0] - a[0])) / chord;
         assert!(cross.abs() < 1e-12);
     }
-    assert_eq!(plan.best.states.len(), spec.solver.steps + 1);
+    assert_eq!(plan.best.states.len(), spec.plan.solver.steps + 1);
 }
 
 #[test]
@@ -135,8 +135,8 @@ fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
 fn sweep_slope_is_minus_the_hamiltonian() {
     // Envelope theorem: min ∫ f dℓ over paths of length L has derivative −λ, and λ = H.
     let spec = paper();
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let field = spec.plan.field.clone();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
     let e = plan
         .extremals
         .iter()
@@ -145,8 +145,8 @@ fn sweep_slope_is_minus_the_hamiltonian() {
     let at = |vbar: f64| {
         let p = Problem {
             field: &field,
-            start: spec.start,
-            goal: spec.goal,
+            start: spec.plan.start,
+            goal: spec.plan.goal,
             vbar,
             terminal: Terminal::Exact,
         };
@@ -168,13 +168,13 @@ fn a_fine_lattice_finds_no_better_corridor() {
     // the extremal by more than the lattice's own bias. Checked across the sweep, above
     // V̄ = 10: nearer the chord the lattice has many staircases of equal cost to the straight line.
     let spec = paper();
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let field = spec.plan.field.clone();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
     let lat = Lattice::new(
         &field,
-        spec.start,
-        spec.goal,
-        spec.limits.path_length[1] * 1.05,
+        spec.plan.start,
+        spec.plan.goal,
+        spec.plan.limits.path_length[1] * 1.05,
         321,
     );
     for e in plan
@@ -214,12 +214,12 @@ fn a_fine_lattice_finds_no_better_corridor() {
 #[test]
 fn risk_integral_does_not_depend_on_the_step() {
     let spec = paper();
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let field = spec.plan.field.clone();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
     let p = Problem {
         field: &field,
-        start: spec.start,
-        goal: spec.goal,
+        start: spec.plan.start,
+        goal: spec.plan.goal,
         vbar: plan.best.vbar,
         terminal: Terminal::Exact,
     };
@@ -242,8 +242,8 @@ fn speed_and_time_limits_give_t_star_and_v() {
          [[hazard]]\ncenter = [-1.3, -1.3]\na = 4.0\n[solver]\nsweep = 16\n",
     );
     // V̄ = V·T over V ∈ [10, 16], T ∈ [90, 140], in map units, clipped below by the chord.
-    assert_eq!(spec.limits.path_length, [spec.chord(), 22.4]);
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    assert_eq!(spec.plan.limits.path_length, [spec.plan.chord(), 22.4]);
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
     let l = plan.best.vbar * 100.0;
     let t = plan.timing;
     let expect_t = (l / 16.0).max(90.0);

@@ -13,7 +13,8 @@ use std::path::Path;
 
 use mavplan::formats::plan::home_item;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
-use mavplan::spec::{self, Method, MissionSpec};
+use mavplan::plan::pmp::Terminal;
+use mavplan::spec::{self, MissionSpec};
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------------------------
@@ -105,14 +106,14 @@ fn mission() -> impl Strategy<Value = String> {
 /// The planner's promise: a plan, or an error that says why; a plan's extremal reaches the
 /// goal (exact method) and every sweep row that says converged is one.
 fn check_plan(spec: &MissionSpec) {
-    let plan = match mavplan::plan::plan(spec, &mavplan::progress::Silent) {
+    let plan = match mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent) {
         Ok(plan) => plan,
         Err(e) => {
             assert!(!e.to_string().trim().is_empty());
             return;
         }
     };
-    let exact = spec.solver.method == Method::Exact;
+    let exact = spec.plan.solver.terminal == Terminal::Exact;
     let best = &plan.best;
     assert!(
         best.terminal_miss.is_finite(),
@@ -128,8 +129,8 @@ fn check_plan(spec: &MissionSpec) {
     }
     let risk = best.risk_integral();
     assert!(risk.is_finite() && risk >= 0.0, "risk integral {risk}");
-    let [lo, hi] = spec.limits.path_length;
-    let chord = spec.chord();
+    let [lo, hi] = spec.plan.limits.path_length;
+    let chord = spec.plan.chord();
     assert!(
         best.vbar >= chord * (1.0 - 1e-9) && best.vbar <= hi * (1.0 + 1e-9),
         "V̄ {} outside [{chord}, {hi}] (range from {lo})",
@@ -155,7 +156,7 @@ fn check_plan(spec: &MissionSpec) {
         }
     }
     let t = plan.timing;
-    for v in [t.speed_mps, t.flight_time_s, t.risk] {
+    for v in [t.speed_mps, t.flight_time_s, t.risk_over_time] {
         assert!(v.is_finite() && v >= 0.0, "timing {t:?}");
     }
 }

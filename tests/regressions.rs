@@ -257,7 +257,7 @@ fn planner_on_a_field_near_overflow_ends_with_a_clear_error() {
     for a in ["8e307", "3e307"] {
         let text = hazard_mission("path_length = [1.0, 3.0]", a, "1.0");
         let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
-        match mavplan::plan::plan(&spec, &mavplan::progress::Silent) {
+        match mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent) {
             Ok(p) => panic!("a plan with risk {}", p.best.risk_integral()),
             Err(e) => assert!(e.to_string().contains("not a finite number"), "{e}"),
         }
@@ -265,7 +265,7 @@ fn planner_on_a_field_near_overflow_ends_with_a_clear_error() {
     // Just below, the plan is the straight line with the exact risk 2a·atan(1/2).
     let text = hazard_mission("path_length = [1.0, 3.0]", "1e307", "1.0");
     let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
     let exact = 2e307 * 0.5f64.atan();
     assert!((plan.best.risk_integral() / exact - 1.0).abs() < 1e-9);
     assert_eq!(plan.best.terminal_miss, 0.0);
@@ -324,10 +324,10 @@ fn planner_never_returns_a_plan_that_misses_or_overflows() {
         ),
     ] {
         let spec = mavplan::spec::parse(&text, Path::new("fuzz.toml")).unwrap();
-        match mavplan::plan::plan(&spec, &mavplan::progress::Silent) {
+        match mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent) {
             Ok(p) => panic!(
                 "a plan: miss {}, risk {}\n{text}",
-                p.best.terminal_miss, p.timing.risk
+                p.best.terminal_miss, p.timing.risk_over_time
             ),
             Err(e) => assert!(e.to_string().contains(why), "{e}"),
         }

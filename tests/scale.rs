@@ -152,9 +152,10 @@ fn a_5000_item_upload_to_the_mock_verifies() {
 #[test]
 fn a_thousand_hazards_plan_to_a_converged_best() {
     let spec = fixtures::hazard_mission(1000, 6, 4);
-    assert_eq!(spec.hazards.len(), 1000);
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).expect("1000 hazards plan");
+    assert_eq!(spec.plan.field.sources.len(), 1000);
+    let field = spec.plan.field.clone();
+    let plan =
+        mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).expect("1000 hazards plan");
     let converged = plan.sweep.iter().filter(|r| r.converged).count();
     eprintln!(
         "1000 hazards, sweep 4: {converged}/4 V̄ converged, best V̄ {} ∫f dℓ {}",
@@ -192,7 +193,7 @@ fn a_thousand_hazards_plan_to_a_converged_best() {
     );
     // The straight line A→B is admissible (V̄ = |B − A| is the range's lower end), so the
     // optimum can be no riskier than it.
-    let straight = field.segment_integral(spec.start, spec.goal);
+    let straight = field.segment_integral(spec.plan.start, spec.plan.goal);
     assert!(
         best.risk_integral() <= straight * (1.0 + 1e-9),
         "best {} vs straight line {straight}",

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use mavplan::plan::pmp::Terminal;
 use mavplan::risk::Shape;
 use mavplan::spec::{self, MissionSpec};
 
@@ -50,13 +51,13 @@ pub fn check_mission(m: &MissionSpec) {
     let o = m.frame.local.origin();
     finite_all("frame.origin", &[o.lat_deg, o.lon_deg, o.alt_m]);
 
-    finite_all("start", &m.start);
-    finite_all("goal", &m.goal);
-    let chord = m.chord();
+    finite_all("start", &m.plan.start);
+    finite_all("goal", &m.plan.goal);
+    let chord = m.plan.chord();
     finite("chord", chord);
     assert!(chord > 0.0, "start equals goal");
 
-    let l = &m.limits;
+    let l = &m.plan.limits;
     finite_all("limits.path_length", &l.path_length);
     assert!(
         l.path_length[0] <= l.path_length[1],
@@ -78,15 +79,15 @@ pub fn check_mission(m: &MissionSpec) {
         }
     }
 
-    for h in &m.hazards {
-        let s = &h.source;
+    assert_eq!(m.hazard_names.len(), m.plan.field.sources.len());
+    for (name, s) in m.hazard_names.iter().zip(&m.plan.field.sources) {
         finite_all(
-            &format!("{}: center, a, b, c, d, rotation", h.name),
+            &format!("{name}: center, a, b, c, d, rotation"),
             &[s.center[0], s.center[1], s.a, s.b, s.c, s.d, s.rotation],
         );
-        assert!(s.a >= 0.0 && s.c >= 0.0 && s.d >= 0.0, "{}: {s:?}", h.name);
+        assert!(s.a >= 0.0 && s.c >= 0.0 && s.d >= 0.0, "{name}: {s:?}");
         if s.shape == Shape::Rational {
-            assert!(s.b > 0.0, "{}: rational with b = {}", h.name, s.b);
+            assert!(s.b > 0.0, "{name}: rational with b = {}", s.b);
         }
     }
     for (i, b) in m.terrain.bump.iter().enumerate() {
@@ -103,14 +104,14 @@ pub fn check_mission(m: &MissionSpec) {
     if let Some(alt) = a.alt_m {
         finite("altitude.alt_m", alt);
     }
-    finite("waypoints.tolerance_m", m.waypoints.tolerance_m);
-    finite("waypoints.max_spacing_m", m.waypoints.max_spacing_m);
-    assert!(m.waypoints.tolerance_m > 0.0);
-    assert!(m.waypoints.max_spacing_m >= m.waypoints.tolerance_m);
+    finite("waypoints.tolerance_m", m.legs.tolerance_m);
+    finite("waypoints.max_spacing_m", m.legs.max_spacing_m);
+    assert!(m.legs.tolerance_m > 0.0);
+    assert!(m.legs.max_spacing_m >= m.legs.tolerance_m);
     finite("mission.takeoff_alt_m", m.items.takeoff_alt_m);
     assert!(m.items.takeoff_alt_m >= 0.0);
 
-    let s = &m.solver;
+    let s = &m.plan.solver;
     assert!((1..=4096).contains(&s.sweep), "solver.sweep {}", s.sweep);
     assert!(
         (64..=200_000).contains(&s.steps),
@@ -122,13 +123,15 @@ pub fn check_mission(m: &MissionSpec) {
         "solver.lattice {}",
         s.lattice
     );
-    finite("solver.k", s.k);
-    assert!(s.k > 0.0);
+    if let Terminal::Penalty(k) = s.terminal {
+        finite("solver.k", k);
+        assert!(k > 0.0);
+    }
 
     // The field and its derivatives where the planner first evaluates them.
-    let field = m.field();
-    let mut at = vec![m.start, m.goal];
-    at.extend(m.hazards.iter().map(|h| h.source.center));
+    let field = m.plan.field.clone();
+    let mut at = vec![m.plan.start, m.plan.goal];
+    at.extend(m.plan.field.sources.iter().map(|s| s.center));
     for p in at {
         let j = field.jet(p);
         finite_all(

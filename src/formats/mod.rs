@@ -128,6 +128,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
     })
 }
 
+/// Writes rendered files (path, bytes) all or nothing through [`write_all_atomic`], making the
+/// folder `out` first if needed.
+pub fn write_files(files: &[(PathBuf, Vec<u8>)], out: &Path) -> Result<(), FormatError> {
+    fs::create_dir_all(out).map_err(|source| FormatError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let refs: Vec<(&Path, &[u8])> = files
+        .iter()
+        .map(|(p, b)| (p.as_path(), b.as_slice()))
+        .collect();
+    write_all_atomic(&refs)
+}
+
 /// Replace several files all-or-nothing as far as a file system allows: every temporary file
 /// is written and flushed before the first rename, so a failure while writing (no space, a
 /// missing folder) leaves every target as it was and no temporary behind.

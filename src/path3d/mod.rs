@@ -43,7 +43,6 @@ pub use profile::{climb_envelope, PROFILE_STEP_M};
 pub const CLIMB_MARGIN: f64 = 0.01;
 
 use crate::geo::MapFrame;
-use crate::spec::{AltitudeMode, AltitudeSpec};
 use crate::terrain::{Terrain, TerrainError};
 
 /// Why a 3D path could not be built.
@@ -198,13 +197,49 @@ pub struct Path3d {
     curve: Pchip,
 }
 
+/// How high to fly over the terrain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AltitudeOptions {
+    /// Terrain following or a fixed altitude.
+    pub mode: AltitudeMode,
+    /// Least height above the terrain, metres.
+    pub clearance_m: f64,
+    /// Steepest climb or descent, degrees of flight-path angle.
+    pub max_climb_deg: f64,
+    /// Altitude AMSL for [`AltitudeMode::Fixed`], metres.
+    pub alt_m: Option<f64>,
+}
+
+impl Default for AltitudeOptions {
+    /// Terrain following at 60 m with a 12° climb limit.
+    fn default() -> Self {
+        AltitudeOptions {
+            mode: AltitudeMode::Terrain,
+            clearance_m: 60.0,
+            max_climb_deg: 12.0,
+            alt_m: None,
+        }
+    }
+}
+
+/// How the altitude profile is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AltitudeMode {
+    /// The lowest profile that keeps the clearance within the climb limit.
+    #[default]
+    Terrain,
+    /// Constant altitude AMSL.
+    Fixed,
+}
+
 /// Build the 3D path over `terrain` along `path` (map units, dense, from start to goal) for the
 /// `[altitude]` settings and the planned speed (m/s).
 pub fn build(
     path: &[[f64; 2]],
     frame: &MapFrame,
     terrain: &dyn Terrain,
-    altitude: &AltitudeSpec,
+    altitude: &AltitudeOptions,
     speed_mps: f64,
 ) -> Result<Path3d, Path3dError> {
     if !(speed_mps.is_finite() && speed_mps > 0.0) {
@@ -295,7 +330,7 @@ pub fn build(
     })
 }
 
-fn fixed_altitude(altitude: &AltitudeSpec) -> Result<f64, Path3dError> {
+fn fixed_altitude(altitude: &AltitudeOptions) -> Result<f64, Path3dError> {
     match altitude.alt_m {
         Some(a) if a.is_finite() => Ok(a),
         Some(a) => Err(Path3dError::BadSpec {

@@ -36,8 +36,8 @@ fn straight(a: [f64; 2], b: [f64; 2], n: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn terrain_spec(clearance_m: f64, max_climb_deg: f64) -> AltitudeSpec {
-    AltitudeSpec {
+fn terrain_spec(clearance_m: f64, max_climb_deg: f64) -> AltitudeOptions {
+    AltitudeOptions {
         mode: AltitudeMode::Terrain,
         clearance_m,
         max_climb_deg,
@@ -108,7 +108,7 @@ fn fixed_mode_is_refused_below_the_clearance() {
         .iter()
         .map(|q| t.height_m(q[0] * 100.0, q[1] * 100.0).unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
-    let spec = |alt| AltitudeSpec {
+    let spec = |alt| AltitudeOptions {
         mode: AltitudeMode::Fixed,
         clearance_m: 50.0,
         max_climb_deg: 12.0,
@@ -139,7 +139,7 @@ fn fixed_mode_is_refused_below_the_clearance() {
     assert!(ok.points.iter().all(|q| q.alt_m == top + 80.0));
     assert!(ok.min_clearance_m >= 80.0 - 0.05 && ok.max_climb_deg == 0.0);
     // No altitude at all.
-    let none = AltitudeSpec {
+    let none = AltitudeOptions {
         alt_m: None,
         ..spec(0.0)
     };

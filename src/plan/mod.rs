@@ -11,7 +11,7 @@ pub mod shooting;
 pub mod sweep;
 
 use crate::progress::Progress;
-use crate::spec::{Method, MissionSpec};
+use crate::risk::Field;
 use pmp::{Extremal, Terminal};
 
 /// The unit tests' field: the paper's rational source and a rotated Gaussian beside it, so that
@@ -27,6 +27,81 @@ pub(crate) fn test_field() -> crate::risk::Field {
 
 /// The cruise speed assumed when the mission gives only `limits.path_length`.
 pub const DEFAULT_SPEED_MPS: f64 = 10.0;
+
+/// The paper's terminal-penalty weight k when `solver.method = "penalty"` gives none.
+pub const DEFAULT_PENALTY_K: f64 = 1000.0;
+
+/// The admissible flight: path lengths V̄ and, when known, the speed and time limits from which
+/// they follow (paper §3.6 recovers T* and V from V̄*).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Admissible path lengths V̄ (map units), already clipped below by the straight line.
+    pub path_length: [f64; 2],
+    /// Speed limits [V_min, V_max] in m/s, when given.
+    pub speed_mps: Option<[f64; 2]>,
+    /// Flight-time limits [T_min, T_max] in seconds, when given.
+    pub time_s: Option<[f64; 2]>,
+}
+
+/// How the V̄ sweep and each boundary problem are solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// How many V̄ values are enumerated over the admissible range (paper §3.5).
+    pub sweep: usize,
+    /// RK4 steps along s ∈ [0, 1] for the reported extremal (its `points` − 1).
+    pub steps: usize,
+    /// How the boundary problem of paper §3.4 is closed: exactly, or by the paper's penalty.
+    pub terminal: Terminal,
+    /// Lattice nodes along the longer side of the box for the global initial guess.
+    pub lattice: usize,
+}
+
+impl Default for SolverOptions {
+    /// 64 V̄ values, 2000 steps, the exact terminal condition, an 81-node lattice.
+    fn default() -> Self {
+        SolverOptions {
+            sweep: 64,
+            steps: 2000,
+            terminal: Terminal::Exact,
+            lattice: 81,
+        }
+    }
+}
+
+/// Everything the planner needs: the field, the route, the limits and how to solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanInput {
+    /// The hazard field f = Σ fᵢ, map units.
+    pub field: Field,
+    /// Start A, map units.
+    pub start: [f64; 2],
+    /// Goal B, map units.
+    pub goal: [f64; 2],
+    /// The admissible path lengths and, when given, speed and time limits.
+    pub limits: Limits,
+    /// Metres per map unit (for the flight's speed and time).
+    pub unit_m: f64,
+    /// How to solve.
+    pub solver: SolverOptions,
+}
+
+impl PlanInput {
+    /// The straight-line distance |B − A| in map units.
+    pub fn chord(&self) -> f64 {
+        (self.goal[0] - self.start[0]).hypot(self.goal[1] - self.start[1])
+    }
+
+    /// The boundary problem for path length `vbar` at this input's ends and terminal condition.
+    fn problem(&self, vbar: f64) -> pmp::Problem<'_> {
+        pmp::Problem {
+            field: &self.field,
+            start: self.start,
+            goal: self.goal,
+            vbar,
+            terminal: self.solver.terminal,
+        }
+    }
+}
 
 /// One row of the V̄ sweep (the paper's Fig. 3).
 #[derive(Debug, Clone, serde::Serialize)]
@@ -57,8 +132,10 @@ pub struct Timing {
     pub speed_mps: f64,
     /// T*, seconds.
     pub flight_time_s: f64,
-    /// J = T* · J_aux = ∫ f dt, seconds × risk rate.
-    pub risk: f64,
+    /// J = T* · J_aux = ∫ f dt, the risk accumulated over the flight's time (seconds × rate);
+    /// not ∫ f dℓ, which is the path's `risk_integral`.
+    #[serde(rename = "risk")]
+    pub risk_over_time: f64,
 }
 
 /// The planner's answer.
@@ -85,6 +162,32 @@ pub enum PlanError {
         /// The first failure's reason.
         first: String,
     },
+    /// The chosen V̄ solved at the sweep's step but not at the full step count.
+    #[error("the sweep's best V̄ = {vbar} did not solve again at the full solver.steps: {reason}; try another solver.steps")]
+    RefineFailed {
+        /// The chosen V̄.
+        vbar: f64,
+        /// Why the full-step solve failed.
+        reason: String,
+    },
+    /// The refined extremal of the chosen V̄ is not a solution (not finite, or missing B).
+    #[error("the sweep's best V̄ = {vbar}, solved again at the full solver.steps, is not a solution: {reason}")]
+    RefinedUnusable {
+        /// The chosen V̄.
+        vbar: f64,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The speed, time or risk over time of the chosen flight is not a finite number.
+    #[error("the flight's speed ({speed_mps} m/s), time ({flight_time_s} s) or risk T·J_aux ({risk_over_time}) is not a finite number: the limits or the hazard field are too large for 64-bit arithmetic")]
+    TimingNotFinite {
+        /// V, m/s.
+        speed_mps: f64,
+        /// T*, s.
+        flight_time_s: f64,
+        /// T* · J_aux.
+        risk_over_time: f64,
+    },
 }
 
 /// The V̄ values of the sweep: `n` evenly over the admissible range.
@@ -99,9 +202,8 @@ pub fn vbar_grid(range: [f64; 2], n: usize) -> Vec<f64> {
 
 /// T* and V for a path of `length_m` metres (paper §3.6): the least admissible time, i.e. the
 /// greatest admissible speed.
-pub fn timing(spec: &MissionSpec, length_m: f64, j_aux: f64) -> Timing {
-    let l = &spec.limits;
-    let (speed, time) = match (l.speed_mps, l.time_s) {
+pub fn timing(limits: &Limits, length_m: f64, j_aux: f64) -> Timing {
+    let (speed, time) = match (limits.speed_mps, limits.time_s) {
         (Some(v), Some(t)) => {
             let time = t[0].max(length_m / v[1]).min(t[1]);
             (length_m / time, time)
@@ -112,7 +214,7 @@ pub fn timing(spec: &MissionSpec, length_m: f64, j_aux: f64) -> Timing {
     Timing {
         speed_mps: speed,
         flight_time_s: time,
-        risk: time * j_aux,
+        risk_over_time: time * j_aux,
     }
 }
 
@@ -140,70 +242,83 @@ fn usable(e: &Extremal, exact: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// Plans the mission's 2D path: sweeps V̄ over the admissible range and keeps the least
-/// V̄ · J_aux (the shortest V̄ among ties). `progress` follows the sweep ([`sweep::SWEEP_TASK`]).
-pub fn plan(spec: &MissionSpec, progress: &dyn Progress) -> Result<Plan2d, PlanError> {
-    let field = spec.field();
-    let vbars = vbar_grid(spec.limits.path_length, spec.solver.sweep);
-    let terminal = match spec.solver.method {
-        Method::Exact => Terminal::Exact,
-        Method::Penalty => Terminal::Penalty(spec.solver.k),
-    };
-    // The sweep compares V̄ at a quarter of the steps (J_aux is good to ~1e-9 there: RK4 with
-    // smooth fields); the chosen V̄ is solved again at the full step count.
-    let sweep_steps = (spec.solver.steps / 4).max(128);
-    let input = sweep::SweepInput {
-        field: &field,
-        start: spec.start,
-        goal: spec.goal,
-        terminal,
-        steps: sweep_steps,
-        lattice: spec.solver.lattice,
-    };
-    let results = if field.is_empty() {
+/// Plans the 2D path: sweeps V̄ over the admissible range and keeps the least V̄ · J_aux (the
+/// shortest V̄ among ties), solved again at the full step count, with its flight's timing.
+/// `progress` follows the sweep ([`sweep::SWEEP_TASK`]).
+pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanError> {
+    let (sweep, extremals) = sweep_rows(input, progress);
+    let chosen = choose(&extremals, &sweep)?;
+    let best = refine(input, chosen)?;
+    let timing = timing(&input.limits, best.vbar * input.unit_m, best.j_aux);
+    if ![
+        timing.speed_mps,
+        timing.flight_time_s,
+        timing.risk_over_time,
+    ]
+    .iter()
+    .all(|v| v.is_finite())
+    {
+        return Err(PlanError::TimingNotFinite {
+            speed_mps: timing.speed_mps,
+            flight_time_s: timing.flight_time_s,
+            risk_over_time: timing.risk_over_time,
+        });
+    }
+    Ok(Plan2d {
+        best,
+        sweep,
+        extremals,
+        timing,
+    })
+}
+
+/// The sweep's rows and its usable extremals. An extremal whose risk or miss is not a number (a
+/// field near overflow), or that misses the goal of the exact problem (coordinates beyond the
+/// solver's precision), solved nothing.
+fn sweep_rows(input: &PlanInput, progress: &dyn Progress) -> (Vec<SweepRow>, Vec<Extremal>) {
+    let exact = input.solver.terminal == Terminal::Exact;
+    let (vbars, results) = if input.field.is_empty() {
         // f ≡ 0: every path is optimal and none is a normal extremal; fly the straight line.
-        let p = pmp::Problem {
-            field: &field,
-            start: spec.start,
-            goal: spec.goal,
-            vbar: spec.chord(),
-            terminal,
-        };
-        vec![Ok(pmp::straight(&p, spec.solver.steps))]
+        let chord = input.chord();
+        let straight = pmp::straight(&input.problem(chord), input.solver.steps);
+        (vec![chord], vec![Ok(straight)])
     } else {
-        let rows = sweep::run(&input, &vbars, progress);
+        let vbars = vbar_grid(input.limits.path_length, input.solver.sweep);
+        // The sweep compares V̄ at a quarter of the steps (J_aux is good to ~1e-9 there: RK4
+        // with smooth fields); the chosen V̄ is solved again at the full step count.
+        let sweep_input = sweep::SweepInput {
+            field: &input.field,
+            start: input.start,
+            goal: input.goal,
+            terminal: input.solver.terminal,
+            steps: (input.solver.steps / 4).max(128),
+            lattice: input.solver.lattice,
+        };
+        let results = sweep::run(&sweep_input, &vbars, progress);
         progress.finish(sweep::SWEEP_TASK);
-        rows
+        (vbars, results)
     };
-    // An extremal whose risk or miss is not a number (a field near overflow), or that misses
-    // the goal of the exact problem (coordinates beyond the solver's precision), solved nothing.
-    let exact = terminal == Terminal::Exact;
-    let results: Vec<Result<Extremal, String>> = results
-        .into_iter()
-        .map(|r| match r {
-            Ok(e) => usable(&e, exact).map(|()| e),
-            Err(e) => Err(e.to_string()),
-        })
-        .collect();
-    let sweep: Vec<SweepRow> = results
-        .iter()
-        .zip(if field.is_empty() {
-            vec![spec.chord()]
-        } else {
-            vbars.clone()
-        })
-        .map(|(r, v)| match r {
-            Ok(e) => SweepRow {
-                vbar: v,
-                j_aux: e.j_aux,
-                vbar_j_aux: e.risk_integral(),
-                converged: true,
-                terminal_miss: e.terminal_miss,
-                hamiltonian_drift: e.h_drift,
-                iterations: e.iterations,
-                error: None,
-            },
-            Err(err) => SweepRow {
+    let mut rows = Vec::with_capacity(vbars.len());
+    let mut extremals = Vec::new();
+    for (v, r) in vbars.into_iter().zip(results) {
+        match r
+            .map_err(|e| e.to_string())
+            .and_then(|e| usable(&e, exact).map(|()| e))
+        {
+            Ok(e) => {
+                rows.push(SweepRow {
+                    vbar: v,
+                    j_aux: e.j_aux,
+                    vbar_j_aux: e.risk_integral(),
+                    converged: true,
+                    terminal_miss: e.terminal_miss,
+                    hamiltonian_drift: e.h_drift,
+                    iterations: e.iterations,
+                    error: None,
+                });
+                extremals.push(e);
+            }
+            Err(err) => rows.push(SweepRow {
                 vbar: v,
                 j_aux: f64::NAN,
                 vbar_j_aux: f64::NAN,
@@ -211,15 +326,16 @@ pub fn plan(spec: &MissionSpec, progress: &dyn Progress) -> Result<Plan2d, PlanE
                 terminal_miss: f64::NAN,
                 hamiltonian_drift: f64::NAN,
                 iterations: 0,
-                error: Some(err.clone()),
-            },
-        })
-        .collect();
-    let extremals: Vec<Extremal> = results
-        .iter()
-        .filter_map(|r| r.as_ref().ok().cloned())
-        .collect();
-    let best = extremals
+                error: Some(err),
+            }),
+        }
+    }
+    (rows, extremals)
+}
+
+/// The extremal of least ∫ f dℓ; among values equal to 1e-12, the shortest V̄.
+fn choose<'a>(extremals: &'a [Extremal], rows: &[SweepRow]) -> Result<&'a Extremal, PlanError> {
+    extremals
         .iter()
         .min_by(|a, b| {
             let (ra, rb) = (a.risk_integral(), b.risk_integral());
@@ -229,59 +345,38 @@ pub fn plan(spec: &MissionSpec, progress: &dyn Progress) -> Result<Plan2d, PlanE
                 ra.total_cmp(&rb)
             }
         })
-        .cloned()
         .ok_or_else(|| PlanError::NoExtremal {
-            tried: sweep.len(),
-            first: sweep
+            tried: rows.len(),
+            first: rows
                 .iter()
                 .find_map(|r| r.error.clone())
                 .unwrap_or_default(),
-        })?;
-    let best = if field.is_empty() || best.states.len() == spec.solver.steps + 1 {
-        best
+        })
+}
+
+/// The chosen extremal at the full step count, checked again.
+fn refine(input: &PlanInput, chosen: &Extremal) -> Result<Extremal, PlanError> {
+    let steps = input.solver.steps;
+    let best = if input.field.is_empty() || chosen.states.len() == steps + 1 {
+        chosen.clone()
     } else {
-        let p = pmp::Problem {
-            field: &field,
-            start: spec.start,
-            goal: spec.goal,
-            vbar: best.vbar,
-            terminal,
-        };
-        if best.h_drift == 0.0 && best.vbar <= spec.chord() * (1.0 + 1e-9) {
-            pmp::straight(&p, spec.solver.steps)
+        let p = input.problem(chosen.vbar);
+        if chosen.h_drift == 0.0 && chosen.vbar <= input.chord() * (1.0 + 1e-9) {
+            pmp::straight(&p, steps)
         } else {
-            shooting::refine(&p, &best, sweep::SEGMENTS, spec.solver.steps).map_err(|e| {
-                PlanError::NoExtremal {
-                    tried: 1,
-                    first: format!("the chosen V̄ = {} did not refine: {e}", best.vbar),
+            shooting::refine(&p, chosen, sweep::SEGMENTS, steps).map_err(|e| {
+                PlanError::RefineFailed {
+                    vbar: chosen.vbar,
+                    reason: e.to_string(),
                 }
             })?
         }
     };
-    if let Err(why) = usable(&best, exact) {
-        return Err(PlanError::NoExtremal {
-            tried: 1,
-            first: format!("the chosen V̄ = {} after refining: {why}", best.vbar),
-        });
-    }
-    let timing = timing(spec, best.vbar * spec.frame.unit_m, best.j_aux);
-    if ![timing.speed_mps, timing.flight_time_s, timing.risk]
-        .iter()
-        .all(|v| v.is_finite())
-    {
-        return Err(PlanError::NoExtremal {
-            tried: 1,
-            first: format!(
-                "the flight's speed ({} m/s), time ({} s) or risk T·J_aux ({}) is not a finite \
-                 number: the limits or the hazard field are too large for 64-bit arithmetic",
-                timing.speed_mps, timing.flight_time_s, timing.risk
-            ),
-        });
-    }
-    Ok(Plan2d {
-        best,
-        sweep,
-        extremals,
-        timing,
-    })
+    usable(&best, input.solver.terminal == Terminal::Exact).map_err(|reason| {
+        PlanError::RefinedUnusable {
+            vbar: best.vbar,
+            reason,
+        }
+    })?;
+    Ok(best)
 }

@@ -52,6 +52,9 @@ pub enum PmpError {
     /// A state became NaN or infinite.
     #[error("the integration blew up")]
     BlewUp,
+    /// Neither a lattice corridor nor a neighbouring V̄ gave a coarse extremal to polish.
+    #[error("no lattice corridor or neighbouring V̄ gave a coarse solution to start from")]
+    NoCoarseSolution,
 }
 
 /// An integrated segment: end state, sensitivity Φ = ∂z(s1)/∂z(s0), ∫ f ds, H range.

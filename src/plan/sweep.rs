@@ -103,139 +103,189 @@ fn better(a: &Option<Coarse>, b: &Coarse) -> bool {
 }
 
 /// Solves the boundary problem for every V̄ in `vbars`; `progress` hears of each polished
-/// extremal as it comes in.
+/// extremal as it comes in. Three stages: seed each V̄ from its nearest lattice corridors,
+/// continue between neighbours until nothing improves, polish at the fine step.
 pub fn run(
     input: &SweepInput,
     vbars: &[f64],
     progress: &dyn Progress,
 ) -> Vec<Result<Extremal, PmpError>> {
-    let chord = (input.goal[0] - input.start[0]).hypot(input.goal[1] - input.start[1]);
-    let problem = |vbar: f64| Problem {
-        field: input.field,
-        start: input.start,
-        goal: input.goal,
-        vbar,
-        terminal: input.terminal,
-    };
-    let longest = vbars.iter().cloned().fold(chord, f64::max);
-    let lat = Lattice::new(input.field, input.start, input.goal, longest, input.lattice);
-    let spacing = if vbars.len() > 1 {
-        (vbars[vbars.len() - 1] - vbars[0]) / (vbars.len() - 1) as f64
-    } else {
-        0.0
-    };
-    let tol = (0.5 * spacing).max(0.01 * longest);
-    let family: Vec<(LatticePath, Vec<[f64; 2]>)> = lattice_family(&lat, vbars, tol)
-        .into_iter()
-        .map(|p| {
-            let s = smooth(&p.points, 400, 1.5 * lat.spacing());
-            (p, s)
-        })
-        .collect();
-    let lengths: Vec<f64> = family.iter().map(|f| f.0.length).collect();
-    let is_straight = |v: f64| v <= chord * (1.0 + 1e-9);
+    let sweep = Sweep::new(input, vbars);
+    let mut best = sweep.seed_from_corridors();
+    sweep.continue_between_neighbours(&mut best);
+    sweep.polish(&best, progress)
+}
 
-    // Stage 1: each V̄ from its nearest lattice corridors, coarse.
-    let mut best: Vec<Option<Coarse>> = vbars
-        .par_iter()
-        .map(|&v| {
-            if is_straight(v) {
-                return None;
-            }
-            let p = problem(v);
-            let mut best: Option<Coarse> = None;
-            let mut tried: Vec<shooting::Guess> = Vec::new();
-            for k in nearest(&lengths, v) {
-                let (lp, smooth) = &family[k];
-                let guess = guess_from_path(input.field, smooth, lp.lambda, v, SEGMENTS);
-                if tried.iter().any(|g| same_branch(&g.nodes, &guess.nodes, v)) {
-                    continue;
-                }
-                tried.push(guess.clone());
-                if let Ok(c) = shooting::solve_coarse(&p, &guess, input.steps) {
-                    if better(&best, &c) {
-                        best = Some(c);
-                    }
-                }
-            }
-            best
-        })
-        .collect();
+/// The data all three stages share.
+struct Sweep<'a> {
+    input: &'a SweepInput<'a>,
+    vbars: &'a [f64],
+    chord: f64,
+}
 
-    // Stage 2: continuation between neighbours until nothing improves.
-    let mut changed: Vec<bool> = vec![true; vbars.len()];
-    for _pass in 0..(2 * vbars.len()).min(64) {
-        let updates: Vec<Option<Coarse>> = (0..vbars.len())
-            .into_par_iter()
-            .map(|i| {
-                if is_straight(vbars[i]) {
+impl<'a> Sweep<'a> {
+    fn new(input: &'a SweepInput<'a>, vbars: &'a [f64]) -> Self {
+        let chord = (input.goal[0] - input.start[0]).hypot(input.goal[1] - input.start[1]);
+        Sweep {
+            input,
+            vbars,
+            chord,
+        }
+    }
+
+    fn problem(&self, vbar: f64) -> Problem<'a> {
+        Problem {
+            field: self.input.field,
+            start: self.input.start,
+            goal: self.input.goal,
+            vbar,
+            terminal: self.input.terminal,
+        }
+    }
+
+    /// The straight line is the only path of the chord's length: nothing to solve.
+    fn is_straight(&self, vbar: f64) -> bool {
+        vbar <= self.chord * (1.0 + 1e-9)
+    }
+
+    /// Stage 1: each V̄ from its nearest lattice corridors, coarse.
+    fn seed_from_corridors(&self) -> Vec<Option<Coarse>> {
+        let (input, vbars) = (self.input, self.vbars);
+        let longest = vbars.iter().cloned().fold(self.chord, f64::max);
+        let lat = Lattice::new(input.field, input.start, input.goal, longest, input.lattice);
+        let spacing = if vbars.len() > 1 {
+            (vbars[vbars.len() - 1] - vbars[0]) / (vbars.len() - 1) as f64
+        } else {
+            0.0
+        };
+        let tol = (0.5 * spacing).max(0.01 * longest);
+        let family: Vec<(LatticePath, Vec<[f64; 2]>)> = lattice_family(&lat, vbars, tol)
+            .into_iter()
+            .map(|p| {
+                let s = smooth(&p.points, 400, 1.5 * lat.spacing());
+                (p, s)
+            })
+            .collect();
+        let lengths: Vec<f64> = family.iter().map(|f| f.0.length).collect();
+        vbars
+            .par_iter()
+            .map(|&v| {
+                if self.is_straight(v) {
                     return None;
                 }
-                let p = problem(vbars[i]);
-                let mut mine = best[i].clone();
-                let mut improved = None;
-                for j in [i.wrapping_sub(1), i + 1] {
-                    if j >= vbars.len() || !changed[j] {
+                let p = self.problem(v);
+                let mut best: Option<Coarse> = None;
+                let mut tried: Vec<shooting::Guess> = Vec::new();
+                for k in nearest(&lengths, v) {
+                    let (lp, smooth) = &family[k];
+                    let guess = guess_from_path(input.field, smooth, lp.lambda, v, SEGMENTS);
+                    if tried.iter().any(|g| same_branch(&g.nodes, &guess.nodes, v)) {
                         continue;
                     }
-                    let Some(nb) = &best[j] else { continue };
-                    if mine
-                        .as_ref()
-                        .is_some_and(|m| same_branch(&m.nodes, &nb.nodes, vbars[i]))
-                    {
-                        continue;
-                    }
-                    // Same geometry, new length: |ψ| ∝ 1/V̄ at fixed H.
-                    let scale = vbars[j] / vbars[i];
-                    let nodes = nb
-                        .nodes
-                        .iter()
-                        .map(|z| [z[0], z[1], z[2] * scale, z[3] * scale])
-                        .collect();
-                    if let Ok(c) =
-                        shooting::solve_coarse(&p, &shooting::Guess { nodes }, input.steps)
-                    {
-                        if better(&mine, &c) {
-                            mine = Some(c.clone());
-                            improved = Some(c);
+                    tried.push(guess.clone());
+                    if let Ok(c) = shooting::solve_coarse(&p, &guess, input.steps) {
+                        if better(&best, &c) {
+                            best = Some(c);
                         }
                     }
                 }
-                improved
+                best
             })
-            .collect();
-        changed = updates.iter().map(Option::is_some).collect();
-        if !changed.iter().any(|&c| c) {
-            break;
-        }
-        for (b, u) in best.iter_mut().zip(updates) {
-            if let Some(u) = u {
-                *b = Some(u);
+            .collect()
+    }
+
+    /// Stage 2: continuation between neighbours until nothing improves.
+    fn continue_between_neighbours(&self, best: &mut [Option<Coarse>]) {
+        let vbars = self.vbars;
+        let mut changed: Vec<bool> = vec![true; vbars.len()];
+        for _pass in 0..(2 * vbars.len()).min(64) {
+            let updates: Vec<Option<Coarse>> = (0..vbars.len())
+                .into_par_iter()
+                .map(|i| self.improve_from_neighbours(i, best, &changed))
+                .collect();
+            changed = updates.iter().map(Option::is_some).collect();
+            if !changed.iter().any(|&c| c) {
+                break;
+            }
+            for (b, u) in best.iter_mut().zip(updates) {
+                if let Some(u) = u {
+                    *b = Some(u);
+                }
             }
         }
     }
 
-    // Stage 3: polish every V̄ at the fine step.
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    vbars
-        .par_iter()
-        .zip(best.par_iter())
-        .map(|(&v, c)| {
-            let p = problem(v);
-            let r = if is_straight(v) {
-                Ok(pmp::straight(&p, input.steps))
-            } else {
-                match c {
-                    Some(c) => shooting::polish(&p, c, input.steps),
-                    None => Err(PmpError::Stalled(f64::NAN)),
+    /// V̄ number `i` shot from its neighbours' solutions that changed in the last pass, when
+    /// one of them gives a better extremal than it has.
+    fn improve_from_neighbours(
+        &self,
+        i: usize,
+        best: &[Option<Coarse>],
+        changed: &[bool],
+    ) -> Option<Coarse> {
+        let vbars = self.vbars;
+        if self.is_straight(vbars[i]) {
+            return None;
+        }
+        let p = self.problem(vbars[i]);
+        let mut mine = best[i].clone();
+        let mut improved = None;
+        for j in [i.wrapping_sub(1), i + 1] {
+            if j >= vbars.len() || !changed[j] {
+                continue;
+            }
+            let Some(nb) = &best[j] else { continue };
+            if mine
+                .as_ref()
+                .is_some_and(|m| same_branch(&m.nodes, &nb.nodes, vbars[i]))
+            {
+                continue;
+            }
+            // Same geometry, new length: |ψ| ∝ 1/V̄ at fixed H.
+            let scale = vbars[j] / vbars[i];
+            let nodes = nb
+                .nodes
+                .iter()
+                .map(|z| [z[0], z[1], z[2] * scale, z[3] * scale])
+                .collect();
+            if let Ok(c) = shooting::solve_coarse(&p, &shooting::Guess { nodes }, self.input.steps)
+            {
+                if better(&mine, &c) {
+                    mine = Some(c.clone());
+                    improved = Some(c);
                 }
-            };
-            progress.update(
-                SWEEP_TASK,
-                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                vbars.len(),
-            );
-            r
-        })
-        .collect()
+            }
+        }
+        improved
+    }
+
+    /// Stage 3: polish every V̄ at the fine step.
+    fn polish(
+        &self,
+        best: &[Option<Coarse>],
+        progress: &dyn Progress,
+    ) -> Vec<Result<Extremal, PmpError>> {
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        self.vbars
+            .par_iter()
+            .zip(best.par_iter())
+            .map(|(&v, c)| {
+                let p = self.problem(v);
+                let r = if self.is_straight(v) {
+                    Ok(pmp::straight(&p, self.input.steps))
+                } else {
+                    match c {
+                        Some(c) => shooting::polish(&p, c, self.input.steps),
+                        None => Err(PmpError::NoCoarseSolution),
+                    }
+                };
+                progress.update(
+                    SWEEP_TASK,
+                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    self.vbars.len(),
+                );
+                r
+            })
+            .collect()
+    }
 }

@@ -1,60 +1,58 @@
-//! The mission file as written: serde structs that mirror the TOML, before any check.
+//! The mission file as written: serde structs that mirror the TOML, before any check. Every
+//! value that a check can refuse is [`Spanned`], so that its refusal names the line; a key the
+//! file may leave out is an `Option`, and its default is the stage's own (see `check`).
+
+use std::path::PathBuf;
 
 use serde::Deserialize;
+use toml::Spanned;
 
-use super::{AltitudeSpec, ItemsSpec, SolverSpec, WaypointSpec};
+use crate::mission::{AltFrame, Finish, Home, Vehicle};
+use crate::path3d::AltitudeMode;
 use crate::risk::Shape;
-use crate::terrain::TerrainSpec;
+
+/// A checked number: its value and where it stands.
+pub(super) type Num = Spanned<f64>;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawFile {
-    pub(super) name: Option<String>,
-    pub(super) frame: RawFrame,
-    pub(super) route: RawRoute,
-    pub(super) limits: RawLimits,
+    pub(super) name: Option<Spanned<String>>,
+    pub(super) frame: Spanned<RawFrame>,
+    pub(super) route: Spanned<RawRoute>,
+    pub(super) limits: Spanned<RawLimits>,
     #[serde(default)]
-    pub(super) hazard: Vec<RawHazard>,
-    #[serde(default)]
-    pub(super) terrain: TerrainSpec,
-    #[serde(default)]
-    pub(super) altitude: AltitudeSpec,
-    #[serde(default)]
-    pub(super) waypoints: WaypointSpec,
-    #[serde(default)]
-    pub(super) mission: ItemsSpec,
-    #[serde(default)]
-    pub(super) solver: SolverSpec,
+    pub(super) hazard: Vec<Spanned<RawSource>>,
+    pub(super) terrain: Option<Spanned<RawTerrain>>,
+    pub(super) altitude: Option<Spanned<RawAltitude>>,
+    pub(super) waypoints: Option<Spanned<RawWaypoints>>,
+    pub(super) mission: Option<Spanned<RawMission>>,
+    pub(super) solver: Option<Spanned<RawSolver>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawFrame {
     pub(super) origin: RawOrigin,
-    #[serde(default = "one")]
-    pub(super) unit_m: f64,
-}
-
-fn one() -> f64 {
-    1.0
+    pub(super) unit_m: Option<Num>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawOrigin {
-    pub(super) lat: f64,
-    pub(super) lon: f64,
-    pub(super) alt_m: f64,
+    pub(super) lat: Num,
+    pub(super) lon: Num,
+    pub(super) alt_m: Num,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawRoute {
-    pub(super) start: RawPoint,
-    pub(super) goal: RawPoint,
+    pub(super) start: Spanned<RawPoint>,
+    pub(super) goal: Spanned<RawPoint>,
 }
 
-/// A route point: `[east, north]` in map units, or `{ lat = .., lon = .. }`.
+/// A point: `[east, north]` in map units, or `{ lat = .., lon = .. }`.
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
 pub(super) enum RawPoint {
@@ -72,25 +70,79 @@ pub(super) struct RawLatLon {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawLimits {
-    pub(super) path_length: Option<[f64; 2]>,
-    pub(super) speed_mps: Option<[f64; 2]>,
-    pub(super) time_s: Option<[f64; 2]>,
+    pub(super) path_length: Option<Spanned<[f64; 2]>>,
+    pub(super) speed_mps: Option<Spanned<[f64; 2]>>,
+    pub(super) time_s: Option<Spanned<[f64; 2]>>,
+}
+
+/// A `[[hazard]]` or a `[[terrain.bump]]`: both are terms a / (b + c u² + d v²) or
+/// a exp(−(c u² + d v²)/2) (paper §1.1); only a hazard has a name.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSource {
+    pub(super) center: Spanned<RawPoint>,
+    pub(super) a: Num,
+    pub(super) b: Option<Num>,
+    pub(super) c: Option<Num>,
+    pub(super) d: Option<Num>,
+    pub(super) rotation_deg: Option<Num>,
+    #[serde(default)]
+    pub(super) shape: Shape,
+    pub(super) name: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(super) struct RawHazard {
-    pub(super) center: RawPoint,
-    pub(super) a: f64,
-    #[serde(default = "one")]
-    pub(super) b: f64,
-    #[serde(default = "one")]
-    pub(super) c: f64,
-    #[serde(default = "one")]
-    pub(super) d: f64,
+pub(super) struct RawTerrain {
+    pub(super) file: Option<PathBuf>,
     #[serde(default)]
-    pub(super) rotation_deg: f64,
+    pub(super) files: Vec<PathBuf>,
     #[serde(default)]
-    pub(super) shape: Shape,
-    pub(super) name: Option<String>,
+    pub(super) bump: Vec<Spanned<RawSource>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawAltitude {
+    pub(super) mode: Option<AltitudeMode>,
+    pub(super) clearance_m: Option<Num>,
+    pub(super) max_climb_deg: Option<Num>,
+    pub(super) alt_m: Option<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawWaypoints {
+    pub(super) tolerance_m: Option<Num>,
+    pub(super) max_spacing_m: Option<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMission {
+    pub(super) frame: Option<AltFrame>,
+    pub(super) takeoff_alt_m: Option<Num>,
+    pub(super) finish: Option<Finish>,
+    pub(super) vehicle: Option<Vehicle>,
+    pub(super) home: Option<Home>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSolver {
+    pub(super) sweep: Option<Spanned<usize>>,
+    pub(super) steps: Option<Spanned<usize>>,
+    pub(super) method: Option<Method>,
+    pub(super) k: Option<Num>,
+    pub(super) lattice: Option<Spanned<usize>>,
+}
+
+/// `solver.method`: how the boundary problem of paper §3.4 is closed.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub(super) enum Method {
+    /// x(1) = B exactly (shooting on ψ(0)).
+    Exact,
+    /// The paper's terminal penalty, ψ(1) = −k (x(1) − B).
+    Penalty,
 }

@@ -1,8 +1,8 @@
 use super::*;
 use crate::geo::{Geodetic, LocalFrame, MapFrame};
 use crate::path3d;
+use crate::path3d::{AltitudeMode, AltitudeOptions};
 use crate::risk::{Shape, Source};
-use crate::spec::{AltitudeMode, AltitudeSpec};
 use crate::terrain::Analytic;
 
 fn frame() -> MapFrame {
@@ -44,8 +44,8 @@ fn rolling(f: &MapFrame) -> Analytic {
     )
 }
 
-fn altitude() -> AltitudeSpec {
-    AltitudeSpec {
+fn altitude() -> AltitudeOptions {
+    AltitudeOptions {
         mode: AltitudeMode::Terrain,
         clearance_m: 40.0,
         max_climb_deg: 15.0,
@@ -54,7 +54,7 @@ fn altitude() -> AltitudeSpec {
 }
 
 /// The exact fewest legs over the samples, by dynamic programming over every fitting leg.
-fn fewest_legs(p: &Path3d, t: &dyn Terrain, spec: &WaypointSpec) -> usize {
+fn fewest_legs(p: &Path3d, t: &dyn Terrain, spec: &LegLimits) -> usize {
     let n = p.points.len();
     let mut legs = vec![usize::MAX; n];
     legs[0] = 0;
@@ -78,7 +78,7 @@ fn fewest_legs(p: &Path3d, t: &dyn Terrain, spec: &WaypointSpec) -> usize {
 fn greedy_matches_the_exact_fewest() {
     let f = frame();
     let t = rolling(&f);
-    let spec = WaypointSpec {
+    let spec = LegLimits {
         tolerance_m: 0.5,
         max_spacing_m: 60.0,
     };
@@ -133,7 +133,7 @@ fn a_leg_over_a_cliff_is_refused() {
         &route,
         &f,
         &t,
-        &AltitudeSpec {
+        &AltitudeOptions {
             mode: AltitudeMode::Fixed,
             alt_m: Some(120.0),
             ..altitude()
@@ -141,7 +141,7 @@ fn a_leg_over_a_cliff_is_refused() {
         10.0,
     )
     .unwrap();
-    let loose = WaypointSpec {
+    let loose = LegLimits {
         tolerance_m: 10.0,
         max_spacing_m: 500.0,
     };
@@ -153,7 +153,7 @@ fn a_leg_over_a_cliff_is_refused() {
         Some(LegFault::OffPath { .. }) => {}
         other => panic!("{other:?}"),
     }
-    let wide = WaypointSpec {
+    let wide = LegLimits {
         tolerance_m: 40.0,
         ..loose
     };
@@ -179,7 +179,7 @@ fn impossible_spacing_and_bad_values_are_explained() {
     let t = rolling(&f);
     let route = [[0.0, 0.0], [100.0, 0.0]];
     let p = path3d::build(&route, &f, &t, &altitude(), 12.0).unwrap();
-    let tiny = WaypointSpec {
+    let tiny = LegLimits {
         tolerance_m: 3.0,
         max_spacing_m: 0.5,
     };
@@ -192,7 +192,7 @@ fn impossible_spacing_and_bad_values_are_explained() {
         }
     ));
     assert!(err.to_string().contains("waypoints.max_spacing_m"), "{err}");
-    let zero = WaypointSpec {
+    let zero = LegLimits {
         tolerance_m: 0.0,
         max_spacing_m: 250.0,
     };

@@ -9,7 +9,8 @@ use std::path::Path;
 
 use mavplan::geo::Geodetic;
 use mavplan::mission::{self, Mission};
-use mavplan::spec::{self, AltFrame, Finish, Home, ItemsSpec, MissionSpec};
+use mavplan::mission::{AltFrame, Finish, Home, ItemOptions};
+use mavplan::spec::{self, MissionSpec};
 use mavplan::waypoints::Waypoint;
 
 /// SplitMix64: a tiny, well-mixed, seedable generator (no dependency for a few thousand draws).
@@ -140,7 +141,7 @@ pub fn long_mission(items: usize) -> Mission {
             }
         })
         .collect();
-    let spec = ItemsSpec {
+    let spec = ItemOptions {
         frame: AltFrame::Relative,
         takeoff_alt_m: 30.0,
         finish: Finish::Rtl,

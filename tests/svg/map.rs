@@ -389,17 +389,18 @@ fn map_of_the_planned_paper_mission() {
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/paper-fig2.toml"),
     )
     .unwrap();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
-    let field = spec.field();
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
+    let field = &spec.plan.field;
     let path = plan.best.points();
     let input = MapInput {
         name: spec.name.clone(),
         unit_m: spec.frame.unit_m,
-        field: &field,
+        field,
         hazards: spec
-            .hazards
+            .hazard_names
             .iter()
-            .map(|h| (h.name.clone(), h.source.center))
+            .zip(&field.sources)
+            .map(|(name, s)| (name.clone(), s.center))
             .collect(),
         path: path.clone(),
         family: plan
@@ -409,8 +410,8 @@ fn map_of_the_planned_paper_mission() {
             .map(|e| e.points())
             .collect(),
         waypoints: path.iter().step_by(100).copied().collect(),
-        start: spec.start,
-        goal: spec.goal,
+        start: spec.plan.start,
+        goal: spec.plan.goal,
     };
     let svg = map_svg(&input).unwrap();
     keep("planned-map.svg", &svg);
