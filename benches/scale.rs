@@ -285,7 +285,7 @@ fn bench_upload(c: &mut Criterion) {
     for n in [500, 1000, 5000] {
         let mission = fixtures::long_mission(n);
         let first = runtime
-            .block_on(session.upload(&mission))
+            .block_on(session.upload(&mission, &mavplan::progress::Silent))
             .expect("clean upload");
         g.measurement_time(first.elapsed.mul_f64(13.0).max(Duration::from_secs(2)));
         let samples = Samples::new();
@@ -293,7 +293,7 @@ fn bench_upload(c: &mut Criterion) {
             b.iter_custom(|iters| {
                 samples.record(iters, || {
                     let r = runtime
-                        .block_on(session.upload(mission))
+                        .block_on(session.upload(mission, &mavplan::progress::Silent))
                         .expect("clean upload");
                     assert_eq!(r.stats.item_sends as usize, n, "a clean link: no resends");
                     r.elapsed

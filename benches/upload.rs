@@ -16,6 +16,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
+use mavplan::progress::Silent;
 use mock::{Mock, Transport};
 use samples::Samples;
 
@@ -69,7 +70,7 @@ fn bench_upload(c: &mut Criterion) {
     // is one call, which `Samples` leaves out, so the median holds measured uploads only.
     for _ in 0..5 {
         runtime
-            .block_on(session.upload(&mission))
+            .block_on(session.upload(&mission, &Silent))
             .expect("clean upload");
     }
     let ours = Samples::new();
@@ -83,7 +84,7 @@ fn bench_upload(c: &mut Criterion) {
         b.iter_custom(|iters| {
             ours.record(iters, || {
                 runtime
-                    .block_on(session.upload(&mission))
+                    .block_on(session.upload(&mission, &Silent))
                     .expect("clean upload")
                     .elapsed
             })

@@ -94,7 +94,6 @@ fn parse_target(s: &str) -> Result<(u8, u8), String> {
 
 impl LinkArgs {
     fn options(&self) -> Result<mavplan::link::LinkOptions, Failure> {
-        use std::io::IsTerminal;
         let signing_key = match &self.signing_key {
             Some(path) => Some(mavplan::link::load_signing_key(path).map_err(Failure::input)?),
             None => None,
@@ -107,7 +106,6 @@ impl LinkArgs {
             retries: self.retries,
             target: self.target,
             signing_key,
-            progress: std::io::stderr().is_terminal(),
             max_items: self.max_items,
             ..Default::default()
         })
@@ -202,10 +200,11 @@ fn upload(
     } else {
         mavplan::formats::read_mission(mission).map_err(Failure::input)?
     };
+    let bars = Bars::new();
     let report = if no_verify {
-        mavplan::link::blocking::upload(&link.connect, &mission, &opts)
+        mavplan::link::blocking::upload(&link.connect, &mission, &opts, &bars)
     } else {
-        mavplan::link::blocking::upload_and_verify(&link.connect, &mission, &opts)
+        mavplan::link::blocking::upload_and_verify(&link.connect, &mission, &opts, &bars)
     }
     .map_err(link_failure)?;
     let s = &report.stats;
@@ -238,7 +237,8 @@ fn download(link: &LinkArgs, output: &std::path::Path) -> Result<(), Failure> {
             output.display()
         )));
     }
-    let mission = mavplan::link::blocking::download(&link.connect, &opts).map_err(link_failure)?;
+    let mission = mavplan::link::blocking::download(&link.connect, &opts, &Bars::new())
+        .map_err(link_failure)?;
     if ext.as_deref() == Some("plan") {
         mavplan::formats::plan::write(output, &mission)
     } else {

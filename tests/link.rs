@@ -10,11 +10,13 @@
 mod mock;
 mod support;
 
+use std::sync::Mutex;
 use std::time::Duration;
 
 use mavlink::dialects::common::MavMissionResult;
 use mavplan::link::{self, LinkError, LinkOptions};
 use mavplan::mission::{cmd, Mission};
+use mavplan::progress::{Progress, Silent};
 use mock::{Mock, StoredItem, Transport};
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
@@ -97,7 +99,7 @@ fn upload_verifies(
 ) -> link::UploadReport {
     let m = mission(n);
     let mock = Mock::start(transport, flags);
-    let report = link::blocking::upload_and_verify(&mock.url, &m, o)
+    let report = link::blocking::upload_and_verify(&mock.url, &m, o, &Silent)
         .unwrap_or_else(|e| panic!("{transport:?} {flags:?}: {e}"));
     assert!(report.verified);
     assert_eq!((report.items, report.target), (n, (1, 1)));
@@ -193,6 +195,90 @@ fn upload_verifies_with_lossy_param_storage() {
     upload_verifies(Transport::UdpOut, &["--lossy-params"], 60, &opts(150, 5));
 }
 
+/// A [`Progress`] that writes down every report, in order.
+#[derive(Default)]
+struct Recorder(Mutex<Vec<Report>>);
+
+#[derive(Debug, Clone, PartialEq)]
+enum Report {
+    Update {
+        task: String,
+        done: usize,
+        total: usize,
+    },
+    Finish(String),
+}
+
+impl Progress for Recorder {
+    fn update(&self, task: &str, done: usize, total: usize) {
+        let task = task.to_string();
+        self.0
+            .lock()
+            .unwrap()
+            .push(Report::Update { task, done, total });
+    }
+    fn finish(&self, task: &str) {
+        self.0
+            .lock()
+            .unwrap()
+            .push(Report::Finish(task.to_string()));
+    }
+}
+
+#[test]
+fn upload_and_verify_reports_each_task_up_to_the_item_count_and_finishes_it() {
+    let n = 120;
+    let m = mission(n);
+    // Loss and duplication make the vehicle repeat itself: progress must still only grow.
+    let mock = Mock::start(Transport::UdpOut, &lossy("8"));
+    let recorder = Recorder::default();
+    let report = link::blocking::upload_and_verify(&mock.url, &m, &lossy_opts(), &recorder)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(report.verified);
+    let reports = recorder.0.into_inner().unwrap();
+    // Each task's reports, then its finish, the upload's before the read-back's.
+    let mut rest = &reports[..];
+    for task in ["upload", "read-back"] {
+        let end = rest
+            .iter()
+            .position(|r| *r == Report::Finish(task.to_string()))
+            .unwrap_or_else(|| panic!("{task} never finished; the last report: {:?}", rest.last()));
+        let mut last = 0;
+        for r in &rest[..end] {
+            match r {
+                Report::Update {
+                    task: t,
+                    done,
+                    total,
+                } if t == task => {
+                    assert_eq!(*total, n, "{task}: {r:?}");
+                    assert!(*done >= last && *done <= n, "{task} went back: {r:?}");
+                    last = *done;
+                }
+                other => panic!("{task}: a report of something else meanwhile: {other:?}"),
+            }
+        }
+        assert_eq!(last, n, "{task} ended short of the item count");
+        rest = &rest[end + 1..];
+    }
+    assert!(rest.is_empty(), "reports after the read-back: {rest:?}");
+}
+
+#[test]
+fn a_refused_upload_still_finishes_its_task() {
+    let mock = Mock::start(Transport::UdpOut, &["--nack", "MAV_MISSION_ERROR@3"]);
+    let recorder = Recorder::default();
+    link::blocking::upload(&mock.url, &mission(10), &opts(150, 5), &recorder).unwrap_err();
+    let reports = recorder.0.into_inner().unwrap();
+    let (last, updates) = reports.split_last().expect("the upload reported nothing");
+    assert_eq!(*last, Report::Finish("upload".to_string()));
+    // Items 0 to 3 were asked for; the vehicle refused item 3 when it came.
+    assert!(
+        matches!(updates.last(), Some(Report::Update { task, done: 4, total: 10 }) if task == "upload"),
+        "{updates:?}"
+    );
+}
+
 // -- refusals and silence ----------------------------------------------------------------------
 
 #[test]
@@ -204,7 +290,7 @@ fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
         &["--nack", "MAV_MISSION_UNSUPPORTED_FRAME@7"],
         Some(&old),
     );
-    let err = link::blocking::upload(&mock.url, &m, &opts(150, 5)).unwrap_err();
+    let err = link::blocking::upload(&mock.url, &m, &opts(150, 5), &Silent).unwrap_err();
     match err.cause() {
         LinkError::Rejected { seq, result, .. } => {
             assert_eq!(*seq, Some(7));
@@ -230,7 +316,7 @@ fn a_mission_beyond_the_vehicles_capacity_gets_no_space_and_changes_nothing() {
     let old = mock::sample_mission(20, 5);
     let mock = Mock::start_with(Transport::UdpOut, &["--capacity", "100"], Some(&old));
     let before = mock.stored();
-    let err = link::blocking::upload(&mock.url, &mission(500), &opts(150, 5)).unwrap_err();
+    let err = link::blocking::upload(&mock.url, &mission(500), &opts(150, 5), &Silent).unwrap_err();
     assert!(matches!(
         err.cause(),
         LinkError::Rejected {
@@ -252,7 +338,7 @@ fn a_vehicle_going_silent_mid_upload_gives_a_timeout_that_says_partial() {
     let mock = Mock::start(Transport::UdpOut, &["--silent-after", "50"]);
     let o = opts(80, 3);
     let started = std::time::Instant::now();
-    let err = link::blocking::upload(&mock.url, &mission(500), &o).unwrap_err();
+    let err = link::blocking::upload(&mock.url, &mission(500), &o, &Silent).unwrap_err();
     eprintln!("silent vehicle: error after {:?}: {err}", started.elapsed());
     assert!(
         matches!(err.cause(), LinkError::Timeout { tries: 4, .. }),
@@ -287,7 +373,7 @@ fn the_right_signing_key_gets_through() {
         signing_key: Some(link::key_from_passphrase("correct horse")),
         ..opts(150, 5)
     };
-    link::blocking::upload_and_verify(&mock.url, &m, &o).unwrap();
+    link::blocking::upload_and_verify(&mock.url, &m, &o, &Silent).unwrap();
     assert_stored(&mock.stored(), &m);
 }
 
@@ -319,7 +405,7 @@ fn a_wrong_signing_key_or_none_gets_nothing_through() {
         target: Some((1, 1)),
         ..quick
     };
-    let err = link::blocking::upload(&mock.url, &mission(30), &o).unwrap_err();
+    let err = link::blocking::upload(&mock.url, &mission(30), &o, &Silent).unwrap_err();
     assert!(matches!(err.cause(), LinkError::Timeout { .. }), "{err}");
     assert_eq!(mock.stored(), before);
 }
@@ -330,7 +416,7 @@ fn a_wrong_signing_key_or_none_gets_nothing_through() {
 fn download_reads_the_vehicles_mission_as_it_stored_it() {
     let m = mission(120);
     let mock = Mock::start_with(Transport::UdpOut, &[], Some(&m));
-    let got = link::blocking::download(&mock.url, &opts(150, 5)).unwrap();
+    let got = link::blocking::download(&mock.url, &opts(150, 5), &Silent).unwrap();
     let stored = mock.stored();
     assert_eq!(got.items.len(), stored.len());
     // Item 0 reads back as the vehicle's home.
@@ -361,7 +447,7 @@ fn download_reads_the_vehicles_mission_as_it_stored_it() {
 fn download_through_loss_and_duplication() {
     let m = mission(200);
     let mock = Mock::start_with(Transport::UdpIn, &lossy("6"), Some(&m));
-    let got = link::blocking::download(&mock.url, &lossy_opts()).unwrap();
+    let got = link::blocking::download(&mock.url, &lossy_opts(), &Silent).unwrap();
     assert_eq!(got.items.len(), 200);
     assert_eq!(link::verify(&m, &got), Ok(()));
 }
@@ -379,7 +465,7 @@ fn download_over_a_serial_line_and_over_tcpin() {
         } else {
             lossy_opts()
         };
-        let got = link::blocking::download(&mock.url, &o)
+        let got = link::blocking::download(&mock.url, &o, &Silent)
             .unwrap_or_else(|e| panic!("{transport:?}: {e}"));
         assert_eq!(got.items.len(), 150, "{transport:?}");
         assert_eq!(link::verify(&m, &got), Ok(()), "{transport:?}");
@@ -395,7 +481,7 @@ fn clear_empties_the_mission() {
     );
     link::blocking::clear(&mock.url, &lossy_opts()).unwrap();
     assert!(mock.stored().is_empty());
-    let got = link::blocking::download(&mock.url, &lossy_opts()).unwrap();
+    let got = link::blocking::download(&mock.url, &lossy_opts(), &Silent).unwrap();
     assert!(got.items.is_empty());
 }
 
@@ -404,7 +490,7 @@ fn clear_empties_the_mission() {
 #[test]
 fn hostile_count_is_refused_at_once() {
     let mock = Mock::start(Transport::UdpOut, &["--hostile-count", "65535"]);
-    let err = link::blocking::download(&mock.url, &opts(150, 5)).unwrap_err();
+    let err = link::blocking::download(&mock.url, &opts(150, 5), &Silent).unwrap_err();
     assert!(
         matches!(err, LinkError::TooManyItems { count: 65535, .. }),
         "{err}"
@@ -414,7 +500,7 @@ fn hostile_count_is_refused_at_once() {
 #[test]
 fn items_with_the_wrong_seq_never_pass_for_the_one_asked() {
     let mock = Mock::start_with(Transport::UdpOut, &["--bad-seq"], Some(&mission(20)));
-    let err = link::blocking::download(&mock.url, &opts(60, 2)).unwrap_err();
+    let err = link::blocking::download(&mock.url, &opts(60, 2), &Silent).unwrap_err();
     assert!(matches!(err, LinkError::Timeout { .. }), "{err}");
     assert!(err.to_string().contains("it sent item 1 instead"), "{err}");
 }
@@ -426,7 +512,7 @@ fn items_of_the_wrong_mission_type_are_rejected() {
         &["--wrong-mission-type"],
         Some(&mission(20)),
     );
-    let err = link::blocking::download(&mock.url, &opts(150, 5)).unwrap_err();
+    let err = link::blocking::download(&mock.url, &opts(150, 5), &Silent).unwrap_err();
     assert!(matches!(err, LinkError::BadItem { seq: 0, .. }), "{err}");
     assert!(err.to_string().contains("FENCE"), "{err}");
 }
@@ -434,7 +520,7 @@ fn items_of_the_wrong_mission_type_are_rejected() {
 #[test]
 fn items_with_nan_positions_are_rejected() {
     let mock = Mock::start_with(Transport::UdpOut, &["--nan-items"], Some(&mission(20)));
-    let err = link::blocking::download(&mock.url, &opts(150, 5)).unwrap_err();
+    let err = link::blocking::download(&mock.url, &opts(150, 5), &Silent).unwrap_err();
     assert!(matches!(err, LinkError::BadItem { seq: 0, .. }), "{err}");
     assert!(err.to_string().contains("NaN"), "{err}");
 }
@@ -457,7 +543,8 @@ fn an_impostor_a_flood_and_garbage_do_not_disturb_the_upload() {
 
 #[test]
 fn a_bad_url_is_refused_before_any_io() {
-    let err = link::blocking::download("udp:127.0.0.1:14550", &LinkOptions::default()).unwrap_err();
+    let err = link::blocking::download("udp:127.0.0.1:14550", &LinkOptions::default(), &Silent)
+        .unwrap_err();
     assert!(matches!(err, LinkError::BadUrl { .. }));
     assert!(err.to_string().contains("udpin:HOST:PORT"), "{err}");
 }

@@ -106,8 +106,9 @@ fn a_5000_item_upload_to_the_mock_verifies() {
         connect_timeout: Duration::from_secs(3),
         ..LinkOptions::default()
     };
-    let report = link::blocking::upload_and_verify(&vehicle.url, &m, &o)
-        .unwrap_or_else(|e| panic!("5000-item upload: {e}"));
+    let report =
+        link::blocking::upload_and_verify(&vehicle.url, &m, &o, &mavplan::progress::Silent)
+            .unwrap_or_else(|e| panic!("5000-item upload: {e}"));
     assert!(report.verified && report.confirmed, "{report:?}");
     assert_eq!(report.items, ITEMS);
     assert_eq!(
@@ -115,7 +116,7 @@ fn a_5000_item_upload_to_the_mock_verifies() {
         "a clean link sends each item once"
     );
 
-    let got = link::blocking::download(&vehicle.url, &o).unwrap();
+    let got = link::blocking::download(&vehicle.url, &o, &mavplan::progress::Silent).unwrap();
     assert_eq!(got.items.len(), ITEMS);
     for (k, (g, it)) in got.items.iter().zip(&m.items).enumerate().skip(1) {
         assert_eq!(g.command, it.command, "item {k} command");

@@ -6,16 +6,14 @@ use std::time::Instant;
 
 use mavlink::dialects::common::{MavMessage, MavMissionResult};
 
-use super::error::{LinkError, Operation};
-use super::machine::{Action, Retry, Timing, Transfer};
-use super::wire::{self, Address, MISSION};
+use super::error::Operation;
+use super::machine::{Action, Exchange, Tick, Timing, Transfer};
+use super::wire::{self, Address};
 
 /// The clear state machine.
 #[derive(Debug)]
 pub struct Clear {
-    target: Address,
-    retry: Retry,
-    done: bool,
+    exchange: Exchange,
     sends: u32,
 }
 
@@ -23,9 +21,7 @@ impl Clear {
     /// A clear of `target`'s mission (fence and rally points are left alone).
     pub fn new(target: Address, timing: Timing) -> Clear {
         Clear {
-            target,
-            retry: Retry::new(timing),
-            done: false,
+            exchange: Exchange::new(Operation::Clear, target, timing),
             sends: 0,
         }
     }
@@ -37,13 +33,7 @@ impl Clear {
 
     fn send(&mut self) -> Action<()> {
         self.sends += 1;
-        Action::Send(wire::clear_all(self.target))
-    }
-
-    fn finish(&mut self, result: Result<(), LinkError>) -> Vec<Action<()>> {
-        self.done = true;
-        self.retry.stop();
-        vec![Action::Done(result)]
+        Action::Send(wire::clear_all(self.exchange.target()))
     }
 }
 
@@ -55,8 +45,7 @@ impl Transfer for Clear {
     }
 
     fn start(&mut self, now: Instant) -> Vec<Action<()>> {
-        self.done = false;
-        self.retry.arm(now);
+        self.exchange.begin(now);
         vec![self.send()]
     }
 
@@ -64,42 +53,38 @@ impl Transfer for Clear {
         let MavMessage::MISSION_ACK(a) = msg else {
             return Vec::new();
         };
-        if self.done || a.mission_type != MISSION {
+        if self.exchange.is_over() || wire::other_mission_type(a.mission_type).is_some() {
             return Vec::new();
         }
         match a.mavtype {
-            MavMissionResult::MAV_MISSION_ACCEPTED => self.finish(Ok(())),
+            MavMissionResult::MAV_MISSION_ACCEPTED => self.exchange.finish(Ok(())),
             // Left over from an upload that crossed a lost request; not an answer to the clear.
             MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => Vec::new(),
             // A NACK may be a late answer to an earlier upload (ArduPilot answers items repeated
             // after an upload with ERROR): it costs one try and the clear goes again.
-            _ if self.retry.retry(now) => vec![self.send()],
-            result => self.finish(Err(LinkError::Rejected {
-                operation: Operation::Clear,
-                seq: None,
-                result,
-            })),
+            _ if self.exchange.spend_try(now) => vec![self.send()],
+            result => {
+                let e = self.exchange.rejected(None, result);
+                self.exchange.finish(Err(e))
+            }
         }
     }
 
     fn on_tick(&mut self, now: Instant) -> Vec<Action<()>> {
-        if self.done || !self.retry.expired(now) {
-            return Vec::new();
-        }
-        if self.retry.retry(now) {
-            vec![self.send()]
-        } else {
-            let e = self.retry.timeout_error(
-                Operation::Clear,
-                "MISSION_ACK after MISSION_CLEAR_ALL".to_string(),
-            );
-            self.finish(Err(e))
+        match self.exchange.tick(now) {
+            Tick::Wait => Vec::new(),
+            Tick::Resend => vec![self.send()],
+            Tick::GiveUp => {
+                let e = self
+                    .exchange
+                    .timeout("MISSION_ACK after MISSION_CLEAR_ALL".to_string());
+                self.exchange.finish(Err(e))
+            }
         }
     }
 
     fn deadline(&self) -> Option<Instant> {
-        // Finishing stops the retry timer.
-        self.retry.deadline()
+        self.exchange.deadline()
     }
 }
 
@@ -107,19 +92,24 @@ impl Transfer for Clear {
 mod tests {
     use super::*;
     use crate::link::testkit::*;
+    use crate::link::LinkError;
     use mavlink::dialects::common::{MavMissionResult as R, MavMissionType};
+
+    fn clear() -> Clear {
+        Clear::new(VEHICLE, timing())
+    }
 
     fn clears(actions: &[Action<()>]) -> usize {
         sent(actions)
             .into_iter()
-            .filter(|m| matches!(m, MavMessage::MISSION_CLEAR_ALL(c) if c.target_system == 1 && c.mission_type == MISSION))
+            .filter(|m| matches!(m, MavMessage::MISSION_CLEAR_ALL(c) if c.target_system == 1 && c.mission_type == wire::MISSION))
             .count()
     }
 
     #[test]
     fn clear_is_resent_until_acked() {
         let clock = Clock::new();
-        let mut c = Clear::new(VEHICLE, timing());
+        let mut c = clear();
         assert_eq!(clears(&c.start(clock.at(0))), 1);
         assert_eq!(clears(&c.on_tick(clock.at(100))), 1);
         // A fence ACK or an INVALID_SEQUENCE is not the answer.
@@ -131,20 +121,14 @@ mod tests {
         assert!(c
             .on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(121))
             .is_empty());
-        assert!(
-            done(c.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(150)))
-                .unwrap()
-                .is_ok()
-        );
+        assert!(ended(c.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(150))).is_ok());
         assert_eq!(c.sends(), 2);
         assert!(c.deadline().is_none());
     }
 
     #[test]
     fn refused_clear_names_the_result() {
-        let clock = Clock::new();
-        let mut c = Clear::new(VEHICLE, timing());
-        c.start(clock.at(0));
+        let (clock, mut c) = started(clear());
         // Each NACK costs a try (3 retries): the fourth is believed.
         for t in 1..4 {
             assert_eq!(
@@ -152,20 +136,14 @@ mod tests {
                 1
             );
         }
-        let err = done(c.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(6)))
-            .unwrap()
-            .unwrap_err();
+        let err = failed(c.on_message(&ack(R::MAV_MISSION_DENIED), clock.at(6)));
         assert!(err.to_string().contains("MAV_MISSION_DENIED"), "{err}");
     }
 
     #[test]
     fn silent_vehicle_fails_after_retries_plus_one_timeouts() {
-        let clock = Clock::new();
-        let mut c = Clear::new(VEHICLE, timing());
-        c.start(clock.at(0));
-        let (t, r) = (1..1000)
-            .find_map(|t| done(c.on_tick(clock.at(t))).map(|r| (t, r)))
-            .unwrap();
+        let (clock, mut c) = started(clear());
+        let (t, r) = tick_until_done(&mut c, &clock, 1..1000, |_| {}).unwrap();
         assert_eq!((t, c.sends()), (400, 4));
         assert!(matches!(r, Err(LinkError::Timeout { .. })));
     }

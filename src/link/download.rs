@@ -20,8 +20,8 @@ use mavlink::dialects::common::{
 use mavlink::MessageData;
 
 use super::error::{LinkError, Operation};
-use super::machine::{Action, Retry, Timing, Transfer};
-use super::wire::{self, Address, MISSION};
+use super::machine::{Action, Exchange, Tick, Timing, Transfer};
+use super::wire::{self, Address};
 use crate::mission::{Mission, MissionItem, Vehicle};
 
 /// The default limit on the number of items a download accepts.
@@ -35,10 +35,7 @@ enum Phase {
     /// MISSION_REQUEST_LIST sent, waiting for MISSION_COUNT.
     Listing,
     /// Asking for item `items.len()` of `count`.
-    Items {
-        count: u16,
-    },
-    Done,
+    Items { count: u16 },
 }
 
 /// Counts of what a download took, for tests and diagnostics.
@@ -59,12 +56,11 @@ pub struct DownloadStats {
 /// The download state machine (see the module documentation).
 #[derive(Debug)]
 pub struct Download {
-    target: Address,
+    exchange: Exchange,
     vehicle: Vehicle,
     max_items: usize,
     phase: Phase,
     items: Vec<MissionItem>,
-    retry: Retry,
     stats: DownloadStats,
     last_stray: Option<u16>,
 }
@@ -73,12 +69,11 @@ impl Download {
     /// A download from `target`; the mission is labelled `vehicle`; at most `max_items` items.
     pub fn new(target: Address, vehicle: Vehicle, timing: Timing, max_items: usize) -> Download {
         Download {
-            target,
+            exchange: Exchange::new(Operation::Download, target, timing),
             vehicle,
             max_items,
             phase: Phase::Listing,
             items: Vec::new(),
-            retry: Retry::new(timing),
             stats: DownloadStats::default(),
             last_stray: None,
         }
@@ -89,42 +84,27 @@ impl Download {
         self.stats
     }
 
-    fn fail(&mut self, cause: LinkError, cancel: bool) -> Vec<Action<Mission>> {
-        self.phase = Phase::Done;
-        self.retry.stop();
-        let mut out = Vec::new();
-        if cancel {
-            out.push(Action::Send(wire::ack(
-                self.target,
-                MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
-            )));
-        }
-        out.push(Action::Done(Err(cause)));
-        out
+    fn request_list(&mut self) -> Action<Mission> {
+        self.stats.list_sends += 1;
+        Action::Send(wire::request_list(self.exchange.target()))
     }
 
-    fn request_next(&mut self, now: Instant, fresh: bool) -> Action<Mission> {
-        if fresh {
-            self.retry.arm(now);
-        }
+    fn request_next(&mut self) -> Action<Mission> {
         self.stats.request_sends += 1;
-        Action::Send(wire::request_int(self.target, self.items.len() as u16))
+        Action::Send(wire::request_int(
+            self.exchange.target(),
+            self.items.len() as u16,
+        ))
     }
 
-    fn finish(&mut self) -> Vec<Action<Mission>> {
-        self.phase = Phase::Done;
-        self.retry.stop();
+    /// Every item is in: acknowledge, and hand over the mission.
+    fn complete(&mut self) -> Vec<Action<Mission>> {
         let mission = Mission {
             vehicle: self.vehicle,
             items: std::mem::take(&mut self.items),
         };
-        vec![
-            Action::Send(wire::ack(
-                self.target,
-                MavMissionResult::MAV_MISSION_ACCEPTED,
-            )),
-            Action::Done(Ok(mission)),
-        ]
+        self.exchange
+            .finish_with_ack(MavMissionResult::MAV_MISSION_ACCEPTED, Ok(mission))
     }
 
     fn on_count(
@@ -133,17 +113,11 @@ impl Download {
         mission_type: MavMissionType,
         now: Instant,
     ) -> Vec<Action<Mission>> {
-        if mission_type != MISSION {
-            return self.fail(
-                LinkError::Protocol {
-                    operation: Operation::Download,
-                    detail: format!(
-                        "it answered MISSION_REQUEST_LIST with a count of {} items",
-                        wire::mission_type_name(mission_type)
-                    ),
-                },
-                true,
-            );
+        if let Some(kind) = wire::other_mission_type(mission_type) {
+            let e = self.exchange.protocol(format!(
+                "it answered MISSION_REQUEST_LIST with a count of {kind} items"
+            ));
+            return self.exchange.cancel(e);
         }
         match self.phase {
             Phase::Listing => {
@@ -152,31 +126,30 @@ impl Download {
                         count: n,
                         max: self.max_items,
                     };
-                    return self.fail(e, true);
+                    return self.exchange.cancel(e);
                 }
                 if n == 0 {
-                    return self.finish();
+                    return self.complete();
                 }
                 self.phase = Phase::Items { count: n };
                 self.items.reserve(usize::from(n).min(RESERVE));
+                self.exchange.arm(now);
                 vec![
                     Action::Progress {
                         done: 0,
                         total: usize::from(n),
                     },
-                    self.request_next(now, true),
+                    self.request_next(),
                 ]
             }
             // A duplicate, or the answer to a resent MISSION_REQUEST_LIST.
             Phase::Items { count } if count == n => Vec::new(),
-            Phase::Items { count } => self.fail(
-                LinkError::Protocol {
-                    operation: Operation::Download,
-                    detail: format!("it announced {count} items, then {n}"),
-                },
-                true,
-            ),
-            Phase::Done => Vec::new(),
+            Phase::Items { count } => {
+                let e = self
+                    .exchange
+                    .protocol(format!("it announced {count} items, then {n}"));
+                self.exchange.cancel(e)
+            }
         }
     }
 
@@ -190,22 +163,19 @@ impl Download {
         let Phase::Items { count } = self.phase else {
             return Vec::new();
         };
-        if mission_type != MISSION {
+        if let Some(kind) = wire::other_mission_type(mission_type) {
             let e = LinkError::BadItem {
                 seq,
-                detail: format!(
-                    "it is a {} item, not a MISSION item",
-                    wire::mission_type_name(mission_type)
-                ),
+                detail: format!("it is a {kind} item, not a MISSION item"),
             };
-            return self.fail(e, true);
+            return self.exchange.cancel(e);
         }
         if seq >= count {
             let e = LinkError::BadItem {
                 seq,
                 detail: format!("its seq is beyond the {count} items the vehicle announced"),
             };
-            return self.fail(e, true);
+            return self.exchange.cancel(e);
         }
         let expected = self.items.len() as u16;
         if seq < expected {
@@ -220,19 +190,20 @@ impl Download {
         }
         let item = match item {
             Ok(item) => item,
-            Err(detail) => return self.fail(LinkError::BadItem { seq, detail }, true),
+            Err(detail) => return self.exchange.cancel(LinkError::BadItem { seq, detail }),
         };
         self.items.push(item);
-        let progress = Action::Progress {
+        let mut out = vec![Action::Progress {
             done: self.items.len(),
             total: usize::from(count),
-        };
+        }];
         if self.items.len() == usize::from(count) {
-            let mut out = vec![progress];
-            out.extend(self.finish());
-            return out;
+            out.extend(self.complete());
+        } else {
+            self.exchange.arm(now);
+            out.push(self.request_next());
         }
-        vec![progress, self.request_next(now, true)]
+        out
     }
 
     fn on_ack(
@@ -242,7 +213,7 @@ impl Download {
         now: Instant,
     ) -> Vec<Action<Mission>> {
         use MavMissionResult::*;
-        if mission_type != MISSION
+        if wire::other_mission_type(mission_type).is_some()
             || matches!(result, MAV_MISSION_ACCEPTED | MAV_MISSION_INVALID_SEQUENCE)
         {
             // A late answer to an earlier operation; nothing to do with this download.
@@ -251,28 +222,19 @@ impl Download {
         // A NACK may be a late answer to the upload before (ArduPilot answers items repeated after
         // an upload with ERROR, and a noisy link delivers them late, in bursts): it costs one try
         // and we ask again; only a refusal that outlasts every retry is believed.
-        if self.retry.retry(now) {
+        if self.exchange.spend_try(now) {
             self.stats.nacks_ridden_out += 1;
             return vec![match self.phase {
-                Phase::Items { .. } => self.request_next(now, false),
-                _ => {
-                    self.stats.list_sends += 1;
-                    Action::Send(wire::request_list(self.target))
-                }
+                Phase::Items { .. } => self.request_next(),
+                Phase::Listing => self.request_list(),
             }];
         }
         let seq = match self.phase {
             Phase::Items { .. } => Some(self.items.len() as u16),
-            _ => None,
+            Phase::Listing => None,
         };
-        self.fail(
-            LinkError::Rejected {
-                operation: Operation::Download,
-                seq,
-                result,
-            },
-            false,
-        )
+        let e = self.exchange.rejected(seq, result);
+        self.exchange.finish(Err(e))
     }
 }
 
@@ -286,13 +248,13 @@ impl Transfer for Download {
     fn start(&mut self, now: Instant) -> Vec<Action<Mission>> {
         self.phase = Phase::Listing;
         self.items.clear();
-        self.stats.list_sends = 1;
-        self.retry.arm(now);
-        vec![Action::Send(wire::request_list(self.target))]
+        self.stats.list_sends = 0;
+        self.exchange.begin(now);
+        vec![self.request_list()]
     }
 
     fn on_message(&mut self, msg: &MavMessage, now: Instant) -> Vec<Action<Mission>> {
-        if self.phase == Phase::Done {
+        if self.exchange.is_over() {
             return Vec::new();
         }
         match msg {
@@ -317,58 +279,42 @@ impl Transfer for Download {
     ) -> Vec<Action<Mission>> {
         let is_item =
             message_id == MISSION_ITEM_INT_DATA::ID || message_id == MISSION_ITEM_DATA::ID;
-        if !is_item || !matches!(self.phase, Phase::Items { .. }) {
+        if !is_item || self.exchange.is_over() || !matches!(self.phase, Phase::Items { .. }) {
             return Vec::new();
         }
-        let e = LinkError::Protocol {
-            operation: Operation::Download,
-            detail: format!(
-                "it sent a mission item that MAVLink's common dialect cannot decode ({detail}); \
-                 mavplan reads only common-dialect commands and frames"
-            ),
-        };
-        self.fail(e, true)
+        let e = self.exchange.protocol(format!(
+            "it sent a mission item that MAVLink's common dialect cannot decode ({detail}); \
+             mavplan reads only common-dialect commands and frames"
+        ));
+        self.exchange.cancel(e)
     }
 
     fn on_tick(&mut self, now: Instant) -> Vec<Action<Mission>> {
-        if !self.retry.expired(now) {
-            return Vec::new();
-        }
-        match self.phase {
-            Phase::Done => Vec::new(),
-            Phase::Listing => {
-                if self.retry.retry(now) {
-                    self.stats.list_sends += 1;
-                    vec![Action::Send(wire::request_list(self.target))]
-                } else {
-                    let e = self.retry.timeout_error(
-                        Operation::Download,
-                        "MISSION_COUNT after MISSION_REQUEST_LIST".to_string(),
-                    );
-                    self.fail(e, false)
-                }
+        match (self.exchange.tick(now), self.phase) {
+            (Tick::Wait, _) => Vec::new(),
+            (Tick::Resend, Phase::Listing) => vec![self.request_list()],
+            (Tick::Resend, Phase::Items { .. }) => vec![self.request_next()],
+            (Tick::GiveUp, Phase::Listing) => {
+                let e = self
+                    .exchange
+                    .timeout("MISSION_COUNT after MISSION_REQUEST_LIST".to_string());
+                self.exchange.finish(Err(e))
             }
-            Phase::Items { count } => {
-                if self.retry.retry(now) {
-                    vec![self.request_next(now, false)]
-                } else {
-                    let stray = match self.last_stray {
-                        Some(s) => format!(" (it sent item {s} instead)"),
-                        None => String::new(),
-                    };
-                    let e = self.retry.timeout_error(
-                        Operation::Download,
-                        format!("item {} of {count}{stray}", self.items.len()),
-                    );
-                    self.fail(e, true)
-                }
+            (Tick::GiveUp, Phase::Items { count }) => {
+                let stray = match self.last_stray {
+                    Some(s) => format!(" (it sent item {s} instead)"),
+                    None => String::new(),
+                };
+                let e = self
+                    .exchange
+                    .timeout(format!("item {} of {count}{stray}", self.items.len()));
+                self.exchange.cancel(e)
             }
         }
     }
 
     fn deadline(&self) -> Option<Instant> {
-        // Every way into Phase::Done stops the retry timer.
-        self.retry.deadline()
+        self.exchange.deadline()
     }
 }
 

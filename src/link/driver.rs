@@ -5,7 +5,8 @@
 //! of an autopilot, unless the target is given), drops traffic from other systems and messages
 //! addressed to other systems, feeds the rest to the machine with the current time, and ticks
 //! the machine at its deadlines. A reader task receives frames so that no frame is lost to a
-//! cancelled read.
+//! cancelled read. Each transfer's progress goes to the caller's [`Progress`] under a task
+//! name: "upload", "download", "read-back" (the download that verifies an upload), "clear".
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -20,11 +21,11 @@ use super::connection::{self, Endpoint};
 use super::download::Download;
 use super::error::LinkError;
 use super::machine::{Action, Timing, Transfer};
-use super::progress::Progress;
 use super::upload::Upload;
 use super::wire::{self, Address};
 use super::{LinkOptions, UploadReport};
 use crate::mission::{Mission, Vehicle};
+use crate::progress::{Progress, Silent};
 
 /// How often our HEARTBEAT goes out.
 const HEARTBEAT_PERIOD: Duration = Duration::from_secs(1);
@@ -45,6 +46,25 @@ enum Inbound {
     },
     /// The connection ended (TCP closed, serial error).
     Closed(String),
+}
+
+/// One transfer's progress under its task name; dropped on every way out of [`Session::run`]
+/// (a cancelled future's included), it finishes the task.
+struct TaskProgress<'a> {
+    progress: &'a dyn Progress,
+    task: &'a str,
+}
+
+impl TaskProgress<'_> {
+    fn update(&self, done: usize, total: usize) {
+        self.progress.update(self.task, done, total);
+    }
+}
+
+impl Drop for TaskProgress<'_> {
+    fn drop(&mut self) {
+        self.progress.finish(self.task);
+    }
 }
 
 /// An open link to one vehicle, ready for uploads, downloads and clears.
@@ -134,12 +154,16 @@ impl Session {
         }
     }
 
-    /// Upload `mission` (item 0 is home). The report counts retries and the time from
-    /// MISSION_COUNT to the vehicle's ACK.
-    pub async fn upload(&mut self, mission: &Mission) -> Result<UploadReport, LinkError> {
+    /// Upload `mission` (item 0 is home), reporting to `progress` as "upload". The report
+    /// counts retries and the time from MISSION_COUNT to the vehicle's ACK.
+    pub async fn upload(
+        &mut self,
+        mission: &Mission,
+        progress: &dyn Progress,
+    ) -> Result<UploadReport, LinkError> {
         let machine = Upload::new(mission, self.target, self.timing())?;
         let started = std::time::Instant::now();
-        let stats = self.run(machine).await?;
+        let stats = self.run(machine, "upload", progress).await?;
         Ok(UploadReport {
             items: mission.items.len(),
             target: self.target,
@@ -150,34 +174,55 @@ impl Session {
         })
     }
 
-    /// Read the vehicle's mission.
-    pub async fn download(&mut self) -> Result<Mission, LinkError> {
+    /// Read the vehicle's mission, reporting to `progress` as "download".
+    pub async fn download(&mut self, progress: &dyn Progress) -> Result<Mission, LinkError> {
+        self.download_as("download", progress).await
+    }
+
+    /// Read the vehicle's mission back to verify an upload: a download reported as "read-back".
+    pub(super) async fn read_back(
+        &mut self,
+        progress: &dyn Progress,
+    ) -> Result<Mission, LinkError> {
+        self.download_as("read-back", progress).await
+    }
+
+    async fn download_as(
+        &mut self,
+        task: &str,
+        progress: &dyn Progress,
+    ) -> Result<Mission, LinkError> {
         let machine = Download::new(
             self.target,
             self.vehicle,
             self.timing(),
             self.opts.max_items,
         );
-        self.run(machine).await
+        self.run(machine, task, progress).await
     }
 
-    /// Erase the vehicle's mission.
+    /// Erase the vehicle's mission. One message and its answer: no progress worth reporting.
     pub async fn clear(&mut self) -> Result<(), LinkError> {
         let machine = Clear::new(self.target, self.timing());
-        self.run(machine).await
+        self.run(machine, "clear", &Silent).await
     }
 
-    /// Run one transfer to its end.
-    pub async fn run<T: Transfer>(&mut self, mut machine: T) -> Result<T::Output, LinkError> {
+    /// Run one transfer to its end, reporting the machine's progress to `progress` as `task`
+    /// and finishing `task` however the transfer ends.
+    pub async fn run<T: Transfer>(
+        &mut self,
+        mut machine: T,
+        task: &str,
+        progress: &dyn Progress,
+    ) -> Result<T::Output, LinkError> {
         let operation = machine.operation();
+        let report = TaskProgress { progress, task };
         // Leftovers of an earlier transfer (late duplicates) are not answers to this one.
         while let Ok(inbound) = self.inbox.try_recv() {
             if let Inbound::Closed(detail) = inbound {
                 return Err(LinkError::Link { operation, detail });
             }
         }
-        // Dropped on every way out, which clears the bar.
-        let progress = Progress::new(self.opts.progress, operation);
         let mut actions = machine.start(Instant::now().into_std());
         loop {
             for action in actions.drain(..) {
@@ -187,7 +232,7 @@ impl Session {
                             return Err(machine.abort(LinkError::Link { operation, detail }));
                         }
                     }
-                    Action::Progress { done, total } => progress.set(done, total),
+                    Action::Progress { done, total } => report.update(done, total),
                     Action::Done(result) => {
                         return result;
                     }

@@ -1,15 +1,19 @@
 //! MAVLink delivery: upload, download and clear a mission, and verify what the vehicle stored.
 //!
-//! The mission protocol (DESIGN §8) lives in state machines that are fed messages and clock
-//! ticks and answer with messages to send ([`upload::Upload`], [`download::Download`],
-//! [`clear::Clear`]); they never touch a socket, so tests drive every fault without one. The
-//! tokio [`Session`] only moves bytes through the `mavlink` crate (which does all framing and
-//! signing) and keeps our ground-station HEARTBEAT going.
+//! The mission protocol (docs/mavlink.md: its rules and what ArduPilot was seen to do) lives in
+//! state machines that are fed messages and clock ticks and answer with messages to send
+//! ([`upload::Upload`], [`download::Download`], [`clear::Clear`]); they never touch a socket,
+//! so tests drive every fault without one. The tokio [`Session`] only moves bytes through the
+//! `mavlink` crate (which does all framing and signing), keeps our ground-station HEARTBEAT
+//! going, and reports each transfer's progress to the caller's [`Progress`]: the library draws
+//! nothing itself.
 //!
 //! ```no_run
 //! # fn demo(mission: &mavplan::mission::Mission) -> Result<(), mavplan::link::LinkError> {
 //! use mavplan::link::{blocking, LinkOptions};
-//! let report = blocking::upload_and_verify("udpin:127.0.0.1:14550", mission, &LinkOptions::default())?;
+//! use mavplan::progress::Silent;
+//! let opts = LinkOptions::default();
+//! let report = blocking::upload_and_verify("udpin:127.0.0.1:14550", mission, &opts, &Silent)?;
 //! println!("{} items in {:?}", report.items, report.elapsed);
 //! # Ok(()) }
 //! ```
@@ -20,7 +24,6 @@ pub mod download;
 mod driver;
 pub mod error;
 pub mod machine;
-mod progress;
 pub mod signing;
 pub mod upload;
 pub mod verify;
@@ -35,9 +38,10 @@ pub use driver::Session;
 pub use error::{LinkError, Operation};
 pub use signing::{key_from_passphrase, load_signing_key};
 pub use upload::UploadStats;
-pub use verify::{verify, Field, Mismatch};
+pub use verify::{verify, ItemField, Mismatch};
 
 use crate::mission::Mission;
+use crate::progress::Progress;
 
 /// How mavplan talks to a vehicle.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -50,8 +54,6 @@ pub struct LinkOptions {
     pub target: Option<(u8, u8)>,
     /// MAVLink 2 signing key: sign what we send, drop unsigned or wrongly signed messages.
     pub signing_key: Option<[u8; 32]>,
-    /// Draw a progress bar (only ever on a terminal).
-    pub progress: bool,
     /// Our system id (default 255, a ground station).
     pub system_id: u8,
     /// Our component id (default 190, MAV_COMP_ID_MISSIONPLANNER).
@@ -71,7 +73,6 @@ impl Default for LinkOptions {
             retries: timing.retries,
             target: None,
             signing_key: None,
-            progress: false,
             system_id: 255,
             component_id: 190,
             connect_timeout: Duration::from_secs(5),
@@ -98,17 +99,21 @@ pub struct UploadReport {
     pub verified: bool,
 }
 
-/// Upload `mission` to the vehicle at `url`.
+/// Upload `mission` to the vehicle at `url`, reporting to `progress` as "upload".
 pub async fn upload(
     url: &str,
     mission: &Mission,
     opts: &LinkOptions,
+    progress: &dyn Progress,
 ) -> Result<UploadReport, LinkError> {
-    Session::connect(url, opts).await?.upload(mission).await
+    Session::connect(url, opts)
+        .await?
+        .upload(mission, progress)
+        .await
 }
 
 /// Upload `mission`, read it back over the same link and [`fn@verify`] it; a difference is
-/// [`LinkError::VerifyFailed`].
+/// [`LinkError::VerifyFailed`]. `progress` hears "upload", then "read-back".
 ///
 /// When the vehicle asked for every item but its final ACK was lost
 /// ([`LinkError::upload_may_be_complete`]), the read-back decides: a matching mission is a
@@ -117,14 +122,15 @@ pub async fn upload_and_verify(
     url: &str,
     mission: &Mission,
     opts: &LinkOptions,
+    progress: &dyn Progress,
 ) -> Result<UploadReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
     let started = std::time::Instant::now();
-    let mut report = match session.upload(mission).await {
+    let mut report = match session.upload(mission, progress).await {
         Ok(report) => report,
         Err(e @ LinkError::UploadIncomplete { stats, .. }) if e.upload_may_be_complete() => {
             let elapsed = started.elapsed();
-            match session.download().await {
+            match session.read_back(progress).await {
                 Ok(got) if verify(mission, &got).is_ok() => {
                     return Ok(UploadReport {
                         items: mission.items.len(),
@@ -140,15 +146,19 @@ pub async fn upload_and_verify(
         }
         Err(e) => return Err(e),
     };
-    let got = session.download().await?;
+    let got = session.read_back(progress).await?;
     verify(mission, &got).map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
     report.verified = true;
     Ok(report)
 }
 
-/// Read the mission of the vehicle at `url`.
-pub async fn download(url: &str, opts: &LinkOptions) -> Result<Mission, LinkError> {
-    Session::connect(url, opts).await?.download().await
+/// Read the mission of the vehicle at `url`, reporting to `progress` as "download".
+pub async fn download(
+    url: &str,
+    opts: &LinkOptions,
+    progress: &dyn Progress,
+) -> Result<Mission, LinkError> {
+    Session::connect(url, opts).await?.download(progress).await
 }
 
 /// Erase the mission of the vehicle at `url`.
@@ -159,7 +169,7 @@ pub async fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
 /// The same operations for callers without an async runtime: each builds a single-threaded
 /// tokio runtime for the call.
 pub mod blocking {
-    use super::{LinkError, LinkOptions, Mission, UploadReport};
+    use super::{LinkError, LinkOptions, Mission, Progress, UploadReport};
 
     fn run<T>(f: impl std::future::Future<Output = Result<T, LinkError>>) -> Result<T, LinkError> {
         tokio::runtime::Builder::new_current_thread()
@@ -174,8 +184,9 @@ pub mod blocking {
         url: &str,
         mission: &Mission,
         opts: &LinkOptions,
+        progress: &dyn Progress,
     ) -> Result<UploadReport, LinkError> {
-        run(super::upload(url, mission, opts))
+        run(super::upload(url, mission, opts, progress))
     }
 
     /// [`super::upload_and_verify`], blocking.
@@ -183,13 +194,18 @@ pub mod blocking {
         url: &str,
         mission: &Mission,
         opts: &LinkOptions,
+        progress: &dyn Progress,
     ) -> Result<UploadReport, LinkError> {
-        run(super::upload_and_verify(url, mission, opts))
+        run(super::upload_and_verify(url, mission, opts, progress))
     }
 
     /// [`fn@super::download`], blocking.
-    pub fn download(url: &str, opts: &LinkOptions) -> Result<Mission, LinkError> {
-        run(super::download(url, opts))
+    pub fn download(
+        url: &str,
+        opts: &LinkOptions,
+        progress: &dyn Progress,
+    ) -> Result<Mission, LinkError> {
+        run(super::download(url, opts, progress))
     }
 
     /// [`fn@super::clear`], blocking.

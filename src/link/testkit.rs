@@ -1,5 +1,5 @@
-//! Test helpers for the state machines: a fake clock, a sample mission, vehicle messages, and
-//! a reader of what a machine asked to send.
+//! Test helpers for the state machines: a fake clock, a sample mission, vehicle messages, a
+//! reader of what a machine asked to send, and ways to drive a machine to its end.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
@@ -11,7 +11,8 @@ use mavlink::dialects::common::{
     MISSION_REQUEST_DATA, MISSION_REQUEST_INT_DATA,
 };
 
-use super::machine::{Action, Timing};
+use super::error::LinkError;
+use super::machine::{Action, Timing, Transfer};
 use super::wire::{self, MISSION};
 use crate::mission::{cmd, frame, Mission, MissionItem, Vehicle};
 
@@ -84,14 +85,26 @@ pub fn mission(n: usize) -> Mission {
     }
 }
 
-/// MISSION_REQUEST_INT(seq) from the vehicle.
-pub fn request_int(seq: u16) -> MavMessage {
+/// `machine`, started at 0 ms on a new fake clock.
+pub fn started<M: Transfer>(mut machine: M) -> (Clock, M) {
+    let clock = Clock::new();
+    machine.start(clock.at(0));
+    (clock, machine)
+}
+
+/// MISSION_REQUEST_INT(seq) from the vehicle, for the mission or another mission type.
+pub fn request_of(seq: u16, mission_type: MavMissionType) -> MavMessage {
     MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq,
         target_system: 255,
         target_component: 190,
-        mission_type: MISSION,
+        mission_type,
     })
+}
+
+/// MISSION_REQUEST_INT(seq) for the mission.
+pub fn request_int(seq: u16) -> MavMessage {
+    request_of(seq, MISSION)
 }
 
 /// The deprecated MISSION_REQUEST(seq), as ArduPilot sends it.
@@ -172,10 +185,40 @@ pub fn requests_sent<T>(actions: &[Action<T>]) -> Vec<u16> {
 }
 
 /// The result of a `Done` among `actions`, if any.
-pub fn done<T>(actions: Vec<Action<T>>) -> Option<Result<T, super::error::LinkError>> {
+pub fn done<T>(actions: Vec<Action<T>>) -> Option<Result<T, LinkError>> {
     actions.into_iter().find_map(|a| match a {
         Action::Done(r) => Some(r),
         _ => None,
+    })
+}
+
+/// The result of the `Done` among `actions`; panics if the transfer did not end.
+pub fn ended<T>(actions: Vec<Action<T>>) -> Result<T, LinkError> {
+    done(actions).expect("the transfer should have ended")
+}
+
+/// What the transfer yielded, ending among `actions`; panics unless it succeeded.
+pub fn succeeded<T>(actions: Vec<Action<T>>) -> T {
+    ended(actions).unwrap_or_else(|e| panic!("the transfer failed: {e}"))
+}
+
+/// The error the transfer ended with among `actions`; panics unless it failed.
+pub fn failed<T: std::fmt::Debug>(actions: Vec<Action<T>>) -> LinkError {
+    ended(actions).expect_err("the transfer should have failed")
+}
+
+/// Tick `machine` at each of `times` (milliseconds on `clock`) until it ends, showing each
+/// tick's actions to `watch` first: when it ended and how, or `None` if it never did.
+pub fn tick_until_done<M: Transfer>(
+    machine: &mut M,
+    clock: &Clock,
+    times: impl IntoIterator<Item = u64>,
+    mut watch: impl FnMut(&[Action<M::Output>]),
+) -> Option<(u64, Result<M::Output, LinkError>)> {
+    times.into_iter().find_map(|t| {
+        let actions = machine.on_tick(clock.at(t));
+        watch(&actions);
+        done(actions).map(|r| (t, r))
     })
 }
 

@@ -1,7 +1,8 @@
 //! Mission upload as a state machine: MISSION_COUNT → the vehicle asks for each item
 //! (MISSION_REQUEST_INT, or the deprecated MISSION_REQUEST) → MISSION_ITEM_INT → MISSION_ACK.
 //!
-//! The rules of DESIGN §8: MISSION_COUNT is resent until the first request arrives; every
+//! The rules (docs/mavlink.md gives the protocol and ArduPilot's observed behaviour behind
+//! them): MISSION_COUNT is resent until the first request arrives; every
 //! request is answered, duplicates again; a request beyond the count is a protocol error, and so
 //! is an ACCEPTED before every item was asked for; MISSION_ACK(INVALID_SEQUENCE) keeps the
 //! transfer going (ArduPilot sends it for an item that crossed a lost request); any other NACK
@@ -20,8 +21,8 @@ use mavlink::dialects::common::{
 };
 
 use super::error::{LinkError, Operation};
-use super::machine::{Action, Retry, Timing, Transfer};
-use super::wire::{self, Address, MISSION};
+use super::machine::{Action, Exchange, Tick, Timing, Transfer};
+use super::wire::{self, Address};
 use crate::mission::Mission;
 
 /// Counts of what an upload took, for the report and for tests.
@@ -43,22 +44,18 @@ pub struct UploadStats {
 enum Phase {
     /// MISSION_COUNT sent, no request yet.
     Counting,
-    /// Items being asked for; `current` is the item most recently asked for the first time.
-    Sending {
-        current: u16,
-    },
-    Done,
+    /// Items being asked for; `newest` is the item most recently asked for the first time.
+    Sending { newest: u16 },
 }
 
 /// The upload state machine (see the module documentation).
 #[derive(Debug)]
 pub struct Upload {
     items: Vec<MISSION_ITEM_INT_DATA>,
-    target: Address,
+    exchange: Exchange,
     phase: Phase,
     requested: Vec<bool>,
     n_requested: usize,
-    retry: Retry,
     stats: UploadStats,
     /// The last item went again after every item had been asked for (its ACK may be lost).
     resent_last: bool,
@@ -89,11 +86,10 @@ impl Upload {
         let n = items.len();
         Ok(Upload {
             items,
-            target,
+            exchange: Exchange::new(Operation::Upload, target, timing),
             phase: Phase::Counting,
             requested: vec![false; n],
             n_requested: 0,
-            retry: Retry::new(timing),
             stats: UploadStats::default(),
             resent_last: false,
         })
@@ -108,29 +104,23 @@ impl Upload {
         self.requested.iter().position(|r| !r)
     }
 
+    /// End with `cause` (as [`Transfer::abort`] words it), cancelling on the vehicle if `cancel`.
     fn fail(&mut self, cause: LinkError, cancel: bool) -> Vec<Action<UploadStats>> {
-        self.phase = Phase::Done;
-        self.retry.stop();
-        let mut out = Vec::new();
+        let e = self.abort(cause);
         if cancel {
-            // Tell the vehicle to stop waiting for items (mavlink.io: a GCS cancels this way).
-            out.push(Action::Send(wire::ack(
-                self.target,
-                MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
-            )));
+            self.exchange.cancel(e)
+        } else {
+            self.exchange.finish(Err(e))
         }
-        out.push(Action::Done(Err(self.abort(cause))));
-        out
     }
 
     fn protocol(&mut self, detail: String) -> Vec<Action<UploadStats>> {
-        self.fail(
-            LinkError::Protocol {
-                operation: Operation::Upload,
-                detail,
-            },
-            true,
-        )
+        self.fail(self.exchange.protocol(detail), true)
+    }
+
+    fn send_count(&mut self) -> Action<UploadStats> {
+        self.stats.count_sends += 1;
+        Action::Send(wire::count(self.exchange.target(), self.count()))
     }
 
     fn send_item(&mut self, seq: u16) -> Action<UploadStats> {
@@ -146,10 +136,9 @@ impl Upload {
         mission_type: MavMissionType,
         now: Instant,
     ) -> Vec<Action<UploadStats>> {
-        if mission_type != MISSION {
+        if let Some(kind) = wire::other_mission_type(mission_type) {
             return self.protocol(format!(
-                "it asked for a {} item {seq} during a mission upload",
-                wire::mission_type_name(mission_type)
+                "it asked for a {kind} item {seq} during a mission upload"
             ));
         }
         if seq >= self.count() {
@@ -161,15 +150,15 @@ impl Upload {
         }
         let mut out = vec![self.send_item(seq)];
         let first_time = !self.requested[usize::from(seq)];
-        let current = match self.phase {
-            Phase::Sending { current } if !first_time => current,
+        let newest = match self.phase {
+            Phase::Sending { newest } if !first_time => newest,
             _ => seq,
         };
-        self.phase = Phase::Sending { current };
+        self.phase = Phase::Sending { newest };
         if first_time {
             self.requested[usize::from(seq)] = true;
             self.n_requested += 1;
-            self.retry.arm(now);
+            self.exchange.arm(now);
             out.push(Action::Progress {
                 done: self.n_requested,
                 total: self.items.len(),
@@ -186,19 +175,14 @@ impl Upload {
         result: MavMissionResult,
         mission_type: MavMissionType,
     ) -> Vec<Action<UploadStats>> {
-        if mission_type != MISSION {
+        if let Some(kind) = wire::other_mission_type(mission_type) {
             return self.protocol(format!(
-                "it answered a mission upload with a MISSION_ACK for {} items",
-                wire::mission_type_name(mission_type)
+                "it answered a mission upload with a MISSION_ACK for {kind} items"
             ));
         }
         match result {
             MavMissionResult::MAV_MISSION_ACCEPTED => match self.first_missing() {
-                None => {
-                    self.phase = Phase::Done;
-                    self.retry.stop();
-                    vec![Action::Done(Ok(self.stats))]
-                }
+                None => self.exchange.finish(Ok(self.stats)),
                 Some(missing) => self.protocol(format!(
                     "it sent ACCEPTED after asking for only {} of {} items (item {missing} was never \
                      asked for), so it may hold an incomplete mission",
@@ -217,18 +201,27 @@ impl Upload {
             }
             other => {
                 let seq = match self.phase {
-                    Phase::Sending { current } => Some(current),
-                    _ => None,
+                    Phase::Sending { newest } => Some(newest),
+                    Phase::Counting => None,
                 };
-                self.fail(
-                    LinkError::Rejected {
-                        operation: Operation::Upload,
-                        seq,
-                        result: other,
-                    },
-                    false,
-                )
+                self.fail(self.exchange.rejected(seq, other), false)
             }
+        }
+    }
+
+    /// What a wait that ran out was waiting for.
+    fn awaited(&self) -> String {
+        match self.phase {
+            Phase::Counting => format!(
+                "the first MISSION_REQUEST after MISSION_COUNT ({} items)",
+                self.count()
+            ),
+            Phase::Sending { newest } => match self.first_missing() {
+                Some(seq) => {
+                    format!("the request for item {seq} (item {newest} was the last asked for)")
+                }
+                None => "MISSION_ACK after the last item".to_string(),
+            },
         }
     }
 }
@@ -242,19 +235,19 @@ impl Transfer for Upload {
 
     fn start(&mut self, now: Instant) -> Vec<Action<UploadStats>> {
         self.phase = Phase::Counting;
-        self.stats.count_sends = 1;
-        self.retry.arm(now);
+        self.stats.count_sends = 0;
+        self.exchange.begin(now);
         vec![
             Action::Progress {
                 done: 0,
                 total: self.items.len(),
             },
-            Action::Send(wire::count(self.target, self.count())),
+            self.send_count(),
         ]
     }
 
     fn on_message(&mut self, msg: &MavMessage, now: Instant) -> Vec<Action<UploadStats>> {
-        if self.phase == Phase::Done {
+        if self.exchange.is_over() {
             return Vec::new();
         }
         match msg {
@@ -267,49 +260,23 @@ impl Transfer for Upload {
     }
 
     fn on_tick(&mut self, now: Instant) -> Vec<Action<UploadStats>> {
-        if !self.retry.expired(now) {
-            return Vec::new();
-        }
-        match self.phase {
-            Phase::Done => Vec::new(),
-            Phase::Counting => {
-                if self.retry.retry(now) {
-                    self.stats.timeouts += 1;
-                    self.stats.count_sends += 1;
-                    vec![Action::Send(wire::count(self.target, self.count()))]
-                } else {
-                    let e = self.retry.timeout_error(
-                        Operation::Upload,
-                        format!(
-                            "the first MISSION_REQUEST after MISSION_COUNT ({} items)",
-                            self.count()
-                        ),
-                    );
-                    self.fail(e, true)
-                }
+        match (self.exchange.tick(now), self.phase) {
+            (Tick::Wait, _) => Vec::new(),
+            (Tick::Resend, Phase::Counting) => {
+                self.stats.timeouts += 1;
+                vec![self.send_count()]
             }
-            Phase::Sending { current } => {
-                if self.retry.retry(now) {
-                    self.stats.timeouts += 1;
-                    self.resent_last |= self.n_requested == self.items.len();
-                    vec![self.send_item(current)]
-                } else {
-                    let waiting_for = match self.first_missing() {
-                        Some(seq) => format!(
-                            "the request for item {seq} (item {current} was the last asked for)"
-                        ),
-                        None => "MISSION_ACK after the last item".to_string(),
-                    };
-                    let e = self.retry.timeout_error(Operation::Upload, waiting_for);
-                    self.fail(e, true)
-                }
+            (Tick::Resend, Phase::Sending { newest }) => {
+                self.stats.timeouts += 1;
+                self.resent_last |= self.n_requested == self.items.len();
+                vec![self.send_item(newest)]
             }
+            (Tick::GiveUp, _) => self.fail(self.exchange.timeout(self.awaited()), true),
         }
     }
 
     fn deadline(&self) -> Option<Instant> {
-        // Every way into Phase::Done stops the retry timer.
-        self.retry.deadline()
+        self.exchange.deadline()
     }
 
     fn abort(&self, cause: LinkError) -> LinkError {

@@ -1,7 +1,10 @@
-//! Unit tests of the upload state machine: every fault of DESIGN §8, with a fake clock.
+//! Unit tests of the upload state machine, with a fake clock: every fault that docs/mavlink.md
+//! lists for the mission protocol and ArduPilot.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
+
+use std::time::Instant;
 
 use mavlink::dialects::common::{MavMessage, MavMissionResult as R, MavMissionType};
 
@@ -10,6 +13,13 @@ use crate::link::testkit::*;
 
 fn upload(n: usize) -> Upload {
     Upload::new(&mission(n), VEHICLE, timing()).unwrap()
+}
+
+/// The vehicle asks for each of `seqs` in turn, all at `at`.
+fn ask(up: &mut Upload, seqs: impl IntoIterator<Item = u16>, at: Instant) {
+    for seq in seqs {
+        up.on_message(&request_int(seq), at);
+    }
 }
 
 /// The COUNT sent by `start`.
@@ -45,9 +55,7 @@ fn clean_upload_answers_every_request_and_ends_on_accepted() {
             |x| matches!(x, Action::Progress { done, total: 10 } if *done == usize::from(seq) + 1)
         ));
     }
-    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(20)))
-        .unwrap()
-        .unwrap();
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(20)));
     assert_eq!(
         stats,
         UploadStats {
@@ -63,9 +71,7 @@ fn clean_upload_answers_every_request_and_ends_on_accepted() {
 
 #[test]
 fn lost_count_is_resent_until_the_first_request() {
-    let clock = Clock::new();
-    let mut up = upload(5);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(5));
     assert!(
         up.on_tick(clock.at(99)).is_empty(),
         "no resend before the timeout"
@@ -80,24 +86,16 @@ fn lost_count_is_resent_until_the_first_request() {
     let a = up.on_tick(clock.at(350));
     assert_eq!(counted(&a), None);
     assert_eq!(items_sent(&a), vec![0]);
-    for seq in 1..5 {
-        up.on_message(&request_int(seq), clock.at(400));
-    }
-    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(401)))
-        .unwrap()
-        .unwrap();
+    ask(&mut up, 1..5, clock.at(400));
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(401)));
     assert_eq!(stats.count_sends, 3);
     assert_eq!(stats.timeouts, 3);
 }
 
 #[test]
 fn lost_request_resends_the_last_item_and_rides_out_invalid_sequence() {
-    let clock = Clock::new();
-    let mut up = upload(6);
-    up.start(clock.at(0));
-    for seq in 0..4 {
-        up.on_message(&request_int(seq), clock.at(10));
-    }
+    let (clock, mut up) = started(upload(6));
+    ask(&mut up, 0..4, clock.at(10));
     // The request for item 4 is lost: after the timeout, item 3 goes again ...
     assert_eq!(items_sent(&up.on_tick(clock.at(110))), vec![3]);
     // ... ArduPilot answers the unexpected item with INVALID_SEQUENCE and re-requests 4.
@@ -112,18 +110,14 @@ fn lost_request_resends_the_last_item_and_rides_out_invalid_sequence() {
         items_sent(&up.on_message(&request_int(5), clock.at(151))),
         vec![5]
     );
-    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(152)))
-        .unwrap()
-        .unwrap();
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(152)));
     assert_eq!(stats.invalid_sequence_acks, 1);
     assert_eq!(stats.item_sends, 7);
 }
 
 #[test]
 fn lost_item_is_sent_again_on_the_repeated_request() {
-    let clock = Clock::new();
-    let mut up = upload(4);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(4));
     up.on_message(&request_int(0), clock.at(1));
     up.on_message(&request_int(1), clock.at(2));
     // Item 1 was lost; the vehicle asks again after its own timeout.
@@ -133,18 +127,14 @@ fn lost_item_is_sent_again_on_the_repeated_request() {
     );
     up.on_message(&request_int(2), clock.at(61));
     up.on_message(&request_int(3), clock.at(62));
-    let stats = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(63)))
-        .unwrap()
-        .unwrap();
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(63)));
     assert_eq!(stats.duplicate_requests, 1);
     assert_eq!(stats.item_sends, 5);
 }
 
 #[test]
 fn duplicated_request_is_answered_twice_but_counts_once() {
-    let clock = Clock::new();
-    let mut up = upload(4);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(4));
     up.on_message(&request_int(0), clock.at(1));
     let a = up.on_message(&request_int(1), clock.at(2));
     assert!(a
@@ -157,49 +147,31 @@ fn duplicated_request_is_answered_twice_but_counts_once() {
 
 #[test]
 fn out_of_order_requests_are_answered_and_complete_the_upload() {
-    let clock = Clock::new();
-    let mut up = upload(6);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(6));
     for seq in [0, 2, 1, 4, 3, 5] {
         assert_eq!(
             items_sent(&up.on_message(&request_int(seq), clock.at(5))),
             vec![seq]
         );
     }
-    assert!(
-        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(6)))
-            .unwrap()
-            .is_ok()
-    );
+    assert!(ended(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(6))).is_ok());
 }
 
 #[test]
 fn legacy_mission_request_is_answered_like_the_int_one() {
-    let clock = Clock::new();
-    let mut up = upload(4);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(4));
     for seq in 0..4 {
         let a = up.on_message(&request_legacy(seq), clock.at(1));
         assert!(matches!(sent(&a)[..], [MavMessage::MISSION_ITEM_INT(i)] if i.seq == seq));
     }
-    assert!(
-        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)))
-            .unwrap()
-            .is_ok()
-    );
+    assert!(ended(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2))).is_ok());
 }
 
 #[test]
 fn nack_names_the_item_and_the_result_and_warns_of_a_partial_mission() {
-    let clock = Clock::new();
-    let mut up = upload(10);
-    up.start(clock.at(0));
-    for seq in 0..=5 {
-        up.on_message(&request_int(seq), clock.at(1));
-    }
-    let err = done(up.on_message(&ack(R::MAV_MISSION_UNSUPPORTED_FRAME), clock.at(2)))
-        .unwrap()
-        .unwrap_err();
+    let (clock, mut up) = started(upload(10));
+    ask(&mut up, 0..=5, clock.at(1));
+    let err = failed(up.on_message(&ack(R::MAV_MISSION_UNSUPPORTED_FRAME), clock.at(2)));
     match err.cause() {
         LinkError::Rejected { seq, result, .. } => {
             assert_eq!(*seq, Some(5));
@@ -217,29 +189,21 @@ fn nack_names_the_item_and_the_result_and_warns_of_a_partial_mission() {
 
 #[test]
 fn request_beyond_the_count_is_a_protocol_error_and_cancels() {
-    let clock = Clock::new();
-    let mut up = upload(5);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(5));
     up.on_message(&request_int(0), clock.at(1));
     let a = up.on_message(&request_int(5), clock.at(2));
     assert!(items_sent(&a).is_empty());
     assert!(acks_sent(&a, R::MAV_MISSION_OPERATION_CANCELLED));
-    let err = done(a).unwrap().unwrap_err();
+    let err = failed(a);
     assert!(matches!(err.cause(), LinkError::Protocol { .. }));
     assert!(err.to_string().contains("item 5"), "{err}");
 }
 
 #[test]
 fn accepted_before_every_item_was_asked_for_is_an_error() {
-    let clock = Clock::new();
-    let mut up = upload(10);
-    up.start(clock.at(0));
-    for seq in 0..3 {
-        up.on_message(&request_int(seq), clock.at(1));
-    }
-    let err = done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)))
-        .unwrap()
-        .unwrap_err();
+    let (clock, mut up) = started(upload(10));
+    ask(&mut up, 0..3, clock.at(1));
+    let err = failed(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(2)));
     let text = err.to_string();
     assert!(matches!(err.cause(), LinkError::Protocol { .. }));
     assert!(
@@ -248,30 +212,17 @@ fn accepted_before_every_item_was_asked_for_is_an_error() {
     );
 
     // Even right after MISSION_COUNT.
-    let mut up = upload(4);
-    up.start(clock.at(0));
-    assert!(
-        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1)))
-            .unwrap()
-            .is_err()
-    );
+    let (clock, mut up) = started(upload(4));
+    assert!(ended(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(1))).is_err());
 }
 
 #[test]
 fn silent_vehicle_fails_after_retries_plus_one_timeouts() {
-    let clock = Clock::new();
-    let mut up = upload(5);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(5));
     let mut counts = 1;
-    let mut end = None;
-    for t in (0..=1000).step_by(10) {
-        let a = up.on_tick(clock.at(t));
-        counts += counted(&a).map_or(0, |_| 1);
-        if let Some(r) = done(a) {
-            end = Some((t, r));
-            break;
-        }
-    }
+    let end = tick_until_done(&mut up, &clock, (0..=1000).step_by(10), |a| {
+        counts += counted(a).map_or(0, |_| 1);
+    });
     let (t, r) = end.expect("the upload must give up");
     // 3 retries of 100 ms: COUNT goes 4 times, the error comes at 400 ms.
     assert_eq!((t, counts), (400, 4));
@@ -285,23 +236,15 @@ fn silent_vehicle_fails_after_retries_plus_one_timeouts() {
 
 #[test]
 fn vehicle_silent_mid_way_fails_within_the_bound_of_the_last_progress() {
-    let clock = Clock::new();
-    let mut up = upload(8);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(8));
     for seq in 0..3 {
         up.on_message(&request_int(seq), clock.at(1000 + u64::from(seq)));
     }
     // Last progress at 1002 ms; give-up exactly (3 + 1) × 100 ms later.
     let mut resends = Vec::new();
-    let mut end = None;
-    for t in 1003..2000 {
-        let a = up.on_tick(clock.at(t));
-        resends.extend(items_sent(&a));
-        if let Some(r) = done(a) {
-            end = Some((t, r));
-            break;
-        }
-    }
+    let end = tick_until_done(&mut up, &clock, 1003..2000, |a| {
+        resends.extend(items_sent(a));
+    });
     let (t, r) = end.unwrap();
     assert_eq!(t, 1402);
     assert_eq!(resends, vec![2, 2, 2]);
@@ -316,9 +259,7 @@ fn vehicle_silent_mid_way_fails_within_the_bound_of_the_last_progress() {
 
 #[test]
 fn a_vehicle_repeating_one_request_forever_still_ends() {
-    let clock = Clock::new();
-    let mut up = upload(5);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(5));
     let mut t = 0;
     let result = loop {
         t += 25;
@@ -337,25 +278,15 @@ fn a_vehicle_repeating_one_request_forever_still_ends() {
 
 #[test]
 fn request_for_another_mission_type_is_refused() {
-    let clock = Clock::new();
-    let mut up = upload(5);
-    up.start(clock.at(0));
-    let mut r = match request_int(0) {
-        MavMessage::MISSION_REQUEST_INT(r) => r,
-        _ => unreachable!(),
-    };
-    r.mission_type = MavMissionType::MAV_MISSION_TYPE_FENCE;
-    let err = done(up.on_message(&MavMessage::MISSION_REQUEST_INT(r), clock.at(1)))
-        .unwrap()
-        .unwrap_err();
+    let (clock, mut up) = started(upload(5));
+    let fence = request_of(0, MavMissionType::MAV_MISSION_TYPE_FENCE);
+    let err = failed(up.on_message(&fence, clock.at(1)));
     assert!(err.to_string().contains("FENCE"), "{err}");
 }
 
 #[test]
 fn unrelated_messages_change_nothing() {
-    let clock = Clock::new();
-    let mut up = upload(5);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(5));
     let before = up.deadline();
     assert!(up
         .on_message(&crate::link::wire::heartbeat(), clock.at(50))
@@ -375,33 +306,19 @@ fn items_outside_the_common_dialect_are_refused_before_sending() {
 
 #[test]
 fn lost_final_ack_resends_the_last_item_and_takes_a_repeated_accepted() {
-    let clock = Clock::new();
-    let mut up = upload(4);
-    up.start(clock.at(0));
-    for seq in 0..4 {
-        up.on_message(&request_int(seq), clock.at(1));
-    }
+    let (clock, mut up) = started(upload(4));
+    ask(&mut up, 0..4, clock.at(1));
     assert_eq!(items_sent(&up.on_tick(clock.at(101))), vec![3]);
-    assert!(
-        done(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(102)))
-            .unwrap()
-            .is_ok()
-    );
+    assert!(ended(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(102))).is_ok());
 }
 
 #[test]
 fn error_for_a_repeated_last_item_is_unconfirmed_not_refused() {
-    let clock = Clock::new();
-    let mut up = upload(4);
-    up.start(clock.at(0));
-    for seq in 0..4 {
-        up.on_message(&request_int(seq), clock.at(1));
-    }
+    let (clock, mut up) = started(upload(4));
+    ask(&mut up, 0..4, clock.at(1));
     up.on_tick(clock.at(101));
     // ArduPilot answers an item after the upload is over with ERROR.
-    let err = done(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(102)))
-        .unwrap()
-        .unwrap_err();
+    let err = failed(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(102)));
     assert!(matches!(
         err.cause(),
         LinkError::Unconfirmed {
@@ -412,14 +329,9 @@ fn error_for_a_repeated_last_item_is_unconfirmed_not_refused() {
     assert!(err.to_string().contains("read the mission back"), "{err}");
 
     // The same ERROR for the last item's first send is a refusal of that item.
-    let mut up = upload(4);
-    up.start(clock.at(0));
-    for seq in 0..4 {
-        up.on_message(&request_int(seq), clock.at(1));
-    }
-    let err = done(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(2)))
-        .unwrap()
-        .unwrap_err();
+    let (clock, mut up) = started(upload(4));
+    ask(&mut up, 0..4, clock.at(1));
+    let err = failed(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(2)));
     assert!(matches!(
         err.cause(),
         LinkError::Rejected { seq: Some(3), .. }
@@ -429,30 +341,20 @@ fn error_for_a_repeated_last_item_is_unconfirmed_not_refused() {
 
 #[test]
 fn timeout_after_every_item_may_be_complete_but_mid_way_is_not() {
-    let clock = Clock::new();
-    let mut up = upload(4);
-    up.start(clock.at(0));
-    for seq in 0..4 {
-        up.on_message(&request_int(seq), clock.at(1));
-    }
-    let err = (2..1000)
-        .find_map(|t| done(up.on_tick(clock.at(t))))
-        .unwrap()
-        .unwrap_err();
+    let (clock, mut up) = started(upload(4));
+    ask(&mut up, 0..4, clock.at(1));
+    let (_, r) = tick_until_done(&mut up, &clock, 2..1000, |_| {}).unwrap();
+    let err = r.unwrap_err();
     assert!(err.upload_may_be_complete());
     assert!(
         err.to_string().contains("MISSION_ACK after the last item"),
         "{err}"
     );
 
-    let mut up = upload(4);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(4));
     up.on_message(&request_int(0), clock.at(1));
-    let err = (2..1000)
-        .find_map(|t| done(up.on_tick(clock.at(t))))
-        .unwrap()
-        .unwrap_err();
-    assert!(!err.upload_may_be_complete());
+    let (_, r) = tick_until_done(&mut up, &clock, 2..1000, |_| {}).unwrap();
+    assert!(!r.unwrap_err().upload_may_be_complete());
 }
 
 #[test]
@@ -462,12 +364,8 @@ fn a_refused_count_says_the_mission_is_unchanged_but_a_cancel_says_partial() {
         R::MAV_MISSION_DENIED,
         R::MAV_MISSION_UNSUPPORTED,
     ] {
-        let clock = Clock::new();
-        let mut up = upload(10);
-        up.start(clock.at(0));
-        let err = done(up.on_message(&ack(result), clock.at(1)))
-            .unwrap()
-            .unwrap_err();
+        let (clock, mut up) = started(upload(10));
+        let err = failed(up.on_message(&ack(result), clock.at(1)));
         assert!(matches!(err, LinkError::CountRefused { .. }), "{err:?}");
         assert!(
             matches!(err.cause(), LinkError::Rejected { seq: None, result: r, .. } if *r == result)
@@ -480,21 +378,13 @@ fn a_refused_count_says_the_mission_is_unchanged_but_a_cancel_says_partial() {
         );
     }
     // OPERATION_CANCELLED comes from ArduPilot's upload timeout, after a COUNT that truncated.
-    let clock = Clock::new();
-    let mut up = upload(10);
-    up.start(clock.at(0));
-    let err = done(up.on_message(&ack(R::MAV_MISSION_OPERATION_CANCELLED), clock.at(1)))
-        .unwrap()
-        .unwrap_err();
+    let (clock, mut up) = started(upload(10));
+    let err = failed(up.on_message(&ack(R::MAV_MISSION_OPERATION_CANCELLED), clock.at(1)));
     assert!(err.to_string().contains("partial"), "{err}");
     // A refusal after the first request (storage full mid-way) leaves a partial mission.
-    let clock = Clock::new();
-    let mut up = upload(10);
-    up.start(clock.at(0));
+    let (clock, mut up) = started(upload(10));
     up.on_message(&request_int(0), clock.at(1));
-    let err = done(up.on_message(&ack(R::MAV_MISSION_NO_SPACE), clock.at(2)))
-        .unwrap()
-        .unwrap_err();
+    let err = failed(up.on_message(&ack(R::MAV_MISSION_NO_SPACE), clock.at(2)));
     assert!(matches!(err, LinkError::UploadIncomplete { .. }), "{err:?}");
     assert!(err.to_string().contains("partial"), "{err}");
 }

@@ -1,5 +1,5 @@
 //! Comparing the mission sent with the one read back, the way a vehicle stores a mission
-//! (DESIGN §8).
+//! (docs/mavlink.md describes how ArduPilot was seen to store one).
 //!
 //! - Item 0 is skipped: the vehicle replaces it by its home.
 //! - Commands must match exactly.
@@ -17,9 +17,10 @@ use std::fmt;
 
 use crate::mission::{cmd, frame, Mission, MissionItem};
 
-/// Which part of an item differs.
+/// Which part of a mission item differs between the mission sent and the one read back, or
+/// [`ItemField::Count`] when the number of items does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Field {
+pub enum ItemField {
     /// The number of items.
     Count,
     /// The MAV_CMD.
@@ -36,16 +37,16 @@ pub enum Field {
     Altitude,
 }
 
-impl fmt::Display for Field {
+impl fmt::Display for ItemField {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Field::Count => f.write_str("item count"),
-            Field::Command => f.write_str("command"),
-            Field::Frame => f.write_str("frame"),
-            Field::Param(i) => write!(f, "param{i}"),
-            Field::Latitude => f.write_str("latitude"),
-            Field::Longitude => f.write_str("longitude"),
-            Field::Altitude => f.write_str("altitude"),
+            ItemField::Count => f.write_str("item count"),
+            ItemField::Command => f.write_str("command"),
+            ItemField::Frame => f.write_str("frame"),
+            ItemField::Param(i) => write!(f, "param{i}"),
+            ItemField::Latitude => f.write_str("latitude"),
+            ItemField::Longitude => f.write_str("longitude"),
+            ItemField::Altitude => f.write_str("altitude"),
         }
     }
 }
@@ -53,10 +54,10 @@ impl fmt::Display for Field {
 /// One difference between the mission sent and the one read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mismatch {
-    /// The item (for [`Field::Count`], the first index present on one side only).
+    /// The item (for [`ItemField::Count`], the first index present on one side only).
     pub seq: usize,
     /// What differs.
-    pub field: Field,
+    pub field: ItemField,
     /// The value sent.
     pub sent: String,
     /// The value read back.
@@ -66,7 +67,7 @@ pub struct Mismatch {
 impl fmt::Display for Mismatch {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.field {
-            Field::Count => write!(
+            ItemField::Count => write!(
                 f,
                 "item count: sent {}, read back {}",
                 self.sent, self.read_back
@@ -106,7 +107,7 @@ pub fn verify(sent: &Mission, got: &Mission) -> Result<(), Vec<Mismatch>> {
     if sent.items.len() != got.items.len() {
         out.push(Mismatch {
             seq: sent.items.len().min(got.items.len()),
-            field: Field::Count,
+            field: ItemField::Count,
             sent: sent.items.len().to_string(),
             read_back: got.items.len().to_string(),
         });
@@ -122,7 +123,7 @@ pub fn verify(sent: &Mission, got: &Mission) -> Result<(), Vec<Mismatch>> {
 }
 
 fn compare_item(seq: usize, s: &MissionItem, g: &MissionItem, out: &mut Vec<Mismatch>) {
-    let mut differ = |field: Field, sent: String, read_back: String| {
+    let mut differ = |field: ItemField, sent: String, read_back: String| {
         out.push(Mismatch {
             seq,
             field,
@@ -132,30 +133,34 @@ fn compare_item(seq: usize, s: &MissionItem, g: &MissionItem, out: &mut Vec<Mism
     };
     if s.command != g.command {
         // Nothing else is comparable when the command differs.
-        differ(Field::Command, s.command.to_string(), g.command.to_string());
+        differ(
+            ItemField::Command,
+            s.command.to_string(),
+            g.command.to_string(),
+        );
         return;
     }
     for (i, (a, b)) in s.params.iter().zip(&g.params).enumerate() {
         if !param_equal(*a, *b) {
-            differ(Field::Param(i as u8 + 1), a.to_string(), b.to_string());
+            differ(ItemField::Param(i as u8 + 1), a.to_string(), b.to_string());
         }
     }
     if !has_position(s.command) {
         return;
     }
     if frame::canonical(s.frame) != frame::canonical(g.frame) {
-        differ(Field::Frame, s.frame.to_string(), g.frame.to_string());
+        differ(ItemField::Frame, s.frame.to_string(), g.frame.to_string());
     }
     if s.lat_e7.abs_diff(g.lat_e7) > 1 {
         differ(
-            Field::Latitude,
+            ItemField::Latitude,
             format!("{:.7}", s.lat_deg()),
             format!("{:.7}", g.lat_deg()),
         );
     }
     if s.lon_e7.abs_diff(g.lon_e7) > 1 {
         differ(
-            Field::Longitude,
+            ItemField::Longitude,
             format!("{:.7}", s.lon_deg()),
             format!("{:.7}", g.lon_deg()),
         );
@@ -164,7 +169,7 @@ fn compare_item(seq: usize, s: &MissionItem, g: &MissionItem, out: &mut Vec<Mism
     let alt_close = (s.alt_m - g.alt_m).abs() <= ALT_TOLERANCE_M * 1.001;
     if !alt_close {
         differ(
-            Field::Altitude,
+            ItemField::Altitude,
             format!("{:.3}", s.alt_m),
             format!("{:.3}", g.alt_m),
         );
@@ -231,16 +236,16 @@ mod tests {
         got.items[7].command = cmd::NAV_LAND;
         got.items[8].params[3] = 1.0; // sent NaN
         let err = verify(&sent, &got).unwrap_err();
-        let found: Vec<(usize, Field)> = err.iter().map(|m| (m.seq, m.field)).collect();
+        let found: Vec<(usize, ItemField)> = err.iter().map(|m| (m.seq, m.field)).collect();
         assert_eq!(
             found,
             vec![
-                (3, Field::Latitude),
-                (4, Field::Altitude),
-                (5, Field::Frame),
-                (6, Field::Param(1)),
-                (7, Field::Command),
-                (8, Field::Param(4)),
+                (3, ItemField::Latitude),
+                (4, ItemField::Altitude),
+                (5, ItemField::Frame),
+                (6, ItemField::Param(1)),
+                (7, ItemField::Command),
+                (8, ItemField::Param(4)),
             ]
         );
         assert_eq!(

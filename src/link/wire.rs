@@ -186,6 +186,12 @@ pub fn heartbeat() -> MavMessage {
     })
 }
 
+/// The name of `t` when it is not [`MISSION`] (a fence or rally point transfer, none of ours);
+/// `None` for the mission. A mission transfer refuses or ignores the others' messages.
+pub fn other_mission_type(t: MavMissionType) -> Option<&'static str> {
+    (t != MISSION).then(|| mission_type_name(t))
+}
+
 /// A short name of a mission type for messages.
 pub fn mission_type_name(t: MavMissionType) -> &'static str {
     match t {
