@@ -93,7 +93,10 @@ fn parse_target(s: &str) -> Result<(u8, u8), String> {
 }
 
 impl LinkArgs {
+    /// The link options, every part checked now: a bad URL or signing key is refused before
+    /// any planning, so nothing is written on bad input.
     fn options(&self) -> Result<mavplan::link::LinkOptions, Failure> {
+        mavplan::link::connection::parse_url(&self.connect).map_err(Failure::input)?;
         let signing_key = match &self.signing_key {
             Some(path) => Some(mavplan::link::load_signing_key(path).map_err(Failure::input)?),
             None => None,
@@ -128,7 +131,29 @@ struct Failure {
     message: String,
 }
 
+/// Writes to standard output. A reader that closed the pipe (`mavplan plan … | head`) has all it
+/// wants: that ends the program quietly with status 0, as ripgrep does, instead of a panic.
+fn say(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure::quiet()),
+        Err(e) => Err(Failure::other(format!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
 impl Failure {
+    /// The end of output that is no failure: exit 0, say nothing.
+    fn quiet() -> Self {
+        Failure {
+            code: 0,
+            message: String::new(),
+        }
+    }
+
     fn input(e: impl std::fmt::Display) -> Self {
         Failure {
             code: 2,
@@ -163,12 +188,10 @@ fn plan(mission: &std::path::Path, out: &std::path::Path, json: bool) -> Result<
     let (planned, paths) = plan_and_write(mission, out)?;
     let summary = mavplan::summary::Summary::new(&planned, &paths);
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(Failure::other)?
-        );
+        let json = serde_json::to_string_pretty(&summary).map_err(Failure::other)?;
+        say(&format!("{json}\n"))?;
     } else {
-        print!("{}", summary.report());
+        say(&summary.report())?;
     }
     Ok(())
 }
@@ -208,8 +231,8 @@ fn upload(
     }
     .map_err(link_failure)?;
     let s = &report.stats;
-    println!(
-        "uploaded {} items to vehicle {}:{} in {:.2} s ({} item sends, {} timeouts){}",
+    say(&format!(
+        "uploaded {} items to vehicle {}:{} in {:.2} s ({} item sends, {} timeouts){}\n",
         report.items,
         report.target.0,
         report.target.1,
@@ -221,7 +244,7 @@ fn upload(
             (true, false) => "; the final ACK was lost, but the read-back matches",
             (false, _) => "; not read back (--no-verify)",
         }
-    );
+    ))?;
     Ok(())
 }
 
@@ -245,17 +268,17 @@ fn download(link: &LinkArgs, output: &std::path::Path) -> Result<(), Failure> {
         mavplan::formats::wpl::write(output, &mission.items)
     }
     .map_err(Failure::other)?;
-    println!(
-        "downloaded {} items into {}",
+    say(&format!(
+        "downloaded {} items into {}\n",
         mission.items.len(),
         output.display()
-    );
+    ))?;
     Ok(())
 }
 
 fn clear(link: &LinkArgs) -> Result<(), Failure> {
     mavplan::link::blocking::clear(&link.connect, &link.options()?).map_err(link_failure)?;
-    println!("cleared the vehicle's mission");
+    say("cleared the vehicle's mission\n")?;
     Ok(())
 }
 
@@ -327,6 +350,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(f) if f.code == 0 => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("mavplan: {}", f.message);
             ExitCode::from(f.code)

@@ -267,3 +267,98 @@ fn terrain_and_altitude_problems_are_bad_input() {
         "fixed without alt_m",
     );
 }
+
+/// A range that is too short names the key the user wrote, with its line: `limits.path_length`,
+/// or `limits.speed_mps` when speed and time set the range.
+#[test]
+fn a_range_shorter_than_the_straight_line_names_its_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let msg = refused_in(
+        dir.path(),
+        &GOOD.replace("[9.22, 14.56]", "[5.0, 8.0]"),
+        &["bad.toml: limits.path_length (line 9, column 15): "],
+        "path_length short",
+    );
+    assert!(
+        msg.contains("8.0000 map units) is shorter than the straight line"),
+        "{msg}"
+    );
+    let msg = refused_in(
+        dir.path(),
+        &GOOD.replace(
+            "path_length = [9.22, 14.56]",
+            "speed_mps = [10.0, 16.0]\ntime_s = [30.0, 50.0]",
+        ),
+        &["bad.toml: limits.speed_mps (line 9, column 13): "],
+        "speed and time short",
+    );
+    assert!(msg.contains("V_max · T_max"), "{msg}");
+}
+
+/// `upload` checks the URL and the signing key before it plans: on bad input nothing is
+/// planned and nothing written.
+#[test]
+fn upload_refuses_a_bad_url_or_key_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    for (args, needle) in [
+        (&["--connect", "udp:1:2"][..], "udp:1:2"),
+        (&["--connect", "udpout:127.0.0.1:0"][..], "port 0"),
+        (
+            &[
+                "--connect",
+                "udpout:127.0.0.1:14550",
+                "--signing-key",
+                "missing.key",
+            ][..],
+            "missing.key",
+        ),
+    ] {
+        let mut all = vec!["upload", "good.toml", "--out", "out"];
+        all.extend_from_slice(args);
+        let (code, stdout, stderr) = mavplan(&all, dir.path());
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("wrote"),
+            "{args:?}: planned first: {stderr}"
+        );
+        assert!(stdout.is_empty(), "{args:?}: {stdout}");
+        assert!(!dir.path().join("out").exists(), "{args:?}: files written");
+    }
+}
+
+/// A reader that closes the pipe early (`mavplan plan … | head -3`) ends mavplan quietly with
+/// status 0, not with a panic.
+#[test]
+fn a_closed_stdout_pipe_ends_quietly_with_status_0() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    for json in [false, true] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_mavplan"));
+        cmd.args(["plan", "good.toml", "--out", "out"]);
+        if json {
+            cmd.arg("--json");
+        }
+        let mut child = cmd
+            .current_dir(dir.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Closed before mavplan has planned, so its first write meets a closed pipe.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "json {json}: {stderr}");
+        assert!(
+            stderr.lines().all(|l| l.starts_with("mavplan: warning: ")),
+            "json {json}: only the plan's warnings: {stderr}"
+        );
+        assert!(
+            dir.path().join("out/good.plan").exists(),
+            "json {json}: the files are written"
+        );
+    }
+}

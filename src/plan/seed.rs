@@ -1,4 +1,4 @@
-//! The global initial guess (DESIGN §5): shortest paths on a fine lattice with edge cost
+//! The global initial guess (docs/math.md, "How mavplan solves it"): shortest paths on a fine lattice with edge cost
 //! ∫ (f + λ) dℓ.
 //!
 //! Minimising ∫ f dℓ over paths of length V̄ is minimising ∫ (f + λ) dℓ with a multiplier λ
