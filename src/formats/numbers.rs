@@ -7,8 +7,8 @@
 ///
 /// The second path rounds twice, and a decimal lying extremely close to the midpoint between
 /// two `f32`s could land on the wrong one; for such a value the exact `f64` of `x` is written
-/// instead, which both paths read back exactly. NaN is written `nan`, the one spelling that
-/// pymavlink (`float()`), QGroundControl (Qt accepts only lower-case `nan`) and Rust all read.
+/// instead, which both paths read back exactly. NaN is written `nan`, which pymavlink
+/// (`float()`) and Rust read; what other ground stations accept is in docs/formats.md.
 /// Infinities are written `inf` (Rust's `-inf` / `inf`), which Python and Qt read too.
 pub(crate) fn f32_text(x: f32) -> String {
     if x.is_nan() {
