@@ -522,7 +522,7 @@ fn check_items(raw: &RawFile) -> Check<ItemOptions> {
     })
 }
 
-/// A whole number in `lo..=hi` (or the default), refused with `why` otherwise.
+/// A whole number that passes `ok` (or the default), refused with `ok`'s reason otherwise.
 fn count(
     key: &str,
     v: &Option<Spanned<usize>>,
@@ -535,6 +535,17 @@ fn count(
             Ok(()) => Ok(*v.get_ref()),
             Err(why) => refuse(key, v.span(), why),
         },
+    }
+}
+
+/// The check that a whole number lies in `lo..=hi`.
+fn within(lo: usize, hi: usize) -> impl Fn(usize) -> Result<(), String> {
+    move |n| {
+        if (lo..=hi).contains(&n) {
+            Ok(())
+        } else {
+            Err(format!("must be between {lo} and {hi}, not {n}"))
+        }
     }
 }
 
@@ -551,20 +562,8 @@ fn check_solver(raw: &RawFile) -> Check<SolverOptions> {
         )),
         _ => Ok(()),
     })?;
-    let steps = count("solver.steps", &s.steps, d.steps, |n| {
-        if (64..=200_000).contains(&n) {
-            Ok(())
-        } else {
-            Err(format!("must be between 64 and 200000, not {n}"))
-        }
-    })?;
-    let lattice = count("solver.lattice", &s.lattice, d.lattice, |n| {
-        if (11..=801).contains(&n) {
-            Ok(())
-        } else {
-            Err(format!("must be between 11 and 801, not {n}"))
-        }
-    })?;
+    let steps = count("solver.steps", &s.steps, d.steps, within(64, 200_000))?;
+    let lattice = count("solver.lattice", &s.lattice, d.lattice, within(11, 801))?;
     // The paper's terminal-penalty weight, checked even when the exact method ignores it.
     let k = or_default("solver.k", &s.k, DEFAULT_PENALTY_K, positive)?;
     let terminal = match s.method {
