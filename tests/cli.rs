@@ -362,3 +362,19 @@ fn a_closed_stdout_pipe_ends_quietly_with_status_0() {
         );
     }
 }
+
+/// A value refused by a check, not only by the TOML reader, is named with its line and column.
+#[test]
+fn checked_values_are_refused_with_their_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for (from, to, at) in [
+        ("a = 4.0", "a = nan", "hazard[0].a (line 12, column 5): "),
+        ("b = 1.0", "b = 0.0", "hazard[0].b (line 13, column 5): "),
+        ("sweep = 8", "sweep = 0", "solver.sweep (line 15, column 9): "),
+        ("lat = 47.397742", "lat = 97.0", "frame.origin.lat (line 3, column 18): "),
+        ("unit_m = 100.0", "unit_m = -1", "frame.unit_m (line 4, column 10): "),
+        ("goal = [3.0, 3.0]", "goal = [-3.0, -4.0]", "route.goal (line 7, column 8): "),
+    ] {
+        refused_in(dir.path(), &GOOD.replace(from, to), &["bad.toml: ", at], to);
+    }
+}
