@@ -1,9 +1,16 @@
 //! Reading `.plan` files: the inverse of the writer in [`super`], refusing what mavplan cannot
 //! carry faithfully, with the JSON path of the offending value.
+//!
+//! The document is read into typed structs, [`serde_path_to_error`] naming the place of a value
+//! that does not fit; what needs two keys at once, or a place inside `params`, is checked after.
 
+use std::marker::PhantomData;
 use std::path::Path;
 
-use serde_json::{Map, Value};
+use serde::de::{self, value::MapAccessDeserializer, IgnoredAny, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+use serde_json::Value;
+use serde_path_to_error::Segment;
 
 use super::{err, home_item, PlanError, ALT_MODE_CALC_ABOVE_TERRAIN};
 use crate::formats::{read_text, wpl::MAX_FRAME, FormatError};
@@ -28,113 +35,285 @@ pub fn read(path: &Path) -> Result<Mission, FormatError> {
 /// `params[6]`, and a non-empty geofence or rally point list (mavplan uploads only the mission,
 /// so it will not silently drop them).
 pub fn parse(text: &str) -> Result<Mission, PlanError> {
+    // Through a `Value`, so that an item's `type` is read before the rest of the item.
     let doc: Value =
         serde_json::from_str(text).map_err(|e| err("", format!("not valid JSON: {e}")))?;
-    let root = object(&doc, "")?;
-    let file_type = string(field(root, "", "fileType")?, "fileType")?;
-    if file_type != "Plan" {
-        return Err(err(
-            "fileType",
-            format!("is \"{file_type}\": expected \"Plan\" (a QGroundControl plan file)"),
-        ));
+    typed::<Object<Header>>(&doc, "")?;
+    let Object(Document {
+        mission: Object(mission),
+        geo_fence,
+        rally_points,
+    }) = typed(&doc, "")?;
+    let mut items = Vec::with_capacity(mission.items.len() + 1);
+    items.push(home_position(&mission.planned_home_position)?);
+    for (i, v) in mission.items.iter().enumerate() {
+        items.push(item(v, &format!("mission.items[{i}]"))?);
     }
-    expect_version(root, "", 1)?;
-    let mission = object(field(root, "", "mission")?, "mission")?;
-    expect_version(mission, "mission", 2)?;
-    integer(
-        field(mission, "mission", "firmwareType")?,
-        "mission.firmwareType",
-    )?;
-    let vehicle = match mission.get("vehicleType") {
-        None => Vehicle::default(),
-        Some(v) => vehicle(integer(v, "mission.vehicleType")?)?,
-    };
-    let home = home_position(field(mission, "mission", "plannedHomePosition")?)?;
-    let list = array(field(mission, "mission", "items")?, "mission.items")?;
-    let mut items = Vec::with_capacity(list.len() + 1);
-    items.push(home);
-    for (i, v) in list.iter().enumerate() {
-        items.push(simple_item(v, &format!("mission.items[{i}]"))?);
+    if let Some(Object(fence)) = geo_fence {
+        no_entries("geoFence.circles", &fence.circles)?;
+        no_entries("geoFence.polygons", &fence.polygons)?;
     }
-    check_empty(root, "geoFence", &["circles", "polygons"])?;
-    check_empty(root, "rallyPoints", &["points"])?;
-    Ok(Mission { vehicle, items })
-}
-
-fn field<'a>(obj: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'a Value, PlanError> {
-    obj.get(key).ok_or_else(|| {
-        err(
-            join(path, key),
-            "missing (required in a QGroundControl plan)",
-        )
+    if let Some(Object(rally)) = rally_points {
+        no_entries("rallyPoints.points", &rally.points)?;
+    }
+    Ok(Mission {
+        vehicle: mission.vehicle_type,
+        items,
     })
 }
 
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
+/// What says which file this is: read first, so that a file of another kind or version is
+/// refused as such rather than for what it holds.
+#[derive(Deserialize)]
+struct Header {
+    #[serde(rename = "fileType", deserialize_with = "plan_file")]
+    _file_type: (),
+    #[serde(rename = "version", deserialize_with = "version::<_, 1>")]
+    _version: (),
+    #[serde(rename = "mission")]
+    _mission: Object<MissionHeader>,
+}
+
+#[derive(Deserialize)]
+struct MissionHeader {
+    #[serde(rename = "version", deserialize_with = "version::<_, 2>")]
+    _version: (),
+}
+
+/// The document. Keys not listed (`groundStation`, the speeds, ...) rebuild nothing.
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct Document {
+    mission: Object<MissionDoc>,
+    #[serde(default, deserialize_with = "present")]
+    geo_fence: Option<Object<GeoFence>>,
+    #[serde(default, deserialize_with = "present")]
+    rally_points: Option<Object<RallyPoints>>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct MissionDoc {
+    /// Required, though any autopilot's will do: the items are MAVLink's either way.
+    #[serde(rename = "firmwareType")]
+    _firmware_type: Whole,
+    #[serde(default, deserialize_with = "vehicle")]
+    vehicle_type: Vehicle,
+    planned_home_position: Vec<Num>,
+    /// Each read by [`item`], which looks at its `type` first.
+    items: Vec<Value>,
+}
+
+/// Only counted: mavplan uploads only the mission, so these lists must be empty.
+#[derive(Deserialize)]
+struct GeoFence {
+    #[serde(default)]
+    circles: Vec<IgnoredAny>,
+    #[serde(default)]
+    polygons: Vec<IgnoredAny>,
+}
+
+#[derive(Deserialize)]
+struct RallyPoints {
+    #[serde(default)]
+    points: Vec<IgnoredAny>,
+}
+
+/// What every item has: its kind, and for a `ComplexItem` which pattern it is.
+#[derive(Deserialize)]
+struct ItemKind {
+    #[serde(rename = "type", deserialize_with = "string")]
+    kind: String,
+    #[serde(rename = "complexItemType")]
+    complex: Option<Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct SimpleItem {
+    #[serde(deserialize_with = "mav_cmd")]
+    command: u16,
+    #[serde(deserialize_with = "mav_frame")]
+    frame: u8,
+    #[serde(deserialize_with = "flag")]
+    auto_continue: bool,
+    #[serde(rename = "doJumpId", default, deserialize_with = "item_number")]
+    _do_jump_id: (),
+    params: Vec<Num>,
+    #[serde(rename = "AltitudeMode", default, deserialize_with = "present")]
+    altitude_mode: Option<Whole>,
+    /// Read (as a [`Num`]) only where it must agree with `params[6]`, as QGC itself reads it.
+    #[serde(rename = "Altitude")]
+    altitude: Option<Value>,
+}
+
+/// A `T` read from a JSON object, and only from one: serde would also build a struct from an
+/// array, taking its fields by position.
+struct Object<T>(T);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Object<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = T;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an object")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+                T::deserialize(MapAccessDeserializer::new(map))
+            }
+        }
+        d.deserialize_map(V(PhantomData)).map(Object)
     }
-}
-
-fn kind(v: &Value) -> &'static str {
-    match v {
-        Value::Null => "null",
-        Value::Bool(_) => "a boolean",
-        Value::Number(_) => "a number",
-        Value::String(_) => "a string",
-        Value::Array(_) => "an array",
-        Value::Object(_) => "an object",
-    }
-}
-
-fn object<'a>(v: &'a Value, path: &str) -> Result<&'a Map<String, Value>, PlanError> {
-    v.as_object()
-        .ok_or_else(|| err(path, format!("is {}: expected an object", kind(v))))
-}
-
-fn array<'a>(v: &'a Value, path: &str) -> Result<&'a Vec<Value>, PlanError> {
-    v.as_array()
-        .ok_or_else(|| err(path, format!("is {}: expected an array", kind(v))))
-}
-
-fn string<'a>(v: &'a Value, path: &str) -> Result<&'a str, PlanError> {
-    v.as_str()
-        .ok_or_else(|| err(path, format!("is {}: expected a string", kind(v))))
 }
 
 /// A whole number (QGC writes integers; `16.0` is accepted too).
-fn integer(v: &Value, path: &str) -> Result<i64, PlanError> {
-    if let Some(i) = v.as_i64() {
-        return Ok(i);
-    }
-    match v.as_f64() {
-        Some(f) if f.fract() == 0.0 && f.abs() < 9e15 => Ok(f as i64),
-        Some(f) => Err(err(path, format!("is {f}: expected a whole number"))),
-        None => Err(err(
-            path,
-            format!("is {}: expected a whole number", kind(v)),
-        )),
+#[derive(Clone, Copy)]
+struct Whole(i64);
+
+impl<'de> Deserialize<'de> for Whole {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let whole = |f: &f64| f.fract() == 0.0 && f.abs() < 9e15;
+        leaf(d, "a whole number", |v| {
+            v.as_i64().or(v.as_f64().filter(whole).map(|f| f as i64))
+        })
+        .map(Whole)
     }
 }
 
 /// A number, or null for NaN (QGC writes NaN as null).
-fn number_or_null(v: &Value, path: &str) -> Result<f64, PlanError> {
-    match v {
-        Value::Null => Ok(f64::NAN),
-        Value::Number(n) => Ok(n.as_f64().unwrap_or(f64::NAN)),
-        other => Err(err(
-            path,
-            format!("is {}: expected a number or null", kind(other)),
-        )),
+#[derive(Clone, Copy)]
+struct Num(f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let nan = |v: &Value| v.is_null().then_some(f64::NAN);
+        leaf(d, "a number or null", |v| v.as_f64().or(nan(v))).map(Num)
     }
 }
 
-/// A MAVLink parameter or altitude: a number within the range of an `f32`, or null for NaN.
-/// A larger number would silently become an infinity, which no .plan can carry.
-fn single(v: &Value, path: &str) -> Result<f32, PlanError> {
-    let x = number_or_null(v, path)?;
+/// A JSON value that `take` turns into a `T`, or an error saying what it is and what was
+/// `expected` instead.
+fn leaf<'de, D: Deserializer<'de>, T>(
+    d: D,
+    expected: &str,
+    take: impl FnOnce(&Value) -> Option<T>,
+) -> Result<T, D::Error> {
+    let v = Value::deserialize(d)?;
+    take(&v).ok_or_else(|| {
+        let is = match &v {
+            Value::Null => "null".to_string(),
+            Value::Bool(_) => "a boolean".to_string(),
+            Value::Number(n) => n.to_string(),
+            Value::String(_) => "a string".to_string(),
+            Value::Array(_) => "an array".to_string(),
+            Value::Object(_) => "an object".to_string(),
+        };
+        de::Error::custom(format!("is {is}: expected {expected}"))
+    })
+}
+
+fn string<'de, D: Deserializer<'de>>(d: D) -> Result<String, D::Error> {
+    leaf(d, "a string", |v| v.as_str().map(str::to_string))
+}
+
+fn flag<'de, D: Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+    leaf(d, "true or false", Value::as_bool)
+}
+
+/// An optional key that, when there, must hold a `T`: null is refused like any other wrong value
+/// (QGC writes no null there), where serde's `Option` would take it for a missing key.
+fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
+}
+
+fn plan_file<'de, D: Deserializer<'de>>(d: D) -> Result<(), D::Error> {
+    let file_type = string(d)?;
+    if file_type != "Plan" {
+        return Err(de::Error::custom(format!(
+            "is \"{file_type}\": expected \"Plan\" (a QGroundControl plan file)"
+        )));
+    }
+    Ok(())
+}
+
+fn version<'de, D: Deserializer<'de>, const WANT: i64>(d: D) -> Result<(), D::Error> {
+    let Whole(got) = Whole::deserialize(d)?;
+    if got != WANT {
+        return Err(de::Error::custom(format!(
+            "is {got}: only version {WANT} is supported (open and save the plan in a current QGroundControl)"
+        )));
+    }
+    Ok(())
+}
+
+/// `vehicleType`: MAV_TYPE to the vehicle kinds mavplan plans for.
+fn vehicle<'de, D: Deserializer<'de>>(d: D) -> Result<Vehicle, D::Error> {
+    match Whole::deserialize(d)? {
+        Whole(1) => Ok(Vehicle::Plane),
+        // Quadrotor, coaxial, helicopter, hexarotor, octorotor, tricopter, dodecarotor, decarotor.
+        Whole(2 | 3 | 4 | 13 | 14 | 15 | 29 | 35) => Ok(Vehicle::Copter),
+        Whole(other) => Err(de::Error::custom(format!(
+            "MAV_TYPE {other} is not supported: expected a fixed wing (1) or a multirotor (2, 3, 4, 13, 14, 15, 29, 35)"
+        ))),
+    }
+}
+
+fn mav_cmd<'de, D: Deserializer<'de>>(d: D) -> Result<u16, D::Error> {
+    let Whole(c) = Whole::deserialize(d)?;
+    u16::try_from(c).map_err(|_| de::Error::custom(format!("is {c}: a MAV_CMD is 0 to 65535")))
+}
+
+fn mav_frame<'de, D: Deserializer<'de>>(d: D) -> Result<u8, D::Error> {
+    match Whole::deserialize(d)? {
+        Whole(f) if (0..=i64::from(MAX_FRAME)).contains(&f) => Ok(f as u8),
+        Whole(f) => Err(de::Error::custom(format!(
+            "is {f}: a MAV_FRAME is 0 to {MAX_FRAME}"
+        ))),
+    }
+}
+
+fn item_number<'de, D: Deserializer<'de>>(d: D) -> Result<(), D::Error> {
+    match Whole::deserialize(d)? {
+        Whole(0..) => Ok(()),
+        _ => Err(de::Error::custom("expected a non-negative item number")),
+    }
+}
+
+/// Deserialize `v` as a `T`; an error names its JSON path, `prefix` being the path of `v`.
+fn typed<'a, T: Deserialize<'a>>(v: &'a Value, prefix: &str) -> Result<T, PlanError> {
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let mut path = prefix.to_string();
+        for segment in e.path().iter() {
+            if !path.is_empty() && !matches!(segment, Segment::Seq { .. }) {
+                path.push('.');
+            }
+            path.push_str(&segment.to_string());
+        }
+        err(path, e.into_inner().to_string())
+    })
+}
+
+/// A latitude or longitude (NaN: null) within ±`limit`, as degrees × 10⁷.
+fn position(deg: f64, path: String, limit: f64) -> Result<i32, PlanError> {
+    if deg.is_nan() {
+        return Err(err(
+            path,
+            "is null: positions are kept as degrees x 1e7 and need a number (0 for a command without a position)",
+        ));
+    }
+    if !deg.is_finite() || deg.abs() > limit {
+        return Err(err(
+            path,
+            format!("is {deg}: expected -{limit} to {limit} degrees"),
+        ));
+    }
+    Ok(deg_to_e7(deg))
+}
+
+/// A MAVLink parameter or altitude (NaN: null) within the range of an `f32`. A larger number
+/// would silently become an infinity, which no .plan can carry.
+fn single(x: f64, path: String) -> Result<f32, PlanError> {
     let single = x as f32;
     if single.is_infinite() {
         return Err(err(
@@ -145,177 +324,86 @@ fn single(v: &Value, path: &str) -> Result<f32, PlanError> {
     Ok(single)
 }
 
-fn expect_version(obj: &Map<String, Value>, path: &str, want: i64) -> Result<(), PlanError> {
-    let p = join(path, "version");
-    let got = integer(field(obj, path, "version")?, &p)?;
-    if got != want {
-        return Err(err(
-            p,
-            format!("is {got}: only version {want} is supported (open and save the plan in a current QGroundControl)"),
-        ));
-    }
-    Ok(())
-}
-
-/// MAV_TYPE to the vehicle kinds mavplan plans for.
-fn vehicle(mav_type: i64) -> Result<Vehicle, PlanError> {
-    match mav_type {
-        1 => Ok(Vehicle::Plane),
-        // Quadrotor, coaxial, helicopter, hexarotor, octorotor, tricopter, dodecarotor, decarotor.
-        2 | 3 | 4 | 13 | 14 | 15 | 29 | 35 => Ok(Vehicle::Copter),
-        other => Err(err(
-            "mission.vehicleType",
-            format!("MAV_TYPE {other} is not supported: expected a fixed wing (1) or a multirotor (2, 3, 4, 13, 14, 15, 29, 35)"),
-        )),
-    }
-}
-
-/// A latitude or longitude: a number within ±`limit`, as degrees × 10⁷.
-fn position(v: &Value, path: &str, limit: f64) -> Result<i32, PlanError> {
-    let deg = match v {
-        Value::Number(n) => n.as_f64().unwrap_or(f64::NAN),
-        Value::Null => {
-            return Err(err(
-                path,
-                "is null: positions are kept as degrees x 1e7 and need a number (0 for a command without a position)",
-            ))
-        }
-        other => return Err(err(path, format!("is {}: expected degrees", kind(other)))),
-    };
-    if !deg.is_finite() || deg.abs() > limit {
-        return Err(err(
-            path,
-            format!("is {deg}: expected -{limit} to {limit} degrees"),
-        ));
-    }
-    Ok(deg_to_e7(deg))
-}
-
-fn home_position(v: &Value) -> Result<MissionItem, PlanError> {
+fn home_position(home: &[Num]) -> Result<MissionItem, PlanError> {
     let path = "mission.plannedHomePosition";
-    let a = array(v, path)?;
-    if a.len() != 3 {
+    let &[Num(lat), Num(lon), Num(alt)] = home else {
         return Err(err(
             path,
             format!(
                 "has {} values: expected [latitude, longitude, AMSL altitude]",
-                a.len()
+                home.len()
             ),
         ));
-    }
-    let lat = position(&a[0], &format!("{path}[0]"), 90.0)?;
-    let lon = position(&a[1], &format!("{path}[1]"), 180.0)?;
-    let alt_path = format!("{path}[2]");
-    let alt = match &a[2] {
-        Value::Number(_) => single(&a[2], &alt_path)?,
-        other => {
-            return Err(err(
-                alt_path,
-                format!(
-                    "is {}: expected the home's AMSL altitude in metres",
-                    kind(other)
-                ),
-            ))
-        }
     };
-    Ok(home_item(lat, lon, alt))
+    let lat = position(lat, format!("{path}[0]"), 90.0)?;
+    let lon = position(lon, format!("{path}[1]"), 180.0)?;
+    if alt.is_nan() {
+        return Err(err(
+            format!("{path}[2]"),
+            "is null: expected the home's AMSL altitude in metres",
+        ));
+    }
+    Ok(home_item(lat, lon, single(alt, format!("{path}[2]"))?))
 }
 
-fn simple_item(v: &Value, path: &str) -> Result<MissionItem, PlanError> {
-    let obj = object(v, path)?;
-    let ty = string(field(obj, path, "type")?, &join(path, "type"))?;
-    match ty {
+fn item(v: &Value, path: &str) -> Result<MissionItem, PlanError> {
+    let Object(kind) = typed::<Object<ItemKind>>(v, path)?;
+    match kind.kind.as_str() {
         "SimpleItem" => {}
         "ComplexItem" => {
-            let what = obj
-                .get("complexItemType")
-                .and_then(Value::as_str)
-                .unwrap_or("complex item");
+            let what = kind.complex.as_ref().and_then(Value::as_str);
             return Err(err(
                 path,
-                format!("is a ComplexItem ({what}): mavplan cannot expand survey or landing patterns into items; upload the plan from QGroundControl, then `mavplan download` it to a .waypoints file"),
+                format!("is a ComplexItem ({}): mavplan cannot expand survey or landing patterns into items; upload the plan from QGroundControl, then `mavplan download` it to a .waypoints file", what.unwrap_or("complex item")),
             ));
         }
         other => {
             return Err(err(
-                join(path, "type"),
+                format!("{path}.type"),
                 format!("is \"{other}\": expected \"SimpleItem\""),
             ))
         }
     }
-    let cmd_path = join(path, "command");
-    let command = integer(field(obj, path, "command")?, &cmd_path)?;
-    if !(0..=i64::from(u16::MAX)).contains(&command) {
-        return Err(err(
-            cmd_path,
-            format!("is {command}: a MAV_CMD is 0 to 65535"),
-        ));
-    }
-    let frame_path = join(path, "frame");
-    let frame = integer(field(obj, path, "frame")?, &frame_path)?;
-    if !(0..=i64::from(MAX_FRAME)).contains(&frame) {
-        return Err(err(
-            frame_path,
-            format!("is {frame}: a MAV_FRAME is 0 to {}", MAX_FRAME),
-        ));
-    }
-    let frame = frame as u8;
-    let ac_path = join(path, "autoContinue");
-    let autocontinue = field(obj, path, "autoContinue")?
-        .as_bool()
-        .ok_or_else(|| err(&ac_path, "expected true or false"))?;
-    if let Some(id) = obj.get("doJumpId") {
-        let id_path = join(path, "doJumpId");
-        if integer(id, &id_path)? < 0 {
-            return Err(err(id_path, "expected a non-negative item number"));
-        }
-    }
-
-    let params_path = join(path, "params");
-    let params = array(field(obj, path, "params")?, &params_path)?;
-    if params.len() != 7 {
+    let Object(it) = typed::<Object<SimpleItem>>(v, path)?;
+    let params_path = format!("{path}.params");
+    let &[p1, p2, p3, p4, Num(lat), Num(lon), Num(alt)] = it.params.as_slice() else {
         return Err(err(
             params_path,
             format!(
                 "has {} values: expected 7 (p1, p2, p3, p4, latitude, longitude, altitude)",
-                params.len()
+                it.params.len()
             ),
         ));
+    };
+    let mut params = [0f32; 4];
+    for (k, (slot, Num(p))) in params.iter_mut().zip([p1, p2, p3, p4]).enumerate() {
+        *slot = single(p, format!("{params_path}[{k}]"))?;
     }
-    let mut p = [0f32; 4];
-    for (k, slot) in p.iter_mut().enumerate() {
-        *slot = single(&params[k], &format!("{params_path}[{k}]"))?;
-    }
-    let lat_e7 = position(&params[4], &format!("{params_path}[4]"), 90.0)?;
-    let lon_e7 = position(&params[5], &format!("{params_path}[5]"), 180.0)?;
-    let alt_m = single(&params[6], &format!("{params_path}[6]"))?;
-
-    check_altitude_keys(obj, path, frame, alt_m)?;
-
-    Ok(MissionItem {
-        command: command as u16,
-        frame,
+    let item = MissionItem {
+        command: it.command,
+        frame: it.frame,
         current: false,
-        autocontinue,
-        params: p,
-        lat_e7,
-        lon_e7,
-        alt_m,
-    })
+        autocontinue: it.auto_continue,
+        params,
+        lat_e7: position(lat, format!("{params_path}[4]"), 90.0)?,
+        lon_e7: position(lon, format!("{params_path}[5]"), 180.0)?,
+        alt_m: single(alt, format!("{params_path}[6]"))?,
+    };
+    if let Some(Whole(mode)) = it.altitude_mode {
+        check_altitude_keys(path, mode, it.altitude.as_ref(), &item)?;
+    }
+    Ok(item)
 }
 
-/// QGC's `AltitudeMode` and `Altitude`, when present, must agree with the frame and params[6].
+/// QGC's `AltitudeMode` and, if there, `Altitude` must agree with the frame and params[6].
 fn check_altitude_keys(
-    obj: &Map<String, Value>,
     path: &str,
-    frame: u8,
-    alt_m: f32,
+    mode: i64,
+    altitude: Option<&Value>,
+    item: &MissionItem,
 ) -> Result<(), PlanError> {
-    let Some(mode_value) = obj.get("AltitudeMode") else {
-        return Ok(());
-    };
-    let mode_path = join(path, "AltitudeMode");
-    let mode = integer(mode_value, &mode_path)?;
+    let (frame, alt_m) = (item.frame, item.alt_m);
+    let mode_path = format!("{path}.AltitudeMode");
     let canonical = frame::canonical(frame);
     let fits = match mode {
         1 => canonical == frame::GLOBAL_RELATIVE_ALT,
@@ -338,15 +426,14 @@ fn check_altitude_keys(
         // params[6] is the AMSL altitude QGC computed; `Altitude` is the height above terrain.
         if alt_m.is_nan() {
             return Err(err(
-                join(path, "params[6]"),
+                format!("{path}.params[6]"),
                 "is null: QGroundControl has not calculated this item's AMSL altitude from terrain yet (AltitudeMode 3); open the plan in QGC with terrain data and save it again",
             ));
         }
         return Ok(());
     }
-    if let Some(a) = obj.get("Altitude") {
-        let alt_path = join(path, "Altitude");
-        let stated = number_or_null(a, &alt_path)?;
+    let alt_path = format!("{path}.Altitude");
+    if let Some(Num(stated)) = altitude.map(|a| typed(a, &alt_path)).transpose()? {
         if !stated.is_nan() && !alt_m.is_nan() && stated as f32 != alt_m {
             return Err(err(
                 alt_path,
@@ -357,23 +444,10 @@ fn check_altitude_keys(
     Ok(())
 }
 
-/// `geoFence` / `rallyPoints`, when present, must be empty: mavplan uploads only the mission.
-fn check_empty(root: &Map<String, Value>, key: &str, lists: &[&str]) -> Result<(), PlanError> {
-    let Some(v) = root.get(key) else {
-        return Ok(());
-    };
-    let obj = object(v, key)?;
-    for list in lists {
-        if let Some(l) = obj.get(*list) {
-            let p = join(key, list);
-            let n = array(l, &p)?.len();
-            if n > 0 {
-                return Err(err(
-                    p,
-                    format!("has {n} entries: mavplan uploads only the mission and would drop them; remove them, or upload this plan from QGroundControl"),
-                ));
-            }
-        }
+/// A geofence or rally point list must be empty: mavplan uploads only the mission.
+fn no_entries(path: &str, list: &[IgnoredAny]) -> Result<(), PlanError> {
+    match list.len() {
+        0 => Ok(()),
+        n => Err(err(path, format!("has {n} entries: mavplan uploads only the mission and would drop them; remove them, or upload this plan from QGroundControl"))),
     }
-    Ok(())
 }
