@@ -37,7 +37,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
-use mavplan::formats::{plan as plan_format, wpl};
+use mavplan::formats::{qgc, wpl};
 use mavplan::spec::MissionSpec;
 use mavplan::terrain::{self, Terrain, TerrainSpec};
 use mock::{Mock, Transport};
@@ -432,9 +432,9 @@ fn mission_round_trip() -> (
 ) {
     let m = fixtures::long_mission(MISSION_ITEMS);
     let wp = wpl::to_string(&m.items);
-    let plan = plan_format::to_string(&m).expect("the mission writes as .plan");
+    let plan = qgc::to_string(&m).expect("the mission writes as .plan");
     let a = wpl::parse(&wp).expect("reads back");
-    let b = plan_format::parse(&plan).expect("reads back");
+    let b = qgc::parse(&plan).expect("reads back");
     assert_eq!((a.len(), b.items.len()), (MISSION_ITEMS, MISSION_ITEMS));
     (m, wp, plan, a, b)
 }
@@ -447,13 +447,9 @@ fn bench_mission_files(c: &mut Criterion) {
         b.iter(|| fixtures::long_mission(MISSION_ITEMS))
     });
     g.bench_function("write .waypoints", |b| b.iter(|| wpl::to_string(&m.items)));
-    g.bench_function("write .plan", |b| {
-        b.iter(|| plan_format::to_string(&m).unwrap())
-    });
+    g.bench_function("write .plan", |b| b.iter(|| qgc::to_string(&m).unwrap()));
     g.bench_function("read .waypoints", |b| b.iter(|| wpl::parse(&wp).unwrap()));
-    g.bench_function("read .plan", |b| {
-        b.iter(|| plan_format::parse(&plan).unwrap())
-    });
+    g.bench_function("read .plan", |b| b.iter(|| qgc::parse(&plan).unwrap()));
     g.finish();
     println!(
         "\n5000-item mission: .waypoints {:.2} MB, .plan {:.2} MB; build + write both + read \

@@ -240,7 +240,7 @@ fn download(link: &LinkArgs, output: &std::path::Path) -> Result<(), Failure> {
     }
     let mission = mavplan::link::blocking::download(&link.connect, &opts).map_err(link_failure)?;
     if ext.as_deref() == Some("plan") {
-        mavplan::formats::plan::write(output, &mission)
+        mavplan::formats::qgc::write(output, &mission)
     } else {
         mavplan::formats::wpl::write(output, &mission.items)
     }

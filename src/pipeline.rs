@@ -307,7 +307,7 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
         (
             ".plan",
             Box::new(|path| {
-                formats::plan::to_string(&planned.mission)
+                formats::qgc::to_string(&planned.mission)
                     .map(String::into_bytes)
                     .map_err(|source| FormatError::Plan { path, source })
             }),

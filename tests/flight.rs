@@ -72,7 +72,7 @@ fn check_flight(mission: &str) {
     assert_eq!(ours.len(), items.len());
     // The .plan of the same plan carries the same items.
     let plan =
-        mavplan::formats::plan::read(&dir.path().join(format!("{}.plan", spec.name))).unwrap();
+        mavplan::formats::qgc::read(&dir.path().join(format!("{}.plan", spec.name))).unwrap();
     support::assert_same_items(&plan.items, &ours, ".plan vs .waypoints");
     let geojson =
         std::fs::read_to_string(dir.path().join(format!("{}.geojson", spec.name))).unwrap();

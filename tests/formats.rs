@@ -16,7 +16,7 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
-use mavplan::formats::plan as plan_format;
+use mavplan::formats::qgc;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 use serde_json::Value;
 use support::assert_same_items;
@@ -49,7 +49,7 @@ pub(crate) fn sample_mission(vehicle: Vehicle) -> Mission {
     Mission {
         vehicle,
         items: vec![
-            plan_format::home_item(473_977_420, 85_455_940, 488.0),
+            qgc::home_item(473_977_420, 85_455_940, 488.0),
             item(22, 3, [0.0, 0.0, 0.0, NAN], 0, 0, 30.0),
             item(178, 2, [1.0, 13.7, -1.0, 0.0], 0, 0, 0.0),
             item(16, 3, [0.0, 0.0, 0.0, NAN], 473_981_234, 85_462_347, 61.37),

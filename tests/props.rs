@@ -11,7 +11,7 @@ mod checks;
 
 use std::path::Path;
 
-use mavplan::formats::plan::home_item;
+use mavplan::formats::qgc::home_item;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 use mavplan::spec::{self, Method, MissionSpec};
 use proptest::prelude::*;

@@ -337,7 +337,7 @@ fn planner_never_returns_a_plan_that_misses_or_overflows() {
 /// Found by the plan check (what reads can be written): a finite JSON number beyond the range
 /// of an `f32` (a parameter or altitude of 1e39, a home at -1e300 m) was read as an infinity,
 /// which mavplan would upload and which no .plan can hold. Fixed in
-/// `src/formats/plan/read.rs`: such a number is refused with its JSON path. The inputs are
+/// `src/formats/qgc/read.rs`: such a number is refused with its JSON path. The inputs are
 /// also under `tests/data/fuzz/plan/`.
 #[test]
 fn plan_numbers_beyond_f32_are_refused() {
@@ -347,7 +347,7 @@ fn plan_numbers_beyond_f32_are_refused() {
     ] {
         let text = std::fs::read_to_string(repo().join("tests/data/fuzz/plan").join(name)).unwrap();
         checks::plan::check(text.as_bytes());
-        let e = mavplan::formats::plan::parse(&text).unwrap_err();
+        let e = mavplan::formats::qgc::parse(&text).unwrap_err();
         assert_eq!(e.json_path, path, "{e}");
         assert!(e.message.contains("32-bit float"), "{e}");
     }
@@ -355,7 +355,7 @@ fn plan_numbers_beyond_f32_are_refused() {
     let text = std::fs::read_to_string(repo().join("tests/data/fuzz/plan/param-beyond-f32.plan"))
         .unwrap()
         .replace("1e39", "3.4028235e38");
-    let m = mavplan::formats::plan::parse(&text).unwrap();
+    let m = mavplan::formats::qgc::parse(&text).unwrap();
     assert_eq!(m.items[1].alt_m, f32::MAX);
 }
 

@@ -12,7 +12,7 @@ mod fixtures;
 use std::process::Command;
 use std::time::Duration;
 
-use mavplan::formats::{plan as plan_format, wpl};
+use mavplan::formats::{qgc, wpl};
 use mavplan::link::{self, LinkOptions};
 use mavplan::mission::{cmd, frame};
 use mavplan::plan::MAX_MISS;
@@ -53,15 +53,15 @@ fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
         "write → read → write is identical"
     );
 
-    let plan = plan_format::to_string(&m).unwrap();
+    let plan = qgc::to_string(&m).unwrap();
     let doc: serde_json::Value = serde_json::from_str(&plan).unwrap();
     let items = doc["mission"]["items"].as_array().unwrap();
     assert_eq!(items.len(), ITEMS - 1, "home is not an item of a .plan");
     assert_eq!(items[ITEMS - 2]["doJumpId"], ITEMS - 1);
-    let back = plan_format::parse(&plan).unwrap();
+    let back = qgc::parse(&plan).unwrap();
     assert_eq!(back.vehicle, m.vehicle);
     assert_same_items(&back.items, &m.items, ".plan");
-    assert_eq!(plan_format::to_string(&back).unwrap(), plan);
+    assert_eq!(qgc::to_string(&back).unwrap(), plan);
 
     // pymavlink's own reader takes the whole file, item for item.
     let dir = tempfile::tempdir().unwrap();

@@ -1,8 +1,8 @@
-//! The QGroundControl `.plan` reader, `mavplan::formats::plan::parse`: any text gives `Ok` or
+//! The QGroundControl `.plan` reader, `mavplan::formats::qgc::parse`: any text gives `Ok` or
 //! `Err`, never a panic; a mission that reads can be written, reads back as the same mission,
 //! and writing is then a fixed point.
 
-use mavplan::formats::plan;
+use mavplan::formats::qgc;
 use mavplan::mission::Mission;
 
 use super::{assert_same_items, Zero};
@@ -10,10 +10,10 @@ use super::{assert_same_items, Zero};
 /// Parse `data` (as UTF-8, invalid bytes replaced) as a `.plan` file and check the outcome.
 pub fn check(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
-    match plan::parse(&text) {
+    match qgc::parse(&text) {
         Ok(mission) => {
             // JSON has no infinity, so what was read can always be written.
-            if let Err(e) = plan::to_string(&mission) {
+            if let Err(e) = qgc::to_string(&mission) {
                 panic!("a read plan cannot be written: {e}");
             }
             check_round_trip(&mission)
@@ -29,7 +29,7 @@ pub fn check_round_trip(mission: &Mission) {
         !mission.items.is_empty(),
         "a read plan always has its home item"
     );
-    let text = match plan::to_string(mission) {
+    let text = match qgc::to_string(mission) {
         Ok(text) => text,
         // Only an infinite value cannot be written (JSON has no infinity).
         Err(e) => {
@@ -41,7 +41,7 @@ pub fn check_round_trip(mission: &Mission) {
             return;
         }
     };
-    let again = match plan::parse(&text) {
+    let again = match qgc::parse(&text) {
         Ok(again) => again,
         Err(e) => panic!("the written plan does not read back: {e}\n{text}"),
     };
@@ -53,7 +53,7 @@ pub fn check_round_trip(mission: &Mission) {
         "plan round trip",
     );
     assert_eq!(
-        plan::to_string(&again).ok().as_deref(),
+        qgc::to_string(&again).ok().as_deref(),
         Some(text.as_str()),
         "writing is not a fixed point"
     );

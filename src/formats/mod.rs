@@ -1,4 +1,4 @@
-//! Mission files: `.waypoints` ([`wpl`]), QGroundControl `.plan` ([`plan`]) and GeoJSON
+//! Mission files: `.waypoints` ([`wpl`]), QGroundControl `.plan` ([`qgc`]) and GeoJSON
 //! ([`geojson`]), and the atomic writes that put them on disk.
 //!
 //! Every format is a pair of plain functions between text and data (`to_string` / `parse`), plus
@@ -8,7 +8,7 @@
 
 pub mod control;
 pub mod geojson;
-pub mod plan;
+pub mod qgc;
 pub mod svg;
 pub mod wpl;
 
@@ -46,7 +46,7 @@ pub enum FormatError {
         /// The file.
         path: PathBuf,
         /// The JSON path and what is wrong there.
-        source: plan::PlanError,
+        source: qgc::QgcError,
     },
     /// The GeoJSON input cannot be written (a non-finite or out-of-range coordinate).
     #[error("{}: {source}", path.display())]
@@ -99,7 +99,7 @@ pub fn read_mission(path: &Path) -> Result<Mission, FormatError> {
                 items: wpl::read(path)?,
             })
         }
-        Some(e) if e.eq_ignore_ascii_case("plan") => plan::read(path),
+        Some(e) if e.eq_ignore_ascii_case("plan") => qgc::read(path),
         _ => Err(FormatError::UnknownExtension {
             path: path.to_path_buf(),
         }),

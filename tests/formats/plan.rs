@@ -3,7 +3,7 @@
 
 use std::fs;
 
-use mavplan::formats::{self, plan, wpl, FormatError};
+use mavplan::formats::{self, qgc, wpl, FormatError};
 use mavplan::mission::{Mission, Vehicle};
 use serde_json::Value;
 
@@ -13,12 +13,12 @@ use super::*;
 fn plan_round_trips_through_items() {
     for vehicle in [Vehicle::Copter, Vehicle::Plane] {
         let m = sample_mission(vehicle);
-        let text = plan::to_string(&m).unwrap();
-        let back = plan::parse(&text).unwrap();
+        let text = qgc::to_string(&m).unwrap();
+        let back = qgc::parse(&text).unwrap();
         assert_eq!(back.vehicle, vehicle);
         assert_same_items(&back.items, &m.items, ".plan round trip");
         assert_eq!(
-            plan::to_string(&back).unwrap(),
+            qgc::to_string(&back).unwrap(),
             text,
             "plan -> items -> plan is identical"
         );
@@ -28,7 +28,7 @@ fn plan_round_trips_through_items() {
 #[test]
 fn plan_has_qgroundcontrols_structure() {
     let m = sample_mission(Vehicle::Copter);
-    let doc: Value = serde_json::from_str(&plan::to_string(&m).unwrap()).unwrap();
+    let doc: Value = serde_json::from_str(&qgc::to_string(&m).unwrap()).unwrap();
     assert_eq!(doc["fileType"], "Plan");
     assert_eq!(doc["version"], 1);
     assert_eq!(doc["groundStation"], "mavplan");
@@ -91,7 +91,7 @@ fn plan_has_qgroundcontrols_structure() {
     assert_eq!(items[5]["AltitudeMode"], 4, "frame 10: terrain frame");
 
     let plane: Value =
-        serde_json::from_str(&plan::to_string(&sample_mission(Vehicle::Plane)).unwrap()).unwrap();
+        serde_json::from_str(&qgc::to_string(&sample_mission(Vehicle::Plane)).unwrap()).unwrap();
     assert_eq!(plane["mission"]["vehicleType"], 1);
     assert_eq!(
         plane["mission"]["cruiseSpeed"].as_f64().unwrap() as f32,
@@ -103,7 +103,7 @@ fn plan_has_qgroundcontrols_structure() {
     // Python's json module (strict: no NaN tokens) agrees.
     let dir = tmp();
     let file = dir.path().join("m.plan");
-    plan::write(&file, &m).unwrap();
+    qgc::write(&file, &m).unwrap();
     let py = python("json_check.py", &["plan", file.to_str().unwrap()]);
     assert_eq!(py["items"], m.items.len() - 1);
     assert_eq!(
@@ -119,7 +119,7 @@ fn plan_and_waypoints_of_one_mission_carry_the_same_items() {
     let m = sample_mission(Vehicle::Plane);
     let (w, p) = (dir.path().join("m.waypoints"), dir.path().join("m.plan"));
     wpl::write(&w, &m.items).unwrap();
-    plan::write(&p, &m).unwrap();
+    qgc::write(&p, &m).unwrap();
     let from_wpl = formats::read_mission(&w).unwrap();
     let from_plan = formats::read_mission(&p).unwrap();
     assert_same_items(&from_wpl.items, &from_plan.items, ".waypoints vs .plan");
@@ -163,12 +163,12 @@ const QGC_PLAN: &str = r#"{
 
 #[test]
 fn a_plan_written_by_qgroundcontrol_reads() {
-    let m = plan::parse(QGC_PLAN).unwrap();
+    let m = qgc::parse(QGC_PLAN).unwrap();
     assert_eq!(m.vehicle, Vehicle::Copter);
     assert_eq!(m.items.len(), 5);
     assert_same_items(
         &m.items[..1],
-        &[plan::home_item(473_977_419, 85_455_938, 488.1)],
+        &[qgc::home_item(473_977_419, 85_455_938, 488.1)],
         "home",
     );
     assert_eq!(
@@ -315,7 +315,7 @@ fn bad_plans_are_refused_naming_the_json_path() {
         ),
     ];
     for (text, path, needle) in &cases {
-        let e = plan::parse(text).expect_err(needle);
+        let e = qgc::parse(text).expect_err(needle);
         assert_eq!(e.json_path, *path, "{e}");
         let msg = e.to_string();
         assert!(msg.contains(needle), "{msg}");
@@ -327,7 +327,7 @@ fn bad_plans_are_refused_naming_the_json_path() {
     let dir = tmp();
     let file = dir.path().join("bad.plan");
     fs::write(&file, &cases[6].0).unwrap();
-    let msg = plan::read(&file).unwrap_err().to_string();
+    let msg = qgc::read(&file).unwrap_err().to_string();
     assert!(
         msg.contains("bad.plan: mission.items[0]: is a ComplexItem"),
         "{msg}"
@@ -341,11 +341,11 @@ fn a_plan_needs_a_home_and_finite_numbers() {
         items: vec![],
     };
     assert_eq!(
-        plan::to_string(&empty).unwrap_err().json_path,
+        qgc::to_string(&empty).unwrap_err().json_path,
         "mission.plannedHomePosition"
     );
     let mut m = sample_mission(Vehicle::Copter);
     m.items[3].params[1] = f32::INFINITY;
-    let e = plan::to_string(&m).unwrap_err();
+    let e = qgc::to_string(&m).unwrap_err();
     assert_eq!(e.json_path, "mission.items[2].params[1]");
 }

@@ -3,7 +3,7 @@
 
 use std::fs;
 
-use mavplan::formats::{plan, wpl};
+use mavplan::formats::{qgc, wpl};
 use mavplan::mission::Vehicle;
 
 use super::*;
@@ -98,7 +98,7 @@ fn pymavlink_gets_every_float32_bit_exact() {
             return x;
         }
     };
-    let mut items = vec![plan::home_item(0, 0, 0.0)];
+    let mut items = vec![qgc::home_item(0, 0, 0.0)];
     for _ in 0..400 {
         items.push(item(
             16,

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use mavplan::formats::plan;
+use mavplan::formats::qgc;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 use tiff::encoder::colortype;
 
@@ -144,7 +144,7 @@ fn plans(dir: &Path) {
     put(
         dir,
         "copter.plan",
-        plan::to_string(&mission).unwrap().as_bytes(),
+        qgc::to_string(&mission).unwrap().as_bytes(),
     );
     let plane = Mission {
         vehicle: Vehicle::Plane,
@@ -153,7 +153,7 @@ fn plans(dir: &Path) {
     put(
         dir,
         "plane.plan",
-        plan::to_string(&plane).unwrap().as_bytes(),
+        qgc::to_string(&plane).unwrap().as_bytes(),
     );
 }
 

@@ -12,7 +12,7 @@ use serde::{Deserialize, Deserializer};
 use serde_json::Value;
 use serde_path_to_error::Segment;
 
-use super::{err, home_item, PlanError, ALT_MODE_CALC_ABOVE_TERRAIN};
+use super::{err, home_item, QgcError, ALT_MODE_CALC_ABOVE_TERRAIN};
 use crate::formats::{read_text, wpl::MAX_FRAME, FormatError};
 use crate::mission::{deg_to_e7, frame, Mission, MissionItem, Vehicle};
 
@@ -34,7 +34,7 @@ pub fn read(path: &Path) -> Result<Mission, FormatError> {
 /// latitude or longitude, an `AltitudeMode` or `Altitude` that contradicts the frame or
 /// `params[6]`, and a non-empty geofence or rally point list (mavplan uploads only the mission,
 /// so it will not silently drop them).
-pub fn parse(text: &str) -> Result<Mission, PlanError> {
+pub fn parse(text: &str) -> Result<Mission, QgcError> {
     // Through a `Value`, so that an item's `type` is read before the rest of the item.
     let doc: Value =
         serde_json::from_str(text).map_err(|e| err("", format!("not valid JSON: {e}")))?;
@@ -281,7 +281,7 @@ fn item_number<'de, D: Deserializer<'de>>(d: D) -> Result<(), D::Error> {
 }
 
 /// Deserialize `v` as a `T`; an error names its JSON path, `prefix` being the path of `v`.
-fn typed<'a, T: Deserialize<'a>>(v: &'a Value, prefix: &str) -> Result<T, PlanError> {
+fn typed<'a, T: Deserialize<'a>>(v: &'a Value, prefix: &str) -> Result<T, QgcError> {
     serde_path_to_error::deserialize(v).map_err(|e| {
         let mut path = prefix.to_string();
         for segment in e.path().iter() {
@@ -295,7 +295,7 @@ fn typed<'a, T: Deserialize<'a>>(v: &'a Value, prefix: &str) -> Result<T, PlanEr
 }
 
 /// A latitude or longitude (NaN: null) within ±`limit`, as degrees × 10⁷.
-fn position(deg: f64, path: String, limit: f64) -> Result<i32, PlanError> {
+fn position(deg: f64, path: String, limit: f64) -> Result<i32, QgcError> {
     if deg.is_nan() {
         return Err(err(
             path,
@@ -313,7 +313,7 @@ fn position(deg: f64, path: String, limit: f64) -> Result<i32, PlanError> {
 
 /// A MAVLink parameter or altitude (NaN: null) within the range of an `f32`. A larger number
 /// would silently become an infinity, which no .plan can carry.
-fn single(x: f64, path: String) -> Result<f32, PlanError> {
+fn single(x: f64, path: String) -> Result<f32, QgcError> {
     let single = x as f32;
     if single.is_infinite() {
         return Err(err(
@@ -324,7 +324,7 @@ fn single(x: f64, path: String) -> Result<f32, PlanError> {
     Ok(single)
 }
 
-fn home_position(home: &[Num]) -> Result<MissionItem, PlanError> {
+fn home_position(home: &[Num]) -> Result<MissionItem, QgcError> {
     let path = "mission.plannedHomePosition";
     let &[Num(lat), Num(lon), Num(alt)] = home else {
         return Err(err(
@@ -346,7 +346,7 @@ fn home_position(home: &[Num]) -> Result<MissionItem, PlanError> {
     Ok(home_item(lat, lon, single(alt, format!("{path}[2]"))?))
 }
 
-fn item(v: &Value, path: &str) -> Result<MissionItem, PlanError> {
+fn item(v: &Value, path: &str) -> Result<MissionItem, QgcError> {
     let Object(kind) = typed::<Object<ItemKind>>(v, path)?;
     match kind.kind.as_str() {
         "SimpleItem" => {}
@@ -401,7 +401,7 @@ fn check_altitude_keys(
     mode: i64,
     altitude: Option<&Value>,
     item: &MissionItem,
-) -> Result<(), PlanError> {
+) -> Result<(), QgcError> {
     let (frame, alt_m) = (item.frame, item.alt_m);
     let mode_path = format!("{path}.AltitudeMode");
     let canonical = frame::canonical(frame);
@@ -445,7 +445,7 @@ fn check_altitude_keys(
 }
 
 /// A geofence or rally point list must be empty: mavplan uploads only the mission.
-fn no_entries(path: &str, list: &[IgnoredAny]) -> Result<(), PlanError> {
+fn no_entries(path: &str, list: &[IgnoredAny]) -> Result<(), QgcError> {
     match list.len() {
         0 => Ok(()),
         n => Err(err(path, format!("has {n} entries: mavplan uploads only the mission and would drop them; remove them, or upload this plan from QGroundControl"))),

@@ -1,6 +1,8 @@
 //! QGroundControl `.plan` files (JSON): the mission as QGC's Plan view opens and saves it.
+//! (Named after QGC rather than the file's extension, which would clash with the planner,
+//! [`crate::plan`].)
 //!
-//! Layout (DESIGN §7): `{"fileType": "Plan", "version": 1, "groundStation": "mavplan",
+//! Layout: `{"fileType": "Plan", "version": 1, "groundStation": "mavplan",
 //! "mission": {...}, "geoFence": {"version": 2, "circles": [], "polygons": []},
 //! "rallyPoints": {"version": 2, "points": []}}`, the mission being
 //! `{"version": 2, "firmwareType": 3, "vehicleType", "cruiseSpeed", "hoverSpeed",
@@ -67,15 +69,15 @@ pub const ALT_MODE_TERRAIN_FRAME: u64 = 4;
 /// JSON (`mission.items[3].params`; empty for the document as a whole) and what is wrong.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{}{message}", if json_path.is_empty() { String::new() } else { format!("{json_path}: ") })]
-pub struct PlanError {
+pub struct QgcError {
     /// The JSON path of the offending value, e.g. `mission.items[3].params[2]`.
     pub json_path: String,
     /// What is wrong, and what was expected.
     pub message: String,
 }
 
-fn err(json_path: impl Into<String>, message: impl Into<String>) -> PlanError {
-    PlanError {
+fn err(json_path: impl Into<String>, message: impl Into<String>) -> QgcError {
+    QgcError {
         json_path: json_path.into(),
         message: message.into(),
     }
@@ -146,7 +148,7 @@ fn degrees(e7: i32) -> Value {
 }
 
 /// An `f32` as JSON, `null` for NaN; an infinity is refused (JSON cannot carry it).
-fn f32_value(x: f32, path: &str) -> Result<Value, PlanError> {
+fn f32_value(x: f32, path: &str) -> Result<Value, QgcError> {
     if x.is_nan() {
         return Ok(Value::Null);
     }
@@ -159,7 +161,7 @@ fn f32_value(x: f32, path: &str) -> Result<Value, PlanError> {
 ///
 /// Fails for a mission without items (a `.plan` needs a home position), a NaN home altitude,
 /// and an infinite parameter or altitude (JSON has no infinity).
-pub fn to_string(mission: &Mission) -> Result<String, PlanError> {
+pub fn to_string(mission: &Mission) -> Result<String, QgcError> {
     let value = to_json(mission)?;
     let mut out = Vec::new();
     let formatter = serde_json::ser::PrettyFormatter::with_indent(b"    ");
@@ -171,7 +173,7 @@ pub fn to_string(mission: &Mission) -> Result<String, PlanError> {
 }
 
 /// The `.plan` document of `mission` as a JSON value (see [`to_string`]).
-pub fn to_json(mission: &Mission) -> Result<Value, PlanError> {
+pub fn to_json(mission: &Mission) -> Result<Value, QgcError> {
     let home = mission.items.first().ok_or_else(|| {
         err(
             "mission.plannedHomePosition",
