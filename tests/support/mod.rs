@@ -39,8 +39,24 @@ pub fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
 
 /// A GeoTIFF of `w`×`h` samples (`data`, row by row), tied at pixel (0, 0) to (lon0, lat0) with
 /// pixels `scale` degrees square, with the GeoKeyDirectory `keys` (none when empty) and an
-/// optional GDAL_NODATA text.
+/// optional GDAL_NODATA text; uncompressed.
 pub fn geotiff<C: tiff::encoder::colortype::ColorType>(
+    size: (u32, u32),
+    data: &[C::Inner],
+    tie: (f64, f64, f64),
+    keys: &[u16],
+    nodata: Option<&str>,
+) -> Vec<u8>
+where
+    [C::Inner]: tiff::encoder::TiffValue,
+{
+    let none = tiff::encoder::Compression::Uncompressed;
+    geotiff_compressed::<C>(none, size, data, tie, keys, nodata)
+}
+
+/// [`geotiff`] with its strips compressed by `compression`.
+pub fn geotiff_compressed<C: tiff::encoder::colortype::ColorType>(
+    compression: tiff::encoder::Compression,
     (w, h): (u32, u32),
     data: &[C::Inner],
     (lon0, lat0, scale): (f64, f64, f64),
@@ -52,7 +68,9 @@ where
 {
     use tiff::tags::Tag;
     let mut out = std::io::Cursor::new(Vec::new());
-    let mut enc = tiff::encoder::TiffEncoder::new(&mut out).unwrap();
+    let mut enc = tiff::encoder::TiffEncoder::new(&mut out)
+        .unwrap()
+        .with_compression(compression);
     let mut img = enc.new_image::<C>(w, h).unwrap();
     img.encoder()
         .write_tag(Tag::ModelPixelScaleTag, &[scale, scale, 0.0][..])

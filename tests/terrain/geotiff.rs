@@ -99,6 +99,34 @@ fn geotiff_of_every_sample_type_is_bilinear_exact() {
     }
 }
 
+/// The lossless compressions elevation GeoTIFFs come with (GDAL's COMPRESS=DEFLATE, LZW,
+/// PACKBITS) read as the uncompressed raster does: the `tiff` features mavplan enables.
+#[test]
+fn geotiff_compressed_losslessly_reads() {
+    use tiff::encoder::{Compression, DeflateLevel};
+    let dir = tempfile::tempdir().unwrap();
+    let f = zurich();
+    let pts: Vec<(f64, f64)> = (0..30)
+        .map(|i| at(&f, 47.352 + 0.003 * i as f64, 8.492 + 0.0037 * i as f64))
+        .collect();
+    for (name, compression) in [
+        ("deflate.tif", Compression::Deflate(DeflateLevel::Balanced)),
+        ("lzw.tif", Compression::Lzw),
+        ("packbits.tif", Compression::Packbits),
+    ] {
+        let tif = crate::support::geotiff_compressed::<colortype::GrayI16>(
+            compression,
+            (60, 50),
+            &tif_values(|v| v as i16),
+            (8.49, 47.45, 0.002),
+            &GEOGRAPHIC_KEYS,
+            None,
+        );
+        std::fs::write(dir.path().join(name), tif).unwrap();
+        assert_plane(&*open(dir.path(), name, &f), &f, &pts, tif_plane);
+    }
+}
+
 #[test]
 fn geotiff_pixel_is_point_and_nodata() {
     let dir = tempfile::tempdir().unwrap();
