@@ -5,14 +5,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use mavplan::plan::pmp::{Problem, Terminal};
 use mavplan::plan::seed::{guess_from_path, Lattice};
 use mavplan::plan::shooting;
-
-fn paper() -> mavplan::spec::MissionSpec {
-    mavplan::spec::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/missions/paper-fig2.toml"
-    )))
-    .unwrap()
-}
+use mavplan_testkit::paper::spec as paper;
 
 fn bench(c: &mut Criterion) {
     let spec = paper();

@@ -1,4 +1,4 @@
-//! Scale (issue 6): how time and memory grow with the number of hazards, of mission items and of
+//! Scale (docs/benchmarks.md): how time and memory grow with the number of hazards, of mission items and of
 //! SRTM tiles along a route.
 //!
 //! - **Planner vs hazards**: `plan()` between the paper's A and B over seeded random sets of 10,
@@ -24,15 +24,6 @@
 //!
 //! `MAVPLAN_PYTHON=/path/to/venv/bin/python cargo bench --bench scale`
 
-#[path = "../tests/scale/fixtures.rs"]
-mod fixtures;
-#[path = "../tests/support/mock.rs"]
-mod mock;
-#[path = "common/samples.rs"]
-mod samples;
-#[path = "../tests/support/mod.rs"]
-mod support;
-
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -40,8 +31,10 @@ use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use mavplan::formats::{plan as plan_format, wpl};
 use mavplan::spec::MissionSpec;
 use mavplan::terrain::{self, Terrain, TerrainSpec};
-use mock::{Mock, Transport};
-use samples::Samples;
+use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::paper::PATH_LENGTH;
+use mavplan_testkit::samples::{self, Samples};
+use mavplan_testkit::scale;
 
 /// The seed of the random hazard sets (the one `tests/scale.rs` also plans).
 const SEED: u64 = 6;
@@ -144,8 +137,8 @@ fn memory_case(case: &str) {
         ["plan", kind, n] => {
             let n: usize = n.parse().expect("a hazard count");
             let spec = match *kind {
-                "random" => fixtures::hazard_mission(n, SEED, SWEEP),
-                _ => fixtures::split_hazard_mission(10, n / 10, SEED, SWEEP),
+                "random" => scale::hazard_mission(n, SEED, SWEEP),
+                _ => scale::split_hazard_mission(10, n / 10, SEED, SWEEP),
             };
             report_memory(|| plan_once(&spec));
         }
@@ -153,7 +146,7 @@ fn memory_case(case: &str) {
             let dem = std::env::var_os(MEMORY_DEM).expect("the tiles' folder");
             let dem = std::path::PathBuf::from(dem);
             let pts = route_points(route, step.parse().expect("a step in metres"));
-            let frame = fixtures::corner_frame();
+            let frame = scale::corner_frame();
             let spec = TerrainSpec {
                 file: Some(dem.clone()),
                 ..TerrainSpec::default()
@@ -218,12 +211,12 @@ fn sweep_summary(plan: &mavplan::plan::Plan2d) -> String {
 fn bench_planner(c: &mut Criterion) {
     let cases: Vec<(&str, usize, MissionSpec)> = [10, 100, 1000]
         .into_iter()
-        .map(|n| ("random", n, fixtures::hazard_mission(n, SEED, SWEEP)))
+        .map(|n| ("random", n, scale::hazard_mission(n, SEED, SWEEP)))
         .chain([1, 10, 100].into_iter().map(|copies| {
             (
                 "split",
                 10 * copies,
-                fixtures::split_hazard_mission(10, copies, SEED, SWEEP),
+                scale::split_hazard_mission(10, copies, SEED, SWEEP),
             )
         }))
         .collect();
@@ -254,8 +247,7 @@ fn bench_planner(c: &mut Criterion) {
     println!(
         "\nplanner, {SWEEP} V̄ over [{}, {}], A = (−3, −4), B = (3, 3), seed {SEED} \
          (split: the random 10-hazard field written as N sources):",
-        fixtures::PATH_LENGTH[0],
-        fixtures::PATH_LENGTH[1]
+        PATH_LENGTH[0], PATH_LENGTH[1]
     );
     for (kind, n, med, mem, summary) in &report {
         println!(
@@ -283,7 +275,7 @@ fn bench_upload(c: &mut Criterion) {
     let mut report = Vec::new();
     let mut g = slow_group(c, "scale/upload");
     for n in [500, 1000, 5000] {
-        let mission = fixtures::long_mission(n);
+        let mission = scale::long_mission(n);
         let first = runtime
             .block_on(session.upload(&mission))
             .expect("clean upload");
@@ -323,17 +315,17 @@ fn bench_upload(c: &mut Criterion) {
 /// of the four tiles around a corner (the diagonal 47.5N 8.5E → 48.5N 9.5E runs through the
 /// corner itself), so the route tours them: N47E008 → N47E009 → N48E009 → N48E008 (260 km).
 fn route_points(route: &str, step_m: f64) -> Vec<[f64; 2]> {
-    let frame = fixtures::corner_frame();
+    let frame = scale::corner_frame();
     let corners: &[(f64, f64)] = match route {
         "1" => &[(47.2, 8.2), (47.8, 8.8)],
-        "4" => &fixtures::TOUR,
+        "4" => &scale::TOUR,
         _ => panic!("unknown route {route}"),
     };
     let map: Vec<[f64; 2]> = corners
         .iter()
         .map(|&(lat, lon)| frame.from_latlon(lat, lon))
         .collect();
-    fixtures::along(&map, step_m)
+    scale::along(&map, step_m)
 }
 
 fn profile(t: &dyn Terrain, pts: &[[f64; 2]]) -> f64 {
@@ -346,8 +338,8 @@ fn bench_terrain(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let dem = dir.path().join("dem");
     std::fs::create_dir(&dem).unwrap();
-    fixtures::write_tiles(&dem, 3601);
-    let frame = fixtures::corner_frame();
+    scale::write_tiles(&dem, 3601);
+    let frame = scale::corner_frame();
     let spec = TerrainSpec {
         file: Some("dem/".into()),
         ..TerrainSpec::default()
@@ -430,7 +422,7 @@ fn mission_round_trip() -> (
     Vec<mavplan::mission::MissionItem>,
     mavplan::mission::Mission,
 ) {
-    let m = fixtures::long_mission(MISSION_ITEMS);
+    let m = scale::long_mission(MISSION_ITEMS);
     let wp = wpl::to_string(&m.items);
     let plan = plan_format::to_string(&m).expect("the mission writes as .plan");
     let a = wpl::parse(&wp).expect("reads back");
@@ -443,9 +435,7 @@ fn bench_mission_files(c: &mut Criterion) {
     let (m, wp, plan, _, _) = mission_round_trip();
     let mut g = c.benchmark_group("scale/mission-5000");
     g.sample_size(10);
-    g.bench_function("build", |b| {
-        b.iter(|| fixtures::long_mission(MISSION_ITEMS))
-    });
+    g.bench_function("build", |b| b.iter(|| scale::long_mission(MISSION_ITEMS)));
     g.bench_function("write .waypoints", |b| b.iter(|| wpl::to_string(&m.items)));
     g.bench_function("write .plan", |b| {
         b.iter(|| plan_format::to_string(&m).unwrap())

@@ -6,23 +6,19 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::terrain::{load, Terrain, TerrainSpec};
+use mavplan_testkit::dem::write_hgt;
+use mavplan_testkit::zurich;
 
 /// A 1″ tile N47E008 with rolling relief (a few hundred metres of waves over 450 m).
 fn write_tile(dir: &Path) {
-    let side = 3601;
-    let mut bytes = Vec::with_capacity(side * side * 2);
-    for r in 0..side {
-        for c in 0..side {
-            let (y, x) = (r as f64 / 3600.0, c as f64 / 3600.0);
-            let h = 450.0
-                + 200.0 * (40.0 * x).sin() * (30.0 * y).cos()
-                + 80.0 * (170.0 * x + 90.0 * y).sin();
-            bytes.extend_from_slice(&(h.round() as i16).to_be_bytes());
-        }
-    }
-    std::fs::write(dir.join("N47E008.hgt"), bytes).unwrap();
+    write_hgt(dir, "N47E008.hgt", 3601, |r, c| {
+        let (y, x) = (r as f64 / 3600.0, c as f64 / 3600.0);
+        let h = 450.0
+            + 200.0 * (40.0 * x).sin() * (30.0 * y).cos()
+            + 80.0 * (170.0 * x + 90.0 * y).sin();
+        h.round() as i16
+    });
 }
 
 /// `n` points evenly along a straight 5 km route (south-west to north-east through home).
@@ -43,14 +39,7 @@ fn profile(t: &dyn Terrain, pts: &[(f64, f64)]) -> f64 {
 fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     write_tile(dir.path());
-    let frame = MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg: 47.397742,
-            lon_deg: 8.545594,
-            alt_m: 488.0,
-        }),
-        unit_m: 1.0,
-    };
+    let frame = zurich(1.0);
     let spec = TerrainSpec {
         file: Some("N47E008.hgt".into()),
         ..TerrainSpec::default()

@@ -5,58 +5,37 @@
 //!
 //! `MAVPLAN_PYTHON=/path/to/venv/bin/python cargo bench --bench upload`
 
-#[path = "../tests/support/mock.rs"]
-mod mock;
-#[path = "common/samples.rs"]
-mod samples;
-#[path = "../tests/support/mod.rs"]
-mod support;
-
-use std::process::Command;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
-use mock::{Mock, Transport};
-use samples::Samples;
+use mavplan_testkit::missions::numbered;
+use mavplan_testkit::mock::{self, Mock, Transport};
+use mavplan_testkit::samples::{self, median, Samples};
+use mavplan_testkit::{python_output, repo};
 
 const ITEMS: usize = 500;
 /// pymavlink uploads, half before and half after mavplan's, so that both see the same machine.
 const PYMAVLINK_RUNS: usize = 30;
 
-fn median_ms(mut v: Vec<f64>) -> f64 {
-    assert!(!v.is_empty());
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
-}
-
-/// Per-upload milliseconds of `runs` pymavlink uploads of the mission in `json` to `url`.
-fn pymavlink_runs(url: &str, json: &std::path::Path, runs: usize) -> Vec<f64> {
-    let out = Command::new(support::python())
-        .arg(support::repo().join("benches/pymavlink_upload.py"))
-        .arg(url)
-        .arg(json)
-        .arg(runs.to_string())
-        .output()
-        .expect("cannot run benches/pymavlink_upload.py");
-    assert!(
-        out.status.success(),
-        "pymavlink_upload.py failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
+/// The times of `runs` pymavlink uploads of the mission in `json` to `url`, as the script
+/// measured them (`RUN <ms>` lines).
+fn pymavlink_runs(url: &str, json: &std::path::Path, runs: usize) -> Vec<Duration> {
+    let script = repo().join("benches/pymavlink_upload.py");
+    let runs = runs.to_string();
+    let out = python_output([
+        script.as_os_str(),
+        url.as_ref(),
+        json.as_os_str(),
+        runs.as_ref(),
+    ]);
+    out.lines()
         .filter_map(|l| l.strip_prefix("RUN "))
-        .map(|ms| ms.trim().parse().expect("RUN <ms>"))
+        .map(|ms| Duration::from_secs_f64(ms.trim().parse::<f64>().expect("RUN <ms>") / 1e3))
         .collect()
 }
 
 fn bench_upload(c: &mut Criterion) {
-    let mission = mock::sample_mission(ITEMS, 0);
+    let mission = numbered(ITEMS, 0);
     let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("mission.json");
@@ -99,8 +78,8 @@ fn bench_upload(c: &mut Criterion) {
     ));
     let Some(m_ours) = ours.median() else { return };
     let m_ours = m_ours.as_secs_f64() * 1e3;
-    let (n_ours, n_base) = (ours.len(), baseline.len());
-    let m_base = median_ms(baseline);
+    let (n_ours, n_base) = (ours.kept(), baseline.len());
+    let m_base = median(&baseline).as_secs_f64() * 1e3;
     println!(
         "upload of {ITEMS} items, MISSION_COUNT to ACK, clean loopback UDP: \
          mavplan median {m_ours:.1} ms ({n_ours} uploads), pymavlink median {m_base:.1} ms \

@@ -1,27 +1,30 @@
 //! The command line: exit codes, messages, and nothing written on bad input.
 
-mod support;
-
-use support::mavplan;
-
 use std::path::Path;
+use std::sync::LazyLock;
 
-const GOOD: &str = r#"
-[frame]
-origin = { lat = 47.397742, lon = 8.545594, alt_m = 488.0 }
-unit_m = 100.0
-[route]
-start = [-3.0, -4.0]
-goal = [3.0, 3.0]
-[limits]
-path_length = [9.22, 14.56]
-[[hazard]]
-center = [-1.3, -1.3]
-a = 4.0
-b = 1.0
-[solver]
-sweep = 8
-"#;
+use mavplan_testkit::paper::{self, HAZARDS};
+use mavplan_testkit::{origin_toml, repo, ZURICH};
+
+/// Runs the `mavplan` binary with `args` in `dir`: exit code, stdout, stderr.
+fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
+    mavplan_testkit::run(env!("CARGO_BIN_EXE_mavplan"), args, dir)
+}
+
+/// The paper's route with its biggest hazard, planned on a short sweep.
+static GOOD: LazyLock<String> = LazyLock::new(|| {
+    format!(
+        "{}{}[solver]\nsweep = 8\n",
+        paper::route_toml(),
+        paper::hazard_toml(&HAZARDS[0])
+    )
+});
+
+/// [`GOOD`] with every `from` replaced by `to` (which must be there).
+fn good_but(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "{from:?} is not in {}", *GOOD);
+    GOOD.replace(from, to)
+}
 
 /// Runs `plan` on `text` and checks: exit 2, one message naming the file and `key`, no output.
 fn refused(text: &str, key: &str, what: &str) {
@@ -37,7 +40,7 @@ fn refused(text: &str, key: &str, what: &str) {
 #[test]
 fn good_mission_plans() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    std::fs::write(dir.path().join("good.toml"), &*GOOD).unwrap();
     let (code, stdout, stderr) = mavplan(&["plan", "good.toml", "--json"], dir.path());
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -50,50 +53,50 @@ fn good_mission_plans() {
 fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
     refused("this is = = not toml", "line 1, column", "not TOML");
     refused(
-        &GOOD.replace("[route]", "[route]\nbogus = 1"),
+        &good_but("[route]", "[route]\nbogus = 1"),
         "unknown field `bogus`",
         "unknown key",
     );
-    refused(&GOOD.replace("a = 4.0", "a = nan"), "hazard[0].a", "NaN");
-    refused(&GOOD.replace("b = 1.0", "b = 0.0"), "hazard[0].b", "b = 0");
-    refused(&GOOD.replace("b = 1.0", "b = -2"), "hazard[0].b", "b < 0");
+    refused(&good_but("a = 4.0", "a = nan"), "hazard[0].a", "NaN");
+    refused(&good_but("b = 1.0", "b = 0.0"), "hazard[0].b", "b = 0");
+    refused(&good_but("b = 1.0", "b = -2"), "hazard[0].b", "b < 0");
     refused(
-        &GOOD.replace("goal = [3.0, 3.0]", "goal = [-3.0, -4.0]"),
+        &good_but("goal = [3.0, 3.0]", "goal = [-3.0, -4.0]"),
         "route.goal",
         "start = goal",
     );
     refused(
-        &GOOD.replace("[9.22, 14.56]", "[14.0, 10.0]"),
+        &good_but("[9.22, 14.56]", "[14.0, 10.0]"),
         "limits.path_length",
         "empty range",
     );
     refused(
-        &GOOD.replace("[9.22, 14.56]", "[5.0, 9.0]"),
+        &good_but("[9.22, 14.56]", "[5.0, 9.0]"),
         "limits",
         "shorter than the straight line",
     );
     refused(
-        &GOOD.replace("sweep = 8", "sweep = 0"),
+        &good_but("sweep = 8", "sweep = 0"),
         "solver.sweep",
         "sweep = 0",
     );
     refused(
-        &GOOD.replace("lat = 47.397742", "lat = 97.0"),
+        &good_but("origin = { lat = 47.", "origin = { lat = 97."),
         "frame.origin.lat",
         "latitude out of range",
     );
     refused(
-        &GOOD.replace("start = [-3.0, -4.0]", "start = { lat = 91.0, lon = 8.5 }"),
+        &good_but("start = [-3.0, -4.0]", "start = { lat = 91.0, lon = 8.5 }"),
         "route.start.lat",
         "route latitude",
     );
     refused(
-        &GOOD.replace("unit_m = 100.0", "unit_m = -1"),
+        &good_but("unit_m = 100.0", "unit_m = -1"),
         "frame.unit_m",
         "negative unit",
     );
     refused(
-        &GOOD.replace(
+        &good_but(
             "[limits]\npath_length = [9.22, 14.56]",
             "[limits]\nspeed_mps = [10.0, 16.0]",
         ),
@@ -101,22 +104,22 @@ fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
         "speed without time",
     );
     refused(
-        &GOOD.replace("start = [-3.0, -4.0]", "start = [-3.0]"),
+        &good_but("start = [-3.0, -4.0]", "start = [-3.0]"),
         "line",
         "a point of one number",
     );
     refused(
-        &GOOD.replace("goal = [3.0, 3.0]\n", ""),
+        &good_but("goal = [3.0, 3.0]\n", ""),
         "route (line",
         "missing goal",
     );
     refused(
-        &GOOD.replace("a = 4.0\n", ""),
+        &good_but("a = 4.0\n", ""),
         "hazard[0] (line",
         "hazard without a",
     );
     refused(
-        &GOOD.replace("[solver]", "[mission]\nframe = \"wgs\"\n[solver]"),
+        &good_but("[solver]", "[mission]\nframe = \"wgs\"\n[solver]"),
         "mission.frame",
         "unknown frame",
     );
@@ -125,8 +128,7 @@ fn bad_input_is_refused_with_exit_2_naming_file_and_key() {
 #[test]
 fn integers_are_accepted_where_numbers_are_expected() {
     let dir = tempfile::tempdir().unwrap();
-    let text = GOOD
-        .replace("a = 4.0", "a = 4")
+    let text = good_but("a = 4.0", "a = 4")
         .replace("start = [-3.0, -4.0]", "start = [-3, -4]")
         .replace("unit_m = 100.0", "unit_m = 100");
     std::fs::write(dir.path().join("ints.toml"), text).unwrap();
@@ -147,7 +149,7 @@ fn a_missing_file_is_bad_input() {
 
 #[test]
 fn the_table_reads_like_the_papers_figure_3() {
-    let (code, stdout, stderr) = mavplan(&["plan", "missions/paper-fig2.toml"], &support::repo());
+    let (code, stdout, stderr) = mavplan(&["plan", "missions/paper-fig2.toml"], &repo());
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("V̄·J_aux") && stdout.contains("◀ best"),
@@ -162,9 +164,12 @@ fn the_table_reads_like_the_papers_figure_3() {
     );
 }
 
-const DEM_MISSION: &str = r#"
+/// A short mission over the shipped DEM, copied in as `dem.asc` by [`with_dem`].
+static DEM_MISSION: LazyLock<String> = LazyLock::new(|| {
+    format!(
+        r#"
 [frame]
-origin = { lat = 47.397742, lon = 8.545594, alt_m = 488.0 }
+{}
 [route]
 start = [-1000.0, -1000.0]
 goal = [1000.0, 1200.0]
@@ -179,13 +184,16 @@ d = 1.0e-6
 file = "dem.asc"
 [solver]
 sweep = 4
-"#;
+"#,
+        origin_toml(ZURICH)
+    )
+});
 
 /// A folder with the shipped DEM copied in as `dem.asc`.
 fn with_dem() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     std::fs::copy(
-        support::repo().join("missions/terrain/zurich-hills-1s.asc"),
+        repo().join("missions/terrain/zurich-hills-1s.asc"),
         dir.path().join("dem.asc"),
     )
     .unwrap();
@@ -212,7 +220,7 @@ fn refused_in(dir: &Path, text: &str, needles: &[&str], what: &str) -> String {
 #[test]
 fn terrain_and_altitude_problems_are_bad_input() {
     let dir = with_dem();
-    std::fs::write(dir.path().join("good.toml"), DEM_MISSION).unwrap();
+    std::fs::write(dir.path().join("good.toml"), &*DEM_MISSION).unwrap();
     let (code, _, stderr) = mavplan(&["plan", "good.toml", "--out", "out"], dir.path());
     assert_eq!(code, 0, "{stderr}");
     std::fs::remove_dir_all(dir.path().join("out")).unwrap();

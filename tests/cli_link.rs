@@ -1,26 +1,29 @@
 //! The `upload`, `download` and `clear` commands, run as a user runs them, against the
 //! pymavlink mock vehicle on a free loopback port.
 
-#[path = "support/mock.rs"]
-mod mock;
-mod support;
-
 use std::path::Path;
 
-use mock::{Mock, Transport};
-use support::mavplan;
+use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::repo;
 
 fn repo_str(p: &str) -> String {
-    support::repo().join(p).display().to_string()
+    repo().join(p).display().to_string()
+}
+
+/// Runs the `mavplan` binary with `args`, then `--connect url` and `flags`, in `dir`: exit
+/// code, stdout, stderr.
+fn over(url: &str, args: &[&str], flags: &[&str], dir: &Path) -> (i32, String, String) {
+    let mut all = args.to_vec();
+    all.extend(["--connect", url]);
+    all.extend_from_slice(flags);
+    mavplan_testkit::run(env!("CARGO_BIN_EXE_mavplan"), &all, dir)
 }
 
 /// `mavplan upload` of the paper's mission to `url`, writing the planned files to `out` in
 /// `dir`, with `flags` after.
 fn upload_fig2(url: &str, flags: &[&str], dir: &Path) -> (i32, String, String) {
     let mission = repo_str("missions/paper-fig2.toml");
-    let mut args = vec!["upload", &mission, "--connect", url, "--out", "out"];
-    args.extend_from_slice(flags);
-    mavplan(&args, dir)
+    over(url, &["upload", &mission, "--out", "out"], flags, dir)
 }
 
 #[test]
@@ -46,16 +49,10 @@ fn upload_a_toml_then_download_and_clear() {
     }
 
     for name in ["back.waypoints", "back.plan"] {
-        let (code, stdout, stderr) = mavplan(
-            &[
-                "download",
-                "--connect",
-                &mock.url,
-                "--timeout-ms",
-                "300",
-                "-o",
-                name,
-            ],
+        let (code, stdout, stderr) = over(
+            &mock.url,
+            &["download"],
+            &["--timeout-ms", "300", "-o", name],
             dir.path(),
         );
         assert_eq!(code, 0, "{stderr}");
@@ -68,24 +65,16 @@ fn upload_a_toml_then_download_and_clear() {
         mavplan::link::verify(&sent, &got).unwrap_or_else(|m| panic!("{name}: {m:?}"));
     }
     // A downloaded .waypoints uploads again as it is.
-    let (code, stdout, stderr) = mavplan(
-        &[
-            "upload",
-            "back.waypoints",
-            "--connect",
-            &mock.url,
-            "--timeout-ms",
-            "300",
-        ],
+    let (code, stdout, stderr) = over(
+        &mock.url,
+        &["upload", "back.waypoints"],
+        &["--timeout-ms", "300"],
         dir.path(),
     );
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("verified"), "{stdout}");
 
-    let (code, stdout, stderr) = mavplan(
-        &["clear", "--connect", &mock.url, "--timeout-ms", "300"],
-        dir.path(),
-    );
+    let (code, stdout, stderr) = over(&mock.url, &["clear"], &["--timeout-ms", "300"], dir.path());
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("cleared"));
     assert!(mock.stored().is_empty());
@@ -125,51 +114,34 @@ fn a_silent_vehicle_exits_1_saying_the_mission_may_be_partial() {
 fn link_arguments_that_cannot_work_are_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let wp = repo_str("missions/paper-fig2.toml");
-    let (code, _, stderr) = mavplan(
-        &[
-            "upload",
-            &wp,
-            "--connect",
+    let nowhere = "udpout:127.0.0.1:9";
+    for (url, args, flags, named) in [
+        (
             "carrier-pigeon:1",
-            "--out",
-            "out",
-        ],
-        dir.path(),
-    );
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("carrier-pigeon"), "{stderr}");
-    let (code, _, stderr) = mavplan(
-        &[
-            "clear",
-            "--connect",
-            "udpout:127.0.0.1:9",
-            "--signing-key",
-            "nokey",
-        ],
-        dir.path(),
-    );
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("nokey"), "{stderr}");
-    let (code, _, stderr) = mavplan(
-        &["download", "--connect", "udpout:127.0.0.1:9", "-o", "m.kml"],
-        dir.path(),
-    );
-    assert_eq!(code, 2, "{stderr}");
-    assert!(
-        stderr.contains("m.kml") && stderr.contains(".waypoints"),
-        "{stderr}"
-    );
-    let (code, _, stderr) = mavplan(
-        &[
-            "upload",
-            "nowhere.waypoints",
-            "--connect",
-            "udpout:127.0.0.1:9",
-        ],
-        dir.path(),
-    );
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("nowhere.waypoints"), "{stderr}");
+            &["upload", &wp][..],
+            &["--out", "out"][..],
+            &["carrier-pigeon"][..],
+        ),
+        (nowhere, &["clear"], &["--signing-key", "nokey"], &["nokey"]),
+        (
+            nowhere,
+            &["download"],
+            &["-o", "m.kml"],
+            &["m.kml", ".waypoints"],
+        ),
+        (
+            nowhere,
+            &["upload", "nowhere.waypoints"],
+            &[],
+            &["nowhere.waypoints"],
+        ),
+    ] {
+        let (code, _, stderr) = over(url, args, flags, dir.path());
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        for n in named {
+            assert!(stderr.contains(n), "{args:?}: {stderr}");
+        }
+    }
 }
 
 #[test]

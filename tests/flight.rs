@@ -1,14 +1,17 @@
 //! End to end: `mavplan plan` writes a `.waypoints` file; pymavlink reads it back, and every
 //! straight leg the autopilot will fly is walked independently against the terrain model.
 
-mod support;
-
-use std::process::Command;
+use std::path::Path;
 
 use mavplan::mission::{cmd, frame};
 use mavplan::spec::Home;
+use mavplan_testkit::{assert_same_items, python_json, repo};
 use serde_json::Value;
-use support::mavplan;
+
+/// Runs the `mavplan` binary with `args` in `dir`: exit code, stdout, stderr.
+fn mavplan(args: &[&str], dir: &Path) -> (i32, String, String) {
+    mavplan_testkit::run(env!("CARGO_BIN_EXE_mavplan"), args, dir)
+}
 
 /// Runs `mavplan plan` on a bundled mission into a temporary folder; returns the folder and
 /// the JSON summary, after checking that it warned of no transit from home into the ground.
@@ -16,28 +19,15 @@ fn plan(mission: &str) -> (tempfile::TempDir, Value) {
     let dir = tempfile::tempdir().unwrap();
     let mission = format!("missions/{mission}.toml");
     let out = dir.path().to_str().unwrap();
-    let (code, stdout, stderr) = mavplan(
-        &["plan", &mission, "--json", "--out", out],
-        &support::repo(),
-    );
+    let (code, stdout, stderr) = mavplan(&["plan", &mission, "--json", "--out", out], &repo());
     assert_eq!(code, 0, "{stderr}");
     assert!(!stderr.contains("transit from home"), "{stderr}");
     (dir, serde_json::from_str(&stdout).unwrap())
 }
 
 /// The items as pymavlink's mavwp reads them: (command, frame, lat, lon, alt).
-fn pymavlink_items(file: &std::path::Path) -> Vec<(u16, u8, f64, f64, f64)> {
-    let out = Command::new(support::python())
-        .arg(support::repo().join("tests/py/wpl_load.py"))
-        .arg(file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+fn pymavlink_items(file: &Path) -> Vec<(u16, u8, f64, f64, f64)> {
+    let v = python_json("tests/py/wpl_load.py", [file]);
     v["items"]
         .as_array()
         .unwrap()
@@ -56,8 +46,7 @@ fn pymavlink_items(file: &std::path::Path) -> Vec<(u16, u8, f64, f64, f64)> {
 
 fn check_flight(mission: &str) {
     let (dir, summary) = plan(mission);
-    let spec =
-        mavplan::spec::load(&support::repo().join(format!("missions/{mission}.toml"))).unwrap();
+    let spec = mavplan::spec::load(&repo().join(format!("missions/{mission}.toml"))).unwrap();
     let terrain = mavplan::terrain::load(
         &spec.terrain,
         &spec.frame,
@@ -73,7 +62,7 @@ fn check_flight(mission: &str) {
     // The .plan of the same plan carries the same items.
     let plan =
         mavplan::formats::plan::read(&dir.path().join(format!("{}.plan", spec.name))).unwrap();
-    support::assert_same_items(&plan.items, &ours, ".plan vs .waypoints");
+    assert_same_items(&plan.items, &ours, ".plan vs .waypoints");
     let geojson =
         std::fs::read_to_string(dir.path().join(format!("{}.geojson", spec.name))).unwrap();
     let geo: Value = serde_json::from_str(&geojson).unwrap();
@@ -215,7 +204,7 @@ fn a_transit_from_home_into_a_hill_is_reported() {
     // under it at the map's base altitude), so the straight transit from home at takeoff
     // altitude to the start, 2.5 km away, cuts through the ground.
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(support::repo().join("missions/paper-fig6.toml")).unwrap();
+    let text = std::fs::read_to_string(repo().join("missions/paper-fig6.toml")).unwrap();
     let text = text.replace("home = \"start\"", "home = \"origin\"");
     std::fs::write(dir.path().join("m.toml"), text).unwrap();
     let (code, stdout, stderr) = mavplan(&["plan", "m.toml", "--json"], dir.path());

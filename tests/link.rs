@@ -6,20 +6,17 @@
 //! Under loss the tests use 25 ms timeouts (and a mock that re-asks after 20 ms) with many
 //! retries: the protocol's behaviour is the same as with the 1500 ms defaults, only faster.
 
-#[path = "support/mock.rs"]
-mod mock;
-mod support;
-
 use std::time::Duration;
 
 use mavlink::dialects::common::MavMissionResult;
 use mavplan::link::{self, LinkError, LinkOptions};
 use mavplan::mission::{cmd, Mission};
-use mock::{Mock, StoredItem, Transport};
+use mavplan_testkit::missions::numbered;
+use mavplan_testkit::mock::{self, Mock, StoredItem, Transport};
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
 fn mission(n: usize) -> Mission {
-    mock::sample_mission(n, 0)
+    numbered(n, 0)
 }
 
 fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
@@ -197,7 +194,7 @@ fn upload_verifies_with_lossy_param_storage() {
 
 #[test]
 fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
-    let old = mock::sample_mission(20, 5_000_000);
+    let old = numbered(20, 5_000_000);
     let m = mission(500);
     let mock = Mock::start_with(
         Transport::UdpOut,
@@ -227,7 +224,7 @@ fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
 
 #[test]
 fn a_mission_beyond_the_vehicles_capacity_gets_no_space_and_changes_nothing() {
-    let old = mock::sample_mission(20, 5);
+    let old = numbered(20, 5);
     let mock = Mock::start_with(Transport::UdpOut, &["--capacity", "100"], Some(&old));
     let before = mock.stored();
     let err = link::blocking::upload(&mock.url, &mission(500), &opts(150, 5)).unwrap_err();

@@ -1,40 +1,20 @@
 //! The 3D path, its waypoints and its mission items, end to end on synthetic 2D paths over
 //! analytic terrain, with every leg checked again here by an independent dense walk.
 
-use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
+use mavplan::geo::MapFrame;
 use mavplan::mission::{self, cmd};
 use mavplan::path3d::{self, Path3d};
 use mavplan::risk::{Field, Shape, Source};
 use mavplan::spec::{AltFrame, AltitudeMode, AltitudeSpec, Finish, ItemsSpec, WaypointSpec};
 use mavplan::terrain::{Analytic, Terrain};
 use mavplan::waypoints::{self, Waypoint};
+use mavplan_testkit::relief::{hills, s_curve};
+use mavplan_testkit::zurich;
 
 const UNIT_M: f64 = 100.0;
 
 fn frame() -> MapFrame {
-    MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg: 47.397742,
-            lon_deg: 8.545594,
-            alt_m: 488.0,
-        }),
-        unit_m: UNIT_M,
-    }
-}
-
-/// Hills of 40–150 m, some narrow, across the routes (map units of 100 m).
-fn hills(f: &MapFrame) -> Analytic {
-    Analytic::new(
-        f,
-        488.0,
-        vec![
-            Source::new([5.0, 1.0], 1.5, 1.0, 0.8, 0.8, 0.0, Shape::Rational),
-            Source::new([12.0, -2.0], 1.0, 1.0, 6.0, 0.5, 35.0, Shape::Rational),
-            Source::new([19.0, 2.5], 1.2, 1.0, 3.0, 3.0, 0.0, Shape::Gaussian),
-            Source::new([27.0, 0.0], 0.4, 1.0, 20.0, 0.2, 80.0, Shape::Rational),
-            Source::new([33.0, -1.5], 0.9, 1.0, 1.5, 1.5, 0.0, Shape::Gaussian),
-        ],
-    )
+    zurich(UNIT_M)
 }
 
 fn hazards() -> Field {
@@ -73,10 +53,7 @@ fn equal_arc(n: usize, f: impl Fn(f64) -> [f64; 2]) -> Vec<[f64; 2]> {
 
 /// About 5 km of S-curves (radius down to ~190 m) through the hills.
 fn curvy() -> Vec<[f64; 2]> {
-    equal_arc(2001, |u| {
-        let x = 37.0 * u;
-        [x, 3.0 * (std::f64::consts::TAU * x / 15.0).sin()]
-    })
+    equal_arc(2001, s_curve)
 }
 
 fn altitude() -> AltitudeSpec {

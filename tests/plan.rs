@@ -1,17 +1,12 @@
 //! The planner against known answers: the paper's example, closed-form cases, the envelope
 //! theorem, and a global lattice search.
 
-mod support;
-
 use mavplan::plan::pmp::{Problem, Terminal};
 use mavplan::plan::seed::{guess_from_path, Lattice};
 use mavplan::plan::shooting;
 use mavplan::risk::{Field, Shape, Source};
 use mavplan::spec::{self, MissionSpec};
-
-fn paper() -> MissionSpec {
-    spec::load(&support::repo().join("missions/paper-fig2.toml")).unwrap()
-}
+use mavplan_testkit::paper::spec as paper;
 
 fn mission(body: &str) -> MissionSpec {
     let text = format!("[frame]\norigin = {{ lat = 47.0, lon = 8.0, alt_m = 400.0 }}\n{body}");

@@ -1,19 +1,15 @@
-//! Hostile input (issue 6), by property: where a byte fuzzer seldom gets past the syntax (a
-//! planner run, whole missions written and read back, grids and point sets of every shape),
-//! proptest builds the structured input and the checks of `fuzz/checks/` (included by path,
-//! the same code the fuzzers run) judge the outcome. Case counts stay small so that
-//! `cargo test` stays fast; the fuzzers run the byte-level search for hours.
-
-// The properties use only some of the checks (the byte-level entry points are the fuzzers').
-#[allow(dead_code)]
-#[path = "../fuzz/checks/mod.rs"]
-mod checks;
+//! Hostile input (docs/bad-input.md), by property: where a byte fuzzer seldom gets past the
+//! syntax (a planner run, whole missions written and read back, grids and point sets of every
+//! shape), proptest builds the structured input and the testkit's hostile-input checks (the
+//! same code the fuzzers run) judge the outcome. Case counts stay small so that `cargo test`
+//! stays fast; the fuzzers run the byte-level search for hours (docs/fuzzing.md).
 
 use std::path::Path;
 
 use mavplan::formats::plan::home_item;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 use mavplan::spec::{self, Method, MissionSpec};
+use mavplan_testkit::checks;
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------------------------

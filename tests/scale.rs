@@ -1,15 +1,8 @@
-//! Correctness at scale (issue 6), not timing (that is `benches/scale.rs`): a 5,000-item mission
-//! through `.waypoints`, `.plan` and an upload to the mock vehicle; 1,000 hazards through the
-//! planner; a route across four SRTM tiles and their seams.
+//! Correctness at scale, not timing (that is `benches/scale.rs`; both in docs/benchmarks.md): a
+//! 5,000-item mission through `.waypoints`, `.plan` and an upload to the mock vehicle; 1,000
+//! hazards through the planner; a route across four SRTM tiles and their seams.
 
-#[path = "support/mock.rs"]
-mod mock;
-mod support;
-
-#[path = "scale/fixtures.rs"]
-mod fixtures;
-
-use std::process::Command;
+use std::ffi::OsStr;
 use std::time::Duration;
 
 use mavplan::formats::{plan as plan_format, wpl};
@@ -17,8 +10,10 @@ use mavplan::link::{self, LinkOptions};
 use mavplan::mission::{cmd, frame};
 use mavplan::plan::MAX_MISS;
 use mavplan::terrain::{self, TerrainError, TerrainSpec};
-use mock::{Mock, Transport};
-use support::assert_same_items;
+use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::rng::SplitMix64;
+use mavplan_testkit::scale;
+use mavplan_testkit::{assert_same_items, python_output};
 
 const ITEMS: usize = 5000;
 
@@ -26,7 +21,7 @@ const ITEMS: usize = 5000;
 
 #[test]
 fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
-    let m = fixtures::long_mission(ITEMS);
+    let m = scale::long_mission(ITEMS);
 
     let text = wpl::to_string(&m.items);
     let lines: Vec<&str> = text.lines().collect();
@@ -70,19 +65,10 @@ fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
     let script = "import sys\nfrom pymavlink import mavwp\nw = mavwp.MAVWPLoader()\n\
                   n = w.load(sys.argv[1])\nlast = w.wp(n - 2)\n\
                   print(n, last.command, '%.8f' % last.x, '%.8f' % last.y)\n";
-    let out = Command::new(support::python())
-        .args(["-c", script])
-        .arg(&path)
-        .output()
-        .expect("cannot run Python with pymavlink");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = python_output([OsStr::new("-c"), OsStr::new(script), path.as_os_str()]);
     let last = &m.items[ITEMS - 2];
     assert_eq!(
-        String::from_utf8_lossy(&out.stdout).trim(),
+        out.trim(),
         format!(
             "{ITEMS} {} {:.8} {:.8}",
             last.command,
@@ -98,7 +84,7 @@ fn a_5000_item_mission_round_trips_through_waypoints_and_plan() {
 /// the test compares that read-back itself, independently of `link::verify`.
 #[test]
 fn a_5000_item_upload_to_the_mock_verifies() {
-    let m = fixtures::long_mission(ITEMS);
+    let m = scale::long_mission(ITEMS);
     let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
     let o = LinkOptions {
         timeout: Duration::from_millis(300),
@@ -151,7 +137,7 @@ fn a_5000_item_upload_to_the_mock_verifies() {
 
 #[test]
 fn a_thousand_hazards_plan_to_a_converged_best() {
-    let spec = fixtures::hazard_mission(1000, 6, 4);
+    let spec = scale::hazard_mission(1000, 6, 4);
     assert_eq!(spec.hazards.len(), 1000);
     let field = spec.field();
     let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).expect("1000 hazards plan");
@@ -211,8 +197,8 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
     let dir = tempfile::tempdir().unwrap();
     let dem = dir.path().join("dem");
     std::fs::create_dir(&dem).unwrap();
-    fixtures::write_tiles(&dem, 1201);
-    let frame = fixtures::corner_frame();
+    scale::write_tiles(&dem, 1201);
+    let frame = scale::corner_frame();
     let spec = TerrainSpec {
         file: Some("dem/".into()),
         ..TerrainSpec::default()
@@ -226,8 +212,8 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
     };
 
     // On the samples themselves the tile's integer comes back (no interpolation error).
-    let mut rng = fixtures::Rng::new(11);
-    for (lat0, lon0) in fixtures::TILES {
+    let mut rng = SplitMix64::new(11);
+    for (lat0, lon0) in scale::TILES {
         for _ in 0..200 {
             let (r, c) = (
                 (rng.uniform(0.0, 1201.0) as usize).min(1200),
@@ -235,7 +221,7 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
             );
             let lat = f64::from(lat0 + 1) - r as f64 / 1200.0;
             let lon = f64::from(lon0) + c as f64 / 1200.0;
-            let want = fixtures::ground_m(lat, lon).round();
+            let want = scale::ground_m(lat, lon).round();
             let got = at(lat, lon);
             assert!(
                 (got - want).abs() < 1e-3,
@@ -246,7 +232,7 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
         for _ in 0..500 {
             let lat = f64::from(lat0) + rng.uniform(0.0, 1.0);
             let lon = f64::from(lon0) + rng.uniform(0.0, 1.0);
-            let (got, want) = (at(lat, lon), fixtures::ground_m(lat, lon));
+            let (got, want) = (at(lat, lon), scale::ground_m(lat, lon));
             assert!(
                 (got - want).abs() < TOLERANCE_M,
                 "({lat}, {lon}): {got} vs {want}"
@@ -262,7 +248,7 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
                 (48.0 + eps, 8.0 + 2.0 * s), // the east–west seam
                 (47.0 + 2.0 * s, 9.0 + eps), // the north–south seam
             ] {
-                let (got, want) = (at(lat, lon), fixtures::ground_m(lat, lon));
+                let (got, want) = (at(lat, lon), scale::ground_m(lat, lon));
                 assert!(
                     (got - want).abs() < TOLERANCE_M,
                     "seam ({lat}, {lon}): {got} vs {want}"
@@ -271,19 +257,19 @@ fn four_tiles_as_a_folder_answer_the_known_ground_across_the_seams() {
         }
     }
     let corner = at(48.0, 9.0);
-    assert!((corner - fixtures::ground_m(48.0, 9.0).round()).abs() < 1e-3);
+    assert!((corner - scale::ground_m(48.0, 9.0).round()).abs() < 1e-3);
 
     // A route through all four tiles (SW → SE → NE → NW), every 250 m.
-    let corners: Vec<[f64; 2]> = fixtures::TOUR
+    let corners: Vec<[f64; 2]> = scale::TOUR
         .iter()
         .map(|&(lat, lon)| frame.from_latlon(lat, lon))
         .collect();
-    let route = fixtures::along(&corners, 250.0);
+    let route = scale::along(&corners, 250.0);
     let mut visited = [false; 4];
     for p in &route {
         let (lat, lon) = frame.to_latlon(*p);
         let got = t.height_m(p[0], p[1]).unwrap();
-        let want = fixtures::ground_m(lat, lon);
+        let want = scale::ground_m(lat, lon);
         assert!(
             (got - want).abs() < TOLERANCE_M,
             "route ({lat}, {lon}): {got} vs {want}"

@@ -1,7 +1,8 @@
-//! Fuzzes the ESRI ASCII grid reader and heights on the grid; the check is `mavplan_fuzz::grid::check_asc`, which
-//! `tests/regressions.rs` replays on the seeds and on every crash input.
+//! Fuzzes the ESRI ASCII grid reader and heights on the grid; the check is
+//! `mavplan_testkit::checks::grid::check_asc`, which `tests/regressions.rs` replays on the seeds
+//! and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| mavplan_fuzz::grid::check_asc(data));
+fuzz_target!(|data: &[u8]| mavplan_testkit::checks::grid::check_asc(data));

@@ -1,7 +1,8 @@
-//! Fuzzes the GeoTIFF reader and heights on the raster; the check is `mavplan_fuzz::grid::check_geotiff`, which
-//! `tests/regressions.rs` replays on the seeds and on every crash input.
+//! Fuzzes the GeoTIFF reader and heights on the raster; the check is
+//! `mavplan_testkit::checks::grid::check_geotiff`, which `tests/regressions.rs` replays on the
+//! seeds and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| mavplan_fuzz::grid::check_geotiff(data));
+fuzz_target!(|data: &[u8]| mavplan_testkit::checks::grid::check_geotiff(data));

@@ -1,7 +1,7 @@
-//! Fuzzes the mission-file parser; the check is `mavplan_fuzz::spec::check`, which
+//! Fuzzes the mission-file parser; the check is `mavplan_testkit::checks::spec::check`, which
 //! `tests/regressions.rs` replays on the seeds and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| mavplan_fuzz::spec::check(data));
+fuzz_target!(|data: &[u8]| mavplan_testkit::checks::spec::check(data));

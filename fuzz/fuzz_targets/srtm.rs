@@ -1,7 +1,8 @@
-//! Fuzzes the SRTM `.hgt` reader and heights on the tile; the check is `mavplan_fuzz::grid::check_srtm`, which
-//! `tests/regressions.rs` replays on the seeds and on every crash input.
+//! Fuzzes the SRTM `.hgt` reader and heights on the tile; the check is
+//! `mavplan_testkit::checks::grid::check_srtm`, which `tests/regressions.rs` replays on the seeds
+//! and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| mavplan_fuzz::grid::check_srtm(data));
+fuzz_target!(|data: &[u8]| mavplan_testkit::checks::grid::check_srtm(data));

@@ -1,7 +1,8 @@
-//! Fuzzes the point-file reader, the Delaunay triangulation and heights on it; the check is `mavplan_fuzz::tin::check`, which
-//! `tests/regressions.rs` replays on the seeds and on every crash input.
+//! Fuzzes the point-file reader, the Delaunay triangulation and heights on it; the check is
+//! `mavplan_testkit::checks::tin::check`, which `tests/regressions.rs` replays on the seeds and on
+//! every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| mavplan_fuzz::tin::check(data));
+fuzz_target!(|data: &[u8]| mavplan_testkit::checks::tin::check(data));

@@ -1,7 +1,8 @@
-//! Fuzzes the `.waypoints` reader and its round trip; the check is `mavplan_fuzz::wpl::check`, which
-//! `tests/regressions.rs` replays on the seeds and on every crash input.
+//! Fuzzes the `.waypoints` reader and its round trip; the check is
+//! `mavplan_testkit::checks::wpl::check`, which `tests/regressions.rs` replays on the seeds and on
+//! every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| mavplan_fuzz::wpl::check(data));
+fuzz_target!(|data: &[u8]| mavplan_testkit::checks::wpl::check(data));

@@ -5,6 +5,7 @@ use std::fs;
 
 use mavplan::formats::{self, plan, wpl, FormatError};
 use mavplan::mission::{Mission, Vehicle};
+use mavplan_testkit::ZURICH;
 use serde_json::Value;
 
 use super::*;
@@ -12,7 +13,7 @@ use super::*;
 #[test]
 fn plan_round_trips_through_items() {
     for vehicle in [Vehicle::Copter, Vehicle::Plane] {
-        let m = sample_mission(vehicle);
+        let m = awkward(vehicle);
         let text = plan::to_string(&m).unwrap();
         let back = plan::parse(&text).unwrap();
         assert_eq!(back.vehicle, vehicle);
@@ -27,7 +28,7 @@ fn plan_round_trips_through_items() {
 
 #[test]
 fn plan_has_qgroundcontrols_structure() {
-    let m = sample_mission(Vehicle::Copter);
+    let m = awkward(Vehicle::Copter);
     let doc: Value = serde_json::from_str(&plan::to_string(&m).unwrap()).unwrap();
     assert_eq!(doc["fileType"], "Plan");
     assert_eq!(doc["version"], 1);
@@ -56,7 +57,7 @@ fn plan_has_qgroundcontrols_structure() {
     );
     assert_eq!(
         mission["plannedHomePosition"],
-        serde_json::json!([47.397742, 8.545594, 488])
+        serde_json::json!([ZURICH.lat_deg, ZURICH.lon_deg, 488])
     );
     let items = mission["items"].as_array().unwrap();
     assert_eq!(items.len(), m.items.len() - 1, "home is not an item");
@@ -91,7 +92,7 @@ fn plan_has_qgroundcontrols_structure() {
     assert_eq!(items[5]["AltitudeMode"], 4, "frame 10: terrain frame");
 
     let plane: Value =
-        serde_json::from_str(&plan::to_string(&sample_mission(Vehicle::Plane)).unwrap()).unwrap();
+        serde_json::from_str(&plan::to_string(&awkward(Vehicle::Plane)).unwrap()).unwrap();
     assert_eq!(plane["mission"]["vehicleType"], 1);
     assert_eq!(
         plane["mission"]["cruiseSpeed"].as_f64().unwrap() as f32,
@@ -116,7 +117,7 @@ fn plan_has_qgroundcontrols_structure() {
 #[test]
 fn plan_and_waypoints_of_one_mission_carry_the_same_items() {
     let dir = tmp();
-    let m = sample_mission(Vehicle::Plane);
+    let m = awkward(Vehicle::Plane);
     let (w, p) = (dir.path().join("m.waypoints"), dir.path().join("m.plan"));
     wpl::write(&w, &m.items).unwrap();
     plan::write(&p, &m).unwrap();
@@ -344,7 +345,7 @@ fn a_plan_needs_a_home_and_finite_numbers() {
         plan::to_string(&empty).unwrap_err().json_path,
         "mission.plannedHomePosition"
     );
-    let mut m = sample_mission(Vehicle::Copter);
+    let mut m = awkward(Vehicle::Copter);
     m.items[3].params[1] = f32::INFINITY;
     let e = plan::to_string(&m).unwrap_err();
     assert_eq!(e.json_path, "mission.items[2].params[1]");

@@ -4,19 +4,34 @@
 use std::fs;
 
 use mavplan::formats::{plan, wpl};
-use mavplan::mission::Vehicle;
+use mavplan::mission::{MissionItem, Vehicle};
+use mavplan_testkit::rng::SplitMix64;
+use mavplan_testkit::ZURICH;
 
 use super::*;
 
+/// The float32s of MISSION_ITEM that pymavlink packs: param1–4 and the altitude.
+fn floats(it: &MissionItem) -> [f32; 5] {
+    [
+        it.params[0],
+        it.params[1],
+        it.params[2],
+        it.params[3],
+        it.alt_m,
+    ]
+}
+
 #[test]
 fn waypoints_write_then_read_is_exact() {
-    let m = sample_mission(Vehicle::Copter);
+    let m = awkward(Vehicle::Copter);
     let text = wpl::to_string(&m.items);
     assert!(text.starts_with("QGC WPL 110\n"));
     for line in text.lines().skip(1) {
         assert_eq!(line.split('\t').count(), 12, "tab-separated: {line:?}");
     }
-    assert!(text.contains("\t47.39774200\t8.54559400\t488\t"), "{text}");
+    // The home, in 8 decimals.
+    let home = format!("\t{:.8}\t{:.8}\t488\t", ZURICH.lat_deg, ZURICH.lon_deg);
+    assert!(text.contains(&home), "{text}");
     assert!(
         text.contains("\t-33.86881970\t-151.20929550\t60\t"),
         "{text}"
@@ -28,7 +43,7 @@ fn waypoints_write_then_read_is_exact() {
 fn pymavlink_reads_our_waypoints_as_the_same_items() {
     let dir = tmp();
     let file = dir.path().join("m.waypoints");
-    let m = sample_mission(Vehicle::Copter);
+    let m = awkward(Vehicle::Copter);
     wpl::write(&file, &m.items).unwrap();
     let got = python("wpl_load.py", &[file.to_str().unwrap()]);
     assert_eq!(got["count"], m.items.len());
@@ -65,14 +80,7 @@ fn pymavlink_reads_our_waypoints_as_the_same_items() {
             .iter()
             .map(|b| b.as_u64().unwrap() as u32)
             .collect();
-        let ours = [
-            it.params[0],
-            it.params[1],
-            it.params[2],
-            it.params[3],
-            it.alt_m,
-        ];
-        for (k, (w, o)) in wire.iter().zip(ours).enumerate() {
+        for (k, (w, o)) in wire.iter().zip(floats(it)).enumerate() {
             if o.is_nan() {
                 assert!(f32::from_bits(*w).is_nan(), "item {i} float {k}");
             } else {
@@ -91,9 +99,9 @@ fn pymavlink_reads_our_waypoints_as_the_same_items() {
 fn pymavlink_gets_every_float32_bit_exact() {
     // 400 items of random finite float32 parameters and altitudes (all magnitudes), plus the
     // one value known to trip decimal -> f64 -> f32 double rounding.
-    let mut state = 42u64;
+    let mut rng = SplitMix64::new(42);
     let mut random = || loop {
-        let x = f32::from_bits(next(&mut state) as u32);
+        let x = f32::from_bits(rng.next_u64() as u32);
         if x.is_finite() {
             return x;
         }
@@ -123,14 +131,7 @@ fn pymavlink_gets_every_float32_bit_exact() {
     let got = python("wpl_load.py", &[file.to_str().unwrap()]);
     let mut compared = 0;
     for (it, py) in items.iter().zip(got["items"].as_array().unwrap()) {
-        let ours = [
-            it.params[0],
-            it.params[1],
-            it.params[2],
-            it.params[3],
-            it.alt_m,
-        ];
-        for (w, o) in py["wire_bits"].as_array().unwrap().iter().zip(ours) {
+        for (w, o) in py["wire_bits"].as_array().unwrap().iter().zip(floats(it)) {
             assert_eq!(w.as_u64().unwrap() as u32, o.to_bits(), "{o:e}");
             compared += 1;
         }

@@ -7,16 +7,12 @@ use std::path::Path;
 
 use mavplan::formats::plan;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
+use mavplan_testkit::dem::{geotiff, GEOGRAPHIC, PROJECTED};
+use mavplan_testkit::ZURICH;
 use tiff::encoder::colortype;
 
-use crate::support::geotiff;
-
-/// GeoKeyDirectory: geographic model (1024 = 2), WGS-84 (2048 = 4326).
-pub const GEOGRAPHIC: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
 /// Geographic, pixels are points (1025 = 2), degrees (2054 = 9102).
 const POINT_DEGREES: [u16; 16] = [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 2, 2054, 0, 1, 9102];
-/// Projected (1024 = 1, 3072 = 2056): refused.
-const PROJECTED: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 2056];
 
 fn put(dir: &Path, name: &str, bytes: &[u8]) {
     std::fs::create_dir_all(dir).unwrap();
@@ -120,7 +116,8 @@ fn plans(dir: &Path) {
             lon_e7: (lon * 1e7).round() as i32,
             alt_m: alt,
         };
-    let mut home = item(16, 0, [0.0; 4], 47.397742, 8.545594, 488.0);
+    let home_alt = ZURICH.alt_m as f32;
+    let mut home = item(16, 0, [0.0; 4], ZURICH.lat_deg, ZURICH.lon_deg, home_alt);
     home.current = true;
     let mission = Mission {
         vehicle: Vehicle::Copter,

@@ -385,10 +385,7 @@ fn map_without_hazards_has_no_contours_and_says_so() {
 
 #[test]
 fn map_of_the_planned_paper_mission() {
-    let spec = mavplan::spec::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/paper-fig2.toml"),
-    )
-    .unwrap();
+    let spec = paper::spec();
     let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
     let field = spec.field();
     let path = plan.best.points();

@@ -39,20 +39,12 @@ fn esri_grid_is_georeferenced_by_its_corner_or_centre() {
     let dir = tempfile::tempdir().unwrap();
     write_asc(dir.path(), "corner.asc", "corner", None);
     write_asc(dir.path(), "centre.asc", "centre", None);
-    let f = zurich();
+    let f = zurich(1.0);
     let corner = open(dir.path(), "corner.asc", &f);
     let centre = open(dir.path(), "centre.asc", &f);
     assert_eq!(corner.describe(), "ESRI grid corner.asc");
     // Inside the cell centres' hull: 47.3505..47.4295, 8.5005..8.5995.
-    let pts: Vec<(f64, f64)> = (0..40)
-        .map(|i| {
-            at(
-                &f,
-                47.351 + 0.078 * i as f64 / 40.0,
-                8.501 + 0.098 * ((i * 7) % 40) as f64 / 40.0,
-            )
-        })
-        .collect();
+    let pts = spread_latlon(&f, (47.351, 0.078), (8.501, 0.098), 40, 7);
     assert_plane(&*corner, &f, &pts, asc_plane);
     assert_plane(&*centre, &f, &pts, asc_plane);
     // The corner-registered grid reaches its declared edge (the outer half cell takes the
@@ -74,7 +66,7 @@ fn esri_grid_is_georeferenced_by_its_corner_or_centre() {
 #[test]
 fn esri_nodata_truncation_and_projection_are_reported() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     write_asc(dir.path(), "void.asc", "corner", Some((40, 50)));
     let t = open(dir.path(), "void.asc", &f);
     // Cell (40, 50) has its centre at lat 47.35 + 39.5 * 0.001, lon 8.5 + 50.5 * 0.001.

@@ -1,27 +1,14 @@
 //! GeoTIFF: every sample type, PixelIsPoint, NODATA, refusals.
 
+use mavplan_testkit::dem::{geotiff, GEOGRAPHIC, PROJECTED};
+use tiff::encoder::colortype::{self, ColorType};
+use tiff::encoder::TiffValue;
+
 use super::*;
-use tiff::encoder::colortype;
 
-const GEOGRAPHIC_KEYS: [u16; 12] = [1, 1, 0, 2, 1024, 0, 1, 2, 2048, 0, 1, 4326];
-
-/// Write a GeoTIFF with a tie point (0, 0) → (lon0, lat0), a pixel scale and geo keys.
-fn write_tif<C: colortype::ColorType>(
-    path: &Path,
-    size: (u32, u32),
-    data: &[C::Inner],
-    tie: (f64, f64, f64),
-    keys: &[u16],
-    nodata: Option<&str>,
-) where
-    [C::Inner]: tiff::encoder::TiffValue,
-{
-    std::fs::write(
-        path,
-        crate::support::geotiff::<C>(size, data, tie, keys, nodata),
-    )
-    .unwrap();
-}
+/// The raster's size in pixels, and its tie point (lon, lat) and pixel size, degrees.
+const SIZE: (u32, u32) = (60, 50);
+const GEO: (f64, f64, f64) = (8.49, 47.45, 0.002);
 
 /// Heights 300 + 2 col + row over a 60×50 raster of 0.002° from (47.45 N, 8.49 E), pixels
 /// as areas: the pixel (r, c) holds its centre's height.
@@ -37,62 +24,27 @@ fn tif_values<T>(cast: impl Fn(f64) -> T) -> Vec<T> {
         .collect()
 }
 
+/// The geographic GeoTIFF of [`tif_values`] in `C`'s samples.
+fn plane_tif<C: ColorType>(cast: impl Fn(f64) -> C::Inner) -> Vec<u8>
+where
+    [C::Inner]: TiffValue,
+{
+    geotiff::<C>(SIZE, &tif_values(cast), GEO, &GEOGRAPHIC, None)
+}
+
 #[test]
 fn geotiff_of_every_sample_type_is_bilinear_exact() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
-    let geo = (8.49, 47.45, 0.002);
-    let k = &GEOGRAPHIC_KEYS[..];
-    write_tif::<colortype::GrayI16>(
-        &dir.path().join("i16.tif"),
-        (60, 50),
-        &tif_values(|v| v as i16),
-        geo,
-        k,
-        None,
-    );
-    write_tif::<colortype::Gray16>(
-        &dir.path().join("u16.tif"),
-        (60, 50),
-        &tif_values(|v| v as u16),
-        geo,
-        k,
-        None,
-    );
-    write_tif::<colortype::GrayI32>(
-        &dir.path().join("i32.tif"),
-        (60, 50),
-        &tif_values(|v| v as i32),
-        geo,
-        k,
-        None,
-    );
-    write_tif::<colortype::Gray32Float>(
-        &dir.path().join("f32.tif"),
-        (60, 50),
-        &tif_values(|v| v as f32),
-        geo,
-        k,
-        None,
-    );
-    write_tif::<colortype::Gray64Float>(
-        &dir.path().join("f64.tiff"),
-        (60, 50),
-        &tif_values(|v| v),
-        geo,
-        k,
-        None,
-    );
-    let pts: Vec<(f64, f64)> = (0..30)
-        .map(|i| {
-            at(
-                &f,
-                47.352 + 0.096 * i as f64 / 30.0,
-                8.492 + 0.116 * ((i * 11) % 30) as f64 / 30.0,
-            )
-        })
-        .collect();
-    for name in ["i16.tif", "u16.tif", "i32.tif", "f32.tif", "f64.tiff"] {
+    let f = zurich(1.0);
+    let pts = spread_latlon(&f, (47.352, 0.096), (8.492, 0.116), 30, 11);
+    for (name, tif) in [
+        ("i16.tif", plane_tif::<colortype::GrayI16>(|v| v as i16)),
+        ("u16.tif", plane_tif::<colortype::Gray16>(|v| v as u16)),
+        ("i32.tif", plane_tif::<colortype::GrayI32>(|v| v as i32)),
+        ("f32.tif", plane_tif::<colortype::Gray32Float>(|v| v as f32)),
+        ("f64.tiff", plane_tif::<colortype::Gray64Float>(|v| v)),
+    ] {
+        std::fs::write(dir.path().join(name), tif).unwrap();
         let t = open(dir.path(), name, &f);
         assert_eq!(t.describe(), format!("GeoTIFF {name}"));
         assert_plane(&*t, &f, &pts, tif_plane);
@@ -102,19 +54,13 @@ fn geotiff_of_every_sample_type_is_bilinear_exact() {
 #[test]
 fn geotiff_pixel_is_point_and_nodata() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     // RasterPixelIsPoint: the tie point is the north-west sample itself.
     let keys = [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 2, 2048, 0, 1, 4326];
     let mut values = tif_values(|v| v as f32);
     values[10 * 60 + 20] = -9999.0;
-    write_tif::<colortype::Gray32Float>(
-        &dir.path().join("p.tif"),
-        (60, 50),
-        &values,
-        (8.49, 47.45, 0.002),
-        &keys,
-        Some("-9999"),
-    );
+    let tif = geotiff::<colortype::Gray32Float>(SIZE, &values, GEO, &keys, Some("-9999"));
+    std::fs::write(dir.path().join("p.tif"), tif).unwrap();
     let t = open(dir.path(), "p.tif", &f);
     let (e, n) = at(&f, 47.45, 8.49);
     assert!((t.height_m(e, n).unwrap() - 300.0).abs() < 1e-6);
@@ -128,37 +74,29 @@ fn geotiff_pixel_is_point_and_nodata() {
 #[test]
 fn geotiff_that_cannot_be_read_is_refused_clearly() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
-    let geo = (8.49, 47.45, 0.002);
+    let f = zurich(1.0);
     let p = |n: &str| dir.path().join(n);
     let rgb: Vec<u8> = vec![0; 60 * 50 * 3];
-    write_tif::<colortype::RGB8>(&p("rgb.tif"), (60, 50), &rgb, geo, &GEOGRAPHIC_KEYS, None);
-    let projected = [1, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 2056];
-    write_tif::<colortype::GrayI16>(
-        &p("lv95.tif"),
-        (60, 50),
-        &tif_values(|v| v as i16),
-        (2_683_000.0, 1_247_000.0, 25.0),
-        &projected,
-        None,
-    );
-    write_tif::<colortype::GrayI16>(
-        &p("plain.tif"),
-        (60, 50),
-        &tif_values(|v| v as i16),
-        geo,
-        &[],
-        None,
-    );
-    write_tif::<colortype::Gray8>(
-        &p("u8.tif"),
-        (60, 50),
-        &tif_values(|v| v as u8),
-        geo,
-        &GEOGRAPHIC_KEYS,
-        None,
-    );
-    std::fs::write(p("junk.tif"), b"II*\0garbage").unwrap();
+    let i16s = tif_values(|v| v as i16);
+    let lv95 = (2_683_000.0, 1_247_000.0, 25.0);
+    for (name, tif) in [
+        (
+            "rgb.tif",
+            geotiff::<colortype::RGB8>(SIZE, &rgb, GEO, &GEOGRAPHIC, None),
+        ),
+        (
+            "lv95.tif",
+            geotiff::<colortype::GrayI16>(SIZE, &i16s, lv95, &PROJECTED, None),
+        ),
+        (
+            "plain.tif",
+            geotiff::<colortype::GrayI16>(SIZE, &i16s, GEO, &[], None),
+        ),
+        ("u8.tif", plane_tif::<colortype::Gray8>(|v| v as u8)),
+        ("junk.tif", b"II*\0garbage".to_vec()),
+    ] {
+        std::fs::write(p(name), tif).unwrap();
+    }
     for (name, expect) in [
         ("rgb.tif", "has 3 bands per pixel"),
         ("lv95.tif", "its CRS is projected"),

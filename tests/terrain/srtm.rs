@@ -1,12 +1,15 @@
 //! SRTM .hgt tiles: orientation, naming, voids, mosaics, refusals.
 
+use mavplan::geo::Geodetic;
+use mavplan_testkit::map_frame;
+
 use super::*;
 
 #[test]
 fn srtm_tile_is_bilinear_exact_on_a_plane_with_rows_north_to_south() {
     let dir = tempfile::tempdir().unwrap();
     plane_tile(dir.path(), 8);
-    let f = zurich();
+    let f = zurich(1.0);
     let t = open(dir.path(), "N47E008.hgt", &f);
     assert_eq!(t.describe(), "SRTM N47E008.hgt");
     assert_plane(&*t, &f, &spread(20_000.0, 15), plane);
@@ -36,7 +39,12 @@ fn srtm_name_is_the_south_west_corner_in_the_southern_and_western_hemispheres() 
     write_hgt(dir.path(), "S33W071.hgt", 1201, |r, c| {
         (1000 + r + c) as i16
     });
-    let f = frame_at(-32.5, -70.5, 1.0);
+    let origin = Geodetic {
+        lat_deg: -32.5,
+        lon_deg: -70.5,
+        alt_m: 488.0,
+    };
+    let f = map_frame(origin, 1.0);
     let t = open(dir.path(), "S33W071.hgt", &f);
     let expect = |lat: f64, lon: f64| 1000.0 + 1200.0 * (-32.0 - lat) + 1200.0 * (lon + 71.0);
     assert_plane(&*t, &f, &spread(30_000.0, 9), expect);
@@ -57,7 +65,7 @@ fn srtm_one_arc_second_tile_is_read_by_its_length() {
     write_hgt(dir.path(), "N47E008.hgt", 3601, |r, c| {
         (100 + (3600 - r) + c) as i16
     });
-    let f = zurich();
+    let f = zurich(1.0);
     let t = open(dir.path(), "N47E008.hgt", &f);
     let expect = |lat: f64, lon: f64| 100.0 + 3600.0 * (lat - 47.0) + 3600.0 * (lon - 8.0);
     assert_plane(&*t, &f, &spread(5_000.0, 7), expect);
@@ -74,7 +82,7 @@ fn srtm_void_is_reported_where_it_has_weight() {
             (500 + (1200 - r) + 2 * c) as i16
         }
     });
-    let f = zurich();
+    let f = zurich(1.0);
     let t = open(dir.path(), "N47E008.hgt", &f);
     let cell = 1.0 / 1200.0;
     let (e, n) = at(&f, 47.4 - 0.3 * cell, 8.55 + 0.4 * cell);
@@ -109,7 +117,7 @@ fn srtm_route_across_two_tiles_from_a_folder_or_a_list() {
     plane_tile(&tiles, 8);
     plane_tile(&tiles, 9);
     std::fs::write(tiles.join("README.txt"), "not a tile").unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     // A route along lat 47.4 from lon 8.9 to 9.1, crossing the tiles' shared edge at 9°.
     let route: Vec<(f64, f64)> = (0..=200)
         .map(|i| at(&f, 47.4, 8.9 + 0.2 * i as f64 / 200.0))
@@ -151,7 +159,7 @@ fn srtm_route_across_two_tiles_from_a_folder_or_a_list() {
 #[test]
 fn srtm_files_that_cannot_be_tiles_are_refused_clearly() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     std::fs::write(dir.path().join("N47E008.hgt"), vec![0u8; 1000]).unwrap();
     let (path, msg) = file_message(open_err(dir.path(), "N47E008.hgt", &f));
     assert_eq!(path, dir.path().join("N47E008.hgt"));

@@ -19,7 +19,7 @@ fn scatter(half: f64, n: usize) -> Vec<(f64, f64)> {
 #[test]
 fn tin_reproduces_a_plane_from_scattered_points() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     let h = |e: f64, n: f64| 300.0 + 0.1 * e - 0.05 * n;
     let mut csv = String::from("# a plane sampled at scattered points\neast_m,north_m,alt_m\n");
     for (e, n) in scatter(1000.0, 500) {
@@ -68,7 +68,7 @@ fn tin_interpolates_in_the_delaunay_triangle_that_holds_the_point() {
         "east,north,alt_m\n0,0,100\n10,0,200\n0,10,50\n12,13,0\n",
     )
     .unwrap();
-    let f = frame_at(47.397742, 8.545594, 10.0);
+    let f = zurich(10.0);
     let t = open(dir.path(), "four.csv", &f);
     // P = 0.5A + 0.2B + 0.3C = (20, 30) m: 0.5·100 + 0.2·200 + 0.3·50 = 105.
     assert!((t.height_m(20.0, 30.0).unwrap() - 105.0).abs() < 1e-9);
@@ -85,7 +85,7 @@ fn tin_interpolates_in_the_delaunay_triangle_that_holds_the_point() {
 #[test]
 fn point_files_that_cannot_be_triangulated_are_refused_clearly() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     for (text, expect) in [
         ("0,0,1\n1,0,2\n0,1,3\n", "line 1: there is no header line"),
         (

@@ -6,11 +6,12 @@
 
 use std::io::Cursor;
 
-use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
+use mavplan::geo::Geodetic;
 use mavplan::terrain::grid::{GeoGrid, GridTerrain, Miss, Sample, Surface};
 use mavplan::terrain::{asc, geotiff, srtm, Terrain, TerrainError};
 
-use super::Picks;
+use crate::frame::map_frame;
+use crate::rng::SplitMix64;
 
 /// Random queries per loaded grid (besides its corners, edges and outside points).
 const QUERIES: usize = 48;
@@ -115,7 +116,7 @@ pub fn check_grid<T: Sample>(grid: GeoGrid<T>, data: &[u8]) {
 /// A few random nodes of `grid` answer with their own sample (`range` being the samples').
 fn check_nodes<T: Sample>(grid: &GeoGrid<T>, range: Option<(f64, f64)>, data: &[u8]) {
     let at = *grid.lattice();
-    let mut picks = Picks::new(data);
+    let mut picks = SplitMix64::from_bytes(data);
     for _ in 0..8 {
         let r = (picks.next_u64() % at.nrows as u64) as usize;
         let c = (picks.next_u64() % at.ncols as u64) as usize;
@@ -150,7 +151,7 @@ pub fn check_surface(s: Box<dyn Surface>, range: Option<(f64, f64)>, data: &[u8]
     }
     assert!(b.south <= b.north && b.west <= b.east, "bounds {b:?}");
     let _ = s.name();
-    let mut picks = Picks::new(data);
+    let mut picks = SplitMix64::from_bytes(data);
     let mut points = vec![
         (b.south, b.west),
         (b.south, b.east),
@@ -208,16 +209,14 @@ fn check_under_map(
     range: Option<(f64, f64)>,
     lat0: f64,
     lon0: f64,
-    picks: &mut Picks,
+    picks: &mut SplitMix64,
 ) {
-    let frame = MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg: lat0,
-            lon_deg: lon0,
-            alt_m: 0.0,
-        }),
-        unit_m: 1.0,
+    let origin = Geodetic {
+        lat_deg: lat0,
+        lon_deg: lon0,
+        alt_m: 0.0,
     };
+    let frame = map_frame(origin, 1.0);
     let terrain = GridTerrain::new(&frame, vec![s], "fuzzed grid".into());
     let _ = terrain.describe();
     for k in 0..16 {

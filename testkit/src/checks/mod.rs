@@ -1,11 +1,12 @@
-//! The properties that mavplan's readers must keep on hostile input (issue 6: nothing may crash
-//! mavplan, hang it, or make it say "done" when it is not), one module per reader.
+//! The properties that mavplan's readers must keep on hostile input (nothing may crash
+//! mavplan, hang it, or make it say "done" when it is not: docs/bad-input.md), one module per
+//! reader.
 //!
 //! Each module has a `check(data: &[u8])` that feeds the bytes to the reader and panics when a
 //! property fails; a panic inside the reader fails it too. The libFuzzer targets in
-//! `fuzz/fuzz_targets/` call exactly these functions, and `tests/regressions.rs` includes this
-//! module by `#[path]` to replay the seed files and every crash input found through them, so CI
-//! runs the same checks as the fuzzers, only on fewer inputs.
+//! `fuzz/fuzz_targets/` call exactly these functions (docs/fuzzing.md), and
+//! `tests/regressions.rs` replays the seed files and every crash input found through them, so
+//! CI runs the same checks as the fuzzers, only on fewer inputs.
 
 pub mod grid;
 pub mod link;
@@ -29,36 +30,6 @@ pub const TARGETS: [(&str, Check); 8] = [
     ("tin", tin::check),
     ("link", link::check),
 ];
-
-/// A small deterministic generator (SplitMix64) seeded from the input, so that the query points
-/// a check picks are the same each time the same input is replayed.
-pub struct Picks(u64);
-
-impl Picks {
-    /// A generator seeded by the FNV-1a hash of `data`.
-    pub fn new(data: &[u8]) -> Self {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for &b in data {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        Picks(h)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// A number uniform in [lo, hi].
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let t = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * t
-    }
-}
 
 /// How strictly two `f32`s of a mission file must agree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

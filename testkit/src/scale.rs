@@ -1,57 +1,30 @@
-//! The inputs of the scale tests and benchmarks (issue 6): seeded random hazard fields, a long
-//! mission shaped like mavplan's, and SRTM tiles whose heights are a known smooth function.
+//! The inputs of the scale tests and benchmarks (docs/benchmarks.md): seeded random hazard
+//! fields on the paper's route, a long mission shaped like mavplan's, and SRTM tiles whose
+//! heights are a known smooth function.
 //!
 //! Shared by `tests/scale.rs` (correctness) and `benches/scale.rs` (time and memory), so that
 //! both measure exactly the same inputs.
-#![allow(dead_code)]
 
 use std::path::Path;
 
-use mavplan::geo::Geodetic;
+use mavplan::geo::{Geodetic, MapFrame};
 use mavplan::mission::{self, Mission};
 use mavplan::spec::{self, AltFrame, Finish, Home, ItemsSpec, MissionSpec};
 use mavplan::waypoints::Waypoint;
 
-/// SplitMix64: a tiny, well-mixed, seedable generator (no dependency for a few thousand draws).
-pub struct Rng(u64);
+use crate::dem::write_hgt;
+use crate::frame::{map_frame, ZURICH};
+use crate::paper::{self, TOTAL_A};
+use crate::rng::SplitMix64;
 
-impl Rng {
-    /// A generator seeded with `seed`.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// The paper's A and B (map units) and its admissible lengths: the route every hazard set is
-/// planned on, so that only the number of hazards changes.
-pub const START: [f64; 2] = [-3.0, -4.0];
-/// B.
-pub const GOAL: [f64; 2] = [3.0, 3.0];
-/// V̄ range, map units (the paper's).
-pub const PATH_LENGTH: [f64; 2] = [9.22, 14.56];
-/// Half the side of the square the hazard centres are spread over, map units (it holds A, B and
-/// the longest admissible detours).
+/// Half the side of the square the hazard centres are spread over, map units (it holds the
+/// paper's A and B and the longest admissible detours).
 pub const BOX_HALF: f64 = 5.0;
-/// Σ aᵢ of every hazard set: the paper's four hazards have a = 4 + 2 + 1 + 1.
-pub const TOTAL_A: f64 = 8.0;
 
-/// The mission-file text of `n` rational hazards, seeded by `seed`: centres uniform over the
-/// box, a = 8 / n each (so the total risk stays comparable across n), b ∈ [0.5, 1.5),
-/// c, d ∈ [0.5, 2) and a random rotation; planned with `solver.sweep = sweep`.
+/// The mission-file text of `n` rational hazards, seeded by `seed`, planned between the
+/// paper's A and B over its lengths (so that only the number of hazards changes): centres
+/// uniform over the box, a = 8 / n each (so the total risk stays comparable across n),
+/// b ∈ [0.5, 1.5), c, d ∈ [0.5, 2) and a random rotation; planned with `solver.sweep = sweep`.
 pub fn hazard_mission_text(n: usize, seed: u64, sweep: usize) -> String {
     split_hazard_mission_text(n, 1, seed, sweep)
 }
@@ -60,14 +33,10 @@ pub fn hazard_mission_text(n: usize, seed: u64, sweep: usize) -> String {
 /// hazard split into `copies` identical ones of a / `copies`. The field, and so the planner's
 /// work, is the same for every `copies` (up to rounding); only the cost of evaluating it grows.
 pub fn split_hazard_mission_text(n: usize, copies: usize, seed: u64, sweep: usize) -> String {
-    let mut rng = Rng::new(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut text = format!(
-        "name = \"scale-{n}-hazards\"\n\
-         [frame]\norigin = {{ lat = 47.397742, lon = 8.545594, alt_m = 488.0 }}\nunit_m = 100.0\n\
-         [route]\nstart = [{}, {}]\ngoal = [{}, {}]\n\
-         [limits]\npath_length = [{}, {}]\n\
-         [solver]\nsweep = {sweep}\n",
-        START[0], START[1], GOAL[0], GOAL[1], PATH_LENGTH[0], PATH_LENGTH[1]
+        "name = \"scale-{n}-hazards\"\n{}[solver]\nsweep = {sweep}\n",
+        paper::route_toml()
     );
     let a = TOTAL_A / (n * copies) as f64;
     for _ in 0..n {
@@ -103,14 +72,7 @@ pub fn split_hazard_mission(n: usize, copies: usize, seed: u64, sweep: usize) ->
     spec::parse(&text, Path::new("scale.toml")).expect("the generated mission is valid")
 }
 
-/// The home of the long missions (the paper's origin near Zurich).
-pub const HOME: Geodetic = Geodetic {
-    lat_deg: 47.397742,
-    lon_deg: 8.545594,
-    alt_m: 488.0,
-};
-
-/// A mission of exactly `items` items built by [`mission::build`] (home, takeoff, speed,
+/// A mission of exactly `items` items built by [`mission::build`] (home at [`ZURICH`], takeoff, speed,
 /// `items − 4` waypoints, RTL): a lawn-mower survey of 40 m × 20 m steps with altitudes that
 /// follow rolling ground, so that positions and altitudes are all different and awkward.
 pub fn long_mission(items: usize) -> Mission {
@@ -123,8 +85,8 @@ pub fn long_mission(items: usize) -> Mission {
             let col = if row % 2 == 0 { k } else { per_row - 1 - k };
             let (east_m, north_m) = (40.0 * col as f64 + 0.37, 20.0 * row as f64 - 0.61);
             // ~1.1e-5 degrees per metre is plenty for a synthetic survey.
-            let lat_deg = HOME.lat_deg + north_m / 111_195.0;
-            let lon_deg = HOME.lon_deg + east_m / (111_195.0 * HOME.lat_deg.to_radians().cos());
+            let lat_deg = ZURICH.lat_deg + north_m / 111_195.0;
+            let lon_deg = ZURICH.lon_deg + east_m / (111_195.0 * ZURICH.lat_deg.to_radians().cos());
             let ground = 488.0 + 35.0 * (east_m / 700.0).sin() * (north_m / 900.0).cos();
             Waypoint {
                 index: i,
@@ -147,7 +109,7 @@ pub fn long_mission(items: usize) -> Mission {
         home: Home::Origin,
         vehicle: mission::Vehicle::Copter,
     };
-    let m = mission::build(HOME, HOME.alt_m, &waypoints, 12.5, &spec);
+    let m = mission::build(ZURICH, ZURICH.alt_m, &waypoints, 12.5, &spec);
     assert_eq!(m.items.len(), items, "home, takeoff, speed, waypoints, RTL");
     m
 }
@@ -160,15 +122,13 @@ pub const TILES: [(i32, i32); 4] = [(47, 8), (47, 9), (48, 8), (48, 9)];
 pub const TOUR: [(f64, f64); 4] = [(47.5, 8.5), (47.5, 9.5), (48.5, 9.5), (48.5, 8.5)];
 
 /// The map at the tiles' common corner, 48° N 9° E, in metres.
-pub fn corner_frame() -> mavplan::geo::MapFrame {
-    mavplan::geo::MapFrame {
-        local: mavplan::geo::LocalFrame::new(Geodetic {
-            lat_deg: 48.0,
-            lon_deg: 9.0,
-            alt_m: 500.0,
-        }),
-        unit_m: 1.0,
-    }
+pub fn corner_frame() -> MapFrame {
+    let corner = Geodetic {
+        lat_deg: 48.0,
+        lon_deg: 9.0,
+        alt_m: 500.0,
+    };
+    map_frame(corner, 1.0)
 }
 
 /// The known ground of the generated tiles, metres AMSL at (lat, lon) in degrees: two smooth
@@ -191,16 +151,11 @@ pub fn tile_name(lat: i32, lon: i32) -> String {
 /// 3601 for 1″), rows north to south, each sample [`ground_m`] rounded to whole metres.
 pub fn write_tile(dir: &Path, corner: (i32, i32), side: usize) {
     let step = 1.0 / (side - 1) as f64;
-    let mut bytes = Vec::with_capacity(side * side * 2);
-    for r in 0..side {
+    write_hgt(dir, &tile_name(corner.0, corner.1), side, |r, c| {
         let lat = f64::from(corner.0 + 1) - r as f64 * step;
-        for c in 0..side {
-            let lon = f64::from(corner.1) + c as f64 * step;
-            let h = ground_m(lat, lon).round() as i16;
-            bytes.extend_from_slice(&h.to_be_bytes());
-        }
-    }
-    std::fs::write(dir.join(tile_name(corner.0, corner.1)), bytes).expect("writing a tile");
+        let lon = f64::from(corner.1) + c as f64 * step;
+        ground_m(lat, lon).round() as i16
+    });
 }
 
 /// Write all four [`TILES`] of `side`² samples into `dir`.

@@ -4,11 +4,11 @@
 //! gives is finite and within the range of the points' heights (barycentric interpolation is a
 //! convex combination).
 
-use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
 use mavplan::terrain::tin::Tin;
 use mavplan::terrain::{Terrain, TerrainError};
 
-use super::Picks;
+use crate::frame::zurich;
+use crate::rng::SplitMix64;
 
 /// Metres per map unit, picked by the input's first byte (for `east,north,alt_m` files).
 const UNITS: [f64; 4] = [1.0, 100.0, 1e-3, 1e6];
@@ -16,18 +16,6 @@ const UNITS: [f64; 4] = [1.0, 100.0, 1e-3, 1e6];
 /// Coordinate scales of the binary point mode: from sub-millimetre to beyond what the
 /// triangulation accepts.
 const SCALES: [f64; 8] = [1e-44, 1e-9, 1e-3, 1.0, 30.0, 1e4, 1e12, 1e60];
-
-/// The mission map the points are read under.
-pub fn frame(unit_m: f64) -> MapFrame {
-    MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg: 47.397742,
-            lon_deg: 8.545594,
-            alt_m: 488.0,
-        }),
-        unit_m,
-    }
-}
 
 /// Check `data`: byte 0 chooses the mode. Even: the rest is point-file text (byte 0 also picks
 /// the map unit). Odd: the rest is a binary point set, byte 1 picking the coordinate scale and
@@ -57,7 +45,7 @@ pub fn check(data: &[u8]) {
 /// Parse point-file text and query the triangulation over the box of the numbers it holds.
 pub fn check_text(bytes: &[u8], unit_m: f64) {
     let text = String::from_utf8_lossy(bytes);
-    let f = frame(unit_m);
+    let f = zurich(unit_m);
     let tin = match Tin::parse(&text, "TIN fuzz.csv".into(), &f) {
         Ok(tin) => tin,
         Err(m) => {
@@ -75,7 +63,7 @@ pub fn check_text(bytes: &[u8], unit_m: f64) {
     let lo = numbers.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = numbers.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let reach = lo.abs().max(hi.abs()) * unit_m.max(1.0);
-    let mut picks = Picks::new(bytes);
+    let mut picks = SplitMix64::from_bytes(bytes);
     for _ in 0..32 {
         let (e, n) = (picks.uniform(-reach, reach), picks.uniform(-reach, reach));
         if let Ok(h) = tin.height_m(e, n) {
@@ -92,7 +80,7 @@ pub fn check_text(bytes: &[u8], unit_m: f64) {
 /// Triangulate `points` (metres, heights in metres) and query it at its points, between them
 /// and around them.
 pub fn check_points(points: &[[f64; 3]], data: &[u8]) {
-    let f = frame(1.0);
+    let f = zurich(1.0);
     let tin = match Tin::new("TIN fuzz".into(), &f, points, |i| format!("point {i}")) {
         Ok(tin) => tin,
         Err(m) => {
@@ -146,7 +134,7 @@ pub fn check_points(points: &[[f64; 3]], data: &[u8]) {
     for p in points {
         (x0, x1, y0, y1) = (x0.min(p[0]), x1.max(p[0]), y0.min(p[1]), y1.max(p[1]));
     }
-    let mut picks = Picks::new(data);
+    let mut picks = SplitMix64::from_bytes(data);
     for _ in 0..32 {
         check_height(picks.uniform(x0, x1), picks.uniform(y0, y1), "random");
     }

@@ -4,7 +4,6 @@
 //! Criterion calls the routine during warm-up with 1, 2, 4, … iterations until the warm-up time
 //! has passed; a group that sets `warm_up_time` to a millisecond makes that exactly one call,
 //! the one [`Samples`] leaves out.
-#![allow(dead_code)]
 
 use std::cell::RefCell;
 use std::time::Duration;
@@ -26,11 +25,13 @@ pub fn median(v: &[Duration]) -> Duration {
 }
 
 /// Times of every sample of `iter_custom` after criterion's warm-up call.
+#[derive(Debug, Default)]
 pub struct Samples(RefCell<(bool, Vec<Duration>)>);
 
 impl Samples {
+    /// No samples yet; the next call is criterion's warm-up.
     pub fn new() -> Samples {
-        Samples(RefCell::new((false, Vec::new())))
+        Samples::default()
     }
     /// Record one call of `iter_custom` (`iters` runs, each timed by `run`); the first call is
     /// criterion's warm-up and is not kept.
@@ -50,7 +51,7 @@ impl Samples {
         total
     }
     /// How many runs were kept.
-    pub fn len(&self) -> usize {
+    pub fn kept(&self) -> usize {
         self.0.borrow().1.len()
     }
     /// The median sample; `None` when criterion skipped the case (a filter on the command line).

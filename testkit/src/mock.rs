@@ -3,15 +3,16 @@
 //! The mock prints `READY <transport> 127.0.0.1:<port>` once it listens; it is started with
 //! `--exit-on-stdin-eof`, so it also goes away if the test process dies, and is terminated when
 //! the [`Mock`] is dropped. Set `MAVPLAN_MOCK_VERBOSE=1` to see its protocol log on stderr.
-#![allow(dead_code)]
+//! Its home is [`ZURICH`].
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
-use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
+use mavplan::mission::{Mission, MissionItem};
 
-use crate::support::{python, repo};
+use crate::frame::ZURICH;
+use crate::{python, repo};
 
 /// How the test reaches the mock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,7 +37,8 @@ pub struct Mock {
     dir: tempfile::TempDir,
 }
 
-/// One item as the mock stores it (`--store` JSON).
+/// One item as the mock stores it (`--store` JSON): the fields of MAVLink's MISSION_ITEM_INT
+/// (`x`, `y` the position in 10⁻⁷ degrees, `z` the altitude), as ArduPilot keeps them.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct StoredItem {
     pub seq: u16,
@@ -109,7 +111,8 @@ impl Mock {
             Transport::TcpIn => cmd.args(["--tcp-connect", &free_tcp_port().to_string()]),
             Transport::Serial => cmd.arg("--pty"),
         };
-        cmd.args(["--home", "47.397742,8.545594,488.0", "--exit-on-stdin-eof"])
+        let home = format!("{},{},{}", ZURICH.lat_deg, ZURICH.lon_deg, ZURICH.alt_m);
+        cmd.args(["--home", &home, "--exit-on-stdin-eof"])
             .args(flags);
         if store {
             cmd.arg("--store").arg(dir.path().join("store.json"));
@@ -201,41 +204,4 @@ pub fn write_store(path: &Path, m: &Mission) {
         .collect();
     std::fs::write(path, serde_json::to_string_pretty(&items).unwrap())
         .expect("writing the preload file");
-}
-
-/// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL; moved north by
-/// `shift` × 10⁻⁷ degrees (to tell two missions apart).
-pub fn sample_mission(n: usize, shift: i32) -> Mission {
-    assert!(n >= 4, "a sample mission has at least 4 items");
-    let wp = |i: usize, command: u16, f: u8| MissionItem {
-        command,
-        frame: f,
-        current: i == 0,
-        autocontinue: true,
-        params: [0.0, 0.0, 0.0, f32::NAN],
-        lat_e7: 473_977_420 + 937 * i as i32 + shift,
-        lon_e7: 85_455_940 - 611 * (i as i32 % 97),
-        alt_m: 30.0 + 0.37 * (i % 211) as f32,
-    };
-    let positionless = |command: u16, params: [f32; 4]| MissionItem {
-        command,
-        frame: frame::MISSION,
-        current: false,
-        autocontinue: true,
-        params,
-        lat_e7: 0,
-        lon_e7: 0,
-        alt_m: 0.0,
-    };
-    let mut items = vec![
-        wp(0, cmd::NAV_WAYPOINT, frame::GLOBAL),
-        wp(1, cmd::NAV_TAKEOFF, frame::GLOBAL_RELATIVE_ALT_INT),
-        positionless(cmd::DO_CHANGE_SPEED, [1.0, 14.5, -1.0, 0.0]),
-    ];
-    items.extend((3..n - 1).map(|i| wp(i, cmd::NAV_WAYPOINT, frame::GLOBAL_RELATIVE_ALT_INT)));
-    items.push(positionless(cmd::NAV_RETURN_TO_LAUNCH, [0.0; 4]));
-    Mission {
-        vehicle: Vehicle::Copter,
-        items,
-    }
 }

@@ -1,18 +1,17 @@
-//! Hostile input (issue 6): every input the fuzzers ever crashed on, and every seed they
-//! start from, replayed through the very checks the fuzz targets run (`fuzz/checks/`, included
-//! here by path), so that CI guards what the long fuzzing runs established.
+//! Hostile input (docs/bad-input.md): every input the fuzzers ever crashed on, and every seed
+//! they start from, replayed through the very checks the fuzz targets run (the testkit's
+//! `checks`; docs/fuzzing.md), so that CI guards what the long fuzzing runs established.
 //!
 //! Seeds live in `fuzz/seeds/<target>/`, crash inputs in `tests/data/fuzz/<target>/` (one file
 //! per input, named after the bug); a file dropped into either is replayed without any change
 //! here. The bugs are also pinned below by name with their input inline.
 
-#[path = "../fuzz/checks/mod.rs"]
-mod checks;
-mod support;
+mod seeds;
 
 use std::path::{Path, PathBuf};
 
-use support::repo;
+use mavplan_testkit::dem::{geotiff, GEOGRAPHIC};
+use mavplan_testkit::{checks, repo, zurich};
 
 /// The files of `dir`, sorted, or none when it does not exist.
 fn files(dir: &Path) -> Vec<PathBuf> {
@@ -150,7 +149,7 @@ fn tin_sliver_of_nearly_collinear_points_has_finite_heights() {
         [0.0, 0.0, 0.0],
     ];
     checks::tin::check_points(&points, b"sliver");
-    let frame = checks::tin::frame(1.0);
+    let frame = zurich(1.0);
     let tin =
         mavplan::terrain::tin::Tin::new("sliver".into(), &frame, &points, |i| format!("point {i}"))
             .unwrap();
@@ -385,11 +384,11 @@ fn asc_header_promising_too_many_cells_is_an_error() {
 fn geotiff_with_an_infinite_sample_is_refused() {
     use tiff::encoder::colortype::Gray32Float;
     let g = (8.49, 47.45, 0.002);
-    let inf = support::geotiff::<Gray32Float>(
+    let inf = geotiff::<Gray32Float>(
         (2, 2),
         &[1.0, 2.0, f32::INFINITY, 4.0],
         g,
-        &seeds::GEOGRAPHIC,
+        &GEOGRAPHIC,
         None,
     );
     checks::grid::check_geotiff(&inf);
@@ -398,11 +397,11 @@ fn geotiff_with_an_infinite_sample_is_refused() {
         .unwrap();
     assert!(e.contains("row 1, column 0 is inf"), "{e}");
     // An infinite NODATA marks voids, and the other samples answer.
-    let voids = support::geotiff::<Gray32Float>(
+    let voids = geotiff::<Gray32Float>(
         (2, 2),
         &[1.0, 2.0, f32::NEG_INFINITY, 4.0],
         g,
-        &seeds::GEOGRAPHIC,
+        &GEOGRAPHIC,
         Some("-inf"),
     );
     checks::grid::check_geotiff(&voids);
@@ -426,7 +425,7 @@ fn tin_query_far_outside_its_points_is_not_covered() {
     let crash = repo().join("tests/data/fuzz/tin/height-1e300-query-far-outside.bin");
     checks::tin::check(&std::fs::read(crash).unwrap());
     let points = [[0.0, 0.0, 1.0], [10.0, 0.0, 2.0], [0.0, 10.0, 1e300]];
-    let tin = mavplan::terrain::tin::Tin::new("t".into(), &checks::tin::frame(1.0), &points, |i| {
+    let tin = mavplan::terrain::tin::Tin::new("t".into(), &zurich(1.0), &points, |i| {
         format!("point {i}")
     })
     .unwrap();
@@ -451,6 +450,3 @@ fn tin_query_far_outside_its_points_is_not_covered() {
 fn write_seeds() {
     seeds::write(&repo().join("fuzz/seeds"));
 }
-
-#[path = "regressions/seeds.rs"]
-mod seeds;

@@ -4,26 +4,16 @@
 
 use std::path::{Path, PathBuf};
 
-use mavplan::geo::{Geodetic, LocalFrame, MapFrame};
+use mavplan::geo::MapFrame;
 use mavplan::risk::Shape;
 use mavplan::terrain::{load, BumpSpec, Terrain, TerrainError, TerrainSpec};
+use mavplan_testkit::dem::write_hgt;
+use mavplan_testkit::zurich;
 
-mod support;
-
-fn frame_at(lat_deg: f64, lon_deg: f64, unit_m: f64) -> MapFrame {
-    MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg,
-            lon_deg,
-            alt_m: 488.0,
-        }),
-        unit_m,
-    }
-}
-
-fn zurich() -> MapFrame {
-    frame_at(47.397742, 8.545594, 1.0)
-}
+mod esri;
+mod geotiff;
+mod srtm;
+mod tin;
 
 fn file_spec(file: &str) -> TerrainSpec {
     TerrainSpec {
@@ -46,19 +36,6 @@ fn open_err(dir: &Path, file: &str, frame: &MapFrame) -> TerrainError {
 /// The map point (metres) of a latitude and longitude.
 fn at(frame: &MapFrame, lat: f64, lon: f64) -> (f64, f64) {
     frame.local.latlon_to_map(lat, lon)
-}
-
-/// Write an SRTM tile of `side`² samples, `value(row, col)` with row 0 the northernmost.
-fn write_hgt(dir: &Path, name: &str, side: usize, value: impl Fn(usize, usize) -> i16) -> PathBuf {
-    let mut bytes = Vec::with_capacity(side * side * 2);
-    for r in 0..side {
-        for c in 0..side {
-            bytes.extend_from_slice(&value(r, c).to_be_bytes());
-        }
-    }
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).unwrap();
-    path
 }
 
 /// The plane h = 500 + 1200 (lat − 47) + 2400 (lon − 8) m, which a 3″ tile at N47E008 or
@@ -103,21 +80,30 @@ fn spread(half_m: f64, k: usize) -> Vec<(f64, f64)> {
     v
 }
 
+/// `n` map points spread over lat0..lat0 + dlat, lon0..lon0 + dlon: latitudes in order,
+/// longitudes shuffled by striding `stride` (coprime to `n`).
+fn spread_latlon(
+    frame: &MapFrame,
+    (lat0, dlat): (f64, f64),
+    (lon0, dlon): (f64, f64),
+    n: usize,
+    stride: usize,
+) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let lat = lat0 + dlat * i as f64 / n as f64;
+            let lon = lon0 + dlon * ((i * stride) % n) as f64 / n as f64;
+            at(frame, lat, lon)
+        })
+        .collect()
+}
+
 fn file_message(e: TerrainError) -> (PathBuf, String) {
     match e {
         TerrainError::File { path, message } => (path, message),
         other => panic!("not a file error: {other:?}"),
     }
 }
-
-#[path = "terrain/esri.rs"]
-mod esri;
-#[path = "terrain/geotiff.rs"]
-mod geotiff;
-#[path = "terrain/srtm.rs"]
-mod srtm;
-#[path = "terrain/tin.rs"]
-mod tin;
 
 fn bump(center: [f64; 2], a: f64, b: f64, c: f64, d: f64) -> BumpSpec {
     BumpSpec {
@@ -135,7 +121,7 @@ fn bump(center: [f64; 2], a: f64, b: f64, c: f64, d: f64) -> BumpSpec {
 fn bumps_add_on_top_of_a_file_and_of_flat_ground() {
     let dir = tempfile::tempdir().unwrap();
     plane_tile(dir.path(), 8);
-    let f = frame_at(47.397742, 8.545594, 100.0);
+    let f = zurich(100.0);
     let spec = TerrainSpec {
         file: Some("N47E008.hgt".into()),
         bump: vec![bump([1.0, -2.0], 3.0, 2.0, 0.5, 0.25)],
@@ -163,7 +149,7 @@ fn bumps_add_on_top_of_a_file_and_of_flat_ground() {
 #[test]
 fn spec_mistakes_name_the_key() {
     let dir = tempfile::tempdir().unwrap();
-    let f = zurich();
+    let f = zurich(1.0);
     let spec: TerrainSpec = toml::from_str("file = \"a.hgt\"\nfiles = [\"b.hgt\"]").unwrap();
     match load(&spec, &f, 488.0, dir.path()) {
         Err(TerrainError::Spec { key, message }) => {

@@ -154,7 +154,7 @@ fn event(b: &mut Bytes) -> Event {
             mission_type: mission_type(b.u8()),
         })),
         _ => {
-            if b.u8() % 2 == 0 {
+            if b.u8().is_multiple_of(2) {
                 Event::Undecodable(b.u32() % 100_000)
             } else {
                 Event::Message(MavMessage::HEARTBEAT(HEARTBEAT_DATA::default()))

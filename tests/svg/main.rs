@@ -10,11 +10,8 @@
 //!
 //! Set `MAVPLAN_SVG_DIR` to a folder to keep the pictures drawn here for a look.
 
-#[path = "svg/map.rs"]
 mod map;
-#[path = "svg/plots.rs"]
 mod plots;
-#[path = "svg/refusals.rs"]
 mod refusals;
 
 use std::path::Path;
@@ -24,31 +21,13 @@ use mavplan::formats::svg::{
 };
 use mavplan::plan::SweepRow;
 use mavplan::risk::{Field, Shape, Source};
+use mavplan_testkit::paper::{self, field as paper_field};
 use roxmltree::{Document, Node};
 
 // ---------------------------------------------------------------- test data
 
-/// The paper's hazards, eq. (2.2).
-fn paper_field() -> Field {
-    Field::new(vec![
-        Source::new([-1.3, -1.3], 4.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
-        Source::new([1.9, 1.6], 2.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
-        Source::new([0.4, 0.1], 1.0, 1.0, 1.0, 1.0, 0.0, Shape::Rational),
-        Source::new([0.6, 0.1], 1.0, 0.5, 1.0, 1.0, 0.0, Shape::Rational),
-    ])
-}
-
-fn paper_hazards() -> Vec<(String, [f64; 2])> {
-    vec![
-        ("radar A".into(), [-1.3, -1.3]),
-        ("radar B".into(), [1.9, 1.6]),
-        ("threat C".into(), [0.4, 0.1]),
-        ("threat D".into(), [0.6, 0.1]),
-    ]
-}
-
-const A: [f64; 2] = [-3.0, -4.0];
-const B: [f64; 2] = [3.0, 3.0];
+const A: [f64; 2] = paper::START;
+const B: [f64; 2] = paper::GOAL;
 
 /// A cubic Bézier from A to B with inner control points p1, p2, as `n` points.
 fn bezier(p1: [f64; 2], p2: [f64; 2], n: usize) -> Vec<[f64; 2]> {
@@ -91,9 +70,9 @@ fn paper_map<'a>(field: &'a Field) -> MapInput<'a> {
     let waypoints = path.iter().step_by(125).copied().collect();
     MapInput {
         name: "paper-fig2".into(),
-        unit_m: 100.0,
+        unit_m: paper::UNIT_M,
         field,
-        hazards: paper_hazards(),
+        hazards: paper::named_centres(),
         path,
         family: paper_family(),
         waypoints,
@@ -142,12 +121,14 @@ fn hilly_profile() -> ProfileInput {
     }
 }
 
-/// 64 rows over V̄ ∈ [9.22, 14.56], falling monotonely from 21 to 5.7; row 20 failed.
+/// 64 rows over the paper's V̄ ∈ [9.22, 14.56], falling monotonely from 21 to 5.7; row 20
+/// failed.
 fn sweep_rows() -> Vec<SweepRow> {
+    let [lo, hi] = paper::PATH_LENGTH;
     (0..64)
         .map(|i| {
-            let vbar = 9.22 + (14.56 - 9.22) * i as f64 / 63.0;
-            let x = (vbar - 9.22) / (14.56 - 9.22);
+            let vbar = lo + (hi - lo) * i as f64 / 63.0;
+            let x = (vbar - lo) / (hi - lo);
             let value = 5.7 + 15.3 * ((-4.0 * x).exp() - x * (-4.0f64).exp());
             let converged = i != 20;
             SweepRow {

@@ -1,0 +1,108 @@
+//! Sample missions at the [`ZURICH`] home, and item-by-item comparison: an awkward one for the
+//! file formats and a numbered one of any length for the link (the long survey of the scale
+//! tests is [`crate::scale::long_mission`]).
+
+use mavplan::formats::plan::home_item;
+use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
+
+use crate::checks::{self, Zero};
+use crate::frame::ZURICH;
+
+/// A NaN parameter (QGroundControl's "unset", e.g. yaw).
+pub const NAN: f32 = f32::NAN;
+
+/// An item that is not current and continues, as a mission holds them.
+pub fn item(
+    command: u16,
+    frame: u8,
+    params: [f32; 4],
+    lat_e7: i32,
+    lon_e7: i32,
+    alt_m: f32,
+) -> MissionItem {
+    MissionItem {
+        command,
+        frame,
+        current: false,
+        autocontinue: true,
+        params,
+        lat_e7,
+        lon_e7,
+        alt_m,
+    }
+}
+
+/// Degrees as the 10⁻⁷ degrees of a MAVLink position.
+pub fn e7(deg: f64) -> i32 {
+    (deg * 1e7).round() as i32
+}
+
+/// A mission like the planner makes (home, takeoff, speed, waypoints, RTL), with awkward numbers:
+/// fractional f32 altitudes, NaN yaw, negative coordinates, frames 3, 0 and 10.
+pub fn awkward(vehicle: Vehicle) -> Mission {
+    Mission {
+        vehicle,
+        items: vec![
+            home_item(e7(ZURICH.lat_deg), e7(ZURICH.lon_deg), ZURICH.alt_m as f32),
+            item(22, 3, [0.0, 0.0, 0.0, NAN], 0, 0, 30.0),
+            item(178, 2, [1.0, 13.7, -1.0, 0.0], 0, 0, 0.0),
+            item(16, 3, [0.0, 0.0, 0.0, NAN], 473_981_234, 85_462_347, 61.37),
+            item(16, 3, [0.0, 2.5, 0.0, NAN], 473_990_001, 85_470_009, 0.1),
+            item(
+                16,
+                0,
+                [0.0, 0.0, 0.0, NAN],
+                474_000_123,
+                85_480_777,
+                563.123_4,
+            ),
+            item(
+                16,
+                10,
+                [0.0, 0.0, 0.0, NAN],
+                -338_688_197,
+                -1_512_092_955,
+                60.0,
+            ),
+            item(20, 3, [0.0; 4], 0, 0, 0.0),
+        ],
+    }
+}
+
+/// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL, every
+/// position and altitude different; moved north by `shift` × 10⁻⁷ degrees (to tell two
+/// missions apart).
+pub fn numbered(n: usize, shift: i32) -> Mission {
+    assert!(n >= 4, "a sample mission has at least 4 items");
+    let (lat0, lon0) = (e7(ZURICH.lat_deg), e7(ZURICH.lon_deg));
+    let wp = |i: usize, command: u16, f: u8| MissionItem {
+        current: i == 0,
+        ..item(
+            command,
+            f,
+            [0.0, 0.0, 0.0, NAN],
+            lat0 + 937 * i as i32 + shift,
+            lon0 - 611 * (i as i32 % 97),
+            30.0 + 0.37 * (i % 211) as f32,
+        )
+    };
+    let positionless =
+        |command: u16, params: [f32; 4]| item(command, frame::MISSION, params, 0, 0, 0.0);
+    let mut items = vec![
+        wp(0, cmd::NAV_WAYPOINT, frame::GLOBAL),
+        wp(1, cmd::NAV_TAKEOFF, frame::GLOBAL_RELATIVE_ALT_INT),
+        positionless(cmd::DO_CHANGE_SPEED, [1.0, 14.5, -1.0, 0.0]),
+    ];
+    items.extend((3..n - 1).map(|i| wp(i, cmd::NAV_WAYPOINT, frame::GLOBAL_RELATIVE_ALT_INT)));
+    items.push(positionless(cmd::NAV_RETURN_TO_LAUNCH, [0.0; 4]));
+    Mission {
+        vehicle: Vehicle::Copter,
+        items,
+    }
+}
+
+/// Panics unless `a` and `b` hold the same items field by field, bit for bit, NaN equal to NaN
+/// (`MissionItem`'s `==` says NaN != NaN); `what` names the comparison.
+pub fn assert_same_items(a: &[MissionItem], b: &[MissionItem], what: &str) {
+    checks::assert_same_items(a, b, Zero::Signed, what);
+}
