@@ -147,16 +147,10 @@ fn link_arguments_that_cannot_work_are_bad_input() {
 #[test]
 fn signing_with_the_right_key_works_and_a_wrong_one_gets_nothing_through() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("right.key"),
-        "correct horse battery staple\n",
-    )
-    .unwrap();
+    let passphrase = "correct horse battery staple";
+    std::fs::write(dir.path().join("right.key"), format!("{passphrase}\n")).unwrap();
     std::fs::write(dir.path().join("wrong.key"), "incorrect horse\n").unwrap();
-    let mock = Mock::start(
-        Transport::UdpOut,
-        &["--require-signing", "correct horse battery staple"],
-    );
+    let mock = Mock::start(Transport::UdpOut, &["--require-signing", passphrase]);
     let (code, _, stderr) = upload_fig2(
         &mock.url,
         &[

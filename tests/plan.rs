@@ -3,10 +3,29 @@
 
 use mavplan::plan::pmp::{Problem, Terminal};
 use mavplan::plan::seed::{guess_from_path, Lattice};
-use mavplan::plan::shooting;
+use mavplan::plan::{shooting, Plan2d};
 use mavplan::risk::{Field, Shape, Source};
 use mavplan::spec::{self, MissionSpec};
 use mavplan_testkit::paper::spec as paper;
+
+/// The paper's mission, its hazard field and its plan.
+fn paper_planned() -> (MissionSpec, Field, Plan2d) {
+    let spec = paper();
+    let field = spec.field();
+    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    (spec, field, plan)
+}
+
+/// The paper's boundary problem for path length `vbar`, the goal reached exactly.
+fn paper_problem<'a>(spec: &MissionSpec, field: &'a Field, vbar: f64) -> Problem<'a> {
+    Problem {
+        field,
+        start: spec.start,
+        goal: spec.goal,
+        vbar,
+        terminal: Terminal::Exact,
+    }
+}
 
 fn mission(body: &str) -> MissionSpec {
     let text = format!("[frame]\norigin = {{ lat = 47.0, lon = 8.0, alt_m = 400.0 }}\n{body}");
@@ -129,24 +148,13 @@ fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
 #[test]
 fn sweep_slope_is_minus_the_hamiltonian() {
     // Envelope theorem: min ∫ f dℓ over paths of length L has derivative −λ, and λ = H.
-    let spec = paper();
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let (spec, field, plan) = paper_planned();
     let e = plan
         .extremals
         .iter()
         .min_by(|a, b| (a.vbar - 12.0).abs().total_cmp(&(b.vbar - 12.0).abs()))
         .unwrap();
-    let at = |vbar: f64| {
-        let p = Problem {
-            field: &field,
-            start: spec.start,
-            goal: spec.goal,
-            vbar,
-            terminal: Terminal::Exact,
-        };
-        shooting::refine(&p, e, 8, 4000).unwrap()
-    };
+    let at = |vbar: f64| shooting::refine(&paper_problem(&spec, &field, vbar), e, 8, 4000).unwrap();
     let (d, mid) = (1e-3, at(e.vbar));
     let slope = (at(e.vbar + d).risk_integral() - at(e.vbar - d).risk_integral()) / (2.0 * d);
     assert!(
@@ -162,9 +170,7 @@ fn a_fine_lattice_finds_no_better_corridor() {
     // extremal, is a global search: it must come out in the same corridor and no cheaper than
     // the extremal by more than the lattice's own bias. Checked across the sweep, above
     // V̄ = 10: nearer the chord the lattice has many staircases of equal cost to the straight line.
-    let spec = paper();
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
+    let (spec, field, plan) = paper_planned();
     let lat = Lattice::new(
         &field,
         spec.start,
@@ -208,16 +214,8 @@ fn a_fine_lattice_finds_no_better_corridor() {
 
 #[test]
 fn risk_integral_does_not_depend_on_the_step() {
-    let spec = paper();
-    let field = spec.field();
-    let plan = mavplan::plan::plan(&spec, &mavplan::progress::Silent).unwrap();
-    let p = Problem {
-        field: &field,
-        start: spec.start,
-        goal: spec.goal,
-        vbar: plan.best.vbar,
-        terminal: Terminal::Exact,
-    };
+    let (spec, field, plan) = paper_planned();
+    let p = paper_problem(&spec, &field, plan.best.vbar);
     let coarse = shooting::refine(&p, &plan.best, 8, 500).unwrap();
     let fine = shooting::refine(&p, &plan.best, 8, 8000).unwrap();
     assert!((coarse.j_aux - fine.j_aux).abs() < 1e-8 * fine.j_aux);

@@ -187,6 +187,7 @@ fn a_plan_written_by_qgroundcontrol_reads() {
 
 #[test]
 fn bad_plans_are_refused_naming_the_json_path() {
+    // QGC_PLAN with the first `from` (which must be there) replaced by `to`.
     let edit = |from: &str, to: &str| {
         assert!(QGC_PLAN.contains(from), "{from}");
         QGC_PLAN.replacen(from, to, 1)
@@ -263,26 +264,17 @@ fn bad_plans_are_refused_naming_the_json_path() {
             "a MAV_FRAME is 0 to 21",
         ),
         (
-            edit(
-                r#""autoContinue": true, "command": 20"#,
-                r#""autoContinue": 1, "command": 20"#,
-            ),
+            edit(r#"true, "command": 20"#, r#"1, "command": 20"#),
             "mission.items[3].autoContinue",
             "true or false",
         ),
         (
-            edit(
-                r#""Altitude": 50, "AltitudeMode": 1"#,
-                r#""Altitude": 50, "AltitudeMode": 2"#,
-            ),
+            edit(r#""AltitudeMode": 1"#, r#""AltitudeMode": 2"#),
             "mission.items[0].AltitudeMode",
             "frame is 3",
         ),
         (
-            edit(
-                r#""Altitude": 50, "AltitudeMode": 1"#,
-                r#""Altitude": 55, "AltitudeMode": 1"#,
-            ),
+            edit(r#""Altitude": 50"#, r#""Altitude": 55"#),
             "mission.items[0].Altitude",
             "contradicts",
         ),

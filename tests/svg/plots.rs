@@ -2,26 +2,41 @@
 
 use super::*;
 
+/// The plot's frame and legend box of a chart, after checking its `[title, x title, y title]`
+/// (bold; under the frame; rotated) and that every one of `entries` is in the legend.
+fn titled_with_legend(doc: &Document, [title, x, y]: [&str; 3], entries: &[&str]) -> (Box4, Box4) {
+    let f = frame(doc);
+    let legend = grey_box(doc).expect("a legend box");
+    assert!(label(doc, title).bold);
+    assert!(label(doc, x).y > f.b);
+    assert!(label(doc, y).rotated);
+    for words in entries {
+        let l = label(doc, words);
+        assert!(legend.contains((l.x, l.y)), "{words:?} outside the legend");
+    }
+    (f, legend)
+}
+
 #[test]
 fn profile_has_terrain_band_altitude_and_waypoints_where_the_axes_say() {
     let input = hilly_profile();
     let svg = profile_svg(&input).unwrap();
     keep("paper-fig2-profile.svg", &svg);
     let doc = parse(&svg);
-    let f = frame(&doc);
-    let legend = grey_box(&doc).expect("a legend box");
-    assert!(label(&doc, "paper-fig2 — altitude profile").bold);
-    assert!(label(&doc, "distance along the route (m)").y > f.b);
-    assert!(label(&doc, "altitude AMSL (m)").rotated);
-    for words in [
-        "terrain",
-        "clearance band, 57–60 m above terrain",
-        "planned altitude",
-        "11 waypoints, straight legs",
-    ] {
-        let l = label(&doc, words);
-        assert!(legend.contains((l.x, l.y)), "{words:?} outside the legend");
-    }
+    let (f, legend) = titled_with_legend(
+        &doc,
+        [
+            "paper-fig2 — altitude profile",
+            "distance along the route (m)",
+            "altitude AMSL (m)",
+        ],
+        &[
+            "terrain",
+            "clearance band, 57–60 m above terrain",
+            "planned altitude",
+            "11 waypoints, straight legs",
+        ],
+    );
     let (x, y) = (axis(&doc, true), axis(&doc, false));
     let at = |d: f64, a: f64| (x.px(d), y.px(a));
     assert_eq!(
@@ -156,20 +171,16 @@ fn sweep_marks_converged_failed_and_chosen_rows() {
     .unwrap();
     keep("paper-fig2-sweep.svg", &svg);
     let doc = parse(&svg);
-    let f = frame(&doc);
-    let legend = grey_box(&doc).expect("a legend box");
-    assert!(label(&doc, "paper-fig2 — V̄ sweep").bold);
-    assert!(label(&doc, "V̄ (map units)").y > f.b);
     // J_aux with Unicode subscripts, as plain text.
-    assert!(label(&doc, "V̄·Jₐᵤₓ = ∫f dℓ").rotated);
-    for words in [
-        "converged extremal",
-        "not converged (1), at the axis",
-        "chosen V̄*",
-    ] {
-        let l = label(&doc, words);
-        assert!(legend.contains((l.x, l.y)), "{words:?} outside the legend");
-    }
+    let (f, legend) = titled_with_legend(
+        &doc,
+        ["paper-fig2 — V̄ sweep", "V̄ (map units)", "V̄·Jₐᵤₓ = ∫f dℓ"],
+        &[
+            "converged extremal",
+            "not converged (1), at the axis",
+            "chosen V̄*",
+        ],
+    );
 
     let (x, y) = (axis(&doc, true), axis(&doc, false));
     // The dots: blue on white rims, one per converged row, where the axes say.

@@ -6,6 +6,20 @@ fn refuses<T: std::fmt::Debug>(r: Result<T, SvgError>, what: &str) {
     refuses_saying(r, what, "");
 }
 
+/// The map of `field` with the straight path `start` → `goal` alone (no hazards, family or
+/// waypoints).
+fn bare_map(field: &Field, start: [f64; 2], goal: [f64; 2]) -> MapInput<'_> {
+    MapInput {
+        path: vec![start, goal],
+        start,
+        goal,
+        hazards: vec![],
+        family: vec![],
+        waypoints: vec![],
+        ..paper_map(field)
+    }
+}
+
 /// Like [`refuses`], and the message says `says`.
 fn refuses_saying<T: std::fmt::Debug>(r: Result<T, SvgError>, what: &str, says: &str) {
     match r {
@@ -61,15 +75,7 @@ fn bad_map_input_is_an_error_not_a_panic() {
         0.0,
         Shape::Rational,
     )]);
-    let m = MapInput {
-        path: vec![[-1.0, -1.0], [1.0, 1.0]],
-        start: [-1.0, -1.0],
-        goal: [1.0, 1.0],
-        hazards: vec![],
-        family: vec![],
-        waypoints: vec![],
-        ..paper_map(&singular)
-    };
+    let m = bare_map(&singular, [-1.0, -1.0], [1.0, 1.0]);
     refuses_saying(map_svg(&m), "map.field", "finite on the path");
     // f = 1e306/(1e-300 + r²) overflows to ∞ near its centre but not on a path 1 away from it
     // (∫ f dℓ ≈ 1.6e306): the map's grid finds it.
@@ -82,25 +88,9 @@ fn bad_map_input_is_an_error_not_a_panic() {
         0.0,
         Shape::Rational,
     )]);
-    let m = MapInput {
-        path: vec![[-1.0, 1.0], [1.0, 1.0]],
-        start: [-1.0, 1.0],
-        goal: [1.0, 1.0],
-        hazards: vec![],
-        family: vec![],
-        waypoints: vec![],
-        ..paper_map(&overflowing)
-    };
+    let m = bare_map(&overflowing, [-1.0, 1.0], [1.0, 1.0]);
     refuses_saying(map_svg(&m), "map.field", "finite over the map");
-    let m = MapInput {
-        path: vec![[1.0, 1.0], [1.0, 1.0]],
-        start: [1.0, 1.0],
-        goal: [1.0, 1.0],
-        hazards: vec![],
-        family: vec![],
-        waypoints: vec![],
-        ..paper_map(&field)
-    };
+    let m = bare_map(&field, [1.0, 1.0], [1.0, 1.0]);
     refuses(map_svg(&m), "map.path");
 }
 
@@ -145,14 +135,16 @@ fn bad_profile_input_is_an_error_not_a_panic() {
 #[test]
 fn bad_sweep_input_is_an_error_not_a_panic() {
     let rows = sweep_rows();
-    refuses(
-        sweep_svg(&SweepInput {
+    // The sweep of `rows` with `best_vbar` is refused, naming `key`.
+    let refused = |rows: &[SweepRow], best_vbar: f64, key: &str| {
+        let input = SweepInput {
             name: "x".into(),
-            rows: &[],
-            best_vbar: 10.0,
-        }),
-        "sweep.rows",
-    );
+            rows,
+            best_vbar,
+        };
+        refuses(sweep_svg(&input), key);
+    };
+    refused(&[], 10.0, "sweep.rows");
     let failed: Vec<SweepRow> = rows
         .iter()
         .cloned()
@@ -161,42 +153,14 @@ fn bad_sweep_input_is_an_error_not_a_panic() {
             r
         })
         .collect();
-    refuses(
-        sweep_svg(&SweepInput {
-            name: "x".into(),
-            rows: &failed,
-            best_vbar: 10.0,
-        }),
-        "sweep.rows",
-    );
+    refused(&failed, 10.0, "sweep.rows");
     let mut bad = rows.clone();
     bad[5].vbar = f64::NAN;
-    refuses(
-        sweep_svg(&SweepInput {
-            name: "x".into(),
-            rows: &bad,
-            best_vbar: 10.0,
-        }),
-        "sweep.rows[5].vbar",
-    );
+    refused(&bad, 10.0, "sweep.rows[5].vbar");
     let mut bad = rows.clone();
     bad[6].vbar_j_aux = f64::NAN;
-    refuses(
-        sweep_svg(&SweepInput {
-            name: "x".into(),
-            rows: &bad,
-            best_vbar: 10.0,
-        }),
-        "sweep.rows[6].vbar_j_aux",
-    );
-    refuses(
-        sweep_svg(&SweepInput {
-            name: "x".into(),
-            rows: &rows,
-            best_vbar: f64::NAN,
-        }),
-        "sweep.best_vbar",
-    );
+    refused(&bad, 10.0, "sweep.rows[6].vbar_j_aux");
+    refused(&rows, f64::NAN, "sweep.best_vbar");
     // A single converged row: drawable.
     parse(
         &sweep_svg(&SweepInput {

@@ -56,11 +56,7 @@ fn esri_grid_is_georeferenced_by_its_corner_or_centre() {
         msg.contains("ESRI grid centre.asc covers lat 47.3505..47.4295, lon 8.5005..8.5995"),
         "{msg}"
     );
-    let (e, n) = at(&f, 47.4301, 8.55);
-    assert!(matches!(
-        corner.height_m(e, n),
-        Err(TerrainError::NotCovered { .. })
-    ));
+    assert_not_covered(&*corner, at(&f, 47.4301, 8.55));
 }
 
 #[test]

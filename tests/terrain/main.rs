@@ -98,6 +98,15 @@ fn spread_latlon(
         .collect()
 }
 
+/// Panics unless `t` says the map point `(e, n)` is not covered.
+fn assert_not_covered(t: &dyn Terrain, (e, n): (f64, f64)) {
+    let got = t.height_m(e, n);
+    assert!(
+        matches!(got, Err(TerrainError::NotCovered { .. })),
+        "({e}, {n}): {got:?}"
+    );
+}
+
 fn file_message(e: TerrainError) -> (PathBuf, String) {
     match e {
         TerrainError::File { path, message } => (path, message),

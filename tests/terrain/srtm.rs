@@ -149,11 +149,7 @@ fn srtm_route_across_two_tiles_from_a_folder_or_a_list() {
         ..TerrainSpec::default()
     };
     let t = load(&only, &f, 488.0, dir.path()).unwrap();
-    let (e, n) = at(&f, 47.4, 8.99);
-    assert!(matches!(
-        t.height_m(e, n),
-        Err(TerrainError::NotCovered { .. })
-    ));
+    assert_not_covered(&*t, at(&f, 47.4, 8.99));
 }
 
 #[test]

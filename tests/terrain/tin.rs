@@ -76,10 +76,7 @@ fn tin_interpolates_in_the_delaunay_triangle_that_holds_the_point() {
     assert!((t.height_m(80.0, 95.0).unwrap() - 55.0).abs() < 1e-9);
     // On the shared edge BC, halfway: (200 + 50) / 2.
     assert!((t.height_m(50.0, 50.0).unwrap() - 125.0).abs() < 1e-9);
-    assert!(matches!(
-        t.height_m(-1.0, 50.0),
-        Err(TerrainError::NotCovered { .. })
-    ));
+    assert_not_covered(&*t, (-1.0, 50.0));
 }
 
 #[test]
