@@ -22,7 +22,7 @@
 //!
 //! Each case prints its median and per-unit cost at the end of its group.
 //!
-//! `MAVPLAN_PYTHON=/path/to/venv/bin/python cargo bench --bench scale`
+//! `cargo bench --bench scale` (pymavlink: `MAVPLAN_PYTHON`, else `.venv`, made on first use)
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -3,7 +3,7 @@
 //! (`benches/pymavlink_upload.py`) uploading the same items to the same mock vehicle in the same
 //! run. The mock runs without `--store`, so it writes no file per item. Prints both medians.
 //!
-//! `MAVPLAN_PYTHON=/path/to/venv/bin/python cargo bench --bench upload`
+//! `cargo bench --bench upload` (pymavlink: `MAVPLAN_PYTHON`, else `.venv`, made on first use)
 
 use std::time::Duration;
 

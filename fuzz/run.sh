@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Runs one fuzz target the way issue 6 asks: 10 million executions or 30 minutes, whichever
-# comes first, from the committed seeds plus the growing corpus, with the target's dictionary,
-# debug assertions on (integer overflow panics) and a 10 s limit per input (a hang is a bug).
+# Runs one fuzz target for the campaign docs/fuzzing.md describes: 10 million executions or
+# 30 minutes, whichever comes first, from the committed seeds plus the growing corpus, with the
+# target's dictionary, debug assertions on (integer overflow panics) and a 10 s limit per input
+# (a hang is a bug).
 #
 #   fuzz/run.sh TARGET [MAX_SECONDS] [RUNS]
 #
-# TARGET: spec wpl plan srtm asc geotiff tin link. Crashes land in fuzz/artifacts/TARGET/; copy each
-# into tests/data/fuzz/TARGET/ (tests/regressions.rs replays them) once it is fixed.
+# TARGET: spec wpl plan srtm asc geotiff tin link. Crashes land in fuzz/artifacts/TARGET/; copy
+# each into tests/data/fuzz/TARGET/ (tests/regressions/main.rs replays them) once it is fixed.
 # cargo-fuzz wants a nightly compiler; RUSTC_BOOTSTRAP=1 lets the stable one take its flags.
 set -euo pipefail
 cd "$(dirname "$0")/.."

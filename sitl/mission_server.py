@@ -17,9 +17,9 @@ MISSION_REQUEST(seq) -> MISSION_ITEM (float position); seq 0 is always the home 
 past the end gets MISSION_COUNT(real count) and MISSION_ACK(ERROR).  Clear: MISSION_CLEAR_ALL ->
 MISSION_ACK(ACCEPTED).  Only mission_type 0 is served (others: MISSION_ACK(UNSUPPORTED)).
 
-Hostile options (issue 6) change what download answers: ``hostile_count``, ``bad_seq``,
-``wrong_mission_type``, ``nan_items``; ``other_sysid`` makes ``out`` also carry confusing mission
-traffic from an impostor (source "other").
+Hostile options (a broken or malicious vehicle; see docs/bad-input.md) change what download
+answers: ``hostile_count``, ``bad_seq``, ``wrong_mission_type``, ``nan_items``; ``other_sysid``
+makes ``out`` also carry confusing mission traffic from an impostor (source "other").
 """
 
 import mission_store as ms

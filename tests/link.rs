@@ -11,8 +11,9 @@ use std::time::Duration;
 use mavlink::dialects::common::MavMissionResult;
 use mavplan::link::{self, LinkError, LinkOptions};
 use mavplan::mission::{cmd, Mission};
-use mavplan_testkit::missions::numbered;
+use mavplan_testkit::missions::{e7, numbered};
 use mavplan_testkit::mock::{self, Mock, StoredItem, Transport};
+use mavplan_testkit::ZURICH;
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
 fn mission(n: usize) -> Mission {
@@ -334,7 +335,7 @@ fn download_reads_the_vehicles_mission_as_it_stored_it() {
     let home = &got.items[0];
     assert_eq!(
         (home.lat_e7, home.lon_e7, home.alt_m),
-        (473_977_420, 85_455_940, 488.0)
+        (e7(ZURICH.lat_deg), e7(ZURICH.lon_deg), ZURICH.alt_m as f32)
     );
     for (k, (g, s)) in got.items.iter().zip(&stored).enumerate().skip(1) {
         assert_eq!((g.command, g.frame), (s.command, s.frame), "item {k}");

@@ -1,6 +1,6 @@
 //! Fuzzes the ESRI ASCII grid reader and heights on the grid; the check is
-//! `mavplan_testkit::checks::grid::check_asc`, which `tests/regressions.rs` replays on the seeds
-//! and on every crash input.
+//! `mavplan_testkit::checks::grid::check_asc`, which `tests/regressions/main.rs` replays on the
+//! seeds and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

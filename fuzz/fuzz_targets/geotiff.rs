@@ -1,5 +1,5 @@
 //! Fuzzes the GeoTIFF reader and heights on the raster; the check is
-//! `mavplan_testkit::checks::grid::check_geotiff`, which `tests/regressions.rs` replays on the
+//! `mavplan_testkit::checks::grid::check_geotiff`, which `tests/regressions/main.rs` replays on the
 //! seeds and on every crash input.
 #![no_main]
 

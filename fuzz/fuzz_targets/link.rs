@@ -1,5 +1,5 @@
 //! Fuzzes the link's mission-protocol state machines with a hostile vehicle's messages and clock
-//! ticks; the check is `mavplan_testkit::checks::link::check`, which `tests/regressions.rs`
+//! ticks; the check is `mavplan_testkit::checks::link::check`, which `tests/regressions/main.rs`
 //! replays.
 #![no_main]
 

@@ -1,6 +1,6 @@
 //! Fuzzes the QGroundControl `.plan` reader and its round trip; the check is
-//! `mavplan_testkit::checks::plan::check`, which `tests/regressions.rs` replays on the seeds and on
-//! every crash input.
+//! `mavplan_testkit::checks::plan::check`, which `tests/regressions/main.rs` replays on the seeds
+//! and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -1,5 +1,5 @@
 //! Fuzzes the mission-file parser; the check is `mavplan_testkit::checks::spec::check`, which
-//! `tests/regressions.rs` replays on the seeds and on every crash input.
+//! `tests/regressions/main.rs` replays on the seeds and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

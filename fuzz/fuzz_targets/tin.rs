@@ -1,6 +1,6 @@
 //! Fuzzes the point-file reader, the Delaunay triangulation and heights on it; the check is
-//! `mavplan_testkit::checks::tin::check`, which `tests/regressions.rs` replays on the seeds and on
-//! every crash input.
+//! `mavplan_testkit::checks::tin::check`, which `tests/regressions/main.rs` replays on the seeds
+//! and on every crash input.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -2,7 +2,7 @@
 //! fixture and helper exists once: the Zurich frame and the paper's example, sample missions,
 //! DEM files written from known functions, the scale inputs, the Python with pymavlink and the
 //! mock vehicle on it, criterion's per-run samples, and the hostile-input checks that the fuzz
-//! targets and `tests/regressions.rs` share.
+//! targets and `tests/regressions/main.rs` share.
 //!
 //! It depends on mavplan itself (the tests' dev-dependency cycle is allowed), so its types are
 //! the ones the integration tests see; the library's own unit tests cannot use it.

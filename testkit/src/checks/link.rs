@@ -19,6 +19,9 @@ use mavplan::link::upload::Upload;
 use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
 use num_traits::FromPrimitive;
 
+use crate::frame::ZURICH;
+use crate::missions::e7;
+
 /// Reads the fuzz input as little-endian fields; past the end it reads zeros.
 struct Bytes<'a>(&'a [u8]);
 
@@ -60,8 +63,8 @@ fn mission(n: usize) -> Mission {
         current: k == 0,
         autocontinue: true,
         params: [0.0, 0.0, 0.0, 0.0],
-        lat_e7: 473_977_420 + k as i32 * 100,
-        lon_e7: 85_455_940 - k as i32 * 100,
+        lat_e7: e7(ZURICH.lat_deg) + k as i32 * 100,
+        lon_e7: e7(ZURICH.lon_deg) - k as i32 * 100,
         alt_m: 30.0 + k as f32,
     };
     Mission {

@@ -5,8 +5,8 @@
 //! Each module has a `check(data: &[u8])` that feeds the bytes to the reader and panics when a
 //! property fails; a panic inside the reader fails it too. The libFuzzer targets in
 //! `fuzz/fuzz_targets/` call exactly these functions (docs/fuzzing.md), and
-//! `tests/regressions.rs` replays the seed files and every crash input found through them, so
-//! CI runs the same checks as the fuzzers, only on fewer inputs.
+//! `tests/regressions/main.rs` replays the seed files and every crash input found through
+//! them, so CI runs the same checks as the fuzzers, only on fewer inputs.
 
 pub mod grid;
 pub mod link;
