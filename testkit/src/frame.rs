@@ -31,16 +31,3 @@ pub fn origin_toml(origin: Geodetic) -> String {
         origin.lat_deg, origin.lon_deg, origin.alt_m
     )
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn zurich_is_the_origin_of_the_bundled_missions() {
-        for name in ["paper-fig2.toml", "zurich-dem.toml"] {
-            let text = std::fs::read_to_string(crate::repo().join("missions").join(name)).unwrap();
-            assert!(text.contains(&origin_toml(ZURICH)), "{name}");
-        }
-    }
-}

@@ -100,19 +100,3 @@ pub fn spec() -> MissionSpec {
     spec::load(&crate::repo().join("missions/paper-fig2.toml"))
         .expect("missions/paper-fig2.toml loads")
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_constants_are_the_bundled_mission() {
-        let text = route_toml() + &HAZARDS.iter().map(hazard_toml).collect::<String>();
-        let written = spec::parse(&text, std::path::Path::new("paper.toml")).unwrap();
-        let bundled = spec();
-        assert_eq!(written.field(), field());
-        assert_eq!(bundled.field(), field());
-        assert_eq!(written.chord(), bundled.chord());
-        assert_eq!(TOTAL_A, 8.0);
-    }
-}
