@@ -6,10 +6,6 @@
 //! Under loss the tests use 25 ms timeouts (and a mock that re-asks after 20 ms) with many
 //! retries: the protocol's behaviour is the same as with the 1500 ms defaults, only faster.
 
-#[path = "support/mock.rs"]
-mod mock;
-mod support;
-
 use std::sync::Mutex;
 use std::time::Duration;
 
@@ -17,11 +13,13 @@ use mavlink::dialects::common::MavMissionResult;
 use mavplan::link::{self, LinkError, LinkOptions};
 use mavplan::mission::{cmd, Mission};
 use mavplan::progress::{Progress, Silent};
-use mock::{Mock, StoredItem, Transport};
+use mavplan_testkit::missions::{e7, numbered};
+use mavplan_testkit::mock::{self, Mock, StoredItem, Transport};
+use mavplan_testkit::ZURICH;
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
 fn mission(n: usize) -> Mission {
-    mock::sample_mission(n, 0)
+    numbered(n, 0)
 }
 
 fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
@@ -283,7 +281,7 @@ fn a_refused_upload_still_finishes_its_task() {
 
 #[test]
 fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
-    let old = mock::sample_mission(20, 5_000_000);
+    let old = numbered(20, 5_000_000);
     let m = mission(500);
     let mock = Mock::start_with(
         Transport::UdpOut,
@@ -313,7 +311,7 @@ fn nack_names_the_item_and_result_and_leaves_old_items_behind() {
 
 #[test]
 fn a_mission_beyond_the_vehicles_capacity_gets_no_space_and_changes_nothing() {
-    let old = mock::sample_mission(20, 5);
+    let old = numbered(20, 5);
     let mock = Mock::start_with(Transport::UdpOut, &["--capacity", "100"], Some(&old));
     let before = mock.stored();
     let err = link::blocking::upload(&mock.url, &mission(500), &opts(150, 5), &Silent).unwrap_err();
@@ -423,7 +421,7 @@ fn download_reads_the_vehicles_mission_as_it_stored_it() {
     let home = &got.items[0];
     assert_eq!(
         (home.lat_e7, home.lon_e7, home.alt_m),
-        (473_977_420, 85_455_940, 488.0)
+        (e7(ZURICH.lat_deg), e7(ZURICH.lon_deg), ZURICH.alt_m as f32)
     );
     for (k, (g, s)) in got.items.iter().zip(&stored).enumerate().skip(1) {
         assert_eq!((g.command, g.frame), (s.command, s.frame), "item {k}");

@@ -5,6 +5,7 @@ use std::fs;
 
 use mavplan::formats::{self, qgc, wpl, FormatError};
 use mavplan::mission::{Mission, Vehicle};
+use mavplan_testkit::ZURICH;
 use serde_json::Value;
 
 use super::*;
@@ -12,7 +13,7 @@ use super::*;
 #[test]
 fn plan_round_trips_through_items() {
     for vehicle in [Vehicle::Copter, Vehicle::Plane] {
-        let m = sample_mission(vehicle);
+        let m = awkward(vehicle);
         let text = qgc::to_string(&m).unwrap();
         let back = qgc::parse(&text).unwrap();
         assert_eq!(back.vehicle, vehicle);
@@ -27,7 +28,7 @@ fn plan_round_trips_through_items() {
 
 #[test]
 fn plan_has_qgroundcontrols_structure() {
-    let m = sample_mission(Vehicle::Copter);
+    let m = awkward(Vehicle::Copter);
     let doc: Value = serde_json::from_str(&qgc::to_string(&m).unwrap()).unwrap();
     assert_eq!(doc["fileType"], "Plan");
     assert_eq!(doc["version"], 1);
@@ -56,7 +57,7 @@ fn plan_has_qgroundcontrols_structure() {
     );
     assert_eq!(
         mission["plannedHomePosition"],
-        serde_json::json!([47.397742, 8.545594, 488])
+        serde_json::json!([ZURICH.lat_deg, ZURICH.lon_deg, 488])
     );
     let items = mission["items"].as_array().unwrap();
     assert_eq!(items.len(), m.items.len() - 1, "home is not an item");
@@ -91,7 +92,7 @@ fn plan_has_qgroundcontrols_structure() {
     assert_eq!(items[5]["AltitudeMode"], 4, "frame 10: terrain frame");
 
     let plane: Value =
-        serde_json::from_str(&qgc::to_string(&sample_mission(Vehicle::Plane)).unwrap()).unwrap();
+        serde_json::from_str(&qgc::to_string(&awkward(Vehicle::Plane)).unwrap()).unwrap();
     assert_eq!(plane["mission"]["vehicleType"], 1);
     assert_eq!(
         plane["mission"]["cruiseSpeed"].as_f64().unwrap() as f32,
@@ -116,7 +117,7 @@ fn plan_has_qgroundcontrols_structure() {
 #[test]
 fn plan_and_waypoints_of_one_mission_carry_the_same_items() {
     let dir = tmp();
-    let m = sample_mission(Vehicle::Plane);
+    let m = awkward(Vehicle::Plane);
     let (w, p) = (dir.path().join("m.waypoints"), dir.path().join("m.plan"));
     wpl::write(&w, &m.items).unwrap();
     qgc::write(&p, &m).unwrap();
@@ -186,6 +187,7 @@ fn a_plan_written_by_qgroundcontrol_reads() {
 
 #[test]
 fn bad_plans_are_refused_naming_the_json_path() {
+    // QGC_PLAN with the first `from` (which must be there) replaced by `to`.
     let edit = |from: &str, to: &str| {
         assert!(QGC_PLAN.contains(from), "{from}");
         QGC_PLAN.replacen(from, to, 1)
@@ -262,26 +264,17 @@ fn bad_plans_are_refused_naming_the_json_path() {
             "a MAV_FRAME is 0 to 21",
         ),
         (
-            edit(
-                r#""autoContinue": true, "command": 20"#,
-                r#""autoContinue": 1, "command": 20"#,
-            ),
+            edit(r#"true, "command": 20"#, r#"1, "command": 20"#),
             "mission.items[3].autoContinue",
             "true or false",
         ),
         (
-            edit(
-                r#""Altitude": 50, "AltitudeMode": 1"#,
-                r#""Altitude": 50, "AltitudeMode": 2"#,
-            ),
+            edit(r#""AltitudeMode": 1"#, r#""AltitudeMode": 2"#),
             "mission.items[0].AltitudeMode",
             "frame is 3",
         ),
         (
-            edit(
-                r#""Altitude": 50, "AltitudeMode": 1"#,
-                r#""Altitude": 55, "AltitudeMode": 1"#,
-            ),
+            edit(r#""Altitude": 50"#, r#""Altitude": 55"#),
             "mission.items[0].Altitude",
             "contradicts",
         ),
@@ -344,7 +337,7 @@ fn a_plan_needs_a_home_and_finite_numbers() {
         qgc::to_string(&empty).unwrap_err().json_path,
         "mission.plannedHomePosition"
     );
-    let mut m = sample_mission(Vehicle::Copter);
+    let mut m = awkward(Vehicle::Copter);
     m.items[3].params[1] = f32::INFINITY;
     let e = qgc::to_string(&m).unwrap_err();
     assert_eq!(e.json_path, "mission.items[2].params[1]");
