@@ -9,6 +9,8 @@
 //!
 //! The variational equations Φ' = (∂F/∂z) Φ give Newton its Jacobian in [`super::shooting`].
 
+use nalgebra::{Matrix2, Matrix4, Vector4};
+
 use crate::risk::Field;
 
 /// How the terminal condition is imposed.
@@ -37,8 +39,8 @@ pub struct Problem<'a> {
 
 /// One state z = (x, y, ψx, ψy).
 pub type State = [f64; 4];
-/// A 4 × 4 matrix, row-major: the sensitivity Φ.
-pub type Mat4 = [[f64; 4]; 4];
+/// A 4 × 4 matrix: the sensitivity Φ.
+pub type Mat4 = Matrix4<f64>;
 
 /// Why an integration or a solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -59,7 +61,7 @@ pub enum PmpError {
 pub struct Segment {
     /// z at the end.
     pub end: State,
-    /// Φ (only when asked for).
+    /// Φ (only when asked for; the identity otherwise).
     pub phi: Mat4,
     /// ∫ f ds over the segment (J_aux's share).
     pub j: f64,
@@ -71,60 +73,35 @@ pub struct Segment {
 fn rhs(
     field: &Field,
     vbar: f64,
-    z: &State,
+    z: &Vector4<f64>,
     phi: Option<&Mat4>,
-) -> Result<(State, Mat4, f64, f64), ()> {
+) -> Result<(Vector4<f64>, Mat4, f64, f64), ()> {
     let jet = field.jet([z[0], z[1]]);
     let n = (z[2] * z[2] + z[3] * z[3]).sqrt();
     if n < 1e-300 || !n.is_finite() {
         return Err(());
     }
     let (ux, uy) = (z[2] / n, z[3] / n);
-    let dz = [vbar * ux, vbar * uy, jet.grad[0], jet.grad[1]];
-    let mut dphi = [[0.0; 4]; 4];
+    let dz = Vector4::new(vbar * ux, vbar * uy, jet.grad[0], jet.grad[1]);
+    let mut dphi = Mat4::zeros();
     if let Some(phi) = phi {
-        // ∂x'/∂ψ = V̄ (I − u uᵀ) / |ψ|;  ∂ψ'/∂x = Hess f.
+        // ∂F/∂z = [[0, P], [Hess f, 0]] with P = ∂x'/∂ψ = V̄ (I − u uᵀ) / |ψ|, so Φ's top rows
+        // change with its bottom rows and vice versa (the zero blocks are not multiplied).
         let s = vbar / n;
-        let p = [
-            [s * (1.0 - ux * ux), -s * ux * uy],
-            [-s * ux * uy, s * (1.0 - uy * uy)],
-        ];
-        let hs = [[jet.hess[0], jet.hess[1]], [jet.hess[1], jet.hess[2]]];
-        for c in 0..4 {
-            dphi[0][c] = p[0][0] * phi[2][c] + p[0][1] * phi[3][c];
-            dphi[1][c] = p[1][0] * phi[2][c] + p[1][1] * phi[3][c];
-            dphi[2][c] = hs[0][0] * phi[0][c] + hs[0][1] * phi[1][c];
-            dphi[3][c] = hs[1][0] * phi[0][c] + hs[1][1] * phi[1][c];
-        }
+        let p = Matrix2::new(
+            s * (1.0 - ux * ux),
+            -s * ux * uy,
+            -s * ux * uy,
+            s * (1.0 - uy * uy),
+        );
+        let hess = Matrix2::new(jet.hess[0], jet.hess[1], jet.hess[1], jet.hess[2]);
+        dphi.fixed_rows_mut::<2>(0)
+            .copy_from(&(p * phi.fixed_rows::<2>(2)));
+        dphi.fixed_rows_mut::<2>(2)
+            .copy_from(&(hess * phi.fixed_rows::<2>(0)));
     }
     Ok((dz, dphi, jet.f, vbar * n - jet.f))
 }
-
-fn axpy4(a: &State, h: f64, b: &State) -> State {
-    [
-        a[0] + h * b[0],
-        a[1] + h * b[1],
-        a[2] + h * b[2],
-        a[3] + h * b[3],
-    ]
-}
-
-fn axpy44(a: &Mat4, h: f64, b: &Mat4) -> Mat4 {
-    let mut r = *a;
-    for i in 0..4 {
-        for j in 0..4 {
-            r[i][j] += h * b[i][j];
-        }
-    }
-    r
-}
-
-const IDENTITY: Mat4 = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-    [0.0, 0.0, 0.0, 1.0],
-];
 
 /// Integrates the canonical system from `z0` over `[s0, s1]` with `n` RK4 steps, optionally with
 /// the variational equations, pushing every state into `record` when given.
@@ -138,62 +115,51 @@ pub fn integrate(
     mut record: Option<&mut Vec<State>>,
 ) -> Result<Segment, PmpError> {
     let h = (s1 - s0) / n as f64;
-    let mut z = z0;
-    let mut phi = IDENTITY;
+    let mut z = Vector4::from(z0);
+    let mut phi = Mat4::identity();
     let mut j = 0.0;
     let mut h_range = [f64::INFINITY, f64::NEG_INFINITY];
     if let Some(r) = record.as_deref_mut() {
-        r.push(z);
+        r.push(z0);
     }
-    let var = |p: &Mat4| if variational { Some(*p) } else { None };
+    let var = |p: Mat4| variational.then_some(p);
     for i in 0..n {
         let s = s0 + i as f64 * h;
         let fail = |_| PmpError::CostateVanished(s);
-        let (k1, p1, f1, h1) = rhs(field, vbar, &z, var(&phi).as_ref()).map_err(fail)?;
+        let (k1, p1, f1, h1) = rhs(field, vbar, &z, var(phi).as_ref()).map_err(fail)?;
         let (k2, p2, f2, _) = rhs(
             field,
             vbar,
-            &axpy4(&z, h / 2.0, &k1),
-            var(&axpy44(&phi, h / 2.0, &p1)).as_ref(),
+            &(z + k1 * (h / 2.0)),
+            var(phi + p1 * (h / 2.0)).as_ref(),
         )
         .map_err(fail)?;
         let (k3, p3, f3, _) = rhs(
             field,
             vbar,
-            &axpy4(&z, h / 2.0, &k2),
-            var(&axpy44(&phi, h / 2.0, &p2)).as_ref(),
+            &(z + k2 * (h / 2.0)),
+            var(phi + p2 * (h / 2.0)).as_ref(),
         )
         .map_err(fail)?;
-        let (k4, p4, f4, _) = rhs(
-            field,
-            vbar,
-            &axpy4(&z, h, &k3),
-            var(&axpy44(&phi, h, &p3)).as_ref(),
-        )
-        .map_err(fail)?;
+        let (k4, p4, f4, _) =
+            rhs(field, vbar, &(z + k3 * h), var(phi + p3 * h).as_ref()).map_err(fail)?;
         h_range = [h_range[0].min(h1), h_range[1].max(h1)];
-        for c in 0..4 {
-            z[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
-        }
+        z += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         if variational {
-            for r in 0..4 {
-                for c in 0..4 {
-                    phi[r][c] += h / 6.0 * (p1[r][c] + 2.0 * p2[r][c] + 2.0 * p3[r][c] + p4[r][c]);
-                }
-            }
+            phi += (p1 + p2 * 2.0 + p3 * 2.0 + p4) * (h / 6.0);
         }
         j += h / 6.0 * (f1 + 2.0 * f2 + 2.0 * f3 + f4);
         if !z.iter().all(|v| v.is_finite()) {
             return Err(PmpError::BlewUp);
         }
         if let Some(r) = record.as_deref_mut() {
-            r.push(z);
+            r.push(z.into());
         }
     }
     let (_, _, _, h_end) = rhs(field, vbar, &z, None).map_err(|_| PmpError::CostateVanished(s1))?;
     h_range = [h_range[0].min(h_end), h_range[1].max(h_end)];
     Ok(Segment {
-        end: z,
+        end: z.into(),
         phi,
         j,
         h_range,
@@ -313,11 +279,11 @@ mod tests {
                 .end;
             for r in 0..4 {
                 let fd = (ep[r] - em[r]) / (2.0 * h);
-                let scale = seg.phi[r][c].abs().max(fd.abs()).max(1.0);
+                let scale = seg.phi[(r, c)].abs().max(fd.abs()).max(1.0);
                 assert!(
-                    (seg.phi[r][c] - fd).abs() < 1e-5 * scale,
+                    (seg.phi[(r, c)] - fd).abs() < 1e-5 * scale,
                     "Φ[{r}][{c}] = {} vs {fd}",
-                    seg.phi[r][c]
+                    seg.phi[(r, c)]
                 );
             }
         }

@@ -6,7 +6,7 @@
 //! sliver around one ψ(0) to the whole corridor. The answer is then polished by plain single
 //! shooting on ψ(0) at the fine step, so that one integration from A reaches B.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix2x4, Vector2};
 
 use super::pmp::{finish, integrate, Extremal, Mat4, PmpError, Problem, State, Terminal};
 
@@ -27,17 +27,11 @@ fn terminal_residual(p: &Problem, end: &State) -> [f64; 2] {
     }
 }
 
-fn terminal_rows(p: &Problem, phi: &Mat4) -> [[f64; 4]; 2] {
+/// The rows of the terminal residual's Jacobian with respect to the segment's start state.
+fn terminal_rows(p: &Problem, phi: &Mat4) -> Matrix2x4<f64> {
     match p.terminal {
-        Terminal::Exact => [phi[0], phi[1]],
-        Terminal::Penalty(k) => {
-            let mut r = [[0.0; 4]; 2];
-            for c in 0..4 {
-                r[0][c] = phi[2][c] + k * phi[0][c];
-                r[1][c] = phi[3][c] + k * phi[1][c];
-            }
-            r
-        }
+        Terminal::Exact => phi.fixed_rows::<2>(0).into_owned(),
+        Terminal::Penalty(k) => phi.fixed_rows::<2>(2) + phi.fixed_rows::<2>(0) * k,
     }
 }
 
@@ -80,12 +74,9 @@ fn ms_residual(
                 r[row + i] = seg.end[i] - nodes[k + 1][i];
             }
             if let Some(j) = jm.as_mut() {
-                for i in 0..4 {
-                    for c in first..4 {
-                        j[(row + i, col + c - first)] = seg.phi[i][c];
-                    }
-                    j[(row + i, 2 + 4 * k + i)] = -1.0;
-                }
+                j.view_mut((row, col), (4, 4 - first))
+                    .copy_from(&seg.phi.columns(first, 4 - first));
+                j.view_mut((row, 2 + 4 * k), (4, 4)).fill_diagonal(-1.0);
             }
         } else {
             let row = 4 * (m - 1);
@@ -94,11 +85,8 @@ fn ms_residual(
             r[row + 1] = t[1];
             if let Some(j) = jm.as_mut() {
                 let rows = terminal_rows(p, &seg.phi);
-                for (i, rr) in rows.iter().enumerate() {
-                    for c in first..4 {
-                        j[(row + i, col + c - first)] = rr[c];
-                    }
-                }
+                j.view_mut((row, col), (2, 4 - first))
+                    .copy_from(&rows.columns(first, 4 - first));
             }
         }
     }
@@ -243,13 +231,14 @@ pub fn single_shooting(
         if it == max_iter {
             break;
         }
-        let rows = terminal_rows(p, &phi);
-        let (a, b, c, d) = (rows[0][2], rows[0][3], rows[1][2], rows[1][3]);
-        let det = a * d - b * c;
-        if det == 0.0 || !det.is_finite() {
+        // The 2 × 2 Jacobian of the residual with respect to ψ(0).
+        let jac = terminal_rows(p, &phi).fixed_columns::<2>(2).into_owned();
+        let det = jac.determinant();
+        let inverse = jac.try_inverse().filter(|_| det.is_finite());
+        let Some(inverse) = inverse else {
             return Err(PmpError::Stalled(norm(&r)));
-        }
-        let step = [(d * r[0] - b * r[1]) / det, (-c * r[0] + a * r[1]) / det];
+        };
+        let step = inverse * Vector2::from(r);
         let mut alpha = 1.0;
         loop {
             let trial = [psi[0] - alpha * step[0], psi[1] - alpha * step[1]];
