@@ -281,30 +281,23 @@ fn terrain_and_altitude_problems_are_bad_input() {
 #[test]
 fn a_range_shorter_than_the_straight_line_names_its_key() {
     let dir = tempfile::tempdir().unwrap();
-    let text = good_but("[9.22, 14.56]", "[5.0, 8.0]");
-    let at = place(&text, "path_length = ");
-    let msg = refused_in(
-        dir.path(),
-        &text,
-        &[&format!("bad.toml: limits.path_length ({at}): ")],
-        "path_length short",
-    );
-    assert!(
-        msg.contains("8.0000 map units) is shorter than the straight line"),
-        "{msg}"
-    );
-    let text = good_but(
-        "path_length = [9.22, 14.56]",
-        "speed_mps = [10.0, 16.0]\ntime_s = [30.0, 50.0]",
-    );
-    let at = place(&text, "speed_mps = ");
-    let msg = refused_in(
-        dir.path(),
-        &text,
-        &[&format!("bad.toml: limits.speed_mps ({at}): ")],
-        "speed and time short",
-    );
-    assert!(msg.contains("V_max · T_max"), "{msg}");
+    for (to, key, says) in [
+        (
+            "path_length = [5.0, 8.0]",
+            "limits.path_length",
+            "the longest admissible path (8.0000 map units) is shorter than the straight line",
+        ),
+        (
+            "speed_mps = [10.0, 16.0]\ntime_s = [30.0, 50.0]",
+            "limits.speed_mps",
+            "V_max · T_max (speed_mps[1] · time_s[1] / frame.unit_m = 8.0000 map units) is shorter",
+        ),
+    ] {
+        let text = good_but("path_length = [9.22, 14.56]", to);
+        let at = place(&text, &format!("{} = ", &key["limits.".len()..]));
+        let needle = format!("bad.toml: {key} ({at}): {says}");
+        refused_in(dir.path(), &text, &[&needle], key);
+    }
 }
 
 /// `upload` checks the URL and the signing key before it plans: on bad input nothing is
