@@ -25,7 +25,7 @@
 //! | `link`      | MAVLink transfers: sans-IO machines, the driver   | mission, progress                                                    | files, network |
 //! | `spec`      | the mission file, checked, into stage options     | geo, risk, terrain, plan, path3d, waypoints, mission                 | files          |
 //! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, mission, formats, spec, progress |   |
-//! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, mission, pipeline                                      |                |
+//! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, mission, pipeline                           |                |
 //!
 //! I/O: `files` reads or writes files (the mission file, DEMs, the outputs, a signing key);
 //! `network` opens connections. The binary (`src/main.rs`) may use everything.

@@ -14,8 +14,10 @@ pub mod cmd {
     pub const NAV_LAND: u16 = 21;
     /// MAV_CMD_NAV_TAKEOFF: climb to an altitude.
     pub const NAV_TAKEOFF: u16 = 22;
-    /// MAV_CMD_DO_CHANGE_SPEED: p1 speed type (1 ground), p2 speed m/s.
+    /// MAV_CMD_DO_CHANGE_SPEED: p1 speed type (0 air, 1 ground), p2 speed m/s.
     pub const DO_CHANGE_SPEED: u16 = 178;
+    /// MAV_CMD_DO_LAND_START: marks where a landing sequence begins (ArduPlane's RTL_AUTOLAND).
+    pub const DO_LAND_START: u16 = 189;
 }
 
 /// MAV_FRAME numbers used by mavplan.
@@ -114,6 +116,7 @@ pub struct Mission {
 }
 
 use crate::geo::Geodetic;
+use crate::waypoints::landing::Touchdown;
 use crate::waypoints::Waypoint;
 
 /// `mission.frame`: the altitude frame of the uploaded items.
@@ -195,21 +198,39 @@ pub fn alt_frame(f: AltFrame) -> u8 {
 /// (QGroundControl's and Mission Planner's default; ArduCopter ignores p1).
 pub const PLANE_TAKEOFF_PITCH_DEG: f32 = 15.0;
 
-/// The mission items that fly `waypoints` (ArduPilot conventions: docs/mavlink.md).
+/// MAV_CMD_DO_CHANGE_SPEED's speed type for `vehicle`: ArduPlane takes type 0 as its target
+/// airspeed and type 1 only as a *minimum* ground speed (`Plane::do_change_speed`), ArduCopter
+/// takes 0 and 1 alike as its horizontal speed (`ModeAuto::do_change_speed`); QGroundControl
+/// folds the item into a waypoint's speed setting only with 0 for fixed wings, 1 for multirotors.
+pub fn speed_type(vehicle: Vehicle) -> f32 {
+    match vehicle {
+        Vehicle::Copter => 1.0,
+        Vehicle::Plane => 0.0,
+    }
+}
+
+/// The mission items that fly `waypoints` (ArduPilot conventions: docs/mavlink.md and
+/// docs/math.md, "Mission items").
 ///
 /// - 0: home — NAV_WAYPOINT at `home` (lat, lon, alt AMSL), frame 0, current.
 /// - NAV_TAKEOFF when `takeoff_alt_m > 0`, to `takeoff_alt_m` above home given in the mission
 ///   frame (AMSL: home + takeoff; terrain: home + takeoff − `home_terrain_m`, the terrain model
-///   under home), position 0, 0 ("here" for both ArduCopter and ArduPlane).
-/// - DO_CHANGE_SPEED, frame 2: p1 = 1 (ground speed), p2 = `speed_mps`, p3 = −1 (throttle
-///   unchanged), p4 = 0 (absolute).
+///   under home), position 0, 0 ("here" for both ArduCopter and ArduPlane); p1 the plane's
+///   least climb pitch in whole degrees (ArduPlane stores it as an integer).
 /// - NAV_WAYPOINT per waypoint, altitude in the mission frame (relative: above home; amsl;
 ///   terrain: above the terrain model): p1 hold 0 s, p2 acceptance radius 0 (the vehicle's
 ///   default), p3 pass-through 0, p4 yaw NaN (heading unchanged: the vehicle's own yaw
 ///   behaviour).
+/// - DO_CHANGE_SPEED right after the first waypoint (the start of the planned route, where the
+///   planned speed begins; a plane's takeoff is over by then, and QGroundControl folds the item
+///   into that waypoint): frame 2, p1 = [`speed_type`], p2 = `speed_mps`, p3 = −1 (throttle
+///   unchanged), p4 = 0 (absolute).
 /// - finish: RTL with frame 0 and position 0, 0, 0 (ArduPilot stores RTL with a location and
-///   reads it back in frame 0, so this is what a verify compares), or NAV_LAND at the goal
-///   (the last waypoint; alt 0 in the mission frame, p4 yaw NaN), or nothing.
+///   reads it back in frame 0, so this is what a verify compares); or a landing: NAV_LAND at the
+///   goal (a copter: it descends there) or, given `touchdown`, DO_LAND_START before the last
+///   waypoint (the marker RTL_AUTOLAND jumps to, at that waypoint's position) and NAV_LAND at the
+///   touchdown (a plane glides from the last waypoint to it); NAV_LAND's altitude is the ground's
+///   height in the mission frame, p4 yaw NaN; or nothing.
 ///
 /// Parameters a command does not use are 0, as ArduPilot reads them back and pymavlink writes
 /// them; NaN only where MAVLink defines it as "unchanged" (the yaw p4 of takeoff, waypoint and
@@ -220,6 +241,7 @@ pub fn build(
     waypoints: &[Waypoint],
     speed_mps: f64,
     options: &ItemOptions,
+    touchdown: Option<&Touchdown>,
 ) -> Mission {
     let frame_no = alt_frame(options.frame);
     let item = |command, frame, params, lat_e7, lon_e7, alt_m: f64| MissionItem {
@@ -231,6 +253,12 @@ pub fn build(
         lat_e7,
         lon_e7,
         alt_m: alt_m as f32,
+    };
+    // An altitude AMSL with `terrain_m` the ground under it, in the mission frame.
+    let in_frame = |amsl: f64, terrain_m: f64| match options.frame {
+        AltFrame::Relative => amsl - home.alt_m,
+        AltFrame::Amsl => amsl,
+        AltFrame::Terrain => amsl - terrain_m,
     };
     let mut items = vec![MissionItem {
         current: true,
@@ -244,11 +272,7 @@ pub fn build(
         )
     }];
     if options.takeoff_alt_m > 0.0 {
-        let alt = match options.frame {
-            AltFrame::Relative => options.takeoff_alt_m,
-            AltFrame::Amsl => home.alt_m + options.takeoff_alt_m,
-            AltFrame::Terrain => home.alt_m + options.takeoff_alt_m - home_terrain_m,
-        };
+        let alt = in_frame(home.alt_m + options.takeoff_alt_m, home_terrain_m);
         let pitch = match options.vehicle {
             Vehicle::Copter => 0.0,
             Vehicle::Plane => PLANE_TAKEOFF_PITCH_DEG,
@@ -262,31 +286,42 @@ pub fn build(
             alt,
         ));
     }
-    items.push(item(
+    let speed = item(
         cmd::DO_CHANGE_SPEED,
         frame::MISSION,
-        [1.0, speed_mps as f32, -1.0, 0.0],
+        [speed_type(options.vehicle), speed_mps as f32, -1.0, 0.0],
         0,
         0,
         0.0,
-    ));
-    for w in waypoints {
-        let alt = match options.frame {
-            AltFrame::Relative => w.alt_amsl_m - home.alt_m,
-            AltFrame::Amsl => w.alt_amsl_m,
-            AltFrame::Terrain => w.alt_terrain_m,
+    );
+    let landing = options.finish == Finish::Land;
+    for (k, w) in waypoints.iter().enumerate() {
+        let at = |command| {
+            item(
+                command,
+                frame_no,
+                [0.0; 4],
+                deg_to_e7(w.lat_deg),
+                deg_to_e7(w.lon_deg),
+                in_frame(w.alt_amsl_m, w.alt_amsl_m - w.alt_terrain_m),
+            )
         };
-        items.push(item(
-            cmd::NAV_WAYPOINT,
-            frame_no,
-            [0.0, 0.0, 0.0, f32::NAN],
-            deg_to_e7(w.lat_deg),
-            deg_to_e7(w.lon_deg),
-            alt,
-        ));
+        if landing && touchdown.is_some() && k + 1 == waypoints.len() {
+            items.push(at(cmd::DO_LAND_START));
+        }
+        items.push(MissionItem {
+            params: [0.0, 0.0, 0.0, f32::NAN],
+            ..at(cmd::NAV_WAYPOINT)
+        });
+        if k == 0 {
+            items.push(speed);
+        }
     }
-    match (options.finish, waypoints.last()) {
-        (Finish::Rtl, _) => items.push(item(
+    if waypoints.is_empty() {
+        items.push(speed);
+    }
+    match (options.finish, touchdown, waypoints.last()) {
+        (Finish::Rtl, _, _) => items.push(item(
             cmd::NAV_RETURN_TO_LAUNCH,
             frame::GLOBAL,
             [0.0; 4],
@@ -294,16 +329,35 @@ pub fn build(
             0,
             0.0,
         )),
-        // Without waypoints, position 0, 0: land where the vehicle is.
-        (Finish::Land, goal) => items.push(item(
+        (Finish::Land, Some(t), _) => items.push(item(
             cmd::NAV_LAND,
             frame_no,
             [0.0, 0.0, 0.0, f32::NAN],
-            goal.map_or(0, |g| deg_to_e7(g.lat_deg)),
-            goal.map_or(0, |g| deg_to_e7(g.lon_deg)),
+            deg_to_e7(t.lat_deg),
+            deg_to_e7(t.lon_deg),
+            in_frame(t.ground_m, t.ground_m),
+        )),
+        (Finish::Land, None, Some(goal)) => {
+            let ground = goal.alt_amsl_m - goal.alt_terrain_m;
+            items.push(item(
+                cmd::NAV_LAND,
+                frame_no,
+                [0.0, 0.0, 0.0, f32::NAN],
+                deg_to_e7(goal.lat_deg),
+                deg_to_e7(goal.lon_deg),
+                in_frame(ground, ground),
+            ))
+        }
+        // Without waypoints, position 0, 0: land where the vehicle is.
+        (Finish::Land, None, None) => items.push(item(
+            cmd::NAV_LAND,
+            frame_no,
+            [0.0, 0.0, 0.0, f32::NAN],
+            0,
+            0,
             0.0,
         )),
-        (Finish::None, _) => {}
+        (Finish::None, _, _) => {}
     }
     Mission {
         vehicle: options.vehicle,
@@ -376,6 +430,7 @@ mod build_tests {
                         &wps,
                         14.0,
                         &options(af, takeoff, finish, Vehicle::Copter),
+                        None,
                     );
                     let it = &m.items;
                     // Home.
@@ -395,17 +450,12 @@ mod build_tests {
                         assert!(t.params[..3] == [0.0; 3] && t.params[3].is_nan());
                         k += 1;
                     }
-                    let s = &it[k];
-                    assert_eq!((s.command, s.frame), (178, 2));
-                    assert_eq!(s.params, [1.0, 14.0, -1.0, 0.0]);
-                    assert_eq!((s.lat_e7, s.lon_e7, s.alt_m), (0, 0, 0.0));
-                    k += 1;
                     let alts: [f32; 2] = match af {
                         AltFrame::Relative => [60.0, 80.5],
                         AltFrame::Amsl => [548.0, 568.5],
                         AltFrame::Terrain => [60.0, 60.5],
                     };
-                    for (w, alt) in wps.iter().zip(alts) {
+                    for (n, (w, alt)) in wps.iter().zip(alts).enumerate() {
                         let p = &it[k];
                         assert_eq!((p.command, p.frame, p.current), (16, fno, false));
                         assert_eq!(p.lat_e7, (w.lat_deg * 1e7).round() as i32);
@@ -413,6 +463,14 @@ mod build_tests {
                         assert_eq!(p.alt_m, alt);
                         assert!(p.params[..3] == [0.0; 3] && p.params[3].is_nan());
                         k += 1;
+                        // The speed right after the first waypoint, where the route begins.
+                        if n == 0 {
+                            let s = &it[k];
+                            assert_eq!((s.command, s.frame), (178, 2));
+                            assert_eq!(s.params, [1.0, 14.0, -1.0, 0.0]);
+                            assert_eq!((s.lat_e7, s.lon_e7, s.alt_m), (0, 0, 0.0));
+                            k += 1;
+                        }
                     }
                     assert_eq!(it[k - 1].lat_e7, 474012346);
                     match finish {
@@ -426,8 +484,14 @@ mod build_tests {
                             k += 1;
                         }
                         Finish::Land => {
+                            // At the goal, on the ground (508 m AMSL under it) in the frame.
+                            let ground = match af {
+                                AltFrame::Relative => 20.0,
+                                AltFrame::Amsl => 508.0,
+                                AltFrame::Terrain => 0.0,
+                            };
                             let l = &it[k];
-                            assert_eq!((l.command, l.frame, l.alt_m), (21, fno, 0.0));
+                            assert_eq!((l.command, l.frame, l.alt_m), (21, fno, ground));
                             assert_eq!((l.lat_e7, l.lon_e7), (it[k - 1].lat_e7, it[k - 1].lon_e7));
                             k += 1;
                         }
@@ -443,17 +507,46 @@ mod build_tests {
     }
 
     #[test]
-    fn a_plane_takes_off_with_a_minimum_pitch() {
+    fn a_plane_takes_off_with_a_minimum_pitch_flies_airspeed_and_lands_after_a_glide() {
+        let wps = waypoints();
+        let goal = &wps[1];
+        let touchdown = Touchdown {
+            east_m: 900.0,
+            north_m: 400.0,
+            lat_deg: 47.402,
+            lon_deg: 8.556,
+            ground_m: 503.25,
+            glide_m: 650.0,
+            glide_deg: 5.7,
+        };
         let m = build(
             home(),
             488.0,
-            &waypoints(),
+            &wps,
             20.0,
             &options(AltFrame::Relative, 50.0, Finish::Land, Vehicle::Plane),
+            Some(&touchdown),
         );
         assert_eq!(m.vehicle, Vehicle::Plane);
-        assert_eq!(m.items[1].command, 22);
+        let commands: Vec<u16> = m.items.iter().map(|i| i.command).collect();
+        // home, takeoff, wp, speed, DO_LAND_START, the goal, NAV_LAND.
+        assert_eq!(commands, [16, 22, 16, 178, 189, 16, 21]);
         assert_eq!(m.items[1].params[0], PLANE_TAKEOFF_PITCH_DEG);
-        assert_eq!(m.items[2].params[1], 20.0);
+        // Type 0: ArduPlane's target airspeed (type 1 would only set a minimum ground speed).
+        assert_eq!(m.items[3].params, [0.0, 20.0, -1.0, 0.0]);
+        let start = &m.items[4];
+        assert_eq!(
+            (start.lat_e7, start.lon_e7),
+            (m.items[5].lat_e7, m.items[5].lon_e7)
+        );
+        assert_eq!(start.alt_m, m.items[5].alt_m);
+        assert_eq!(start.params, [0.0; 4]);
+        assert_eq!(m.items[5].lat_e7, deg_to_e7(goal.lat_deg));
+        let land = &m.items[6];
+        assert_eq!(
+            (land.lat_e7, land.lon_e7),
+            (deg_to_e7(47.402), deg_to_e7(8.556))
+        );
+        assert_eq!(land.alt_m, (503.25 - 488.0) as f32, "the ground above home");
     }
 }

@@ -6,12 +6,13 @@ use std::path::{Path, PathBuf};
 
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
-use crate::mission::{self, Home, Mission};
+use crate::mission::{self, Finish, Home, Mission, Vehicle};
 use crate::path3d::{self, Path3d, Path3dError};
 use crate::plan::{self, Plan2d, PlanError};
 use crate::progress::Progress;
 use crate::spec::MissionSpec;
 use crate::terrain::{self, Terrain, TerrainError};
+use crate::waypoints::landing::{self, Touchdown};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
 
 /// Why a mission could not be planned.
@@ -96,6 +97,11 @@ pub struct Planned {
     pub legs: LegReport,
     /// The MAVLink mission items.
     pub mission: Mission,
+    /// Where a plane that lands touches down, after gliding on from the goal.
+    pub touchdown: Option<Touchdown>,
+    /// That glide as [distance along the route, terrain AMSL, altitude AMSL], metres (empty
+    /// without one), for the profile.
+    pub glide_profile: Vec<[f64; 3]>,
     /// Home (item 0): where relative altitudes are measured from.
     pub home: Geodetic,
     /// The straight transit from home at takeoff altitude to the first waypoint, when home is
@@ -117,14 +123,16 @@ impl Planned {
         out
     }
 
-    /// The mission item number of the first waypoint (after home, takeoff and speed).
-    pub fn first_waypoint_seq(&self) -> usize {
+    /// The mission item number of each waypoint, in order (home, item 0, is none of them).
+    pub fn waypoint_seqs(&self) -> Vec<usize> {
         self.mission
             .items
             .iter()
+            .enumerate()
             .skip(1)
-            .position(|i| i.command == mission::cmd::NAV_WAYPOINT)
-            .map_or(1, |p| p + 1)
+            .filter(|(_, i)| i.command == mission::cmd::NAV_WAYPOINT)
+            .map(|(seq, _)| seq)
+            .collect()
     }
 }
 
@@ -203,12 +211,43 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
             source,
         },
     )?;
+    // A plane lands by gliding on from the goal; a copter descends at it.
+    let touchdown = match (spec.items.finish, spec.items.vehicle) {
+        (Finish::Land, Vehicle::Plane) => Some(
+            landing::touchdown(
+                &waypoints,
+                terrain.as_ref(),
+                &spec.frame,
+                spec.altitude.clearance_m,
+                spec.legs.tolerance_m,
+                spec.altitude.max_climb_deg,
+            )
+            .map_err(|source| PipelineError::Waypoints {
+                file: file.clone(),
+                source,
+            })?,
+        ),
+        _ => None,
+    };
+    let glide_profile = match (&touchdown, waypoints.last()) {
+        (Some(t), Some(goal)) => t
+            .profile(goal, terrain.as_ref())
+            .map_err(|source| PipelineError::Waypoints {
+                file: file.clone(),
+                source,
+            })?
+            .into_iter()
+            .map(|[d, ground, alt]| [goal.dist_m + d, ground, alt])
+            .collect(),
+        _ => Vec::new(),
+    };
     let mission = mission::build(
         home,
         home_terrain_m,
         &waypoints,
         plan.timing.speed_mps,
         &spec.items,
+        touchdown.as_ref(),
     );
     let transit_clearance_m =
         transit_clearance(&spec, terrain.as_ref(), home, home_map, &waypoints[0]).map_err(
@@ -225,6 +264,8 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         waypoints,
         legs,
         mission,
+        touchdown,
+        glide_profile,
         home,
         transit_clearance_m,
     })
@@ -374,6 +415,7 @@ fn profile_input(p: &Planned) -> svg::ProfileInput {
             .iter()
             .map(|w| (w.dist_m, w.alt_amsl_m))
             .collect(),
+        glide: p.glide_profile.clone(),
     }
 }
 
@@ -404,7 +446,7 @@ fn control_rows(p: &Planned) -> Vec<formats::control::ControlRow> {
 
 fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
     let frame = &p.spec.frame;
-    let first = p.first_waypoint_seq();
+    let seqs = p.waypoint_seqs();
     geojson::GeoJsonInput {
         name: p.spec.name.clone(),
         path: thin(p.path.points.len(), 1000)
@@ -415,7 +457,7 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
             .iter()
             .enumerate()
             .map(|(k, w)| geojson::WaypointFeature {
-                seq: first + k,
+                seq: seqs[k],
                 lat_deg: w.lat_deg,
                 lon_deg: w.lon_deg,
                 alt_amsl_m: w.alt_amsl_m,

@@ -8,6 +8,7 @@ use crate::mission::AltFrame;
 use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;
 use crate::plan::{SweepRow, Timing};
+use crate::waypoints::landing::Touchdown;
 
 /// `path`: the chosen 2D path.
 #[derive(Debug, Clone, Serialize)]
@@ -59,6 +60,9 @@ pub struct MissionSummary {
     pub waypoints: usize,
     /// The altitude frame.
     pub frame: AltFrame,
+    /// A plane's landing after the route: the touchdown and the glide to it (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub landing: Option<Touchdown>,
 }
 
 /// The whole summary.
@@ -123,6 +127,7 @@ impl Summary {
                     .filter(|i| i.command == crate::mission::cmd::NAV_WAYPOINT)
                     .count(),
                 frame: spec.items.frame,
+                landing: planned.touchdown,
             },
             outputs: outputs
                 .iter()

@@ -105,6 +105,12 @@ pub enum WaypointError {
     /// The terrain model has no height under a leg.
     #[error("terrain under a leg: {0}")]
     Terrain(#[from] TerrainError),
+    /// A plane cannot glide from the goal to the ground ahead of it.
+    #[error("mission.finish = \"land\" for a plane: {why}")]
+    Landing {
+        /// Why, and what to change.
+        why: String,
+    },
     /// Not even the leg to the next sample fits.
     #[error("no straight leg from {dist_m:.1} m along the route (east {east_m:.1} m, north {north_m:.1} m) fits, not even to the next path point: {fault}; raise waypoints.tolerance_m (or waypoints.max_spacing_m if the leg is too long)")]
     NoLeg {
@@ -119,8 +125,6 @@ pub enum WaypointError {
     },
 }
 
-/// The fewest waypoints whose legs all fit (a)–(d), from the start to the goal.
-///
 /// How finely the smooth path is cut into straight legs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegLimits {
@@ -140,6 +144,8 @@ impl Default for LegLimits {
     }
 }
 
+/// The fewest waypoints whose legs all fit (a)–(d), from the start to the goal.
+///
 /// Greedy farthest reach: from each waypoint, the next is the farthest sample that a fitting leg
 /// reaches (all candidates up to twice `max_spacing_m` along the path are tried, farthest
 /// first, so a leg refused in the middle does not hide a longer one that fits). Why this is
@@ -385,6 +391,8 @@ pub fn check_legs(
     r.risk = field.path_integral(&polyline);
     Ok(r)
 }
+
+pub mod landing;
 
 #[cfg(test)]
 mod tests;

@@ -273,10 +273,16 @@ fn mission_items_fly_the_waypoints() {
             vehicle: mavplan::mission::Vehicle::Copter,
             home: Home::Origin,
         };
-        let m = mission::build(home, home_terrain, &wps, 14.0, &spec);
+        let m = mission::build(home, home_terrain, &wps, 14.0, &spec, None);
         assert_eq!(m.items.len(), 3 + wps.len() + 1);
-        let nav = &m.items[3..3 + wps.len()];
-        for (item, w) in nav.iter().zip(&wps) {
+        // Home, takeoff, the first waypoint, the speed, the other waypoints, RTL.
+        assert_eq!(m.items[3].command, cmd::DO_CHANGE_SPEED);
+        let nav: Vec<_> = m.items[2..3 + wps.len()]
+            .iter()
+            .filter(|i| i.command == cmd::NAV_WAYPOINT)
+            .collect();
+        assert_eq!(nav.len(), wps.len());
+        for (item, w) in nav.into_iter().zip(&wps) {
             assert_eq!((item.command, item.frame), (cmd::NAV_WAYPOINT, frame_no));
             // Position to the wire's 1e-7°, altitude to f32.
             assert!((item.lat_deg() - w.lat_deg).abs() <= 0.5e-7 + 1e-12);

@@ -110,8 +110,12 @@ pub fn long_mission(items: usize) -> Mission {
         home: Home::Origin,
         vehicle: mission::Vehicle::Copter,
     };
-    let m = mission::build(ZURICH, ZURICH.alt_m, &waypoints, 12.5, &spec);
-    assert_eq!(m.items.len(), items, "home, takeoff, speed, waypoints, RTL");
+    let m = mission::build(ZURICH, ZURICH.alt_m, &waypoints, 12.5, &spec, None);
+    assert_eq!(
+        m.items.len(),
+        items,
+        "home, takeoff, waypoints with the speed after the first, RTL"
+    );
     m
 }
 

@@ -118,6 +118,7 @@ fn hilly_profile() -> ProfileInput {
         clearance_m,
         tolerance_m: 3.0,
         waypoints,
+        glide: vec![],
     }
 }
 

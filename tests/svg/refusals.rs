@@ -128,6 +128,7 @@ fn bad_profile_input_is_an_error_not_a_panic() {
         clearance_m: 60.0,
         tolerance_m: 0.0,
         waypoints: vec![],
+        glide: vec![],
     };
     parse(&profile_svg(&flat).unwrap());
 }

@@ -1,5 +1,6 @@
 //! The altitude profile (paper Fig. 5): the terrain under the route, filled; the clearance band
-//! the straight legs must stay in; the planned altitude; the waypoints and the legs between them.
+//! the straight legs must stay in; the planned altitude; the waypoints and the legs between them;
+//! a plane's landing glide on to its touchdown.
 
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -29,6 +30,9 @@ pub struct ProfileInput {
     pub tolerance_m: f64,
     /// The waypoints as (distance along the route, altitude AMSL), metres; may be empty.
     pub waypoints: Vec<(f64, f64)>,
+    /// A plane's landing glide on from the last waypoint as [distance along the route, terrain
+    /// AMSL, altitude AMSL], metres, the touchdown last; empty when there is none.
+    pub glide: Vec<[f64; 3]>,
 }
 
 const WIDTH: u32 = 900;
@@ -46,7 +50,8 @@ const WAYPOINT_R: i32 = 4;
 pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
     check(input)?;
     let d = &input.distance_m;
-    let (d0, d1) = (d[0], d[d.len() - 1]);
+    let glide_end = input.glide.last().map_or(f64::NEG_INFINITY, |g| g[0]);
+    let (d0, d1) = (d[0], d[d.len() - 1].max(glide_end));
     let d1 = if d1 > d0 { d1 } else { d0 + 1.0 };
     let band_top: Vec<f64> = input
         .terrain_m
@@ -57,6 +62,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
     let lowest = input
         .terrain_m
         .iter()
+        .chain(input.glide.iter().map(|g| &g[1]))
         .cloned()
         .fold(f64::INFINITY, f64::min);
     let highest = input
@@ -64,6 +70,7 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         .iter()
         .chain(&band_top)
         .chain(input.waypoints.iter().map(|w| &w.1))
+        .chain(input.glide.iter().map(|g| &g[2]))
         .cloned()
         .fold(f64::NEG_INFINITY, f64::max);
     let least = input
@@ -95,6 +102,13 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
             input.waypoints.len()
         ));
     }
+    let glide_label = match (input.glide.first(), input.glide.last()) {
+        (Some(a), Some(b)) if b[0] > a[0] => Some(format!(
+            "landing glide, {}° to touchdown",
+            short(((a[2] - b[2]) / (b[0] - a[0])).atan().to_degrees(), 2)
+        )),
+        _ => None,
+    };
 
     let mut svg = String::new();
     {
@@ -136,7 +150,9 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         let pairs = |pts: Vec<[f64; 2]>| -> Vec<(f64, f64)> {
             pts.into_iter().map(|p| (p[0], p[1])).collect()
         };
-        let terrain = pairs(simplify(&series(&input.terrain_m), scale, SIMPLIFY_PX));
+        let mut terrain = series(&input.terrain_m);
+        terrain.extend(input.glide.iter().map(|g| [g[0], g[1]]));
+        let terrain = pairs(simplify(&terrain, scale, SIMPLIFY_PX));
         drawn(chart.draw_series(
             AreaSeries::new(terrain, ylo, fill(TERRAIN_FILL, 1.0)).border_style(stroke(
                 TERRAIN_LINE,
@@ -200,6 +216,24 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
                     + Circle::new((SWATCH / 2, 0), WAYPOINT_R, fill(VERMILLION, 1.0))
             });
         }
+        if let (Some(label), Some(touchdown)) = (glide_label, input.glide.last()) {
+            let glide: Vec<[f64; 2]> = input.glide.iter().map(|g| [g[0], g[2]]).collect();
+            drawn(chart.draw_series(LineSeries::new(
+                pairs(simplify(&glide, scale, SIMPLIFY_PX)),
+                stroke(VERMILLION, 1.0, 2),
+            )))?
+            .label(label)
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + SWATCH, y)], stroke(VERMILLION, 1.0, 2))
+            });
+            drawn(chart.draw_series(std::iter::once(
+                EmptyElement::at((touchdown[0], touchdown[2]))
+                    + Rectangle::new(
+                        [(-WAYPOINT_R, -WAYPOINT_R), (WAYPOINT_R, WAYPOINT_R)],
+                        fill(VERMILLION, 1.0),
+                    ),
+            )))?;
+        }
         draw_corner_legend(&mut chart, legend_style)?;
         drawn(root.present())?;
     }
@@ -262,6 +296,17 @@ fn check(input: &ProfileInput) -> Result<(), SvgError> {
     for (i, w) in input.waypoints.iter().enumerate() {
         finite(&format!("profile.waypoints[{i}].distance_m"), w.0)?;
         finite(&format!("profile.waypoints[{i}].alt_m"), w.1)?;
+    }
+    for (i, g) in input.glide.iter().enumerate() {
+        for v in g {
+            finite(&format!("profile.glide[{i}]"), *v)?;
+        }
+    }
+    if let Some(i) = input.glide.windows(2).position(|w| w[1][0] < w[0][0]) {
+        return Err(SvgError::new(
+            format!("profile.glide[{}]", i + 1),
+            "its distances along the route must not decrease",
+        ));
     }
     Ok(())
 }
