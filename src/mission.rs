@@ -169,6 +169,9 @@ pub struct ItemOptions {
     pub vehicle: Vehicle,
     /// Where the vehicle is launched.
     pub home: Home,
+    /// The steepest flight-path angle the vehicle may fly, degrees (`altitude.max_climb_deg`):
+    /// a plane's takeoff pitch stays within it.
+    pub climb_limit_deg: f64,
 }
 
 impl Default for ItemOptions {
@@ -180,6 +183,7 @@ impl Default for ItemOptions {
             finish: Finish::Rtl,
             vehicle: Vehicle::Copter,
             home: Home::Origin,
+            climb_limit_deg: 12.0,
         }
     }
 }
@@ -197,6 +201,13 @@ pub fn alt_frame(f: AltFrame) -> u8 {
 /// ArduPlane's minimum takeoff pitch written into NAV_TAKEOFF's p1 for planes, degrees
 /// (QGroundControl's and Mission Planner's default; ArduCopter ignores p1).
 pub const PLANE_TAKEOFF_PITCH_DEG: f32 = 15.0;
+
+/// A plane's least takeoff pitch, NAV_TAKEOFF's p1: [`PLANE_TAKEOFF_PITCH_DEG`], or the climb
+/// limit when that is lower, in whole degrees as ArduPlane stores it (`AP_Mission` keeps p1 as an
+/// integer), at least 1° (0 would mean ArduPlane's default of 4°).
+pub fn plane_takeoff_pitch_deg(climb_limit_deg: f64) -> f32 {
+    (climb_limit_deg.floor() as f32).clamp(1.0, PLANE_TAKEOFF_PITCH_DEG)
+}
 
 /// MAV_CMD_DO_CHANGE_SPEED's speed type for `vehicle`: ArduPlane takes type 0 as its target
 /// airspeed and type 1 only as a *minimum* ground speed (`Plane::do_change_speed`), ArduCopter
@@ -275,7 +286,7 @@ pub fn build(
         let alt = in_frame(home.alt_m + options.takeoff_alt_m, home_terrain_m);
         let pitch = match options.vehicle {
             Vehicle::Copter => 0.0,
-            Vehicle::Plane => PLANE_TAKEOFF_PITCH_DEG,
+            Vehicle::Plane => plane_takeoff_pitch_deg(options.climb_limit_deg),
         };
         items.push(item(
             cmd::NAV_TAKEOFF,
@@ -409,6 +420,7 @@ mod build_tests {
             finish,
             vehicle,
             home: Home::Origin,
+            climb_limit_deg: 12.0,
         }
     }
 
@@ -531,7 +543,11 @@ mod build_tests {
         let commands: Vec<u16> = m.items.iter().map(|i| i.command).collect();
         // home, takeoff, wp, speed, DO_LAND_START, the goal, NAV_LAND.
         assert_eq!(commands, [16, 22, 16, 178, 189, 16, 21]);
-        assert_eq!(m.items[1].params[0], PLANE_TAKEOFF_PITCH_DEG);
+        // Within the 12° climb limit of `options`, in whole degrees.
+        assert_eq!(m.items[1].params[0], 12.0);
+        assert_eq!(plane_takeoff_pitch_deg(30.0), PLANE_TAKEOFF_PITCH_DEG);
+        assert_eq!(plane_takeoff_pitch_deg(7.9), 7.0);
+        assert_eq!(plane_takeoff_pitch_deg(0.5), 1.0);
         // Type 0: ArduPlane's target airspeed (type 1 would only set a minimum ground speed).
         assert_eq!(m.items[3].params, [0.0, 20.0, -1.0, 0.0]);
         let start = &m.items[4];

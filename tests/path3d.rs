@@ -272,6 +272,7 @@ fn mission_items_fly_the_waypoints() {
             finish: Finish::Rtl,
             vehicle: mavplan::mission::Vehicle::Copter,
             home: Home::Origin,
+            climb_limit_deg: 12.0,
         };
         let m = mission::build(home, home_terrain, &wps, 14.0, &spec, None);
         assert_eq!(m.items.len(), 3 + wps.len() + 1);

@@ -134,7 +134,7 @@ pub(super) fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
     let terrain = check_terrain(raw.terrain.as_ref(), &frame)?;
     let altitude = check_altitude(&raw)?;
     let legs = check_legs(&raw)?;
-    let items = check_items(&raw)?;
+    let items = check_items(&raw, altitude.max_climb_deg)?;
     let solver = check_solver(&raw)?;
     Ok(MissionSpec {
         name: check_name(&raw, path)?,
@@ -502,9 +502,13 @@ fn check_legs(raw: &RawFile) -> Check<LegLimits> {
     })
 }
 
-/// `[mission]`: the items' frame, takeoff, finish, vehicle and home.
-fn check_items(raw: &RawFile) -> Check<ItemOptions> {
-    let d = ItemOptions::default();
+/// `[mission]`: the items' frame, takeoff, finish, vehicle and home; the climb limit is
+/// `[altitude]`'s.
+fn check_items(raw: &RawFile, climb_limit_deg: f64) -> Check<ItemOptions> {
+    let d = ItemOptions {
+        climb_limit_deg,
+        ..ItemOptions::default()
+    };
     let Some(m) = raw.mission.as_ref().map(Spanned::get_ref) else {
         return Ok(d);
     };
@@ -519,6 +523,7 @@ fn check_items(raw: &RawFile) -> Check<ItemOptions> {
         finish: m.finish.unwrap_or(d.finish),
         vehicle: m.vehicle.unwrap_or(d.vehicle),
         home: m.home.unwrap_or(d.home),
+        climb_limit_deg,
     })
 }
 

@@ -109,6 +109,7 @@ pub fn long_mission(items: usize) -> Mission {
         finish: Finish::Rtl,
         home: Home::Origin,
         vehicle: mission::Vehicle::Copter,
+        climb_limit_deg: 12.0,
     };
     let m = mission::build(ZURICH, ZURICH.alt_m, &waypoints, 12.5, &spec, None);
     assert_eq!(
