@@ -7,12 +7,18 @@
 ///
 /// The second path rounds twice, and a decimal lying extremely close to the midpoint between
 /// two `f32`s could land on the wrong one; for such a value the exact `f64` of `x` is written
-/// instead, which both paths read back exactly. NaN is written `nan`, which pymavlink
-/// (`float()`) and Rust read; what other ground stations accept is in docs/formats.md.
-/// Infinities are written `inf` (Rust's `-inf` / `inf`), which Python and Qt read too.
+/// instead, which both paths read back exactly.
+///
+/// NaN is written `NaN`: the one spelling that Mission Planner (.NET Framework's `Double.Parse`
+/// with the invariant culture matches `NaN` exactly, case and all), QGroundControl (Qt's
+/// `toDouble` lower-cases first), pymavlink (`float()`, any case) and Rust all read; a `nan`
+/// line is dropped by Mission Planner. Infinities, which no autopilot accepts in a mission, are
+/// written `inf` / `-inf`: no spelling suits every reader (Qt reads `inf` but turns `Infinity`
+/// into 0 silently; .NET Framework reads only `Infinity`), and Mission Planner refusing the line
+/// aloud is the lesser harm. docs/formats.md has the sources.
 pub(crate) fn f32_text(x: f32) -> String {
     if x.is_nan() {
-        return "nan".to_string();
+        return "NaN".to_string();
     }
     if x.is_infinite() {
         return if x > 0.0 { "inf" } else { "-inf" }.to_string();
@@ -98,7 +104,9 @@ mod tests {
         assert_eq!(f32_text(14.0), "14");
         assert_eq!(f32_text(-2.5), "-2.5");
         assert_eq!(f32_text(123.456), "123.456");
-        assert_eq!(f32_text(f32::NAN), "nan");
+        assert_eq!(f32_text(f32::NAN), "NaN");
+        assert_eq!(f32_text(-f32::NAN), "NaN");
+        assert_eq!(f32_text(f32::NEG_INFINITY), "-inf");
         assert_eq!(f32_json(0.1), Some(0.1));
         assert_eq!(f32_json(f32::NAN), None);
     }

@@ -10,8 +10,9 @@
 //! Writing: fields are separated by one TAB (QGroundControl splits on tabs only); latitude and
 //! longitude get 8 decimals, which is exact for our degrees × 10⁷ (pymavlink writes 6, about
 //! 0.11 m); parameters and altitude get the shortest decimal that reads back as the same `f32`
-//! in every known reader, and an unused (NaN) parameter is written `nan`, which pymavlink's
-//! `float()` and QGroundControl's `QString::toDouble()` both accept (Qt only in lower case).
+//! in every known reader, and an unused (NaN) parameter is written `NaN`, the one spelling that
+//! Mission Planner (.NET's `Double.Parse`, exact and case-sensitive), QGroundControl
+//! (`QString::toDouble()`, any case) and pymavlink (`float()`, any case) all read.
 //!
 //! Reading: fields may be separated by tabs or any white space (pymavlink's `mavwp` splits on
 //! any); blank lines and lines starting with `#` are skipped; `nan` in any case is NaN. A line
@@ -260,7 +261,7 @@ mod tests {
         let text = to_string(&[item]);
         assert_eq!(
             text,
-            "QGC WPL 110\n0\t0\t3\t16\t0\t0\t0\tnan\t47.39774200\t8.54559400\t61.25\t1\n"
+            "QGC WPL 110\n0\t0\t3\t16\t0\t0\t0\tNaN\t47.39774200\t8.54559400\t61.25\t1\n"
         );
     }
 }

@@ -12,7 +12,10 @@
 //!
 //! Each other item is a `SimpleItem` with `command`, `frame`, `params` (7 numbers: p1–p4,
 //! latitude, longitude, altitude; NaN is written `null`, as QGC does), `autoContinue` and
-//! `doJumpId` (the item's 1-based number, home being 0). Items that carry an altitude also get
+//! `doJumpId` (the item's number, home being 0, as QGC's `MissionItem::save` writes its sequence
+//! number). A DO_JUMP's param1 is the `doJumpId` of its target: writing, the target's number
+//! (which is its `doJumpId`); reading, it is looked up among the items' `doJumpId`s as QGC does
+//! on loading (`MissionController::_loadJsonMissionFileV2`). Items that carry an altitude also get
 //! QGC's `AltitudeMode`, `Altitude` and `AMSLAltAboveTerrain`. QGC's altitude modes
 //! (`QGroundControlQmlGlobal::AltMode`, since QGC 4.1 `AltitudeFrame`; the numbers 1–4 have not
 //! changed since they were introduced) are
@@ -55,6 +58,9 @@ pub const FIRMWARE_ARDUPILOT: u64 = 3;
 pub const DEFAULT_CRUISE_SPEED_MPS: f64 = 15.0;
 /// QGC's offline default hover speed (m/s), written when the plan is not for a copter.
 pub const DEFAULT_HOVER_SPEED_MPS: f64 = 5.0;
+
+/// MAV_CMD_DO_JUMP, whose param1 a `.plan` gives as the target's `doJumpId`.
+pub const MAV_CMD_DO_JUMP: u16 = 177;
 
 /// QGC `AltitudeMode`: relative to home.
 pub const ALT_MODE_RELATIVE: u64 = 1;
@@ -157,10 +163,24 @@ fn f32_value(x: f32, path: &str) -> Result<Value, QgcError> {
         .ok_or_else(|| err(path, format!("{x} cannot be written: JSON has no infinity")))
 }
 
+/// A DO_JUMP's param1 must be the number of an item after home (1 to `count - 1`), which is
+/// that item's `doJumpId`.
+fn jump_target(p1: f32, count: usize, item_path: &str) -> Result<(), QgcError> {
+    if p1.fract() == 0.0 && p1 >= 1.0 && (p1 as usize) < count {
+        return Ok(());
+    }
+    Err(err(
+        format!("{item_path}.params[0]"),
+        format!("is {p1}: a DO_JUMP in a .plan must jump to an item after home (1 to {}), whose doJumpId is its number; QGroundControl would refuse the plan (write a .waypoints file instead)", count.saturating_sub(1)),
+    ))
+}
+
 /// The `.plan` JSON text of `mission` (item 0 is home), indented like QGroundControl's.
 ///
 /// Fails for a mission without items (a `.plan` needs a home position), a NaN home altitude,
-/// and an infinite parameter or altitude (JSON has no infinity).
+/// an infinite parameter or altitude (JSON has no infinity), and a DO_JUMP whose param1 is not
+/// the number of an item after home (QGroundControl would refuse the plan: only items have a
+/// `doJumpId`, home has none).
 pub fn to_string(mission: &Mission) -> Result<String, QgcError> {
     let value = to_json(mission)?;
     let mut out = Vec::new();
@@ -192,6 +212,9 @@ pub fn to_json(mission: &Mission) -> Result<Value, QgcError> {
     let mut modes = Vec::new();
     for (seq, it) in mission.items.iter().enumerate().skip(1) {
         let path = format!("mission.items[{}]", seq - 1);
+        if it.command == MAV_CMD_DO_JUMP {
+            jump_target(it.params[0], mission.items.len(), &path)?;
+        }
         let mut params = Vec::with_capacity(7);
         for (k, p) in it.params.iter().enumerate() {
             params.push(f32_value(*p, &format!("{path}.params[{k}]"))?);

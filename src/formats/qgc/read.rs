@@ -12,7 +12,7 @@ use serde::{Deserialize, Deserializer};
 use serde_json::Value;
 use serde_path_to_error::Segment;
 
-use super::{err, home_item, QgcError, ALT_MODE_CALC_ABOVE_TERRAIN};
+use super::{err, home_item, QgcError, ALT_MODE_CALC_ABOVE_TERRAIN, MAV_CMD_DO_JUMP};
 use crate::formats::{read_text, wpl::MAX_FRAME, FormatError};
 use crate::mission::{deg_to_e7, frame, Mission, MissionItem, Vehicle};
 
@@ -32,8 +32,9 @@ pub fn read(path: &Path) -> Result<Mission, FormatError> {
 /// wing, a `ComplexItem` (a survey or corridor pattern, which only QGC can expand into items),
 /// a malformed item (`command`, `frame`, 7 `params`, `autoContinue`), a null or out-of-range
 /// latitude or longitude, an `AltitudeMode` or `Altitude` that contradicts the frame or
-/// `params[6]`, and a non-empty geofence or rally point list (mavplan uploads only the mission,
-/// so it will not silently drop them).
+/// `params[6]`, a DO_JUMP whose param1 (a `doJumpId` in a `.plan`) is no item's `doJumpId`, and a
+/// non-empty geofence or rally point list (mavplan uploads only the mission, so it will not
+/// silently drop them).
 pub fn parse(text: &str) -> Result<Mission, QgcError> {
     // Through a `Value`, so that an item's `type` is read before the rest of the item.
     let doc: Value =
@@ -46,9 +47,13 @@ pub fn parse(text: &str) -> Result<Mission, QgcError> {
     }) = typed(&doc, "")?;
     let mut items = Vec::with_capacity(mission.items.len() + 1);
     items.push(home_position(&mission.planned_home_position)?);
+    let mut jump_ids = Vec::with_capacity(mission.items.len());
     for (i, v) in mission.items.iter().enumerate() {
-        items.push(item(v, &format!("mission.items[{i}]"))?);
+        let (it, jump_id) = item(v, &format!("mission.items[{i}]"))?;
+        items.push(it);
+        jump_ids.push(jump_id);
     }
+    resolve_jumps(&mut items[1..], &jump_ids)?;
     if let Some(Object(fence)) = geo_fence {
         no_entries("geoFence.circles", &fence.circles)?;
         no_entries("geoFence.polygons", &fence.polygons)?;
@@ -137,8 +142,13 @@ struct SimpleItem {
     frame: u8,
     #[serde(deserialize_with = "flag")]
     auto_continue: bool,
-    #[serde(rename = "doJumpId", default, deserialize_with = "item_number")]
-    _do_jump_id: (),
+    /// The id a DO_JUMP's param1 names this item by; QGC reads a missing one as -1.
+    #[serde(
+        rename = "doJumpId",
+        default = "no_jump_id",
+        deserialize_with = "item_number"
+    )]
+    do_jump_id: i64,
     params: Vec<Num>,
     #[serde(rename = "AltitudeMode", default, deserialize_with = "present")]
     altitude_mode: Option<Whole>,
@@ -273,11 +283,16 @@ fn mav_frame<'de, D: Deserializer<'de>>(d: D) -> Result<u8, D::Error> {
     }
 }
 
-fn item_number<'de, D: Deserializer<'de>>(d: D) -> Result<(), D::Error> {
+fn item_number<'de, D: Deserializer<'de>>(d: D) -> Result<i64, D::Error> {
     match Whole::deserialize(d)? {
-        Whole(0..) => Ok(()),
+        Whole(n @ 0..) => Ok(n),
         _ => Err(de::Error::custom("expected a non-negative item number")),
     }
+}
+
+/// The `doJumpId` of an item without one, as QGC's `MissionItem::load` reads it.
+fn no_jump_id() -> i64 {
+    -1
 }
 
 /// Deserialize `v` as a `T`; an error names its JSON path, `prefix` being the path of `v`.
@@ -346,7 +361,46 @@ fn home_position(home: &[Num]) -> Result<MissionItem, QgcError> {
     Ok(home_item(lat, lon, single(alt, format!("{path}[2]"))?))
 }
 
-fn item(v: &Value, path: &str) -> Result<MissionItem, QgcError> {
+/// Each DO_JUMP's param1, a `doJumpId` in a `.plan`, becomes the number of the item that has
+/// that id, as QGroundControl's `MissionController::_loadJsonMissionFileV2` rewrites it: the
+/// id is param1 truncated to an integer (C++'s `static_cast<int>`), the first item in file order
+/// with that `doJumpId` is the target, and item `k` of `items` (after home) is number `k + 1`.
+/// A DO_JUMP whose id no item has is refused, naming it (QGC refuses the whole plan: "Could
+/// not find doJumpId").
+fn resolve_jumps(items: &mut [MissionItem], jump_ids: &[i64]) -> Result<(), QgcError> {
+    for k in 0..items.len() {
+        if items[k].command != MAV_CMD_DO_JUMP {
+            continue;
+        }
+        let p1 = items[k].params[0];
+        let path = format!("mission.items[{k}].params[0]");
+        if !p1.is_finite() || p1.abs() >= 2_147_483_648.0 {
+            return Err(err(
+                path,
+                format!(
+                    "is {}: a DO_JUMP's param1 is the doJumpId of the item it jumps to",
+                    if p1.is_nan() {
+                        "null".to_string()
+                    } else {
+                        p1.to_string()
+                    }
+                ),
+            ));
+        }
+        let id = p1.trunc() as i64;
+        let Some(target) = jump_ids.iter().position(|&j| j == id) else {
+            return Err(err(
+                path,
+                format!("is {p1}, but no item has doJumpId {id}: this DO_JUMP jumps nowhere (QGroundControl refuses the plan too: \"Could not find doJumpId\")"),
+            ));
+        };
+        items[k].params[0] = (target + 1) as f32;
+    }
+    Ok(())
+}
+
+/// One `SimpleItem` and its `doJumpId` (-1 when it has none).
+fn item(v: &Value, path: &str) -> Result<(MissionItem, i64), QgcError> {
     let Object(kind) = typed::<Object<ItemKind>>(v, path)?;
     match kind.kind.as_str() {
         "SimpleItem" => {}
@@ -392,7 +446,7 @@ fn item(v: &Value, path: &str) -> Result<MissionItem, QgcError> {
     if let Some(Whole(mode)) = it.altitude_mode {
         check_altitude_keys(path, mode, it.altitude.as_ref(), &item)?;
     }
-    Ok(item)
+    Ok((item, it.do_jump_id))
 }
 
 /// QGC's `AltitudeMode` and, if there, `Altitude` must agree with the frame and params[6].
