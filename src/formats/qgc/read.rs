@@ -368,11 +368,11 @@ fn home_position(home: &[Num]) -> Result<MissionItem, QgcError> {
 /// A DO_JUMP whose id no item has is refused, naming it (QGC refuses the whole plan: "Could
 /// not find doJumpId").
 fn resolve_jumps(items: &mut [MissionItem], jump_ids: &[i64]) -> Result<(), QgcError> {
-    for k in 0..items.len() {
-        if items[k].command != MAV_CMD_DO_JUMP {
+    for (k, jump) in items.iter_mut().enumerate() {
+        if jump.command != MAV_CMD_DO_JUMP {
             continue;
         }
-        let p1 = items[k].params[0];
+        let p1 = jump.params[0];
         let path = format!("mission.items[{k}].params[0]");
         if !p1.is_finite() || p1.abs() >= 2_147_483_648.0 {
             return Err(err(
@@ -394,7 +394,7 @@ fn resolve_jumps(items: &mut [MissionItem], jump_ids: &[i64]) -> Result<(), QgcE
                 format!("is {p1}, but no item has doJumpId {id}: this DO_JUMP jumps nowhere (QGroundControl refuses the plan too: \"Could not find doJumpId\")"),
             ));
         };
-        items[k].params[0] = (target + 1) as f32;
+        jump.params[0] = (target + 1) as f32;
     }
     Ok(())
 }
