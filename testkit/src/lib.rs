@@ -1,8 +1,9 @@
 //! Shared support for mavplan's integration tests, benchmarks and fuzz targets, so that each
 //! fixture and helper exists once: the Zurich frame and the paper's example, sample missions,
 //! DEM files written from known functions, the scale inputs, the Python with pymavlink and the
-//! mock vehicle on it, criterion's per-run samples, and the hostile-input checks that the fuzz
-//! targets and `tests/regressions/main.rs` share.
+//! mock vehicle on it, criterion's per-run samples, the hostile-input checks that the fuzz
+//! targets and `tests/regressions/main.rs` share, and models of how Mission Planner and
+//! QGroundControl read mission files.
 //!
 //! It depends on mavplan itself (the tests' dev-dependency cycle is allowed), so its types are
 //! the ones the integration tests see; the library's own unit tests cannot use it.
@@ -10,6 +11,7 @@
 pub mod checks;
 pub mod dem;
 pub mod frame;
+pub mod ground_stations;
 pub mod missions;
 pub mod mock;
 pub mod paper;

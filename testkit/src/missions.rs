@@ -1,6 +1,9 @@
 //! Sample missions at the [`ZURICH`] home, and item-by-item comparison: an awkward one for the
 //! file formats and a numbered one of any length for the link (the long survey of the scale
-//! tests is [`crate::scale::long_mission`]).
+//! tests is [`crate::scale::long_mission`]); and the bundled mission files (`missions/*.toml`),
+//! planned as they are or for another vehicle.
+
+use std::path::{Path, PathBuf};
 
 use mavplan::formats::qgc::home_item;
 use mavplan::mission::{cmd, frame, Mission, MissionItem, Vehicle};
@@ -105,4 +108,65 @@ pub fn numbered(n: usize, shift: i32) -> Mission {
 /// (`MissionItem`'s `==` says NaN != NaN); `what` names the comparison.
 pub fn assert_same_items(a: &[MissionItem], b: &[MissionItem], what: &str) {
     checks::assert_same_items(a, b, Zero::Signed, what);
+}
+
+/// The bundled mission files (`missions/*.toml`): each path and its text, sorted by path.
+pub fn bundled() -> Vec<(PathBuf, String)> {
+    let dir = crate::repo().join("missions");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p)
+                .unwrap_or_else(|e| panic!("cannot read {}: {e}", p.display()));
+            (p, text)
+        })
+        .collect()
+}
+
+/// Mission-file `text` with `[mission]`'s `vehicle` set to `vehicle` (`"plane"`, `"copter"`):
+/// the key's line replaced, else the key added right under `[mission]`, else a `[mission]`
+/// table with it appended.
+pub fn with_vehicle(text: &str, vehicle: &str) -> String {
+    let key = format!("vehicle = \"{vehicle}\"");
+    let mut out = Vec::new();
+    let (mut table, mut header_at, mut done) = (String::new(), None, false);
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            table = t.trim_matches(['[', ']']).trim().to_string();
+            if table == "mission" {
+                header_at = Some(out.len());
+            }
+        } else if table == "mission"
+            && t.strip_prefix("vehicle")
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        {
+            out.push(key.clone());
+            done = true;
+            continue;
+        }
+        out.push(line.to_string());
+    }
+    match (done, header_at) {
+        (true, _) => {}
+        (false, Some(at)) => out.insert(at + 1, key),
+        (false, None) => out.extend(["[mission]".to_string(), key]),
+    }
+    out.join("\n") + "\n"
+}
+
+/// Plans mission-file `text` as though it were the file `path` (its relative paths, such as a
+/// DEM, are read beside `path`): the mission items the pipeline builds. Panics on an error.
+pub fn plan_text(text: &str, path: &Path) -> Mission {
+    let spec = mavplan::spec::parse(text, path)
+        .unwrap_or_else(|e| panic!("{} does not parse: {e}", path.display()));
+    mavplan::pipeline::plan_mission(spec, &mavplan::progress::Silent)
+        .unwrap_or_else(|e| panic!("{} does not plan: {e}", path.display()))
+        .mission
 }

@@ -342,3 +342,89 @@ fn a_plan_needs_a_home_and_finite_numbers() {
     let e = qgc::to_string(&m).unwrap_err();
     assert_eq!(e.json_path, "mission.items[2].params[1]");
 }
+
+/// `QGC_PLAN` with its items' `doJumpId`s set to `ids` and a DO_JUMP (param1 `target`, repeat
+/// 2) appended with `doJumpId` 99.
+fn plan_with_jump(ids: [i64; 4], target: Value) -> String {
+    let mut doc: Value = serde_json::from_str(QGC_PLAN).unwrap();
+    let items = doc["mission"]["items"].as_array_mut().unwrap();
+    for (item, id) in items.iter_mut().zip(ids) {
+        item["doJumpId"] = id.into();
+    }
+    items.push(serde_json::json!({
+        "autoContinue": true, "command": 177, "doJumpId": 99, "frame": 2,
+        "params": [target, 2, 0, 0, 0, 0, 0], "type": "SimpleItem"
+    }));
+    doc.to_string()
+}
+
+#[test]
+fn a_do_jump_in_a_plan_names_its_target_by_do_jump_id() {
+    // As QGroundControl loads it: param1 is a doJumpId, the first item with it is the target,
+    // and param1 becomes that item's number (home is 0, the first item 1).
+    let m = qgc::parse(&plan_with_jump([10, 20, 30, 40], 30.into())).unwrap();
+    assert_eq!(m.items[5].command, 177);
+    assert_eq!(m.items[5].params, [3.0, 2.0, 0.0, 0.0]);
+    // QGC truncates param1 to an int; the DO_JUMP's own id counts; the first match wins.
+    let m = qgc::parse(&plan_with_jump([7, 7, 8, 9], serde_json::json!(7.9))).unwrap();
+    assert_eq!(m.items[5].params[0], 1.0);
+    let m = qgc::parse(&plan_with_jump([1, 2, 3, 4], 99.into())).unwrap();
+    assert_eq!(m.items[5].params[0], 5.0);
+    // A doJumpId that no item has is refused, naming the DO_JUMP (QGC refuses the plan).
+    for (target, needle) in [
+        (Value::from(2), "no item has doJumpId 2"),
+        (Value::from(0), "no item has doJumpId 0"),
+        (Value::Null, "is null"),
+    ] {
+        let e = qgc::parse(&plan_with_jump([10, 20, 30, 40], target)).unwrap_err();
+        assert_eq!(e.json_path, "mission.items[4].params[0]", "{e}");
+        assert!(e.to_string().contains(needle), "{e}");
+    }
+}
+
+#[test]
+fn our_do_jump_ids_are_the_item_numbers_qgroundcontrol_writes() {
+    // QGC's MissionItem::save writes the sequence number as doJumpId and leaves a DO_JUMP's
+    // param1 the target's sequence number; so do we, and we read it back the same.
+    let mut m = awkward(Vehicle::Copter);
+    let rtl = m.items.pop().unwrap();
+    m.items.push(item(177, 2, [3.0, 1.0, 0.0, 0.0], 0, 0, 0.0));
+    m.items.push(rtl);
+    let text = qgc::to_string(&m).unwrap();
+    let doc: Value = serde_json::from_str(&text).unwrap();
+    let items = doc["mission"]["items"].as_array().unwrap();
+    for (k, it) in items.iter().enumerate() {
+        assert_eq!(it["doJumpId"], k + 1, "item {k}");
+    }
+    assert_eq!(items[6]["params"][0], 3);
+    assert_same_items(
+        &qgc::parse(&text).unwrap().items,
+        &m.items,
+        "with a DO_JUMP",
+    );
+    // A DO_JUMP to home, past the end or to no whole item number would give a plan that QGC
+    // refuses: not written.
+    for target in [0.0, 9.0, 2.5, f32::NAN] {
+        m.items[7].params[0] = target;
+        let e = qgc::to_string(&m).unwrap_err();
+        assert_eq!(e.json_path, "mission.items[6].params[0]", "{target}: {e}");
+        assert!(e.message.contains("1 to 8"), "{e}");
+    }
+}
+
+#[test]
+fn whole_speeds_are_json_integers() {
+    // Mission Planner's .plan import declares cruiseSpeed and hoverSpeed `int`.
+    let mut m = awkward(Vehicle::Plane);
+    m.items[2].params[1] = 14.0;
+    let text = qgc::to_string(&m).unwrap();
+    assert!(text.contains("\"cruiseSpeed\": 14,"), "{text}");
+    assert!(text.contains("\"hoverSpeed\": 5,"), "{text}");
+    let m = awkward(Vehicle::Copter);
+    let text = qgc::to_string(&m).unwrap();
+    assert!(text.contains("\"cruiseSpeed\": 15,"), "{text}");
+    assert!(
+        text.contains("\"hoverSpeed\": 13.7,"),
+        "not whole: as it is"
+    );
+}

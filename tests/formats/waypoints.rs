@@ -37,6 +37,12 @@ fn waypoints_write_then_read_is_exact() {
         "{text}"
     );
     assert_same_items(&wpl::parse(&text).unwrap(), &m.items, ".waypoints");
+    // NaN is spelt `NaN`, the one spelling .NET Framework (Mission Planner) reads; we read any.
+    assert!(text.contains("\tNaN\t") && !text.contains("nan"), "{text}");
+    for spelling in ["nan", "NAN", "-nan", "+NaN"] {
+        let other = text.replace("\tNaN\t", &format!("\t{spelling}\t"));
+        assert_same_items(&wpl::parse(&other).unwrap(), &m.items, spelling);
+    }
 }
 
 #[test]

@@ -42,7 +42,7 @@ pub enum Zero {
 }
 
 /// `a` and `b` are the same `f32` for a mission file: equal bits (or equal numbers, for
-/// [`Zero::Unsigned`]), or both NaN (files spell every NaN `nan` or `null`, so the payload is not
+/// [`Zero::Unsigned`]), or both NaN (files spell every NaN `NaN` or `null`, so the payload is not
 /// kept).
 pub fn same_f32(a: f32, b: f32, zero: Zero) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()) || (zero == Zero::Unsigned && a == b)
