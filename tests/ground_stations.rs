@@ -13,8 +13,8 @@ use mavplan_testkit::missions::{bundled, plan_text, with_vehicle};
 use mavplan_testkit::python_json;
 use serde_json::Value;
 
-/// Every bundled mission as it is and for each vehicle (the same text only once): a label
-/// and the planned mission.
+/// Every bundled mission as it is and for each vehicle (the same text only once), and a
+/// plane's landing: a label and the planned mission.
 fn missions() -> Vec<(String, Mission)> {
     let mut out: Vec<(String, Mission)> = Vec::new();
     for (path, text) in bundled() {
@@ -25,6 +25,13 @@ fn missions() -> Vec<(String, Mission)> {
             if texts.iter().all(|(_, t)| *t != variant) {
                 texts.push((format!("{name} ({vehicle})"), variant));
             }
+        }
+        // A plane's landing sequence too (DO_LAND_START, the goal, NAV_LAND beyond it): the
+        // paper's hill mission is a plane with open ground past its goal.
+        if name == "paper-fig6" {
+            let landing = text.replace("finish = \"rtl\"", "finish = \"land\"");
+            assert_ne!(landing, text, "paper-fig6 finishes with rtl");
+            texts.push((format!("{name} (landing)"), landing));
         }
         for (label, text) in texts {
             out.push((label, plan_text(&text, &path)));
@@ -463,4 +470,63 @@ fn number_parsers_follow_dotnet_framework_and_qt() {
         (16, 0, 0)
     );
     assert_eq!((qt::to_int("2147483648"), qt::to_int(" -3 ")), (0, -3));
+}
+
+/// QGroundControl's speed folding when it loads a `.plan` (`MissionController::
+/// _scanForAdditionalSettings`, `SimpleMissionItem::_updateOptionalSections`,
+/// `SpeedSection::scanForSection`): a DO_CHANGE_SPEED that is the first item (the mission
+/// settings' speed) or directly follows a NAV_WAYPOINT, with p3 = −1, p4 = 0, no position and p1 =
+/// 0 on a fixed wing or 1 on a multirotor, becomes that item's speed setting; any other stays a
+/// raw "Change speed" item. Returns the folded speeds and how many stayed raw.
+fn qgc_speed_sections(plan: &Value, vehicle: Vehicle) -> (Vec<f64>, usize) {
+    let items = plan["mission"]["items"].as_array().unwrap();
+    let command = |i: usize| items[i]["command"].as_u64().unwrap();
+    let param = |i: usize, k: usize| items[i]["params"][k].as_f64();
+    let type_wanted = match vehicle {
+        Vehicle::Plane => 0.0,
+        Vehicle::Copter => 1.0,
+    };
+    let (mut folded, mut raw) = (Vec::new(), 0);
+    for i in 0..items.len() {
+        if command(i) != 178 {
+            continue;
+        }
+        let eligible = i == 0 || command(i - 1) == 16;
+        let shaped = param(i, 2) == Some(-1.0)
+            && param(i, 3) == Some(0.0)
+            && (4..7).all(|k| param(i, k) == Some(0.0))
+            && param(i, 0) == Some(type_wanted);
+        if eligible && shaped {
+            folded.push(param(i, 1).unwrap());
+        } else {
+            raw += 1;
+        }
+    }
+    (folded, raw)
+}
+
+#[test]
+fn qgroundcontrol_folds_every_speed_item_into_a_waypoint() {
+    for (label, mission) in missions() {
+        let plan: Value = serde_json::from_str(&qgc::to_string(&mission).unwrap()).unwrap();
+        let (folded, raw) = qgc_speed_sections(&plan, mission.vehicle);
+        assert_eq!(raw, 0, "{label}: a raw Change speed item in QGroundControl");
+        let sent: Vec<f64> = mission
+            .items
+            .iter()
+            .filter(|i| i.command == 178)
+            .map(|i| f64::from(i.params[1]))
+            .collect();
+        assert_eq!(folded, sent, "{label}");
+        assert_eq!(folded.len(), 1, "{label}");
+    }
+    // The model can fail: the speed item right after a takeoff, as mavplan placed it before.
+    let (_, mission) = missions().remove(0);
+    let mut moved = mission.clone();
+    let speed = moved.items.iter().position(|i| i.command == 178).unwrap();
+    let item = moved.items.remove(speed);
+    let takeoff = moved.items.iter().position(|i| i.command == 22).unwrap();
+    moved.items.insert(takeoff + 1, item);
+    let plan: Value = serde_json::from_str(&qgc::to_string(&moved).unwrap()).unwrap();
+    assert_eq!(qgc_speed_sections(&plan, moved.vehicle).1, 1);
 }
