@@ -1,8 +1,9 @@
 """How an ArduPilot autopilot stores mission items, for the mock vehicle.
 
 ArduPilot (AP_Mission) does not keep the MAVLink item it was sent: it converts it into its own
-packed command and converts that back on readback.  This module reproduces the parts of that
-round trip that a ground station can see:
+packed command (``mavlink_int_to_mission_cmd``) and converts that back on readback
+(``mission_cmd_to_mavlink_int``).  This module reproduces the parts of that round trip that a
+ground station can see:
 
 - frames come back as their plain twins (6 -> 3, 11 -> 10, 5 -> 0; 2 -> 0 for positions),
 - commands without a position (RTL, DO_CHANGE_SPEED, ...) come back in frame 0 at 0, 0, 0,
@@ -12,8 +13,9 @@ round trip that a ground station can see:
   float32 metres,
 - autocontinue reads back as 1, current as 0,
 - item 0 reads back as the vehicle's home, whatever was uploaded there,
-- optionally (``lossy_params``) only the params an ArduCopter build keeps for the common
-  commands.
+- params as the build packs them (``ardupilot_params``): an ArduPlane build (``vehicle`` "plane")
+  and every other build ("copter") differ only in NAV_WAYPOINT; with ``exact_params`` every
+  param is kept as float32 instead (a vehicle that stores what it is sent).
 
 It also validates items the way AP_Mission does before storing them (NaN params, latitude and
 longitude ranges, altitude, frames, unknown commands) and writes the store as JSON atomically.
@@ -124,40 +126,56 @@ def _param(value):
     return 0.0 if math.isnan(value) else f32(value)
 
 
-def _lossy_params(command, p):
-    """Params as an ArduCopter build packs and unpacks them (AP_Mission conversions).
+FLT_EPSILON = 1.1920929e-07  # C's FLT_EPSILON, for AP_Math's is_negative()
 
-    Only the commands a planner commonly sends are modelled; others keep their float32 params.
+
+def _u16(v):
+    """C's float-to-uint16_t conversion (truncation); out of range is undefined in C: clamped."""
+    return float(c_int(v, 0, 65535))
+
+
+def ardupilot_params(command, p, plane):
+    """Params 1-4 as an ArduPilot build packs and unpacks them; ``plane``: an ArduPlane build.
+
+    AP_Mission::mavlink_int_to_mission_cmd stores each command in a 15-byte record, and
+    mission_cmd_to_mavlink_int starts the readback from zeroed params and fills only what was
+    stored.  Modelled: the commands a mavplan mission holds (16, 20, 21, 22, 178, 189) and the
+    common 17, 19, 177; any other command keeps its params as float32 (NaN as 0).
     """
-    u16 = lambda v: float(c_int(v, 0, 65535))  # noqa: E731 - short local conversions
-    if command == 16:  # NAV_WAYPOINT: Copter keeps only the hold time, whole seconds
-        return [u16(p[0]), 0.0, 0.0, 0.0]
+    if command == 16:  # NAV_WAYPOINT
+        if plane:  # acceptance radius and pass-by distance, one byte each; hold and yaw dropped
+            return [0.0, min(255.0, _u16(p[1])), min(255.0, _u16(p[2])), 0.0]
+        return [_u16(p[0]), 0.0, 0.0, 0.0]  # other builds: only the hold time, whole seconds
     if command == 17:  # LOITER_UNLIM: radius and direction
-        r = u16(abs(p[2])) if not math.isnan(p[2]) else 0.0
+        r = _u16(abs(p[2])) if not math.isnan(p[2]) else 0.0
         return [0.0, 0.0, -r if p[2] < 0 else r, 0.0]
     if command == 19:  # LOITER_TIME: seconds, direction, xtrack flag
-        return [u16(p[0]), 0.0, -1.0 if p[2] < 0 else 1.0, 1.0 if p[3] > 0 else 0.0]
-    if command == 20:  # RTL: nothing
+        return [_u16(p[0]), 0.0, -1.0 if p[2] < 0 else 1.0, 1.0 if p[3] > 0 else 0.0]
+    if command in (20, 189):  # RTL, DO_LAND_START: nothing (DO_LAND_START keeps its location)
         return [0.0, 0.0, 0.0, 0.0]
-    if command == 21:  # NAV_LAND: abort altitude, yaw direction as +-1
-        return [u16(p[0]), 0.0, 0.0, -1.0 if p[3] < 0 else 1.0]
-    if command == 22:  # NAV_TAKEOFF: minimum pitch only
-        return [u16(p[0]), 0.0, 0.0, 0.0]
-    if command == 177:  # DO_JUMP: target and repeat count
-        return [u16(p[0]), float(c_int(p[1], -32768, 32767)), 0.0, 0.0]
-    if command == 178:  # DO_CHANGE_SPEED: type (uint8), speed (float), throttle (int8)
-        return [float(c_int(p[0], 0, 255)), _param(p[1]), float(c_int(p[2], -128, 127)), 0.0]
+    if command == 21:  # NAV_LAND: abort altitude; yaw kept only as the loiter_ccw flag
+        return [_u16(p[0]), 0.0, 0.0, -1.0 if p[3] <= -FLT_EPSILON else 1.0]
+    if command == 22:  # NAV_TAKEOFF: minimum pitch, whole degrees
+        return [_u16(p[0]), 0.0, 0.0, 0.0]
+    if command == 177:  # DO_JUMP: target (uint16) and repeat count (int16)
+        return [_u16(p[0]), float(c_int(p[1], -32768, 32767)), 0.0, 0.0]
+    if command == 178:  # DO_CHANGE_SPEED: type (uint8), speed and throttle (float); no param4
+        return [float(c_int(p[0], 0, 255)), _param(p[1]), _param(p[2]), 0.0]
     return [_param(v) for v in p]
 
 
-def stored_form(item, lossy_params=False):
+def stored_form(item, plane=False, exact_params=False):
     """The item as ArduPilot will read it back (without seq-0 home substitution).
 
-    ``item`` has the MISSION_ITEM_INT fields; the result is a JSON-ready dict.
+    ``item`` has the MISSION_ITEM_INT fields; ``plane``: an ArduPlane build; ``exact_params``:
+    keep params as float32.  The result is a JSON-ready dict.
     """
     command = item["command"]
     params = [item["param%d" % (i + 1)] for i in range(4)]
-    params = _lossy_params(command, params) if lossy_params else [_param(v) for v in params]
+    if exact_params:
+        params = [_param(v) for v in params]
+    else:
+        params = ardupilot_params(command, params, plane)
     if command in POSITIONED:
         frame = FRAME_READBACK[item["frame"]]
         alt_cm = c_int(f32(f32(item["z"]) * f32(100.0)), -2**31, 2**31 - 1)
@@ -194,10 +212,11 @@ class MissionStore:
     ``home`` (``readback(0)``).  ``path``, when given, receives the JSON after every change.
     """
 
-    def __init__(self, home, path=None, lossy_params=False):
+    def __init__(self, home, path=None, plane=False, exact_params=False):
         self.home = home
         self.path = path
-        self.lossy_params = lossy_params
+        self.plane = plane
+        self.exact_params = exact_params
         self.items = []
 
     def __len__(self):
@@ -225,7 +244,7 @@ class MissionStore:
         seq = item["seq"]
         if seq > len(self.items):
             return ERROR
-        stored = stored_form(item, self.lossy_params)
+        stored = stored_form(item, self.plane, self.exact_params)
         if seq == len(self.items):
             self.items.append(stored)
         else:
@@ -299,6 +318,6 @@ class MissionStore:
                 if result != ACCEPTED:
                     raise ValueError("%s: item %d would be refused by ArduPilot "
                                      "(MAV_MISSION_RESULT %d)" % (path, k, result))
-            items.append(stored_form(item, self.lossy_params) if k > 0 else dict(item))
+            items.append(stored_form(item, self.plane, self.exact_params) if k > 0 else dict(item))
         self.items = items
         self.save()

@@ -2,7 +2,8 @@
 """A mock ArduPilot vehicle for the MAVLink mission protocol, with faults on demand.
 
 It speaks MAVLink 2 (ardupilotmega dialect) over one transport, sends HEARTBEAT at 1 Hz as an
-ArduCopter quadrotor, and serves mission upload, download and clear the way ArduPilot does (see
+ArduCopter quadrotor (``--vehicle plane``: as an ArduPlane fixed wing, storing items as that build
+does), and serves mission upload, download and clear the way ArduPilot does (see
 mission_server.py and mission_store.py).  Faults (drop, duplicate, delay, reorder, NACK, capacity,
 silence, signing) and hostile behaviours (absurd counts, wrong seqs, wrong mission types, NaN
 items, an impostor system, floods, garbage bytes) are injected per packet from a seeded random
@@ -245,14 +246,23 @@ class Link:
 class Vehicle:
     """Ties transport, link, mission server, heartbeats and floods into one event loop."""
 
-    HEARTBEAT = dict(type=mavlink.MAV_TYPE_QUADROTOR, autopilot=mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                     base_mode=(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-                                | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
-                                | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED),
-                     custom_mode=0, system_status=mavlink.MAV_STATE_STANDBY, mavlink_version=3)
+    # HEARTBEAT per kind: MAV_TYPE (ArduPlane without a quadplane reports FIXED_WING) and a
+    # base_mode for custom_mode 0, the mode each boots in (Copter STABILIZE, Plane MANUAL).
+    HEARTBEATS = {
+        "copter": dict(type=mavlink.MAV_TYPE_QUADROTOR,
+                       base_mode=(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+                                  | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
+                                  | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)),
+        "plane": dict(type=mavlink.MAV_TYPE_FIXED_WING,
+                      base_mode=(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+                                 | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)),
+    }
 
     def __init__(self, args):
         self.args = args
+        self.heartbeat_fields = dict(self.HEARTBEATS[args.vehicle],
+                                     autopilot=mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, custom_mode=0,
+                                     system_status=mavlink.MAV_STATE_STANDBY, mavlink_version=3)
         self.log = Log(args.verbose)
         self.timers = Timers()
         self.running = True
@@ -268,7 +278,8 @@ class Vehicle:
         else:
             self.transport = Pty()
         self.link = Link(args, self.transport, self.timers, self.log)
-        self.store = mission_store.MissionStore(args.home, args.store, args.lossy_params)
+        self.store = mission_store.MissionStore(args.home, args.store, plane=args.vehicle == "plane",
+                                                 exact_params=args.exact_params)
         if args.preload:
             self.store.load(args.preload)
         else:
@@ -304,9 +315,9 @@ class Vehicle:
 
     def _send_heartbeats(self):
         mav = self.link.encoders["main"]
-        self.link.send(mav.heartbeat_encode(**self.HEARTBEAT))
+        self.link.send(mav.heartbeat_encode(**self.heartbeat_fields))
         if self.args.other_sysid:
-            self.link.send(mav.heartbeat_encode(**self.HEARTBEAT), "other")
+            self.link.send(mav.heartbeat_encode(**self.heartbeat_fields), "other")
 
     def _flood(self):
         """Send one unrelated message; ``--flood N`` schedules N a second."""
@@ -334,8 +345,9 @@ class Vehicle:
         """Announce READY, then serve until a signal, or stdin closing with --exit-on-stdin-eof."""
         sys.stdout.write("READY %s %s\n" % (self.transport.name, self.transport.address))
         sys.stdout.flush()
-        self.log("vehicle %d/%d, home %s, %d stored items"
-                 % (self.args.sysid, self.args.compid, self.args.home, len(self.store)))
+        self.log("%s %d/%d, home %s, %d stored items"
+                 % (self.args.vehicle, self.args.sysid, self.args.compid, self.args.home,
+                    len(self.store)))
         stdin = sys.stdin.fileno() if self.args.exit_on_stdin_eof else None
         while self.running:
             now = time.monotonic()
@@ -463,8 +475,11 @@ def parse_args(argv):
     v.add_argument("--dup-last-ack", type=mission_result, default=0, metavar="CODE",
                    help="answer to a repeat of the last item after the upload ended "
                         "(real ArduPilot: MAV_MISSION_ERROR)")
-    v.add_argument("--lossy-params", action="store_true",
-                   help="keep only the params ArduCopter stores for common commands")
+    v.add_argument("--vehicle", choices=("copter", "plane"), default="copter",
+                   help="HEARTBEAT MAV_TYPE (QUADROTOR or FIXED_WING) and the build whose "
+                        "storage rules the mission follows")
+    v.add_argument("--exact-params", action="store_true",
+                   help="keep every param as float32 instead of as ArduPilot packs it")
     f = p.add_argument_group("faults")
     f.add_argument("--fault-dir", choices=("in", "out", "both"), default="both")
     f.add_argument("--drop", type=probability, default=0.0, metavar="P")

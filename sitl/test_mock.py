@@ -33,7 +33,9 @@ HOME = (47.3977419, 8.5455939, 488.07)
 
 # MAV_MISSION_RESULT values, spelled out so the test does not trust the mock's tables.
 ACCEPTED, ERROR, NO_SPACE, INVALID_PARAM1 = 0, 1, 4, 6
+INVALID_PARAM3, INVALID_PARAM4, INVALID_PARAM7 = 8, 9, 12
 INVALID_SEQUENCE, OPERATION_CANCELLED, UNSUPPORTED = 13, 15, 3
+NAN, INF = float("nan"), float("inf")
 
 
 def f32(v):
@@ -515,10 +517,10 @@ class MockVehicleTest(unittest.TestCase):
         items[2] = dict(items[2], p=(float("nan"), 0, 0, 0))
         self.assertEqual(gcs.upload(items)[0], INVALID_PARAM1)
 
-    def test_lossy_params_and_strict_repeat_ack(self):
+    def test_copter_storage_and_strict_repeat_ack(self):
         # What an ArduCopter build keeps: whole-second hold on a waypoint only, LAND's yaw
         # direction as +-1, DO_CHANGE_SPEED without param4; a repeated last item gets ERROR.
-        mock = Mock(self, "--lossy-params", "--dup-last-ack", "MAV_MISSION_ERROR")
+        mock = Mock(self, "--dup-last-ack", "MAV_MISSION_ERROR")
         gcs = Gcs(self, mock.url)
         gcs.hello()
         items = plan(4)  # home, takeoff, speed, RTL
@@ -531,6 +533,89 @@ class MockVehicleTest(unittest.TestCase):
         gcs._send_item(items, 4, False)
         self.assertEqual(gcs.recv("MISSION_ACK").type, ERROR)
 
+    def plane_mission(self):
+        """A plane's mission with a landing, with the params ArduPlane packs differently."""
+        wp = lambda p, k, z: dict(command=16, frame=3, p=p, x=473977419 + 1000 * k,  # noqa: E731
+                                  y=85455939 + 700 * k, z=z)
+        return [
+            dict(command=16, frame=0, p=(0, 0, 0, 0), x=0, y=0, z=0.0),
+            dict(command=22, frame=3, p=(15.7, 0, 0, NAN), x=0, y=0, z=30.0),
+            dict(command=178, frame=2, p=(0, 18.5, -1, 3), x=0, y=0, z=0.0),
+            wp((3, 2.6, 300.5, NAN), 1, 60.0),
+            wp((0, 0, 0, NAN), 2, 61.25),
+            dict(command=189, frame=2, p=(0, 0, 0, 0), x=473980000, y=85460000, z=12.5),
+            wp((0, 0, 0, NAN), 3, 40.0),
+            dict(command=21, frame=3, p=(0, 0, 0, NAN), x=473977419, y=85455939, z=-2.5),
+            dict(command=21, frame=6, p=(40.9, 0, 0, -2), x=473977419, y=85455939, z=0.0),
+            dict(command=20, frame=2, p=(0, 0, 0, 0), x=1, y=2, z=3.0),
+        ]
+
+    def test_plane_stores_like_arduplane(self):
+        # AP_Mission's APM_BUILD_ArduPlane branch: a waypoint keeps acceptance radius and pass-by
+        # distance as bytes and drops hold time and yaw; takeoff pitch and land's abort altitude
+        # are whole numbers, land's yaw +-1; DO_LAND_START keeps its location (frame 2 -> 0).
+        mock = Mock(self, "--vehicle", "plane")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        hb = gcs.recv("HEARTBEAT")
+        self.assertEqual((hb.type, hb.autopilot), (mavutil.mavlink.MAV_TYPE_FIXED_WING,
+                                                   mavutil.mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA))
+        items = self.plane_mission()
+        self.assertEqual(gcs.upload(items)[0], ACCEPTED)
+        expected = [
+            (16, 0, [0, 0, 0, 0], round(HOME[0] * 1e7), round(HOME[1] * 1e7), 488.07),
+            (22, 3, [15, 0, 0, 0], 0, 0, 30.0),
+            (178, 0, [0, 18.5, -1, 0], 0, 0, 0.0),
+            (16, 3, [0, 2, 255, 0], 473978419, 85456639, 60.0),
+            (16, 3, [0, 0, 0, 0], 473979419, 85457339, 61.25),
+            (189, 0, [0, 0, 0, 0], 473980000, 85460000, 12.5),
+            (16, 3, [0, 0, 0, 0], 473980419, 85458039, 40.0),
+            (21, 3, [0, 0, 0, 1], 473977419, 85455939, -2.5),
+            (21, 3, [40, 0, 0, -1], 473977419, 85455939, 0.0),
+            (20, 0, [0, 0, 0, 0], 0, 0, 0.0),
+        ]
+        for got in (mock.json(), [m.to_dict() for m in gcs.download()]):
+            rows = [(g["command"], g["frame"], [g["param%d" % i] for i in range(1, 5)], g["x"],
+                     g["y"], round(g["z"], 4)) for g in got]
+            self.assertEqual(rows, expected)
+        # The same waypoint on a copter keeps only the hold time, as whole seconds.
+        copter = Mock(self)
+        gcs = Gcs(self, copter.url)
+        gcs.hello()
+        self.assertEqual(gcs.upload(items)[0], ACCEPTED)
+        self.assertEqual([copter.json()[3]["param%d" % i] for i in range(1, 5)], [3, 0, 0, 0])
+
+    def test_plane_refuses_nan_where_arduplane_does(self):
+        # AP_Mission::sanity_check_params: NaN only in param4 of waypoint, land and takeoff;
+        # infinity nowhere; a NaN altitude is INVALID_PARAM7.  The upload ends at the item.
+        mock = Mock(self, "--vehicle", "plane")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        for seq, change, result in [
+            (2, dict(p=(0, 18.5, NAN, 0)), INVALID_PARAM3),
+            (3, dict(p=(NAN, 0, 0, NAN)), INVALID_PARAM1),
+            (3, dict(z=NAN), INVALID_PARAM7),
+            (3, dict(p=(0, 0, 0, INF)), INVALID_PARAM4),
+            (5, dict(p=(NAN, 0, 0, 0)), INVALID_PARAM1),
+            (7, dict(p=(0, 0, NAN, NAN)), INVALID_PARAM3),
+            (1, dict(p=(15, 0, 0, NAN)), ACCEPTED),
+        ]:
+            items = self.plane_mission()
+            items[seq] = dict(items[seq], **change)
+            result_got, requests = gcs.upload(items)
+            self.assertEqual(result_got, result, (seq, change))
+            last = len(items) - 1 if result == ACCEPTED else seq
+            self.assertEqual(requests[-1][1], last, (seq, change))
+
+    def test_exact_params_keep_what_was_sent(self):
+        mock = Mock(self, "--vehicle", "plane", "--exact-params")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        self.assertEqual(gcs.upload(self.plane_mission())[0], ACCEPTED)
+        params = [[st["param%d" % i] for i in range(1, 5)] for st in mock.json()]
+        self.assertEqual(params[3], [3, f32(2.6), 300.5, 0])
+        self.assertEqual(params[1], [f32(15.7), 0, 0, 0])
+        self.assertEqual(params[7], [0, 0, 0, 0])
 
 if __name__ == "__main__":
     unittest.main()
