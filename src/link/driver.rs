@@ -78,7 +78,8 @@ pub struct Session {
     opts: LinkOptions,
     own: MavHeader,
     target: Address,
-    vehicle: Vehicle,
+    /// The vehicle's kind, from its HEARTBEAT's MAV_TYPE, once heard.
+    heard: Option<Vehicle>,
     next_heartbeat: Instant,
 }
 
@@ -130,7 +131,7 @@ impl Session {
                 sequence: 0,
             },
             target: opts.target.unwrap_or((0, 0)),
-            vehicle: Vehicle::default(),
+            heard: None,
             next_heartbeat: Instant::now(),
         };
         if let Err(detail) = session.heartbeat_if_due().await {
@@ -145,6 +146,12 @@ impl Session {
     /// The vehicle's system and component id.
     pub fn target(&self) -> Address {
         self.target
+    }
+
+    /// The vehicle's kind as its last HEARTBEAT told ([`vehicle_of`]); `None` until one with
+    /// a known MAV_TYPE was heard from the target.
+    pub fn vehicle(&self) -> Option<Vehicle> {
+        self.heard
     }
 
     fn timing(&self) -> Timing {
@@ -194,7 +201,7 @@ impl Session {
     ) -> Result<Mission, LinkError> {
         let machine = Download::new(
             self.target,
-            self.vehicle,
+            self.heard.unwrap_or_default(),
             self.timing(),
             self.opts.max_items,
         );
@@ -277,10 +284,10 @@ impl Session {
         }
     }
 
-    /// Note the vehicle's kind from its HEARTBEAT: a fixed wing flies a plane's mission.
+    /// Note the vehicle's kind from its HEARTBEAT.
     fn note_heartbeat(&mut self, h: &HEARTBEAT_DATA) {
-        if h.mavtype == MavType::MAV_TYPE_FIXED_WING {
-            self.vehicle = Vehicle::Plane;
+        if let Some(v) = vehicle_of(h.mavtype) {
+            self.heard = Some(v);
         }
     }
 
@@ -340,11 +347,13 @@ impl Session {
                             Ok(MavMessage::HEARTBEAT(h)) => Some(h),
                             _ => None,
                         };
-                        if let Some(h) = heartbeat {
-                            self.note_heartbeat(h);
-                        }
                         match wanted {
-                            Some((sys, _)) if sys == system8 => return Ok(()),
+                            Some((sys, _)) if sys == system8 => {
+                                if let Some(h) = heartbeat {
+                                    self.note_heartbeat(h);
+                                }
+                                return Ok(());
+                            }
                             Some(_) => {}
                             None => {
                                 if let Some(h) = heartbeat {
@@ -352,6 +361,7 @@ impl Session {
                                         && h.mavtype != MavType::MAV_TYPE_GCS;
                                     if autopilot && system8 != self.opts.system_id {
                                         self.target = (system8, component);
+                                        self.note_heartbeat(h);
                                         return Ok(());
                                     }
                                 }
@@ -394,6 +404,61 @@ impl Session {
             waited,
             what,
             hint,
+        }
+    }
+}
+
+/// The kind of vehicle a HEARTBEAT's MAV_TYPE announces, as far as mission storage goes:
+/// ArduPlane reports FIXED_WING, or a VTOL type when a quadplane's Q_MAV_TYPE sets one
+/// (`ArduPlane/quadplane.cpp`, `QuadPlane::get_mav_type`), and stores as an ArduPlane build;
+/// the multirotor and helicopter types are ArduCopter's. Any other type is `None` (not known).
+pub fn vehicle_of(t: MavType) -> Option<Vehicle> {
+    use MavType::*;
+    match t {
+        MAV_TYPE_FIXED_WING
+        | MAV_TYPE_VTOL_TAILSITTER_DUOROTOR
+        | MAV_TYPE_VTOL_TAILSITTER_QUADROTOR
+        | MAV_TYPE_VTOL_TILTROTOR
+        | MAV_TYPE_VTOL_FIXEDROTOR
+        | MAV_TYPE_VTOL_TAILSITTER
+        | MAV_TYPE_VTOL_TILTWING
+        | MAV_TYPE_VTOL_RESERVED5 => Some(Vehicle::Plane),
+        MAV_TYPE_QUADROTOR | MAV_TYPE_COAXIAL | MAV_TYPE_HELICOPTER | MAV_TYPE_HEXAROTOR
+        | MAV_TYPE_OCTOROTOR | MAV_TYPE_TRICOPTER | MAV_TYPE_DODECAROTOR | MAV_TYPE_DECAROTOR => {
+            Some(Vehicle::Copter)
+        }
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn heartbeat_types_name_the_storage_rules() {
+        assert_eq!(
+            vehicle_of(MavType::MAV_TYPE_FIXED_WING),
+            Some(Vehicle::Plane)
+        );
+        assert_eq!(
+            vehicle_of(MavType::MAV_TYPE_VTOL_TILTROTOR),
+            Some(Vehicle::Plane)
+        );
+        assert_eq!(
+            vehicle_of(MavType::MAV_TYPE_QUADROTOR),
+            Some(Vehicle::Copter)
+        );
+        assert_eq!(
+            vehicle_of(MavType::MAV_TYPE_HELICOPTER),
+            Some(Vehicle::Copter)
+        );
+        for unknown in [
+            MavType::MAV_TYPE_GENERIC,
+            MavType::MAV_TYPE_GCS,
+            MavType::MAV_TYPE_GROUND_ROVER,
+        ] {
+            assert_eq!(vehicle_of(unknown), None, "{unknown:?}");
         }
     }
 }

@@ -34,11 +34,11 @@ mod testkit;
 
 use std::time::Duration;
 
-pub use driver::Session;
+pub use driver::{vehicle_of, Session};
 pub use error::{LinkError, Operation};
 pub use signing::{key_from_passphrase, load_signing_key};
 pub use upload::UploadStats;
-pub use verify::{verify, ItemField, Mismatch};
+pub use verify::{stored_form, verify, verify_for, ItemField, Mismatch};
 
 use crate::mission::Mission;
 use crate::progress::Progress;
@@ -112,8 +112,10 @@ pub async fn upload(
         .await
 }
 
-/// Upload `mission`, read it back over the same link and [`fn@verify`] it; a difference is
-/// [`LinkError::VerifyFailed`]. `progress` hears "upload", then "read-back".
+/// Upload `mission`, read it back over the same link and verify it ([`verify_for`]) by the
+/// storage rules of the vehicle's kind as its HEARTBEAT tells ([`Session::vehicle`]), else of
+/// `mission.vehicle`; a difference is [`LinkError::VerifyFailed`]. `progress` hears "upload",
+/// then "read-back".
 ///
 /// When the vehicle asked for every item but its final ACK was lost
 /// ([`LinkError::upload_may_be_complete`]), the read-back decides: a matching mission is a
@@ -125,13 +127,15 @@ pub async fn upload_and_verify(
     progress: &dyn Progress,
 ) -> Result<UploadReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
+    // Asked after the read-back: by then the vehicle's heartbeats have been heard.
+    let rules = |session: &Session| session.vehicle().unwrap_or(mission.vehicle);
     let started = std::time::Instant::now();
     let mut report = match session.upload(mission, progress).await {
         Ok(report) => report,
         Err(e @ LinkError::UploadIncomplete { stats, .. }) if e.upload_may_be_complete() => {
             let elapsed = started.elapsed();
             match session.read_back(progress).await {
-                Ok(got) if verify(mission, &got).is_ok() => {
+                Ok(got) if verify_for(rules(&session), mission, &got).is_ok() => {
                     return Ok(UploadReport {
                         items: mission.items.len(),
                         target: session.target(),
@@ -147,7 +151,8 @@ pub async fn upload_and_verify(
         Err(e) => return Err(e),
     };
     let got = session.read_back(progress).await?;
-    verify(mission, &got).map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
+    verify_for(rules(&session), mission, &got)
+        .map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
     report.verified = true;
     Ok(report)
 }

@@ -9,9 +9,10 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
-use mavplan::mission::{Mission, MissionItem};
+use mavplan::mission::{Mission, MissionItem, Vehicle};
 
 use crate::frame::ZURICH;
+use crate::missions::{e7, item, NAN};
 use crate::{python, repo};
 
 /// How the test reaches the mock.
@@ -205,3 +206,37 @@ pub fn write_store(path: &Path, m: &Mission) {
     std::fs::write(path, serde_json::to_string_pretty(&items).unwrap())
         .expect("writing the preload file");
 }
+
+/// A plane's mission with a landing at [`ZURICH`], for the mock playing a plane
+/// (`--vehicle plane`): home, NAV_TAKEOFF (pitch 15°), DO_CHANGE_SPEED (airspeed 18 m/s),
+/// three NAV_WAYPOINTs, DO_LAND_START (frame 2, no position), the approach NAV_WAYPOINT and
+/// NAV_LAND on the ground 3.5 m below home, every yaw NaN. Indices: [`PLANE_SPEED`],
+/// [`PLANE_LAND_START`], [`PLANE_LAND`].
+pub fn plane_mission_with_landing() -> Mission {
+    let (lat, lon) = (e7(ZURICH.lat_deg), e7(ZURICH.lon_deg));
+    let yaw = [0.0, 0.0, 0.0, NAN];
+    Mission {
+        vehicle: Vehicle::Plane,
+        items: vec![
+            MissionItem {
+                current: true,
+                ..item(16, 0, [0.0; 4], lat, lon, ZURICH.alt_m as f32)
+            },
+            item(22, 3, [15.0, 0.0, 0.0, NAN], 0, 0, 30.0),
+            item(178, 2, [0.0, 18.0, -1.0, 0.0], 0, 0, 0.0),
+            item(16, 3, yaw, lat + 40_000, lon + 10_000, 80.25),
+            item(16, 3, yaw, lat + 60_000, lon + 50_000, 95.5),
+            item(16, 3, yaw, lat + 20_000, lon + 60_000, 60.0),
+            item(189, 2, [0.0; 4], 0, 0, 0.0),
+            item(16, 3, yaw, lat + 27_000, lon, 30.0),
+            item(21, 3, yaw, lat, lon, -3.5),
+        ],
+    }
+}
+
+/// The DO_CHANGE_SPEED of [`plane_mission_with_landing`].
+pub const PLANE_SPEED: usize = 2;
+/// The DO_LAND_START of [`plane_mission_with_landing`].
+pub const PLANE_LAND_START: usize = 6;
+/// The NAV_LAND of [`plane_mission_with_landing`].
+pub const PLANE_LAND: usize = 8;
