@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::mock::{self, Mock, Transport};
 use mavplan_testkit::repo;
 
 fn repo_str(p: &str) -> String {
@@ -173,4 +173,43 @@ fn signing_with_the_right_key_works_and_a_wrong_one_gets_nothing_through() {
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("verified"));
     assert_eq!(mock.stored().len(), 20);
+}
+
+#[test]
+fn a_plane_mission_file_with_a_landing_uploads_to_a_plane_and_a_nan_it_refuses_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let mock = Mock::start(Transport::UdpOut, &["--vehicle", "plane"]);
+    let mut m = mock::plane_mission_with_landing();
+    // A hold time ArduPlane drops: a .waypoints file says nothing of the vehicle, so only its
+    // HEARTBEAT tells mavplan that this read-back (param1 0) is right.
+    m.items[3].params[0] = 3.0;
+    mavplan::formats::wpl::write(&dir.path().join("plane.waypoints"), &m.items).unwrap();
+    let (code, stdout, stderr) = over(
+        &mock.url,
+        &["upload", "plane.waypoints"],
+        &["--timeout-ms", "300"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("uploaded 9 items") && stdout.contains("read back and verified"),
+        "{stdout}"
+    );
+    assert_eq!(mock.stored()[mock::PLANE_LAND].param4, 1.0);
+
+    // ArduPlane refuses NaN in DO_CHANGE_SPEED's throttle: MISSION_ACK INVALID_PARAM3.
+    m.items[mock::PLANE_SPEED].params[2] = f32::NAN;
+    mavplan::formats::wpl::write(&dir.path().join("nan.waypoints"), &m.items).unwrap();
+    let (code, stdout, stderr) = over(
+        &mock.url,
+        &["upload", "nan.waypoints"],
+        &["--timeout-ms", "300"],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(
+        stderr.contains(&format!("item {}", mock::PLANE_SPEED))
+            && stderr.contains("MAV_MISSION_INVALID_PARAM3"),
+        "{stderr}"
+    );
 }
