@@ -16,8 +16,8 @@
 //!   position and altitude skipped: ArduPilot reads RTL back in frame 0 with zeros.
 //! - Each parameter matches the one sent to f32 precision (a relative 1e-6), where NaN on one
 //!   side equals NaN or 0 on the other (ArduPilot has no NaN in its packed storage), or it
-//!   matches the parameter's stored form: on a plane NAV_LAND's param4 NaN reads back 1 and a
-//!   waypoint's hold time 0, on every build a takeoff pitch of 15.7 reads back 15.
+//!   matches the parameter's stored form: NAV_LAND's param4 NaN reads back 1 and a takeoff
+//!   pitch of 15.7 reads back 15 on every build, a waypoint's hold time 0 on a plane.
 //! - `current` and `autocontinue` are not compared: ArduPilot does not store them.
 //!
 //! Accepting the item as sent too keeps a vehicle that stores more than ArduPilot (or a
