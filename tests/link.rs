@@ -189,8 +189,10 @@ fn upload_verifies_through_delay_jitter_and_reordering_over_tcp() {
 }
 
 #[test]
-fn upload_verifies_with_lossy_param_storage() {
-    upload_verifies(Transport::UdpOut, &["--lossy-params"], 60, &opts(150, 5));
+fn upload_verifies_against_a_vehicle_that_keeps_params_as_sent() {
+    // Not ArduPilot's packing: every param kept as a float (a read-back equal to what was
+    // sent is never wrong).
+    upload_verifies(Transport::UdpOut, &["--exact-params"], 60, &opts(150, 5));
 }
 
 /// A [`Progress`] that writes down every report, in order.

@@ -1,21 +1,31 @@
-//! Comparing the mission sent with the one read back, the way a vehicle stores a mission
-//! (docs/mavlink.md describes how ArduPilot was seen to store one).
+//! Comparing the mission sent with the one read back, the way the vehicle stores a mission
+//! (docs/mavlink.md gives each storage rule with its ArduPilot source).
+//!
+//! ArduPilot keeps its own packed command, not the MAVLink item, and which parameters survive
+//! depends on the build: [`stored_form`] is what a vehicle of a kind reads back for an item.
+//! [`verify_for`] takes each item read back as matching the one sent when it equals either the
+//! item as sent or its [`stored_form`] for that vehicle:
 //!
 //! - Item 0 is skipped: the vehicle replaces it by its home.
 //! - Commands must match exactly.
-//! - Frames match modulo the `_INT` synonyms ([`frame::canonical`]: 6≡3, 11≡10, 5≡0).
+//! - Frames match modulo the `_INT` synonyms ([`frame::canonical`]: 6≡3, 11≡10, 5≡0), or as
+//!   stored (frame 2 on a command with a position reads back as 0).
 //! - Latitude and longitude match to 1e-7° (one unit of degrees × 10⁷), altitude to 1 cm
 //!   (ArduPilot stores centimetres).
 //! - Commands without a position ([`has_position`]: RTL, DO_CHANGE_SPEED, …) have their frame,
 //!   position and altitude skipped: ArduPilot reads RTL back in frame 0 with zeros.
-//! - Parameters match to f32 precision (a relative 1e-6). An unused parameter sent as NaN may be
-//!   stored as 0 by the vehicle (ArduPilot has no NaN in its packed storage), so **NaN on one side
-//!   equals NaN or 0 on the other**; any other value against NaN differs.
+//! - Each parameter matches the one sent to f32 precision (a relative 1e-6), where NaN on one
+//!   side equals NaN or 0 on the other (ArduPilot has no NaN in its packed storage), or it
+//!   matches the parameter's stored form: NAV_LAND's param4 NaN reads back 1 and a takeoff
+//!   pitch of 15.7 reads back 15 on every build, a waypoint's hold time 0 on a plane.
 //! - `current` and `autocontinue` are not compared: ArduPilot does not store them.
+//!
+//! Accepting the item as sent too keeps a vehicle that stores more than ArduPilot (or a
+//! different autopilot) verifiable: a read-back equal to what was sent is never wrong.
 
 use std::fmt;
 
-use crate::mission::{cmd, frame, Mission, MissionItem};
+use crate::mission::{cmd, frame, Mission, MissionItem, Vehicle};
 
 /// Which part of a mission item differs between the mission sent and the one read back, or
 /// [`ItemField::Count`] when the number of items does.
@@ -98,11 +108,110 @@ pub fn has_position(command: u16) -> bool {
     )
 }
 
+/// MAV_CMD_NAV_LOITER_UNLIM.
+const NAV_LOITER_UNLIM: u16 = 17;
+/// MAV_CMD_NAV_LOITER_TIME.
+const NAV_LOITER_TIME: u16 = 19;
+/// MAV_CMD_DO_JUMP.
+const DO_JUMP: u16 = 177;
+/// MAV_CMD_DO_LAND_START: a marker with a location (ArduPlane jumps to the closest one).
+const DO_LAND_START: u16 = 189;
+
+/// What `vehicle` reads back for `item` (any item but 0, which reads back as home): the item
+/// through ArduPilot's `AP_Mission::mavlink_int_to_mission_cmd` and back through
+/// `mission_cmd_to_mavlink_int`, as an ArduPlane build ([`Vehicle::Plane`]) or any other build
+/// ([`Vehicle::Copter`]) does it.
+///
+/// - Frames become the plain ones ([`frame::canonical`]), and frame 2 (MISSION) on a command
+///   with a position becomes 0 (ArduPilot reads it as an absolute altitude).
+/// - The altitude is kept as whole centimetres (f32 metres × 100, truncated).
+/// - Commands without a position ([`has_position`]) read back in frame 0 at 0, 0, 0.
+/// - Parameters: see [`stored_params`].
+/// - `current` reads back false, `autocontinue` true.
+pub fn stored_form(vehicle: Vehicle, item: &MissionItem) -> MissionItem {
+    let mut out = MissionItem {
+        current: false,
+        autocontinue: true,
+        params: stored_params(vehicle, item.command, item.params),
+        ..*item
+    };
+    if has_position(item.command) {
+        out.frame = match frame::canonical(item.frame) {
+            frame::MISSION => frame::GLOBAL,
+            f => f,
+        };
+        // `cmd.content.location.alt = packet.z * 100.0f` into an int32, read back `/ 100.0f`.
+        out.alt_m = ((item.alt_m * 100.0) as i32) as f32 / 100.0;
+    } else {
+        out.frame = frame::GLOBAL;
+        out.lat_e7 = 0;
+        out.lon_e7 = 0;
+        out.alt_m = 0.0;
+    }
+    out
+}
+
+/// Parameters 1–4 of `command` as `vehicle` reads them back (`AP_Mission` packs each command
+/// into a 15-byte record; the read-back starts from zeros and fills in what was stored):
+///
+/// - NAV_WAYPOINT: a plane keeps acceptance radius (p2) and pass-by distance (p3) as one byte
+///   each (whole metres, at most 255) and drops the hold time (p1) and the yaw (p4); other
+///   builds keep only the hold time, as whole seconds.
+/// - NAV_TAKEOFF: only the minimum pitch (p1), whole degrees.
+/// - NAV_LAND: the abort altitude (p1), whole metres, and the yaw (p4) only as its sign:
+///   −1 when negative, else 1 (NaN and 0 read back 1).
+/// - DO_CHANGE_SPEED: speed type (p1, a byte), speed (p2) and throttle (p3); p4 dropped.
+/// - RTL and DO_LAND_START: nothing.
+/// - LOITER_UNLIM (radius and direction in p3), LOITER_TIME (whole seconds, direction ±1,
+///   crosstrack flag) and DO_JUMP (target, repeat count) as packed.
+/// - Any other command: as sent, NaN as 0.
+///
+/// Float-to-integer conversions truncate toward zero; values out of the integer's range are
+/// undefined in C and clamped here (mavplan never sends one).
+pub fn stored_params(vehicle: Vehicle, command: u16, p: [f32; 4]) -> [f32; 4] {
+    let u16_of = |v: f32| f32::from(v as u16);
+    let kept = |v: f32| if v.is_nan() { 0.0 } else { v };
+    let sign = |v: f32| if v < 0.0 { -1.0 } else { 1.0 };
+    match command {
+        cmd::NAV_WAYPOINT => match vehicle {
+            Vehicle::Plane => {
+                let byte = |v: f32| f32::from((v as u16).min(255));
+                [0.0, byte(p[1]), byte(p[2]), 0.0]
+            }
+            Vehicle::Copter => [u16_of(p[0]), 0.0, 0.0, 0.0],
+        },
+        cmd::NAV_TAKEOFF => [u16_of(p[0]), 0.0, 0.0, 0.0],
+        cmd::NAV_LAND => {
+            // AP_Math's is_negative(): at or below −FLT_EPSILON.
+            let ccw = p[3] <= -f32::EPSILON;
+            [u16_of(p[0]), 0.0, 0.0, if ccw { -1.0 } else { 1.0 }]
+        }
+        cmd::DO_CHANGE_SPEED => [f32::from(p[0] as u8), kept(p[1]), kept(p[2]), 0.0],
+        cmd::NAV_RETURN_TO_LAUNCH | DO_LAND_START => [0.0; 4],
+        NAV_LOITER_UNLIM => [0.0, 0.0, sign(p[2]) * u16_of(p[2].abs()), 0.0],
+        NAV_LOITER_TIME => [
+            u16_of(p[0]),
+            0.0,
+            sign(p[2]),
+            if p[3] > 0.0 { 1.0 } else { 0.0 },
+        ],
+        DO_JUMP => [u16_of(p[0]), f32::from(p[1] as i16), 0.0, 0.0],
+        _ => p.map(kept),
+    }
+}
+
 /// Tolerance on altitude: ArduPilot stores centimetres.
 const ALT_TOLERANCE_M: f32 = 0.01;
 
-/// Compare `sent` with `got` (read back from the vehicle); every difference, or `Ok`.
+/// Compare `sent` with `got` (read back from the vehicle) by the storage rules of the vehicle
+/// `sent` is for ([`verify_for`] with `sent.vehicle`): every difference, or `Ok`.
 pub fn verify(sent: &Mission, got: &Mission) -> Result<(), Vec<Mismatch>> {
+    verify_for(sent.vehicle, sent, got)
+}
+
+/// Compare `sent` with `got` (read back from a vehicle of kind `vehicle`, which decides the
+/// storage rules, whatever `sent.vehicle` says): every difference, or `Ok`.
+pub fn verify_for(vehicle: Vehicle, sent: &Mission, got: &Mission) -> Result<(), Vec<Mismatch>> {
     let mut out = Vec::new();
     if sent.items.len() != got.items.len() {
         out.push(Mismatch {
@@ -113,7 +222,7 @@ pub fn verify(sent: &Mission, got: &Mission) -> Result<(), Vec<Mismatch>> {
         });
     }
     for (seq, (s, g)) in sent.items.iter().zip(&got.items).enumerate().skip(1) {
-        compare_item(seq, s, g, &mut out);
+        compare_item(seq, s, &stored_form(vehicle, s), g, &mut out);
     }
     if out.is_empty() {
         Ok(())
@@ -122,7 +231,22 @@ pub fn verify(sent: &Mission, got: &Mission) -> Result<(), Vec<Mismatch>> {
     }
 }
 
-fn compare_item(seq: usize, s: &MissionItem, g: &MissionItem, out: &mut Vec<Mismatch>) {
+/// The value sent, and its stored form unless that is the `same`.
+fn sent_text(sent: impl fmt::Display, stored: impl fmt::Display, same: bool) -> String {
+    if same {
+        sent.to_string()
+    } else {
+        format!("{sent} (stored as {stored})")
+    }
+}
+
+fn compare_item(
+    seq: usize,
+    s: &MissionItem,
+    stored: &MissionItem,
+    g: &MissionItem,
+    out: &mut Vec<Mismatch>,
+) {
     let mut differ = |field: ItemField, sent: String, read_back: String| {
         out.push(Mismatch {
             seq,
@@ -140,16 +264,23 @@ fn compare_item(seq: usize, s: &MissionItem, g: &MissionItem, out: &mut Vec<Mism
         );
         return;
     }
-    for (i, (a, b)) in s.params.iter().zip(&g.params).enumerate() {
-        if !param_equal(*a, *b) {
-            differ(ItemField::Param(i as u8 + 1), a.to_string(), b.to_string());
+    for i in 0..4 {
+        let (a, k, b) = (s.params[i], stored.params[i], g.params[i]);
+        if !param_equal(a, b) && !param_equal(k, b) {
+            let text = sent_text(a, k, param_equal(a, k));
+            differ(ItemField::Param(i as u8 + 1), text, b.to_string());
         }
     }
     if !has_position(s.command) {
         return;
     }
-    if frame::canonical(s.frame) != frame::canonical(g.frame) {
-        differ(ItemField::Frame, s.frame.to_string(), g.frame.to_string());
+    if frame::canonical(s.frame) != frame::canonical(g.frame) && stored.frame != g.frame {
+        let text = sent_text(
+            s.frame,
+            stored.frame,
+            frame::canonical(s.frame) == stored.frame,
+        );
+        differ(ItemField::Frame, text, g.frame.to_string());
     }
     if s.lat_e7.abs_diff(g.lat_e7) > 1 {
         differ(
@@ -187,119 +318,5 @@ fn param_equal(a: f32, b: f32) -> bool {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::link::testkit::mission;
-
-    /// What ArduPilot does to a mission it stores: home replaced, frames plain, RTL in frame 0
-    /// with zeros, NaN params as 0, altitude in centimetres.
-    fn as_ardupilot_stores(m: &Mission) -> Mission {
-        let mut out = m.clone();
-        out.items[0] = MissionItem {
-            lat_e7: 0,
-            lon_e7: 0,
-            alt_m: 0.0,
-            ..out.items[0]
-        };
-        for it in &mut out.items[1..] {
-            it.frame = frame::canonical(it.frame);
-            for p in &mut it.params {
-                if p.is_nan() {
-                    *p = 0.0;
-                }
-            }
-            it.alt_m = (it.alt_m * 100.0).round() / 100.0;
-            if it.command == cmd::NAV_RETURN_TO_LAUNCH {
-                it.frame = frame::GLOBAL;
-            }
-            it.autocontinue = true;
-        }
-        out
-    }
-
-    #[test]
-    fn a_mission_as_ardupilot_stores_it_verifies() {
-        let mut sent = mission(12);
-        sent.items[4].alt_m = 123.456;
-        let got = as_ardupilot_stores(&sent);
-        assert_eq!(verify(&sent, &got), Ok(()));
-    }
-
-    #[test]
-    fn every_real_difference_is_reported() {
-        let sent = mission(12);
-        let mut got = as_ardupilot_stores(&sent);
-        got.items[3].lat_e7 += 2; // 2e-7°, ~2 cm
-        got.items[4].alt_m += 0.02;
-        got.items[5].frame = frame::GLOBAL_TERRAIN_ALT;
-        got.items[6].params[0] = 5.0;
-        got.items[7].command = cmd::NAV_LAND;
-        got.items[8].params[3] = 1.0; // sent NaN
-        let err = verify(&sent, &got).unwrap_err();
-        let found: Vec<(usize, ItemField)> = err.iter().map(|m| (m.seq, m.field)).collect();
-        assert_eq!(
-            found,
-            vec![
-                (3, ItemField::Latitude),
-                (4, ItemField::Altitude),
-                (5, ItemField::Frame),
-                (6, ItemField::Param(1)),
-                (7, ItemField::Command),
-                (8, ItemField::Param(4)),
-            ]
-        );
-        assert_eq!(
-            err[0].to_string(),
-            "item 3 latitude: sent 47.3980420, read back 47.3980422"
-        );
-    }
-
-    #[test]
-    fn one_unit_of_1e7_degrees_and_one_centimetre_pass() {
-        let sent = mission(6);
-        let mut got = sent.clone();
-        got.items[3].lon_e7 -= 1;
-        got.items[3].alt_m += 0.01;
-        assert_eq!(verify(&sent, &got), Ok(()));
-    }
-
-    #[test]
-    fn item_zero_and_positions_of_positionless_commands_are_skipped() {
-        let sent = mission(6);
-        let mut got = sent.clone();
-        got.items[0].lat_e7 = 1;
-        got.items[0].command = cmd::NAV_TAKEOFF;
-        let speed = sent
-            .items
-            .iter()
-            .position(|i| i.command == cmd::DO_CHANGE_SPEED)
-            .unwrap();
-        got.items[speed].lat_e7 = 123;
-        got.items[speed].frame = frame::GLOBAL;
-        let rtl = sent.items.len() - 1;
-        got.items[rtl].alt_m = 55.0;
-        assert_eq!(verify(&sent, &got), Ok(()));
-        assert!(has_position(cmd::NAV_WAYPOINT) && has_position(cmd::NAV_LAND));
-        assert!(!has_position(cmd::NAV_RETURN_TO_LAUNCH) && !has_position(cmd::DO_CHANGE_SPEED));
-    }
-
-    #[test]
-    fn a_missing_item_is_a_count_mismatch() {
-        let sent = mission(6);
-        let mut got = sent.clone();
-        got.items.pop();
-        let err = verify(&sent, &got).unwrap_err();
-        assert_eq!(err.len(), 1);
-        assert_eq!(err[0].to_string(), "item count: sent 6, read back 5");
-    }
-
-    #[test]
-    fn nan_params_match_nan_or_zero_only() {
-        assert!(param_equal(f32::NAN, f32::NAN));
-        assert!(param_equal(f32::NAN, 0.0));
-        assert!(param_equal(0.0, f32::NAN));
-        assert!(!param_equal(f32::NAN, 1.0));
-        assert!(param_equal(14.0, 14.0));
-        assert!(!param_equal(14.0, 14.01));
-    }
-}
+#[path = "verify_tests.rs"]
+mod tests;
