@@ -213,3 +213,32 @@ fn a_plane_mission_file_with_a_landing_uploads_to_a_plane_and_a_nan_it_refuses_i
         "{stderr}"
     );
 }
+
+/// The planned plane landing of the paper's hill mission (DO_LAND_START, the goal, NAV_LAND at
+/// the touchdown) uploads to the mock playing an ArduPlane and reads back as it stores it.
+#[test]
+fn a_planned_plane_landing_uploads_to_a_plane_and_verifies() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo().join("missions/paper-fig6.toml"))
+        .unwrap()
+        .replace("finish = \"rtl\"", "finish = \"land\"");
+    std::fs::write(dir.path().join("landing.toml"), text).unwrap();
+    let mock = Mock::start(Transport::UdpOut, &["--vehicle", "plane"]);
+    let (code, stdout, stderr) = over(
+        &mock.url,
+        &["upload", "landing.toml", "--out", "out"],
+        &["--timeout-ms", "300"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("read back and verified"), "{stdout}");
+    let stored = mock.stored();
+    let commands: Vec<u16> = stored.iter().map(|s| s.command).collect();
+    assert_eq!(
+        &commands[commands.len() - 3..],
+        [189, 16, 21],
+        "{commands:?}"
+    );
+    // ArduPlane keeps NAV_LAND's yaw only as a direction: NaN reads back as 1.
+    assert_eq!(stored.last().unwrap().param4, 1.0);
+}
