@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::mission::AltFrame;
+use crate::mission::{AltFrame, Vehicle};
 use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;
 use crate::plan::{SweepRow, Timing};
@@ -60,6 +60,8 @@ pub struct MissionSummary {
     pub waypoints: usize,
     /// The altitude frame.
     pub frame: AltFrame,
+    /// What flies it: `"copter"` or `"plane"`.
+    pub vehicle: Vehicle,
     /// A plane's landing after the route: the touchdown and the glide to it (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub landing: Option<Touchdown>,
@@ -127,6 +129,7 @@ impl Summary {
                     .filter(|i| i.command == crate::mission::cmd::NAV_WAYPOINT)
                     .count(),
                 frame: spec.items.frame,
+                vehicle: spec.items.vehicle,
                 landing: planned.touchdown,
             },
             outputs: outputs
@@ -195,6 +198,9 @@ impl Summary {
             "  speed {:.2} m/s, flight time {:.1} s (3D path {:.1} s), risk ∫f dt = {:.4}\n",
             t.speed_mps, t.flight_time_s, a.flight_time_3d_s, t.risk_over_time
         );
+        if self.mission.vehicle == Vehicle::Plane {
+            out += "  a plane flies that speed as its airspeed target: the planned ground speed in still air only\n";
+        }
         out += &format!(
             "  altitude {}: least clearance over the legs {:.1} m, steepest leg {:.1}°, highest {:.0} m AMSL\n",
             word(&a.mode), a.min_clearance_m, a.max_climb_deg, a.max_alt_amsl_m
@@ -205,6 +211,12 @@ impl Summary {
             self.mission.waypoints,
             word(&self.mission.frame)
         );
+        if let Some(l) = &self.mission.landing {
+            out += &format!(
+                "  landing: a {:.1}° glide from the goal to a touchdown {:.0} m beyond it, on the ground at {:.1} m AMSL\n",
+                l.glide_deg, l.glide_m, l.ground_m
+            );
+        }
         for path in self.outputs.values() {
             out += &format!("  wrote {path}\n");
         }
