@@ -91,6 +91,28 @@ pub struct MissionItem {
 }
 
 impl MissionItem {
+    /// An item that is not current and continues by itself, as every item mavplan writes but
+    /// home (which is current).
+    pub fn new(
+        command: u16,
+        frame: u8,
+        params: [f32; 4],
+        lat_e7: i32,
+        lon_e7: i32,
+        alt_m: f32,
+    ) -> MissionItem {
+        MissionItem {
+            command,
+            frame,
+            current: false,
+            autocontinue: true,
+            params,
+            lat_e7,
+            lon_e7,
+            alt_m,
+        }
+    }
+
     /// Latitude in degrees.
     pub fn lat_deg(&self) -> f64 {
         self.lat_e7 as f64 * 1e-7
@@ -255,15 +277,8 @@ pub fn build(
     touchdown: Option<&Touchdown>,
 ) -> Mission {
     let frame_no = alt_frame(options.frame);
-    let item = |command, frame, params, lat_e7, lon_e7, alt_m: f64| MissionItem {
-        command,
-        frame,
-        current: false,
-        autocontinue: true,
-        params,
-        lat_e7,
-        lon_e7,
-        alt_m: alt_m as f32,
+    let item = |command, frame, params, lat_e7, lon_e7, alt_m: f64| {
+        MissionItem::new(command, frame, params, lat_e7, lon_e7, alt_m as f32)
     };
     // An altitude AMSL with `terrain_m` the ground under it, in the mission frame.
     let in_frame = |amsl: f64, terrain_m: f64| match options.frame {

@@ -108,16 +108,7 @@ fn a_missing_item_is_a_count_mismatch() {
 /// A plane's mission with a landing, as mavplan builds one: takeoff with a 15° pitch,
 /// airspeed, waypoints with NaN yaw, DO_LAND_START, the approach waypoint, NAV_LAND.
 fn plane_mission() -> Mission {
-    let it = |command, frame, params, lat_e7, lon_e7, alt_m| MissionItem {
-        command,
-        frame,
-        current: false,
-        autocontinue: true,
-        params,
-        lat_e7,
-        lon_e7,
-        alt_m,
-    };
+    let it = MissionItem::new;
     let yaw = [0.0, 0.0, 0.0, f32::NAN];
     let (lat, lon) = (473_977_419, 85_455_939);
     Mission {

@@ -23,16 +23,7 @@ pub fn item(
     lon_e7: i32,
     alt_m: f32,
 ) -> MissionItem {
-    MissionItem {
-        command,
-        frame,
-        current: false,
-        autocontinue: true,
-        params,
-        lat_e7,
-        lon_e7,
-        alt_m,
-    }
+    MissionItem::new(command, frame, params, lat_e7, lon_e7, alt_m)
 }
 
 /// Degrees as the 10⁻⁷ degrees of a MAVLink position.
