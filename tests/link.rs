@@ -14,21 +14,12 @@ use mavplan::link::{self, LinkError, LinkOptions};
 use mavplan::mission::{cmd, Mission};
 use mavplan::progress::{Progress, Silent};
 use mavplan_testkit::missions::{e7, numbered};
-use mavplan_testkit::mock::{self, Mock, StoredItem, Transport};
+use mavplan_testkit::mock::{self, opts, Mock, StoredItem, Transport};
 use mavplan_testkit::ZURICH;
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
 fn mission(n: usize) -> Mission {
     numbered(n, 0)
-}
-
-fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
-    LinkOptions {
-        timeout: Duration::from_millis(timeout_ms),
-        retries,
-        connect_timeout: Duration::from_secs(3),
-        ..LinkOptions::default()
-    }
 }
 
 /// Options for lossy links: short timeouts, and enough retries that a run of bad luck on one

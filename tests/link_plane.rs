@@ -3,24 +3,13 @@
 //! HEARTBEAT choosing the rules, and a NaN where ArduPlane refuses one is refused with the
 //! right MAV_MISSION_INVALID_PARAMn, named in mavplan's error.
 
-use std::time::Duration;
-
 use mavlink::dialects::common::MavMissionResult;
-use mavplan::link::{self, LinkError, LinkOptions};
+use mavplan::link::{self, LinkError};
 use mavplan::mission::{frame, Vehicle};
 use mavplan::progress::Silent;
 use mavplan_testkit::missions::e7;
-use mavplan_testkit::mock::{self, Mock, StoredItem, Transport};
+use mavplan_testkit::mock::{self, opts, Mock, StoredItem, Transport};
 use mavplan_testkit::ZURICH;
-
-fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
-    LinkOptions {
-        timeout: Duration::from_millis(timeout_ms),
-        retries,
-        connect_timeout: Duration::from_secs(3),
-        ..LinkOptions::default()
-    }
-}
 
 /// The params the mock plane holds for each item (item 0 skipped), as f32.
 fn stored_params(stored: &[StoredItem]) -> Vec<[f32; 4]> {

@@ -9,6 +9,7 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
+use mavplan::link::LinkOptions;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 
 use crate::frame::ZURICH;
@@ -240,3 +241,14 @@ pub const PLANE_SPEED: usize = 2;
 pub const PLANE_LAND_START: usize = 6;
 /// The NAV_LAND of [`plane_mission_with_landing`].
 pub const PLANE_LAND: usize = 8;
+
+/// Link options for a test against the mock: `timeout_ms` per answer, `retries` tries more, and
+/// 3 s to connect.
+pub fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
+    LinkOptions {
+        timeout: std::time::Duration::from_millis(timeout_ms),
+        retries,
+        connect_timeout: std::time::Duration::from_secs(3),
+        ..LinkOptions::default()
+    }
+}
