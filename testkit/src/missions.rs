@@ -14,18 +14,6 @@ use crate::frame::ZURICH;
 /// A NaN parameter (QGroundControl's "unset", e.g. yaw).
 pub const NAN: f32 = f32::NAN;
 
-/// An item that is not current and continues, as a mission holds them.
-pub fn item(
-    command: u16,
-    frame: u8,
-    params: [f32; 4],
-    lat_e7: i32,
-    lon_e7: i32,
-    alt_m: f32,
-) -> MissionItem {
-    MissionItem::new(command, frame, params, lat_e7, lon_e7, alt_m)
-}
-
 /// Degrees as the 10⁻⁷ degrees of a MAVLink position.
 pub fn e7(deg: f64) -> i32 {
     (deg * 1e7).round() as i32
@@ -38,11 +26,11 @@ pub fn awkward(vehicle: Vehicle) -> Mission {
         vehicle,
         items: vec![
             home_item(e7(ZURICH.lat_deg), e7(ZURICH.lon_deg), ZURICH.alt_m as f32),
-            item(22, 3, [0.0, 0.0, 0.0, NAN], 0, 0, 30.0),
-            item(178, 2, [1.0, 13.7, -1.0, 0.0], 0, 0, 0.0),
-            item(16, 3, [0.0, 0.0, 0.0, NAN], 473_981_234, 85_462_347, 61.37),
-            item(16, 3, [0.0, 2.5, 0.0, NAN], 473_990_001, 85_470_009, 0.1),
-            item(
+            MissionItem::new(22, 3, [0.0, 0.0, 0.0, NAN], 0, 0, 30.0),
+            MissionItem::new(178, 2, [1.0, 13.7, -1.0, 0.0], 0, 0, 0.0),
+            MissionItem::new(16, 3, [0.0, 0.0, 0.0, NAN], 473_981_234, 85_462_347, 61.37),
+            MissionItem::new(16, 3, [0.0, 2.5, 0.0, NAN], 473_990_001, 85_470_009, 0.1),
+            MissionItem::new(
                 16,
                 0,
                 [0.0, 0.0, 0.0, NAN],
@@ -50,7 +38,7 @@ pub fn awkward(vehicle: Vehicle) -> Mission {
                 85_480_777,
                 563.123_4,
             ),
-            item(
+            MissionItem::new(
                 16,
                 10,
                 [0.0, 0.0, 0.0, NAN],
@@ -58,7 +46,7 @@ pub fn awkward(vehicle: Vehicle) -> Mission {
                 -1_512_092_955,
                 60.0,
             ),
-            item(20, 3, [0.0; 4], 0, 0, 0.0),
+            MissionItem::new(20, 3, [0.0; 4], 0, 0, 0.0),
         ],
     }
 }
@@ -71,7 +59,7 @@ pub fn numbered(n: usize, shift: i32) -> Mission {
     let (lat0, lon0) = (e7(ZURICH.lat_deg), e7(ZURICH.lon_deg));
     let wp = |i: usize, command: u16, f: u8| MissionItem {
         current: i == 0,
-        ..item(
+        ..MissionItem::new(
             command,
             f,
             [0.0, 0.0, 0.0, NAN],
@@ -80,8 +68,9 @@ pub fn numbered(n: usize, shift: i32) -> Mission {
             30.0 + 0.37 * (i % 211) as f32,
         )
     };
-    let positionless =
-        |command: u16, params: [f32; 4]| item(command, frame::MISSION, params, 0, 0, 0.0);
+    let positionless = |command: u16, params: [f32; 4]| {
+        MissionItem::new(command, frame::MISSION, params, 0, 0, 0.0)
+    };
     let mut items = vec![
         wp(0, cmd::NAV_WAYPOINT, frame::GLOBAL),
         wp(1, cmd::NAV_TAKEOFF, frame::GLOBAL_RELATIVE_ALT_INT),

@@ -13,7 +13,7 @@ use mavplan::link::LinkOptions;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 
 use crate::frame::ZURICH;
-use crate::missions::{e7, item, NAN};
+use crate::missions::{e7, NAN};
 use crate::{python, repo};
 
 /// How the test reaches the mock.
@@ -221,16 +221,16 @@ pub fn plane_mission_with_landing() -> Mission {
         items: vec![
             MissionItem {
                 current: true,
-                ..item(16, 0, [0.0; 4], lat, lon, ZURICH.alt_m as f32)
+                ..MissionItem::new(16, 0, [0.0; 4], lat, lon, ZURICH.alt_m as f32)
             },
-            item(22, 3, [15.0, 0.0, 0.0, NAN], 0, 0, 30.0),
-            item(178, 2, [0.0, 18.0, -1.0, 0.0], 0, 0, 0.0),
-            item(16, 3, yaw, lat + 40_000, lon + 10_000, 80.25),
-            item(16, 3, yaw, lat + 60_000, lon + 50_000, 95.5),
-            item(16, 3, yaw, lat + 20_000, lon + 60_000, 60.0),
-            item(189, 2, [0.0; 4], 0, 0, 0.0),
-            item(16, 3, yaw, lat + 27_000, lon, 30.0),
-            item(21, 3, yaw, lat, lon, -3.5),
+            MissionItem::new(22, 3, [15.0, 0.0, 0.0, NAN], 0, 0, 30.0),
+            MissionItem::new(178, 2, [0.0, 18.0, -1.0, 0.0], 0, 0, 0.0),
+            MissionItem::new(16, 3, yaw, lat + 40_000, lon + 10_000, 80.25),
+            MissionItem::new(16, 3, yaw, lat + 60_000, lon + 50_000, 95.5),
+            MissionItem::new(16, 3, yaw, lat + 20_000, lon + 60_000, 60.0),
+            MissionItem::new(189, 2, [0.0; 4], 0, 0, 0.0),
+            MissionItem::new(16, 3, yaw, lat + 27_000, lon, 30.0),
+            MissionItem::new(21, 3, yaw, lat, lon, -3.5),
         ],
     }
 }

@@ -10,7 +10,7 @@ use std::fs;
 use std::path::Path;
 
 use mavplan_testkit::assert_same_items;
-use mavplan_testkit::missions::{awkward, item};
+use mavplan_testkit::missions::awkward;
 use serde_json::Value;
 
 /// What the repository's Python script `tests/py/SCRIPT` printed, as JSON.

@@ -4,7 +4,7 @@
 use std::fs;
 
 use mavplan::formats::{self, qgc, wpl, FormatError};
-use mavplan::mission::{Mission, Vehicle};
+use mavplan::mission::{Mission, MissionItem, Vehicle};
 use mavplan_testkit::ZURICH;
 use serde_json::Value;
 
@@ -388,7 +388,8 @@ fn our_do_jump_ids_are_the_item_numbers_qgroundcontrol_writes() {
     // param1 the target's sequence number; so do we, and we read it back the same.
     let mut m = awkward(Vehicle::Copter);
     let rtl = m.items.pop().unwrap();
-    m.items.push(item(177, 2, [3.0, 1.0, 0.0, 0.0], 0, 0, 0.0));
+    m.items
+        .push(MissionItem::new(177, 2, [3.0, 1.0, 0.0, 0.0], 0, 0, 0.0));
     m.items.push(rtl);
     let text = qgc::to_string(&m).unwrap();
     let doc: Value = serde_json::from_str(&text).unwrap();

@@ -114,7 +114,7 @@ fn pymavlink_gets_every_float32_bit_exact() {
     };
     let mut items = vec![qgc::home_item(0, 0, 0.0)];
     for _ in 0..400 {
-        items.push(item(
+        items.push(MissionItem::new(
             16,
             3,
             [random(), random(), random(), random()],
@@ -123,7 +123,7 @@ fn pymavlink_gets_every_float32_bit_exact() {
             random(),
         ));
     }
-    items.push(item(
+    items.push(MissionItem::new(
         16,
         3,
         [f32::from_bits(0x95ae_43fd), 0.0, 0.0, 0.0],
