@@ -217,7 +217,7 @@ pub(crate) fn finish(
         .map(|(z, f)| p.vbar * z[2].hypot(z[3]) - f)
         .collect();
     let h = 1.0 / n as f64;
-    let j_aux = if n % 2 == 0 {
+    let j_aux = if n.is_multiple_of(2) {
         let mut s = fs[0] + fs[n];
         for (i, f) in fs.iter().enumerate().take(n).skip(1) {
             s += if i % 2 == 1 { 4.0 * f } else { 2.0 * f };
