@@ -320,7 +320,8 @@ pub fn build(
         0,
         0.0,
     );
-    let landing = options.finish == Finish::Land;
+    // A touchdown after a glide is only for a landing.
+    let glide_to = touchdown.filter(|_| options.finish == Finish::Land);
     for (k, w) in waypoints.iter().enumerate() {
         let at = |command| {
             item(
@@ -332,7 +333,7 @@ pub fn build(
                 in_frame(w.alt_amsl_m, w.alt_amsl_m - w.alt_terrain_m),
             )
         };
-        if landing && touchdown.is_some() && k + 1 == waypoints.len() {
+        if glide_to.is_some() && k + 1 == waypoints.len() {
             items.push(at(cmd::DO_LAND_START));
         }
         items.push(MissionItem {
@@ -346,8 +347,8 @@ pub fn build(
     if waypoints.is_empty() {
         items.push(speed);
     }
-    match (options.finish, touchdown, waypoints.last()) {
-        (Finish::Rtl, _, _) => items.push(item(
+    match options.finish {
+        Finish::Rtl => items.push(item(
             cmd::NAV_RETURN_TO_LAUNCH,
             frame::GLOBAL,
             [0.0; 4],
@@ -355,35 +356,35 @@ pub fn build(
             0,
             0.0,
         )),
-        (Finish::Land, Some(t), _) => items.push(item(
-            cmd::NAV_LAND,
-            frame_no,
-            [0.0, 0.0, 0.0, f32::NAN],
-            deg_to_e7(t.lat_deg),
-            deg_to_e7(t.lon_deg),
-            in_frame(t.ground_m, t.ground_m),
-        )),
-        (Finish::Land, None, Some(goal)) => {
-            let ground = goal.alt_amsl_m - goal.alt_terrain_m;
+        Finish::Land => {
+            // After the glide (a plane), at the goal (a copter), on the ground there; without
+            // waypoints, position 0, 0: land where the vehicle is.
+            let (lat_e7, lon_e7, alt) = match (glide_to, waypoints.last()) {
+                (Some(t), _) => (
+                    deg_to_e7(t.lat_deg),
+                    deg_to_e7(t.lon_deg),
+                    in_frame(t.ground_m, t.ground_m),
+                ),
+                (None, Some(goal)) => {
+                    let ground = goal.alt_amsl_m - goal.alt_terrain_m;
+                    (
+                        deg_to_e7(goal.lat_deg),
+                        deg_to_e7(goal.lon_deg),
+                        in_frame(ground, ground),
+                    )
+                }
+                (None, None) => (0, 0, 0.0),
+            };
             items.push(item(
                 cmd::NAV_LAND,
                 frame_no,
                 [0.0, 0.0, 0.0, f32::NAN],
-                deg_to_e7(goal.lat_deg),
-                deg_to_e7(goal.lon_deg),
-                in_frame(ground, ground),
-            ))
+                lat_e7,
+                lon_e7,
+                alt,
+            ));
         }
-        // Without waypoints, position 0, 0: land where the vehicle is.
-        (Finish::Land, None, None) => items.push(item(
-            cmd::NAV_LAND,
-            frame_no,
-            [0.0, 0.0, 0.0, f32::NAN],
-            0,
-            0,
-            0.0,
-        )),
-        (Finish::None, _, _) => {}
+        Finish::None => {}
     }
     Mission {
         vehicle: options.vehicle,

@@ -12,7 +12,7 @@ use crate::plan::{self, Plan2d, PlanError};
 use crate::progress::Progress;
 use crate::spec::MissionSpec;
 use crate::terrain::{self, Terrain, TerrainError};
-use crate::waypoints::landing::{self, Touchdown};
+use crate::waypoints::landing::{self, Landing};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
 
 /// Why a mission could not be planned.
@@ -97,11 +97,8 @@ pub struct Planned {
     pub legs: LegReport,
     /// The MAVLink mission items.
     pub mission: Mission,
-    /// Where a plane that lands touches down, after gliding on from the goal.
-    pub touchdown: Option<Touchdown>,
-    /// That glide as [distance along the route, terrain AMSL, altitude AMSL], metres (empty
-    /// without one), for the profile.
-    pub glide_profile: Vec<[f64; 3]>,
+    /// Where a plane that lands touches down, and the glide on from the goal to it.
+    pub landing: Option<Landing>,
     /// Home (item 0): where relative altitudes are measured from.
     pub home: Geodetic,
     /// The straight transit from home at takeoff altitude to the first waypoint, when home is
@@ -212,7 +209,7 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         },
     )?;
     // A plane lands by gliding on from the goal; a copter descends at it.
-    let touchdown = match (spec.items.finish, spec.items.vehicle) {
+    let landing = match (spec.items.finish, spec.items.vehicle) {
         (Finish::Land, Vehicle::Plane) => Some(
             landing::touchdown(
                 &waypoints,
@@ -229,25 +226,13 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         ),
         _ => None,
     };
-    let glide_profile = match (&touchdown, waypoints.last()) {
-        (Some(t), Some(goal)) => t
-            .profile(goal, terrain.as_ref())
-            .map_err(|source| PipelineError::Waypoints {
-                file: file.clone(),
-                source,
-            })?
-            .into_iter()
-            .map(|[d, ground, alt]| [goal.dist_m + d, ground, alt])
-            .collect(),
-        _ => Vec::new(),
-    };
     let mission = mission::build(
         home,
         home_terrain_m,
         &waypoints,
         plan.timing.speed_mps,
         &spec.items,
-        touchdown.as_ref(),
+        landing.as_ref().map(|l| &l.touchdown),
     );
     let transit_clearance_m =
         transit_clearance(&spec, terrain.as_ref(), home, home_map, &waypoints[0]).map_err(
@@ -264,8 +249,7 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         waypoints,
         legs,
         mission,
-        touchdown,
-        glide_profile,
+        landing,
         home,
         transit_clearance_m,
     })
@@ -415,7 +399,14 @@ fn profile_input(p: &Planned) -> svg::ProfileInput {
             .iter()
             .map(|w| (w.dist_m, w.alt_amsl_m))
             .collect(),
-        glide: p.glide_profile.clone(),
+        glide: match (&p.landing, p.waypoints.last()) {
+            (Some(l), Some(goal)) => l
+                .glide
+                .iter()
+                .map(|&[d, ground, alt]| [goal.dist_m + d, ground, alt])
+                .collect(),
+            _ => Vec::new(),
+        },
     }
 }
 

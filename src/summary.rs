@@ -130,7 +130,7 @@ impl Summary {
                     .count(),
                 frame: spec.items.frame,
                 vehicle: spec.items.vehicle,
-                landing: planned.touchdown,
+                landing: planned.landing.as_ref().map(|l| l.touchdown),
             },
             outputs: outputs
                 .iter()

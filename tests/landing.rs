@@ -84,7 +84,11 @@ fn a_plane_flies_airspeed_and_glides_on_from_the_goal_to_the_ground() {
         // The glide, walked here every half metre against the terrain model: from the goal at
         // its altitude to the touchdown on the ground, never closer to the terrain than the
         // clearance less the tolerance, falling linearly to nothing at the touchdown.
-        let t = p.touchdown.expect("a plane that lands has a touchdown");
+        let t = p
+            .landing
+            .as_ref()
+            .expect("a plane that lands has a touchdown")
+            .touchdown;
         let home_alt = p.home.alt_m;
         let a = metres(&p, goal);
         let b = metres(&p, land);
@@ -154,7 +158,7 @@ fn a_copter_lands_on_the_ground_at_the_goal_in_every_frame() {
             ],
         )
         .unwrap();
-        assert!(p.touchdown.is_none());
+        assert!(p.landing.is_none());
         assert_speed_after_first_waypoint(&p, 1.0);
         let items = &p.mission.items;
         let (goal, land) = (&items[items.len() - 2], &items[items.len() - 1]);
@@ -181,7 +185,7 @@ fn a_plane_that_would_glide_into_a_hill_is_refused() {
     // glide it plans without the hill; the route itself ends before the hill.
     let land = [("finish = \"rtl\"", "finish = \"land\"")];
     let clear = planned("paper-fig6.toml", &land).unwrap();
-    let t = clear.touchdown.unwrap();
+    let t = clear.landing.as_ref().unwrap().touchdown;
     let goal = clear.waypoints.last().unwrap();
     let unit = clear.spec.frame.unit_m;
     let mid = [

@@ -35,23 +35,15 @@ pub struct Touchdown {
     pub glide_deg: f64,
 }
 
-impl Touchdown {
-    /// The glide as (distance beyond the goal, terrain AMSL, altitude AMSL), every metre or so,
-    /// for the profile picture.
-    pub fn profile(
-        &self,
-        goal: &Waypoint,
-        terrain: &dyn Terrain,
-    ) -> Result<Vec<[f64; 3]>, WaypointError> {
-        let a = [goal.east_m, goal.north_m, goal.alt_amsl_m];
-        let b = [self.east_m, self.north_m, self.ground_m];
-        leg_samples(a, b)
-            .map(|(e, n, alt)| {
-                let d = (e - a[0]).hypot(n - a[1]);
-                Ok([d, terrain.height_m(e, n)?, alt])
-            })
-            .collect()
-    }
+/// A touchdown and the glide to it as walked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Landing {
+    /// Where it lands.
+    pub touchdown: Touchdown,
+    /// The glide's samples as [horizontal distance beyond the goal, terrain AMSL, altitude AMSL],
+    /// metres, every metre or so, the touchdown last: what was checked, and what the profile
+    /// draws.
+    pub glide: Vec<[f64; 3]>,
 }
 
 /// The touchdown straight ahead of the last waypoint of `waypoints` (at least two), gliding at a
@@ -65,7 +57,7 @@ pub fn touchdown(
     clearance_m: f64,
     tolerance_m: f64,
     max_climb_deg: f64,
-) -> Result<Touchdown, WaypointError> {
+) -> Result<Landing, WaypointError> {
     let (Some(goal), Some(before)) = (waypoints.last(), waypoints.iter().rev().nth(1)) else {
         return Err(WaypointError::Landing {
             why: "the route has fewer than two waypoints, so it has no direction to land along"
@@ -102,11 +94,12 @@ pub fn touchdown(
     let spare_at_goal = clearance_m - tolerance_m;
     let a = [goal.east_m, goal.north_m, goal.alt_amsl_m];
     let b = [east_m, north_m, ground_m];
+    let mut glide = Vec::new();
     for (e, n, alt) in leg_samples(a, b) {
         let gone = (e - a[0]).hypot(n - a[1]);
         let needed = spare_at_goal * (1.0 - gone / d).max(0.0);
-        let spare = alt - terrain.height_m(e, n)? - needed;
-        if spare < -1e-6 {
+        let ground = terrain.height_m(e, n)?;
+        if alt - ground - needed < -1e-6 {
             return Err(WaypointError::Landing {
                 why: format!(
                     "the glide at {:.1}° from the goal to a touchdown {d:.0} m beyond it passes \
@@ -114,19 +107,23 @@ pub fn touchdown(
                      {n:.1} m), where it must keep {needed:.1} m: give a goal with open ground \
                      ahead of it, or finish = \"rtl\"",
                     slope.atan().to_degrees(),
-                    alt - terrain.height_m(e, n)?
+                    alt - ground
                 ),
             });
         }
+        glide.push([gone, ground, alt]);
     }
     let (lat_deg, lon_deg) = frame.local.map_to_latlon(east_m, north_m);
-    Ok(Touchdown {
-        east_m,
-        north_m,
-        lat_deg,
-        lon_deg,
-        ground_m,
-        glide_m: d,
-        glide_deg: ((goal.alt_amsl_m - ground_m) / d).atan().to_degrees(),
+    Ok(Landing {
+        touchdown: Touchdown {
+            east_m,
+            north_m,
+            lat_deg,
+            lon_deg,
+            ground_m,
+            glide_m: d,
+            glide_deg: ((goal.alt_amsl_m - ground_m) / d).atan().to_degrees(),
+        },
+        glide,
     })
 }
