@@ -19,7 +19,7 @@
 //! | `terrain`   | height models behind one trait, the DEM readers   | geo, risk                                                            | files          |
 //! | `plan`      | the 2D planner (maximum principle, V̄ sweep)       | risk, progress                                                       |                |
 //! | `path3d`    | altitude profile, smooth 3D curve, constant speed | geo, risk, terrain                                                   |                |
-//! | `waypoints` | straight legs within tolerance, their clearance   | geo, path3d, risk, terrain                                           |                |
+//! | `waypoints` | legs within tolerance, their clearance, a landing | geo, path3d, risk, terrain                                           |                |
 //! | `mission`   | MAVLink mission items, ArduPilot's conventions    | geo, waypoints                                                       |                |
 //! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, mission                                             | files          |
 //! | `link`      | MAVLink transfers: sans-IO machines, the driver   | mission, progress                                                    | files, network |

@@ -121,13 +121,7 @@ impl Summary {
             },
             mission: MissionSummary {
                 items: planned.mission.items.len(),
-                waypoints: planned
-                    .mission
-                    .items
-                    .iter()
-                    .skip(1) // home is a NAV_WAYPOINT too
-                    .filter(|i| i.command == crate::mission::cmd::NAV_WAYPOINT)
-                    .count(),
+                waypoints: planned.waypoint_seqs().len(),
                 frame: spec.items.frame,
                 vehicle: spec.items.vehicle,
                 landing: planned.landing.as_ref().map(|l| l.touchdown),
