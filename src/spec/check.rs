@@ -75,14 +75,7 @@ fn or_default(
 fn range(key: &str, r: &Spanned<[f64; 2]>) -> Check<[f64; 2]> {
     let [lo, hi] = *r.get_ref();
     for (i, v) in [lo, hi].into_iter().enumerate() {
-        if !(v.is_finite() && v > 0.0) {
-            let what = if v.is_finite() {
-                format!("must be greater than 0, not {v}")
-            } else {
-                format!("must be a finite number, not {v}")
-            };
-            return refuse(&format!("{key}[{i}]"), r.span(), what);
-        }
+        positive(&format!("{key}[{i}]"), &Spanned::new(r.span(), v))?;
     }
     if lo > hi {
         return refuse(
@@ -95,9 +88,7 @@ fn range(key: &str, r: &Spanned<[f64; 2]>) -> Check<[f64; 2]> {
 }
 
 fn latitude(key: &str, span: Range<usize>, lat: f64) -> Check<f64> {
-    if !lat.is_finite() {
-        return refuse(key, span, format!("must be a finite number, not {lat}"));
-    }
+    finite(key, &Spanned::new(span.clone(), lat))?;
     if !(-90.0..=90.0).contains(&lat) {
         return refuse(
             key,
@@ -109,9 +100,7 @@ fn latitude(key: &str, span: Range<usize>, lat: f64) -> Check<f64> {
 }
 
 fn longitude(key: &str, span: Range<usize>, lon: f64) -> Check<f64> {
-    if !lon.is_finite() {
-        return refuse(key, span, format!("must be a finite number, not {lon}"));
-    }
+    finite(key, &Spanned::new(span.clone(), lon))?;
     if !(-180.0..=180.0).contains(&lon) {
         return refuse(
             key,
@@ -185,14 +174,8 @@ fn check_point(frame: &MapFrame, key: &str, p: &Spanned<RawPoint>) -> Check<[f64
     let span = p.span();
     match p.get_ref() {
         RawPoint::Map(xy) => {
-            for (i, v) in xy.iter().enumerate() {
-                if !v.is_finite() {
-                    return refuse(
-                        &format!("{key}[{i}]"),
-                        span,
-                        format!("must be a finite number, not {v}"),
-                    );
-                }
+            for (i, &v) in xy.iter().enumerate() {
+                finite(&format!("{key}[{i}]"), &Spanned::new(span.clone(), v))?;
             }
             Ok(*xy)
         }
