@@ -339,7 +339,7 @@ fn a_vehicle_going_silent_mid_upload_gives_a_timeout_that_says_partial() {
         matches!(
             err,
             LinkError::UploadIncomplete {
-                requested: 50,
+                sent: 50,
                 count: 500,
                 ..
             }

@@ -1,6 +1,6 @@
 //! Clearing the vehicle's mission as a state machine: MISSION_CLEAR_ALL, resent until the
-//! vehicle's MISSION_ACK(ACCEPTED) arrives. A NACK costs one try (it may be a late answer to an
-//! earlier upload); a refusal that outlasts every retry ends the clear.
+//! vehicle's MISSION_ACK(ACCEPTED) arrives. A NACK is taken for a late answer to an
+//! earlier upload and the clear goes again; `retries` NACKs in a row are believed.
 
 use std::time::Instant;
 
@@ -8,6 +8,7 @@ use mavlink::dialects::common::{MavMessage, MavMissionResult};
 
 use super::error::Operation;
 use super::machine::{Action, Exchange, Tick, Timing, Transfer};
+use super::rtt::RttEstimator;
 use super::wire::{self, Address};
 
 /// The clear state machine.
@@ -57,7 +58,10 @@ impl Transfer for Clear {
             return Vec::new();
         }
         match a.mavtype {
-            MavMissionResult::MAV_MISSION_ACCEPTED => self.exchange.finish(Ok(())),
+            MavMissionResult::MAV_MISSION_ACCEPTED => {
+                self.exchange.arm(now); // the round trip, for the next transfer
+                self.exchange.finish(Ok(()))
+            }
             // Left over from an upload that crossed a lost request; not an answer to the clear.
             MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => Vec::new(),
             // A NACK may be a late answer to an earlier upload (ArduPilot answers items repeated
@@ -85,6 +89,14 @@ impl Transfer for Clear {
 
     fn deadline(&self) -> Option<Instant> {
         self.exchange.deadline()
+    }
+
+    fn rtt(&self) -> RttEstimator {
+        self.exchange.rtt()
+    }
+
+    fn seed_rtt(&mut self, rtt: RttEstimator) {
+        self.exchange.seed_rtt(rtt);
     }
 }
 

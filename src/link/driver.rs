@@ -21,6 +21,7 @@ use super::connection::{self, Endpoint};
 use super::download::Download;
 use super::error::LinkError;
 use super::machine::{Action, Timing, Transfer};
+use super::rtt::RttEstimator;
 use super::upload::Upload;
 use super::wire::{self, Address};
 use super::{LinkOptions, UploadReport};
@@ -80,6 +81,10 @@ pub struct Session {
     target: Address,
     /// The vehicle's kind, from its HEARTBEAT's MAV_TYPE, once heard.
     heard: Option<Vehicle>,
+    /// The vehicle's autopilot, from its HEARTBEAT, once heard: it decides the download window.
+    autopilot: Option<MavAutopilot>,
+    /// The link's round-trip estimate, carried from one transfer to the next.
+    rtt: Option<RttEstimator>,
     next_heartbeat: Instant,
 }
 
@@ -132,6 +137,8 @@ impl Session {
             },
             target: opts.target.unwrap_or((0, 0)),
             heard: None,
+            autopilot: None,
+            rtt: None,
             next_heartbeat: Instant::now(),
         };
         if let Err(detail) = session.heartbeat_if_due().await {
@@ -158,6 +165,7 @@ impl Session {
         Timing {
             timeout: self.opts.timeout,
             retries: self.opts.retries,
+            floor: self.opts.min_timeout,
         }
     }
 
@@ -204,8 +212,23 @@ impl Session {
             self.heard.unwrap_or_default(),
             self.timing(),
             self.opts.max_items,
-        );
+        )
+        .windowed(self.download_window());
         self.run(machine, task, progress).await
+    }
+
+    /// How many download requests may be in flight: ArduPilot answers each request on its own
+    /// (docs/mavlink.md); any other autopilot, or one not heard yet, gets one at a time.
+    fn download_window(&self) -> usize {
+        match self.autopilot {
+            Some(MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA) => self.opts.download_window,
+            _ => 1,
+        }
+    }
+
+    /// The link's round-trip estimate so far (`None` before the first transfer's answers).
+    pub fn round_trip(&self) -> Option<Duration> {
+        self.rtt.and_then(|r| r.srtt())
     }
 
     /// Erase the vehicle's mission. One message and its answer: no progress worth reporting.
@@ -224,6 +247,9 @@ impl Session {
     ) -> Result<T::Output, LinkError> {
         let operation = machine.operation();
         let report = TaskProgress { progress, task };
+        if let Some(rtt) = self.rtt {
+            machine.seed_rtt(rtt);
+        }
         // Leftovers of an earlier transfer (late duplicates) are not answers to this one.
         while let Ok(inbound) = self.inbox.try_recv() {
             if let Inbound::Closed(detail) = inbound {
@@ -241,6 +267,7 @@ impl Session {
                     }
                     Action::Progress { done, total } => report.update(done, total),
                     Action::Done(result) => {
+                        self.rtt = Some(machine.rtt());
                         return result;
                     }
                 }
@@ -288,6 +315,9 @@ impl Session {
     fn note_heartbeat(&mut self, h: &HEARTBEAT_DATA) {
         if let Some(v) = vehicle_of(h.mavtype) {
             self.heard = Some(v);
+        }
+        if h.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID {
+            self.autopilot = Some(h.autopilot);
         }
     }
 

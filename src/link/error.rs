@@ -79,9 +79,9 @@ pub enum LinkError {
 
     /// The vehicle did not answer, even after every retry.
     #[error(
-        "{operation} timed out waiting for {waiting_for}: {tries} tries {} ms apart went unanswered; \
+        "{operation} timed out waiting for {waiting_for}: {tries} tries over {} ms went unanswered; \
          check the link (and --target), or raise --timeout-ms / --retries",
-        .timeout.as_millis()
+        .waited.as_millis()
     )]
     Timeout {
         /// What was going on.
@@ -90,8 +90,8 @@ pub enum LinkError {
         waiting_for: String,
         /// How many times the last message was sent.
         tries: u32,
-        /// The time waited after each try.
-        timeout: Duration,
+        /// How long mavplan waited without progress: `(retries + 1) × timeout`.
+        waited: Duration,
     },
 
     /// The vehicle answered with a MISSION_ACK other than ACCEPTED.
@@ -167,15 +167,15 @@ pub enum LinkError {
 
     /// An upload that failed after MISSION_COUNT went out: the vehicle's mission may be partial.
     #[error(
-        "{cause}. The vehicle's mission may now be partial ({requested} of {count} items were asked for; \
+        "{cause}. The vehicle's mission may now be partial ({sent} of {count} items were sent; \
          ArduPilot truncates its stored mission as soon as MISSION_COUNT arrives, so old and new items \
          may be mixed): upload again, and check with `mavplan download`"
     )]
     UploadIncomplete {
         /// Why the upload stopped.
         cause: Box<LinkError>,
-        /// How many distinct items the vehicle had asked for.
-        requested: usize,
+        /// How many distinct items went to the vehicle.
+        sent: usize,
         /// How many items the mission has.
         count: usize,
         /// What the upload took until it stopped.
@@ -216,18 +216,15 @@ impl LinkError {
         }
     }
 
-    /// Whether this is an upload that got as far as the vehicle asking for every item and then
+    /// Whether this is an upload that got as far as sending every item and then
     /// lost its confirmation (a timeout or [`LinkError::Unconfirmed`] at the end): reading the
     /// mission back decides whether it is complete.
     pub fn upload_may_be_complete(&self) -> bool {
         match self {
             LinkError::UploadIncomplete {
-                cause,
-                requested,
-                count,
-                ..
+                cause, sent, count, ..
             } => {
-                requested == count
+                sent == count
                     && matches!(
                         **cause,
                         LinkError::Timeout { .. } | LinkError::Unconfirmed { .. }

@@ -24,11 +24,16 @@ pub mod download;
 mod driver;
 pub mod error;
 pub mod machine;
+pub mod rtt;
 pub mod signing;
 pub mod upload;
 pub mod verify;
 pub mod wire;
 
+#[cfg(test)]
+mod sim;
+#[cfg(test)]
+mod sim_tests;
 #[cfg(test)]
 mod testkit;
 
@@ -46,10 +51,14 @@ use crate::progress::Progress;
 /// How mavplan talks to a vehicle.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LinkOptions {
-    /// How long to wait for each answer before sending again (default 1500 ms).
+    /// The longest wait for an answer before sending again, and the wait before the link's
+    /// round trip is measured (default 1500 ms); the wait adapts to the link below it.
     pub timeout: Duration,
-    /// How many times to send again before giving up (default 5).
+    /// Patience: a transfer fails after `(retries + 1) × timeout` without progress (default 5).
     pub retries: u32,
+    /// The shortest wait for an answer before sending again (default 20 ms); equal to
+    /// `timeout`, the timer is fixed.
+    pub min_timeout: Duration,
     /// The vehicle's (system id, component id); `None`: the first autopilot HEARTBEAT heard.
     pub target: Option<(u8, u8)>,
     /// MAVLink 2 signing key: sign what we send, drop unsigned or wrongly signed messages.
@@ -63,6 +72,9 @@ pub struct LinkOptions {
     pub connect_timeout: Duration,
     /// The most items a download accepts (default 10 000); a larger MISSION_COUNT is refused.
     pub max_items: usize,
+    /// The most download requests in flight with an ArduPilot vehicle (default 16; other
+    /// autopilots get one at a time); 1 turns the window off.
+    pub download_window: usize,
 }
 
 impl Default for LinkOptions {
@@ -71,12 +83,14 @@ impl Default for LinkOptions {
         LinkOptions {
             timeout: timing.timeout,
             retries: timing.retries,
+            min_timeout: timing.floor,
             target: None,
             signing_key: None,
             system_id: 255,
             component_id: 190,
             connect_timeout: Duration::from_secs(5),
             max_items: download::DEFAULT_MAX_ITEMS,
+            download_window: download::DEFAULT_WINDOW,
         }
     }
 }

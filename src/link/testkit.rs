@@ -32,12 +32,18 @@ impl Clock {
     }
 }
 
-/// 100 ms timeout, 3 retries: short numbers that are easy to reason about.
+/// A fixed 100 ms timer, 3 retries: short numbers that are easy to reason about.
 pub fn timing() -> Timing {
     Timing {
         timeout: Duration::from_millis(100),
         retries: 3,
+        floor: Duration::from_millis(100),
     }
+}
+
+/// mavplan's defaults: an adaptive timer between 20 ms and 1500 ms, 5 retries (9 s of patience).
+pub fn adaptive() -> Timing {
+    Timing::default()
 }
 
 /// A mission of `n` items shaped like mavplan's: home, takeoff, speed, waypoints, RTL.

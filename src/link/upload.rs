@@ -1,15 +1,24 @@
 //! Mission upload as a state machine: MISSION_COUNT → the vehicle asks for each item
 //! (MISSION_REQUEST_INT, or the deprecated MISSION_REQUEST) → MISSION_ITEM_INT → MISSION_ACK.
 //!
-//! The rules (docs/mavlink.md gives the protocol and ArduPilot's observed behaviour behind
-//! them): MISSION_COUNT is resent until the first request arrives; every
-//! request is answered, duplicates again; a request beyond the count is a protocol error, and so
-//! is an ACCEPTED before every item was asked for; MISSION_ACK(INVALID_SEQUENCE) keeps the
-//! transfer going (ArduPilot sends it for an item that crossed a lost request); any other NACK
-//! ends it. After the first request, a timeout resends the item last asked for. A failure says
-//! that the vehicle's mission may now be partial, because ArduPilot truncates its stored
-//! mission as soon as MISSION_COUNT arrives, unless the vehicle refused the COUNT itself
-//! (NO_SPACE, DENIED, UNSUPPORTED before any request), which ArduPilot does before truncating.
+//! The rules (docs/mavlink.md gives the protocol and ArduPilot's behaviour behind them):
+//! MISSION_COUNT is resent until the first request arrives; every request is answered,
+//! duplicates again; a request beyond the count is a protocol error, and so is an ACCEPTED
+//! before every item was sent; MISSION_ACK(INVALID_SEQUENCE) keeps the transfer going; any
+//! other NACK ends it. A failure says that the vehicle's mission may now be partial, because
+//! ArduPilot truncates its stored mission as soon as MISSION_COUNT arrives, unless the vehicle
+//! refused the COUNT itself (NO_SPACE, DENIED, UNSUPPORTED before any request), which
+//! ArduPilot does before truncating.
+//!
+//! **Fast recovery.** The vehicle drives an upload and re-asks on its own timer (ArduPilot:
+//! 1 s), but mavplan need not wait for it: when the next request is overdue by the adaptive
+//! timeout, mavplan sends the newest item again (a probe). If that item was lost, the vehicle
+//! takes it and asks for the next. If the vehicle had it, ArduPilot answers
+//! MISSION_ACK(INVALID_SEQUENCE) (`MissionItemProtocol::handle_mission_item`: any seq but the
+//! one it wants), so the request for the next item was what got lost: mavplan sends that item
+//! at once, once per probe. A vehicle that wanted another item answers it INVALID_SEQUENCE too
+//! and goes on; PX4 ignores an unexpected item silently (`handle_mission_item_both`), so there
+//! the probe just waits for the vehicle's own re-request.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
@@ -22,6 +31,7 @@ use mavlink::dialects::common::{
 
 use super::error::{LinkError, Operation};
 use super::machine::{Action, Exchange, Tick, Timing, Transfer};
+use super::rtt::RttEstimator;
 use super::wire::{self, Address};
 use crate::mission::Mission;
 
@@ -38,13 +48,16 @@ pub struct UploadStats {
     pub invalid_sequence_acks: u32,
     /// Waits that ran out and were retried.
     pub timeouts: u32,
+    /// Items sent unasked because the vehicle answered a probe INVALID_SEQUENCE.
+    pub fast_recoveries: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
     /// MISSION_COUNT sent, no request yet.
     Counting,
-    /// Items being asked for; `newest` is the item most recently asked for the first time.
+    /// Items being asked for; `newest` is the highest item asked for (or, after a fast
+    /// recovery, sent unasked): the vehicle holds every item below it.
     Sending { newest: u16 },
 }
 
@@ -54,10 +67,13 @@ pub struct Upload {
     items: Vec<MISSION_ITEM_INT_DATA>,
     exchange: Exchange,
     phase: Phase,
-    requested: Vec<bool>,
-    n_requested: usize,
+    /// Which items went at least once, asked for or by fast recovery.
+    sent: Vec<bool>,
+    n_sent: usize,
     stats: UploadStats,
-    /// The last item went again after every item had been asked for (its ACK may be lost).
+    /// The item probed (sent again because the next request was overdue), until answered.
+    probing: Option<u16>,
+    /// The last item went again after every item had been sent (its ACK may be lost).
     resent_last: bool,
 }
 
@@ -88,9 +104,10 @@ impl Upload {
             items,
             exchange: Exchange::new(Operation::Upload, target, timing),
             phase: Phase::Counting,
-            requested: vec![false; n],
-            n_requested: 0,
+            sent: vec![false; n],
+            n_sent: 0,
             stats: UploadStats::default(),
+            probing: None,
             resent_last: false,
         })
     }
@@ -99,9 +116,9 @@ impl Upload {
         self.items.len() as u16
     }
 
-    /// The lowest item not asked for yet.
+    /// The lowest item not sent yet.
     fn first_missing(&self) -> Option<usize> {
-        self.requested.iter().position(|r| !r)
+        self.sent.iter().position(|r| !r)
     }
 
     /// End with `cause` (as [`Transfer::abort`] words it), cancelling on the vehicle if `cancel`.
@@ -125,9 +142,20 @@ impl Upload {
 
     fn send_item(&mut self, seq: u16) -> Action<UploadStats> {
         self.stats.item_sends += 1;
+        let first = !std::mem::replace(&mut self.sent[usize::from(seq)], true);
+        if first {
+            self.n_sent += 1;
+        }
         Action::Send(MavMessage::MISSION_ITEM_INT(
             self.items[usize::from(seq)].clone(),
         ))
+    }
+
+    fn progress(&self) -> Action<UploadStats> {
+        Action::Progress {
+            done: self.n_sent,
+            total: self.items.len(),
+        }
     }
 
     fn on_request(
@@ -148,24 +176,23 @@ impl Upload {
                 self.count().saturating_sub(1)
             ));
         }
-        let mut out = vec![self.send_item(seq)];
-        let first_time = !self.requested[usize::from(seq)];
-        let newest = match self.phase {
-            Phase::Sending { newest } if !first_time => newest,
-            _ => seq,
+        let ahead = match self.phase {
+            Phase::Counting => true,
+            Phase::Sending { newest } => seq > newest,
         };
-        self.phase = Phase::Sending { newest };
-        if first_time {
-            self.requested[usize::from(seq)] = true;
-            self.n_requested += 1;
+        let mut out = vec![self.send_item(seq)];
+        if ahead {
+            // The vehicle moved on: it answers our last send (a round trip) and holds every
+            // item below `seq`.
+            self.phase = Phase::Sending { newest: seq };
+            self.probing = None;
             self.exchange.arm(now);
-            out.push(Action::Progress {
-                done: self.n_requested,
-                total: self.items.len(),
-            });
+            out.push(self.progress());
         } else {
-            // Answered again, but a vehicle repeating itself is no progress: the deadline stays.
+            // Answered again, but a vehicle repeating itself is no progress: the deadline stays,
+            // and the answer to come may answer either copy (no round-trip sample).
             self.stats.duplicate_requests += 1;
+            self.exchange.taint();
         }
         out
     }
@@ -174,6 +201,7 @@ impl Upload {
         &mut self,
         result: MavMissionResult,
         mission_type: MavMissionType,
+        now: Instant,
     ) -> Vec<Action<UploadStats>> {
         if let Some(kind) = wire::other_mission_type(mission_type) {
             return self.protocol(format!(
@@ -182,23 +210,24 @@ impl Upload {
         }
         match result {
             MavMissionResult::MAV_MISSION_ACCEPTED => match self.first_missing() {
-                None => self.exchange.finish(Ok(self.stats)),
+                None => {
+                    self.exchange.arm(now); // the last round trip, for the next transfer
+                    self.exchange.finish(Ok(self.stats))
+                }
                 Some(missing) => self.protocol(format!(
-                    "it sent ACCEPTED after asking for only {} of {} items (item {missing} was never \
-                     asked for), so it may hold an incomplete mission",
-                    self.n_requested,
+                    "it sent ACCEPTED after only {} of {} items were sent (item {missing} never \
+                     was), so it may hold an incomplete mission",
+                    self.n_sent,
                     self.items.len()
                 )),
             },
             MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => {
                 self.stats.invalid_sequence_acks += 1;
-                Vec::new()
+                self.fast_recovery(now)
             }
             // The answer to our repeat of the last item after its ACCEPTED was lost, most likely
             // (`resent_last` is set only once every item has been asked for).
-            other if self.resent_last => {
-                self.fail(LinkError::Unconfirmed { result: other }, false)
-            }
+            other if self.resent_last => self.fail(LinkError::Unconfirmed { result: other }, false),
             other => {
                 let seq = match self.phase {
                     Phase::Sending { newest } => Some(newest),
@@ -207,6 +236,27 @@ impl Upload {
                 self.fail(self.exchange.rejected(seq, other), false)
             }
         }
+    }
+
+    /// The vehicle answered INVALID_SEQUENCE: if that answers our probe of the newest item, it
+    /// had the item and the request for the next one was lost; send that one now (once per
+    /// probe). An INVALID_SEQUENCE for anything else (a duplicate that crossed a request) is
+    /// ridden out, and a wrong guess costs the vehicle one more INVALID_SEQUENCE.
+    fn fast_recovery(&mut self, now: Instant) -> Vec<Action<UploadStats>> {
+        let Phase::Sending { newest } = self.phase else {
+            return Vec::new();
+        };
+        if self.probing != Some(newest) || newest + 1 >= self.count() {
+            return Vec::new();
+        }
+        self.probing = None;
+        self.stats.fast_recoveries += 1;
+        let next = newest + 1;
+        self.phase = Phase::Sending { newest: next };
+        // Not a round trip of ours (the probe's answer came), but the vehicle is alive.
+        self.exchange.taint();
+        self.exchange.arm(now);
+        vec![self.send_item(next), self.progress()]
     }
 
     /// What a wait that ran out was waiting for.
@@ -254,7 +304,7 @@ impl Transfer for Upload {
             // ArduPilot asks with the deprecated MISSION_REQUEST; it is answered the same way.
             MavMessage::MISSION_REQUEST_INT(r) => self.on_request(r.seq, r.mission_type, now),
             MavMessage::MISSION_REQUEST(r) => self.on_request(r.seq, r.mission_type, now),
-            MavMessage::MISSION_ACK(a) => self.on_ack(a.mavtype, a.mission_type),
+            MavMessage::MISSION_ACK(a) => self.on_ack(a.mavtype, a.mission_type, now),
             _ => Vec::new(),
         }
     }
@@ -268,7 +318,8 @@ impl Transfer for Upload {
             }
             (Tick::Resend, Phase::Sending { newest }) => {
                 self.stats.timeouts += 1;
-                self.resent_last |= self.n_requested == self.items.len();
+                self.resent_last |= self.n_sent == self.items.len();
+                self.probing = Some(newest);
                 vec![self.send_item(newest)]
             }
             (Tick::GiveUp, _) => self.fail(self.exchange.timeout(self.awaited()), true),
@@ -279,13 +330,21 @@ impl Transfer for Upload {
         self.exchange.deadline()
     }
 
+    fn rtt(&self) -> RttEstimator {
+        self.exchange.rtt()
+    }
+
+    fn seed_rtt(&mut self, rtt: RttEstimator) {
+        self.exchange.seed_rtt(rtt);
+    }
+
     fn abort(&self, cause: LinkError) -> LinkError {
         // ArduPilot answers MISSION_COUNT with these before it truncates (MissionItemProtocol::
         // handle_mission_count): nothing was asked for, nothing changed. OPERATION_CANCELLED
         // and the rest can follow a COUNT that truncated and a first request that was lost.
         use MavMissionResult::{MAV_MISSION_DENIED, MAV_MISSION_NO_SPACE, MAV_MISSION_UNSUPPORTED};
         if let LinkError::Rejected { result, .. } = cause {
-            if self.n_requested == 0
+            if self.n_sent == 0
                 && matches!(
                     result,
                     MAV_MISSION_NO_SPACE | MAV_MISSION_DENIED | MAV_MISSION_UNSUPPORTED
@@ -298,7 +357,7 @@ impl Transfer for Upload {
         }
         LinkError::UploadIncomplete {
             cause: Box::new(cause),
-            requested: self.n_requested,
+            sent: self.n_sent,
             count: self.items.len(),
             stats: self.stats,
         }
@@ -308,3 +367,7 @@ impl Transfer for Upload {
 #[cfg(test)]
 #[path = "upload_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "fast_recovery_tests.rs"]
+mod fast_recovery_tests;

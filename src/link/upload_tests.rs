@@ -93,26 +93,19 @@ fn lost_count_is_resent_until_the_first_request() {
 }
 
 #[test]
-fn lost_request_resends_the_last_item_and_rides_out_invalid_sequence() {
+fn invalid_sequence_without_a_probe_is_ridden_out() {
     let (clock, mut up) = started(upload(6));
     ask(&mut up, 0..4, clock.at(10));
-    // The request for item 4 is lost: after the timeout, item 3 goes again ...
-    assert_eq!(items_sent(&up.on_tick(clock.at(110))), vec![3]);
-    // ... ArduPilot answers the unexpected item with INVALID_SEQUENCE and re-requests 4.
+    // A duplicate of item 2 crossed the request for 3: ArduPilot answers INVALID_SEQUENCE.
+    // Nothing was probed, so nothing is sent unasked.
     assert!(up
-        .on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(111))
+        .on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(11))
         .is_empty());
-    assert_eq!(
-        items_sent(&up.on_message(&request_int(4), clock.at(150))),
-        vec![4]
-    );
-    assert_eq!(
-        items_sent(&up.on_message(&request_int(5), clock.at(151))),
-        vec![5]
-    );
-    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(152)));
+    ask(&mut up, 4..6, clock.at(20));
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(21)));
     assert_eq!(stats.invalid_sequence_acks, 1);
-    assert_eq!(stats.item_sends, 7);
+    assert_eq!(stats.fast_recoveries, 0);
+    assert_eq!(stats.item_sends, 6);
 }
 
 #[test]

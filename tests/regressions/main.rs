@@ -106,7 +106,7 @@ fn link_seeds_end_as_the_protocol_says() {
     }
     for (bad, says) in [
         ("upload-silent", "timed out"),
-        ("upload-early-accept", "ACCEPTED after asking for only"),
+        ("upload-early-accept", "ACCEPTED after only"),
         ("download-hostile-count", "65535"),
         ("download-bad-seq", "item"),
         ("clear-silent", "timed out"),

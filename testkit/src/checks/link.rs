@@ -2,9 +2,12 @@
 //! machines fed a hostile vehicle's messages and clock ticks, decoded from the fuzz input.
 //!
 //! Properties: nothing panics; a machine that reports done says nothing more; an upload that
-//! succeeds was asked for every item; a downloaded mission has exactly the announced count,
-//! at most `max_items`, with finite positions; and when the vehicle falls silent every machine
-//! ends within retries + 1 of its own deadlines (no hang beyond the configured timeouts).
+//! succeeds sent every item, and sent none unasked except the one after the item it probed
+//! when the vehicle answered INVALID_SEQUENCE (fast recovery); a downloaded mission has exactly
+//! the announced count, at most `max_items`, with finite positions, windowed or not; and when
+//! the vehicle falls silent every machine ends by its own deadlines within its patience (no
+//! hang beyond the configured timeouts). The timer is adaptive (10–100 ms), so the round-trip
+//! estimate and its back-off are fuzzed too.
 
 // The vehicle side speaks the deprecated MISSION_REQUEST and MISSION_ITEM too (ArduPilot does).
 #![allow(deprecated)]
@@ -53,6 +56,7 @@ fn timing() -> Timing {
     Timing {
         timeout: Duration::from_millis(100),
         retries: 3,
+        floor: Duration::from_millis(10),
     }
 }
 
@@ -171,6 +175,10 @@ struct Log<T> {
     done: Option<Result<T, String>>,
     /// Upload items the vehicle asked for (by MISSION_REQUEST_INT or MISSION_REQUEST).
     asked: Vec<bool>,
+    /// Upload items the machine sent.
+    sent: Vec<bool>,
+    /// Whether the last vehicle message was MISSION_ACK(INVALID_SEQUENCE).
+    invalid_sequence: bool,
     /// The first mission-typed MISSION_COUNT the vehicle sent before the end (download).
     count: Option<u16>,
 }
@@ -187,17 +195,25 @@ fn take<T>(log: &mut Log<T>, actions: Vec<Action<T>>) {
                 assert!(log.done.is_none(), "a transfer reported done twice");
                 log.done = Some(r.map_err(|e| e.to_string()));
             }
+            Action::Send(MavMessage::MISSION_ITEM_INT(i)) => {
+                assert!(log.done.is_none(), "a transfer acted after it was done");
+                let seq = usize::from(i.seq);
+                let fast_recovery =
+                    log.invalid_sequence && seq > 0 && log.sent.get(seq - 1) == Some(&true);
+                assert!(
+                    log.asked.get(seq) == Some(&true) || fast_recovery,
+                    "item {seq} went unasked, and not as a fast recovery"
+                );
+                if let Some(s) = log.sent.get_mut(seq) {
+                    *s = true;
+                }
+            }
             _ => assert!(log.done.is_none(), "a transfer acted after it was done"),
         }
     }
 }
 
-fn drive<M: Transfer>(
-    machine: &mut M,
-    input: &mut Bytes,
-    log: &mut Log<M::Output>,
-    n_items: usize,
-) {
+fn drive<M: Transfer>(machine: &mut M, input: &mut Bytes, log: &mut Log<M::Output>) {
     let t0 = Instant::now();
     let mut now = t0;
     take(log, machine.start(now));
@@ -237,13 +253,16 @@ fn drive<M: Transfer>(
                     }
                     _ => {}
                 }
+                log.invalid_sequence = matches!(&m, MavMessage::MISSION_ACK(a)
+                    if a.mavtype == MavMissionResult::MAV_MISSION_INVALID_SEQUENCE);
                 take(log, machine.on_message(&m, now));
             }
         }
     }
-    // The vehicle falls silent: the machine must end by its own deadlines, within retries + 1
-    // waits per step it can still take (one per item at most, plus the listing).
-    let steps = (timing().retries as usize + 2) * (n_items + 2);
+    // The vehicle falls silent: the machine must end by its own deadlines within its patience
+    // (a deadline at most a timeout away, a few requests in flight, each backing off).
+    let steps = 64 * (timing().retries as usize + 2);
+    let give_up = now + timing().patience();
     for _ in 0..steps {
         match machine.deadline() {
             None => break,
@@ -254,6 +273,7 @@ fn drive<M: Transfer>(
                     d - now
                 );
                 now = now.max(d);
+                assert!(now <= give_up, "still running after the patience");
                 take(log, machine.on_tick(now));
             }
         }
@@ -281,25 +301,32 @@ pub fn run(data: &[u8]) -> Result<(), String> {
             let mut log = Log {
                 done: None,
                 asked: vec![false; n],
+                sent: vec![false; n],
+                invalid_sequence: false,
                 count: None,
             };
-            drive(&mut up, &mut input, &mut log, n);
+            drive(&mut up, &mut input, &mut log);
             if let Some(Ok(_)) = &log.done {
                 assert!(
-                    log.asked.iter().all(|&a| a),
-                    "the upload succeeded before every item was asked for"
+                    log.sent.iter().all(|&a| a),
+                    "the upload succeeded before every item was sent"
                 );
             }
             log.done.expect("checked in drive").map(|_| ())
         }
         1 => {
-            let mut down = Download::new(VEHICLE, Vehicle::Copter, timing(), MAX_ITEMS);
+            // The top bit of the first byte asks for a window of 4 (the seeds have it clear).
+            let window = if which & 0x80 != 0 { 4 } else { 1 };
+            let mut down =
+                Download::new(VEHICLE, Vehicle::Copter, timing(), MAX_ITEMS).windowed(window);
             let mut log = Log {
                 done: None,
                 asked: Vec::new(),
+                sent: Vec::new(),
+                invalid_sequence: false,
                 count: None,
             };
-            drive(&mut down, &mut input, &mut log, MAX_ITEMS);
+            drive(&mut down, &mut input, &mut log);
             if let Some(Ok(got)) = &log.done {
                 assert!(
                     got.items.len() <= MAX_ITEMS,
@@ -333,9 +360,11 @@ pub fn run(data: &[u8]) -> Result<(), String> {
             let mut log = Log {
                 done: None,
                 asked: Vec::new(),
+                sent: Vec::new(),
+                invalid_sequence: false,
                 count: None,
             };
-            drive(&mut clear, &mut input, &mut log, 0);
+            drive(&mut clear, &mut input, &mut log);
             log.done.expect("checked in drive")
         }
     }
