@@ -62,12 +62,23 @@ struct LinkArgs {
     /// tcpout:127.0.0.1:5760, tcpin:HOST:PORT, serial:/dev/ttyUSB0:57600.
     #[arg(long)]
     connect: String,
-    /// How long to wait for each answer, milliseconds.
+    /// The longest wait for an answer, milliseconds; the wait adapts to the link's round
+    /// trip below it.
     #[arg(long, default_value_t = 1500)]
     timeout_ms: u64,
-    /// How many times to send again before giving up.
+    /// The shortest wait for an answer, milliseconds (equal to --timeout-ms: a fixed timer).
+    #[arg(long, default_value_t = 20)]
+    min_timeout_ms: u64,
+    /// Patience: a transfer fails after (retries + 1) × timeout without progress.
     #[arg(long, default_value_t = 5)]
     retries: u32,
+    /// The most download requests in flight with an ArduPilot vehicle (1: one at a time).
+    #[arg(long, default_value_t = 16)]
+    window: usize,
+    /// mavplan's own system and component id as SYS:COMP (change it if another ground
+    /// station on the link uses 255:190).
+    #[arg(long, value_parser = parse_target, default_value = "255:190")]
+    source: (u8, u8),
     /// The vehicle as SYS:COMP; default: the first autopilot heard.
     #[arg(long, value_parser = parse_target)]
     target: Option<(u8, u8)>,
@@ -104,9 +115,29 @@ impl LinkArgs {
         if self.timeout_ms == 0 {
             return Err(Failure::input("--timeout-ms must be at least 1"));
         }
+        if self.min_timeout_ms == 0 || self.min_timeout_ms > self.timeout_ms {
+            return Err(Failure::input(format!(
+                "--min-timeout-ms must be from 1 to --timeout-ms ({}), not {}",
+                self.timeout_ms, self.min_timeout_ms
+            )));
+        }
+        if self.window == 0 {
+            return Err(Failure::input(
+                "--window must be at least 1 (1 asks for one item at a time)",
+            ));
+        }
+        if self.source.0 == 0 {
+            return Err(Failure::input(
+                "--source: system id 0 is the broadcast address; use 1 to 255 (ground stations use 255)",
+            ));
+        }
         Ok(mavplan::link::LinkOptions {
             timeout: std::time::Duration::from_millis(self.timeout_ms),
+            min_timeout: std::time::Duration::from_millis(self.min_timeout_ms),
             retries: self.retries,
+            download_window: self.window,
+            system_id: self.source.0,
+            component_id: self.source.1,
             target: self.target,
             signing_key,
             max_items: self.max_items,

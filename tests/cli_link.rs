@@ -105,7 +105,11 @@ fn a_silent_vehicle_exits_1_saying_the_mission_may_be_partial() {
     );
     assert_eq!(code, 1, "{stderr}");
     assert!(
-        stderr.contains("timed out") && stderr.contains("partial") && stderr.contains("3 tries"),
+        // Patience is (retries + 1) × timeout without progress, whatever the adaptive timer
+        // made of the tries in between.
+        stderr.contains("timed out")
+            && stderr.contains("partial")
+            && stderr.contains("over 300 ms"),
         "{stderr}"
     );
 }
@@ -135,6 +139,31 @@ fn link_arguments_that_cannot_work_are_bad_input() {
             &[],
             &["nowhere.waypoints"],
         ),
+        (
+            nowhere,
+            &["clear"],
+            &["--min-timeout-ms", "0"],
+            &["--min-timeout-ms"],
+        ),
+        (
+            nowhere,
+            &["clear"],
+            &["--min-timeout-ms", "2000"],
+            &["--min-timeout-ms", "1500", "2000"],
+        ),
+        (
+            nowhere,
+            &["download"],
+            &["-o", "m.plan", "--window", "0"],
+            &["--window"],
+        ),
+        (
+            nowhere,
+            &["clear"],
+            &["--source", "0:190"],
+            &["--source", "broadcast"],
+        ),
+        (nowhere, &["clear"], &["--source", "255"], &["SYS:COMP"]),
     ] {
         let (code, _, stderr) = over(url, args, flags, dir.path());
         assert_eq!(code, 2, "{args:?}: {stderr}");

@@ -11,10 +11,10 @@ use std::time::Duration;
 
 use mavlink::dialects::common::MavMissionResult;
 use mavplan::link::{self, LinkError, LinkOptions};
-use mavplan::mission::{cmd, Mission};
+use mavplan::mission::Mission;
 use mavplan::progress::{Progress, Silent};
 use mavplan_testkit::missions::{e7, numbered};
-use mavplan_testkit::mock::{self, opts, Mock, StoredItem, Transport};
+use mavplan_testkit::mock::{self, assert_stored, opts, Mock, Transport};
 use mavplan_testkit::ZURICH;
 
 /// A mission shaped like mavplan's: home, takeoff, speed, `n - 4` waypoints, RTL.
@@ -40,44 +40,6 @@ fn lossy(seed: &str) -> Vec<&str> {
         "--request-timeout-ms",
         "20",
     ]
-}
-
-/// Check, independently of `link::verify`, that the mock stored exactly `m` the way ArduPilot
-/// stores it: commands, plain frames, positions, centimetre altitudes, params (NaN as 0).
-fn assert_stored(stored: &[StoredItem], m: &Mission) {
-    assert_eq!(stored.len(), m.items.len(), "stored item count");
-    for (k, (s, it)) in stored.iter().zip(&m.items).enumerate().skip(1) {
-        assert_eq!(s.command, it.command, "item {k} command");
-        let positioned = !matches!(it.command, cmd::NAV_RETURN_TO_LAUNCH | cmd::DO_CHANGE_SPEED);
-        if positioned {
-            let plain = match it.frame {
-                6 => 3,
-                11 => 10,
-                5 => 0,
-                f => f,
-            };
-            assert_eq!(s.frame, plain, "item {k} frame");
-            assert_eq!(
-                (s.x, s.y),
-                (i64::from(it.lat_e7), i64::from(it.lon_e7)),
-                "item {k} position"
-            );
-            assert!(
-                (s.z - f64::from(it.alt_m)).abs() < 0.0101,
-                "item {k} altitude {} vs {}",
-                s.z,
-                it.alt_m
-            );
-        }
-        let sent = it
-            .params
-            .map(|p| if p.is_nan() { 0.0 } else { f64::from(p) });
-        assert_eq!(
-            [s.param1, s.param2, s.param3, s.param4],
-            sent,
-            "item {k} params"
-        );
-    }
 }
 
 fn upload_verifies(

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
 use mavplan::link::LinkOptions;
-use mavplan::mission::{Mission, MissionItem, Vehicle};
+use mavplan::mission::{cmd, Mission, MissionItem, Vehicle};
 
 use crate::frame::ZURICH;
 use crate::missions::{e7, NAN};
@@ -250,5 +250,43 @@ pub fn opts(timeout_ms: u64, retries: u32) -> LinkOptions {
         retries,
         connect_timeout: std::time::Duration::from_secs(3),
         ..LinkOptions::default()
+    }
+}
+
+/// Check, independently of `link::verify`, that the mock stored exactly `m` the way ArduPilot
+/// stores it: commands, plain frames, positions, centimetre altitudes, params (NaN as 0).
+pub fn assert_stored(stored: &[StoredItem], m: &Mission) {
+    assert_eq!(stored.len(), m.items.len(), "stored item count");
+    for (k, (s, it)) in stored.iter().zip(&m.items).enumerate().skip(1) {
+        assert_eq!(s.command, it.command, "item {k} command");
+        let positioned = !matches!(it.command, cmd::NAV_RETURN_TO_LAUNCH | cmd::DO_CHANGE_SPEED);
+        if positioned {
+            let plain = match it.frame {
+                6 => 3,
+                11 => 10,
+                5 => 0,
+                f => f,
+            };
+            assert_eq!(s.frame, plain, "item {k} frame");
+            assert_eq!(
+                (s.x, s.y),
+                (i64::from(it.lat_e7), i64::from(it.lon_e7)),
+                "item {k} position"
+            );
+            assert!(
+                (s.z - f64::from(it.alt_m)).abs() < 0.0101,
+                "item {k} altitude {} vs {}",
+                s.z,
+                it.alt_m
+            );
+        }
+        let sent = it
+            .params
+            .map(|p| if p.is_nan() { 0.0 } else { f64::from(p) });
+        assert_eq!(
+            [s.param1, s.param2, s.param3, s.param4],
+            sent,
+            "item {k} params"
+        );
     }
 }
