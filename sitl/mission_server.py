@@ -17,11 +17,18 @@ MISSION_REQUEST(seq) -> MISSION_ITEM (float position); seq 0 is always the home 
 past the end gets MISSION_COUNT(real count) and MISSION_ACK(ERROR).  Clear: MISSION_CLEAR_ALL ->
 MISSION_ACK(ACCEPTED).  Only mission_type 0 is served (others: MISSION_ACK(UNSUPPORTED)).
 
+With ``download_timeout_s`` the vehicle keeps a download state (download_state.py): a
+MISSION_REQUEST_LIST opens a download, ``download_timeout_s`` without a request closes it, and
+requests while it is closed are ignored.  ``autopilot="px4"`` adds PX4's rules
+(PX4-Autopilot, src/modules/mavlink/mavlink_mission.cpp): requests served strictly in order,
+an unexpected item seq ignored silently, a download always kept (5 s unless told otherwise).
+
 Hostile options (a broken or malicious vehicle; see docs/bad-input.md) change what download
 answers: ``hostile_count``, ``bad_seq``, ``wrong_mission_type``, ``nan_items``; ``other_sysid``
 makes ``out`` also carry confusing mission traffic from an impostor (source "other").
 """
 
+import download_state as ds
 import mission_store as ms
 
 MISSION_REQUEST_TIMEOUT_S = 1.0  # ArduPilot: wp_recv_timeout_ms = 1000 + stream slowdown
@@ -58,10 +65,33 @@ class Options:
         self.wrong_mission_type = False
         self.nan_items = False
         self.other_sysid = False
+        self.autopilot = "ardupilot"  # "px4": PX4's download and item-sequence rules
+        self.download_timeout_s = None  # a download state closing after this long (None: none)
         for k, v in kw.items():
             if not hasattr(self, k):
                 raise TypeError("unknown option %s" % k)
             setattr(self, k, v)
+
+
+def timeouts(autopilot, give_up=None, request_ms=None, upload_ms=None):
+    """(request, upload, download) timeouts in s; download None: no download state.
+
+    ``give_up`` = (N, T ms) decides all three; otherwise the autopilot's own timers, where
+    ``request_ms`` and ``upload_ms``, when given, replace the upload ones.
+    """
+    if give_up is not None:
+        n, t = give_up
+        return t / 1000.0, n * t / 1000.0, n * t / 1000.0
+    if autopilot == "px4":
+        request, upload = ds.PX4_RETRY_TIMEOUT_S, ds.PX4_PROTOCOL_TIMEOUT_S
+        download = ds.PX4_PROTOCOL_TIMEOUT_S
+    else:
+        request, upload, download = MISSION_REQUEST_TIMEOUT_S, MISSION_UPLOAD_TIMEOUT_S, None
+    if request_ms is not None:
+        request = request_ms / 1000.0
+    if upload_ms is not None:
+        upload = upload_ms / 1000.0
+    return request, upload, download
 
 
 class MissionServer:
@@ -82,6 +112,13 @@ class MissionServer:
         self.last_request = 0.0
         self.last_upload = None  # (dest, last seq) of the last completed upload
         self.items_received = 0
+        self.px4 = options.autopilot == "px4"
+        self.download = None
+        timeout = options.download_timeout_s
+        if timeout is None and self.px4:
+            timeout = ds.PX4_PROTOCOL_TIMEOUT_S  # PX4 always has its download state
+        if timeout is not None:
+            self.download = ds.DownloadState(timeout, self.px4, log, self._statustext)
 
     # -- message entry point ------------------------------------------------------------------
 
@@ -104,6 +141,8 @@ class MissionServer:
 
     def tick(self, now):
         """Re-ask the current item, or cancel a stalled upload, as ArduPilot's update() does."""
+        if self.download is not None:
+            self.download.tick(now)
         if not self.receiving:
             return
         if now - self.last_receive > self.opt.upload_timeout_s:
@@ -116,6 +155,15 @@ class MissionServer:
             self.log("no item %d yet: asking again" % self.request_i)
             self._send_request(now)
 
+    def next_due(self):
+        """When tick() has something to do next, or None (so that timers fire on time)."""
+        due = [self.download.next_due()] if self.download is not None else []
+        if self.receiving:
+            due += [self.last_receive + self.opt.upload_timeout_s,
+                    self.last_request + self.opt.request_timeout_s]
+        due = [d for d in due if d is not None]
+        return min(due) if due else None
+
     # -- upload -------------------------------------------------------------------------------
 
     def _on_count(self, msg, now):
@@ -127,6 +175,11 @@ class MissionServer:
             self.log("MISSION_COUNT from %d/%d during an upload by %d/%d: DENIED"
                      % (sender + self.dest))
             self._ack(msg, DENIED)
+            return
+        if self.download is not None and self.download.busy():
+            self.log("MISSION_COUNT during a download: MISSION_ACK ERROR (PX4)")
+            self._statustext(ds.SEVERITY_CRITICAL, "WPM: IGN MISSION_COUNT: Busy")
+            self._ack(msg, ERROR)
             return
         self.receiving = False
         if self.opt.capacity is not None and msg.count > self.opt.capacity:
@@ -143,6 +196,8 @@ class MissionServer:
         self.log("MISSION_COUNT %d from %d/%d: store truncated to %d items"
                  % (msg.count, sender[0], sender[1], len(self.store)))
         self.receiving = True
+        if self.download is not None:
+            self.download.upload_started(sender)
         self.request_i = 0
         self.request_last = msg.count - 1
         self.dest = sender
@@ -168,7 +223,14 @@ class MissionServer:
                 self._ack(msg, self.opt.dup_last_ack)
             else:
                 self.log("item %d with no upload in progress: MISSION_ACK ERROR" % msg.seq)
+                if self.px4:
+                    self._statustext(ds.SEVERITY_CRITICAL, "IGN MISSION_ITEM: No transfer")
                 self._ack(msg, ERROR)
+            return
+        if msg.seq != self.request_i and self.px4:
+            # PX4 counts it as traffic (its timeout restarts) but neither stores nor answers it.
+            self.log("item %d while asking for %d: ignored (PX4)" % (msg.seq, self.request_i))
+            self.last_receive = now
             return
         if msg.seq != self.request_i:
             self.log("item %d while asking for %d: MISSION_ACK INVALID_SEQUENCE"
@@ -234,12 +296,15 @@ class MissionServer:
         if msg.mission_type != MISSION_TYPE_MISSION:
             self._ack(msg, UNSUPPORTED, msg.mission_type)
             return
-        if self.receiving:
+        if self.receiving and not self.px4:
             self._ack(msg, DENIED)
             return
         count = len(self.store) if self.opt.hostile_count is None else self.opt.hostile_count
-        self.log("MISSION_REQUEST_LIST: MISSION_COUNT %d" % count)
         sysid, compid = self._sender(msg)
+        if self.download is not None and not self.download.list_requested(
+                (sysid, compid), count, now, self.receiving):
+            return
+        self.log("MISSION_REQUEST_LIST: MISSION_COUNT %d" % count)
         reply = self.mav.mission_count_encode(sysid, compid, count, MISSION_TYPE_MISSION)
         if self.opt.other_sysid:
             self.out.send(self.mav.mission_count_encode(sysid, compid, count + 3, 0), "other")
@@ -250,6 +315,14 @@ class MissionServer:
         if msg.mission_type != MISSION_TYPE_MISSION:
             self._ack(msg, UNSUPPORTED, msg.mission_type)
             return
+        if self.download is not None:
+            verdict = self.download.request(self._sender(msg), msg.seq, now, self.receiving)
+            if verdict == ds.IGNORE:
+                return
+            if verdict == ds.REFUSE:
+                self._ack(msg, ERROR)
+                self._statustext(ds.SEVERITY_CRITICAL, ds.UNEXPECTED)
+                return
         # ArduPilot refuses MISSION_REQUEST_INT during an upload, but not MISSION_REQUEST.
         if self.receiving and not legacy:
             self._ack(msg, DENIED)
@@ -310,6 +383,10 @@ class MissionServer:
         if self.receiving:
             self._ack(msg, ERROR)
             return
+        if self.download is not None and self.download.busy():
+            self.log("MISSION_CLEAR_ALL during a download: ignored (PX4)")
+            self._statustext(ds.SEVERITY_CRITICAL, "WPM: IGN CLEAR CMD: Busy")
+            return
         self.store.clear()
         self.last_upload = None
         self.log("MISSION_CLEAR_ALL: mission emptied")
@@ -317,6 +394,8 @@ class MissionServer:
 
     def _on_gcs_ack(self, msg, now):
         self.log("GCS MISSION_ACK type %d" % msg.type)
+        if self.download is not None:
+            self.download.gcs_ack(self._sender(msg))
 
     # -- helpers ------------------------------------------------------------------------------
 

@@ -4,10 +4,11 @@
 It speaks MAVLink 2 (ardupilotmega dialect) over one transport, sends HEARTBEAT at 1 Hz as an
 ArduCopter quadrotor (``--vehicle plane``: as an ArduPlane fixed wing, storing items as that build
 does), and serves mission upload, download and clear the way ArduPilot does (see
-mission_server.py and mission_store.py).  Faults (drop, duplicate, delay, reorder, NACK, capacity,
-silence, signing) and hostile behaviours (absurd counts, wrong seqs, wrong mission types, NaN
-items, an impostor system, floods, garbage bytes) are injected per packet from a seeded random
-stream.  As soon as it listens it prints exactly one line, ``READY <transport> 127.0.0.1:<port>``
+mission_server.py and mission_store.py), or with ``--autopilot px4`` by PX4's transfer rules
+(download_state.py); ``--give-up`` makes its side of a transfer end early.  Faults (drop,
+duplicate, delay, reorder, NACK, capacity, silence, signing) and hostile behaviours (absurd
+counts, wrong seqs, wrong mission types, NaN items, an impostor system, floods, garbage bytes) are
+injected per packet from a seeded random stream.  As soon as it listens it prints exactly one line, ``READY <transport> 127.0.0.1:<port>``
 (``READY pty <path>`` for ``--pty``), on stdout.  Run with ``--help`` for the flags; sitl/README.md describes them all.
 """
 
@@ -260,9 +261,11 @@ class Vehicle:
 
     def __init__(self, args):
         self.args = args
-        self.heartbeat_fields = dict(self.HEARTBEATS[args.vehicle],
-                                     autopilot=mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, custom_mode=0,
-                                     system_status=mavlink.MAV_STATE_STANDBY, mavlink_version=3)
+        autopilot = (mavlink.MAV_AUTOPILOT_PX4 if args.autopilot == "px4"
+                     else mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA)
+        self.heartbeat_fields = dict(self.HEARTBEATS[args.vehicle], autopilot=autopilot,
+                                     custom_mode=0, system_status=mavlink.MAV_STATE_STANDBY,
+                                     mavlink_version=3)
         self.log = Log(args.verbose)
         self.timers = Timers()
         self.running = True
@@ -284,10 +287,15 @@ class Vehicle:
             self.store.load(args.preload)
         else:
             self.store.save()
+        request_s, upload_s, download_s = mission_server.timeouts(
+            args.autopilot, args.give_up, args.request_timeout_ms, args.upload_timeout_ms)
+        self.timer_note = "re-ask %.0f ms, upload timeout %.0f ms, download %s" % (
+            request_s * 1000, upload_s * 1000,
+            "stateless" if download_s is None else "closes after %.0f ms" % (download_s * 1000))
         options = mission_server.Options(
             sysid=args.sysid, compid=args.compid, legacy_requests=args.legacy_requests,
-            request_timeout_s=args.request_timeout_ms / 1000.0,
-            upload_timeout_s=args.upload_timeout_ms / 1000.0, capacity=args.capacity,
+            request_timeout_s=request_s, upload_timeout_s=upload_s,
+            download_timeout_s=download_s, autopilot=args.autopilot, capacity=args.capacity,
             nacks=dict((seq, code) for code, seq in args.nack), dup_last_ack=args.dup_last_ack,
             silent_after=args.silent_after, hostile_count=args.hostile_count,
             bad_seq=args.bad_seq, wrong_mission_type=args.wrong_mission_type,
@@ -345,14 +353,22 @@ class Vehicle:
         """Announce READY, then serve until a signal, or stdin closing with --exit-on-stdin-eof."""
         sys.stdout.write("READY %s %s\n" % (self.transport.name, self.transport.address))
         sys.stdout.flush()
-        self.log("%s %d/%d, home %s, %d stored items"
-                 % (self.args.vehicle, self.args.sysid, self.args.compid, self.args.home,
-                    len(self.store)))
+        self.log("%s %s %d/%d, home %s, %d stored items"
+                 % (self.args.autopilot, self.args.vehicle, self.args.sysid, self.args.compid,
+                    self.args.home, len(self.store)))
+        self.log(self.timer_note)
         stdin = sys.stdin.fileno() if self.args.exit_on_stdin_eof else None
         while self.running:
             now = time.monotonic()
+            timeout = 0.05
             due = self.timers.next_due()
-            timeout = 0.05 if due is None else min(0.05, max(0.0, due - now))
+            if due is not None:
+                timeout = min(timeout, max(0.0, due - now))
+            due = self.server.next_due()
+            if due is not None:
+                # Its timeouts are strict (>): wake just after the deadline, and a 0 ms
+                # --request-timeout-ms re-asks once a millisecond rather than in a busy loop.
+                timeout = min(timeout, max(0.001, due - now + 0.0005))
             fds = list(self.transport.fds()) + ([stdin] if stdin is not None else [])
             try:
                 readable, _, _ = select.select(fds, [], [], timeout)
@@ -433,6 +449,19 @@ def count(text):
     return value
 
 
+def give_up(text):
+    """``NxT`` -> (N, T ms): re-ask every T ms, give a transfer up after N x T ms."""
+    n, sep, t = text.lower().partition("x")
+    try:
+        n, t = int(n), float(t)
+    except ValueError:
+        n = t = None
+    if not sep or n is None or n < 1 or not 0 < t < 1e9:
+        raise argparse.ArgumentTypeError(
+            "--give-up wants NxT, N >= 1 tries and T > 0 ms, e.g. 5x500, got %r" % text)
+    return (n, t)
+
+
 def home(text):
     parts = text.split(",")
     try:
@@ -468,10 +497,23 @@ def parse_args(argv):
     v.add_argument("--preload", metavar="FILE", help="start with this JSON mission")
     v.add_argument("--legacy-requests", action="store_true",
                    help="ask for items with MISSION_REQUEST instead of MISSION_REQUEST_INT")
-    v.add_argument("--request-timeout-ms", type=non_negative, default=1000.0,
-                   help="re-ask the current item after this long (ArduPilot: 1000)")
-    v.add_argument("--upload-timeout-ms", type=non_negative, default=8000.0,
-                   help="cancel an upload when no item came for this long (ArduPilot: 8000)")
+    v.add_argument("--autopilot", choices=("ardupilot", "px4"), default="ardupilot",
+                   help="HEARTBEAT autopilot (ARDUPILOTMEGA or PX4) and whose transfer rules: "
+                        "px4 keeps a download state, serves requests strictly in order (another "
+                        "seq ends the download with MISSION_ACK ERROR), ignores an upload item "
+                        "of an unexpected seq, and times out after 5 s, re-asking every 250 ms")
+    v.add_argument("--request-timeout-ms", type=non_negative, metavar="N",
+                   help="re-ask the current upload item after N ms; unset: the autopilot's "
+                        "(ArduPilot 1000, PX4 250)")
+    v.add_argument("--upload-timeout-ms", type=non_negative, metavar="N",
+                   help="cancel an upload when no item came for N ms; unset: the autopilot's "
+                        "(ArduPilot 8000, PX4 5000)")
+    v.add_argument("--give-up", type=give_up, metavar="NxT",
+                   help="a vehicle whose side of a transfer ends early: re-ask an upload item "
+                        "every T ms and cancel the upload after N*T ms without one; keep a "
+                        "download state that closes after N*T ms without a request (requests "
+                        "while closed are ignored). Overrides --request-timeout-ms and "
+                        "--upload-timeout-ms")
     v.add_argument("--dup-last-ack", type=mission_result, default=0, metavar="CODE",
                    help="answer to a repeat of the last item after the upload ended "
                         "(real ArduPilot: MAV_MISSION_ERROR)")

@@ -3,214 +3,28 @@
 
 Run with the venv Python: ``.venv/bin/python sitl/test_mock.py`` (``-v`` for names).  Every test
 starts its own mock on a free loopback port (port 0) and reads the port from the READY line.
-Set MOCK_TEST_VERBOSE=1 to see the mock's own log on stderr.
+Set MOCK_TEST_VERBOSE=1 to see the mock's own log on stderr.  The mock process and the ground
+station (pymavlink) are in mock_gcs.py.
 """
 
-import hashlib
 import json
 import math
 import os
 import select
 import signal
 import socket
-import struct
 import subprocess
 import sys
 import tempfile
 import time
 import unittest
 
-os.environ["MAVLINK20"] = "1"
-os.environ["MAVLINK_DIALECT"] = "ardupilotmega"
-from pymavlink import mavutil  # noqa: E402
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import faults  # noqa: E402
-
-MOCK = os.path.join(HERE, "mock_vehicle.py")
-HOME = (47.3977419, 8.5455939, 488.07)
-
-# MAV_MISSION_RESULT values, spelled out so the test does not trust the mock's tables.
-ACCEPTED, ERROR, NO_SPACE, INVALID_PARAM1 = 0, 1, 4, 6
-INVALID_PARAM3, INVALID_PARAM4, INVALID_PARAM7 = 8, 9, 12
-INVALID_SEQUENCE, OPERATION_CANCELLED, UNSUPPORTED = 13, 15, 3
-NAN, INF = float("nan"), float("inf")
-
-
-def f32(v):
-    return struct.unpack("<f", struct.pack("<f", v))[0]
-
-
-def plan(n=20):
-    """A mission like mavplan's of ``n`` >= 4 items: home, takeoff, speed, waypoints, RTL."""
-    items = [dict(command=16, frame=0, p=(0, 0, 0, 0), x=10000000, y=20000000, z=5.0)]
-    items.append(dict(command=22, frame=3, p=(0, 0, 0, 0), x=0, y=0, z=30.0))
-    items.append(dict(command=178, frame=2, p=(1, 14.5, -1, 0), x=0, y=0, z=0.0))
-    frames = (6, 11, 5, 3, 10, 0)
-    for k in range(3, n - 1):
-        items.append(dict(command=16, frame=frames[k % len(frames)], p=(0, 0, 0, 0),
-                          x=473977419 + 1234 * k, y=85455939 - 987 * k, z=40.25 + k))
-    items.append(dict(command=20, frame=2, p=(0, 0, 0, 0), x=5, y=6, z=7.0))
-    return items
-
-
-def expected_readback(items, home=HOME):
-    """What ArduPilot reads back, computed independently of the mock's code."""
-    plain = {0: 0, 2: 0, 3: 3, 5: 0, 6: 3, 10: 10, 11: 10}
-    out = []
-    for seq, it in enumerate(items):
-        if seq == 0:
-            out.append(dict(command=16, frame=0, p=(0, 0, 0, 0), x=round(home[0] * 1e7),
-                            y=round(home[1] * 1e7), z=round(home[2] * 100) / 100))
-        elif it["command"] in (20, 178):
-            out.append(dict(command=it["command"], frame=0, p=it["p"], x=0, y=0, z=0.0))
-        else:
-            out.append(dict(command=it["command"], frame=plain[it["frame"]], p=it["p"], x=it["x"],
-                            y=it["y"], z=round(it["z"] * 100) / 100))
-    return out
-
-
-class Mock:
-    """One mock_vehicle.py process; ``url`` is the pymavlink URL that reaches it."""
-
-    def __init__(self, test, *flags, transport="--udp", port="0"):
-        self.tmp = tempfile.mkdtemp(prefix="mockveh-")
-        self.store = os.path.join(self.tmp, "store.json")
-        where = [] if transport == "--pty" else [port]
-        cmd = [sys.executable, MOCK, transport] + where + ["--store", self.store,
-               "--home", "%r,%r,%r" % HOME, "--exit-on-stdin-eof"] + list(flags)
-        verbose = bool(os.environ.get("MOCK_TEST_VERBOSE"))
-        if verbose:
-            cmd.append("--verbose")
-        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     stderr=None if verbose else subprocess.DEVNULL)
-        test.addCleanup(self.stop)
-        ready, _, _ = select.select([self.proc.stdout], [], [], 10.0)
-        line = self.proc.stdout.readline().decode() if ready else ""
-        parts = line.split()
-        if len(parts) != 3 or parts[0] != "READY":
-            raise AssertionError("mock did not print READY: %r" % line)
-        self.transport, self.addr = parts[1], parts[2]
-        if self.transport == "pty":
-            self.port, self.url = None, self.addr
-            return
-        self.port = int(self.addr.rsplit(":", 1)[1])
-        scheme = {"udp": "udpout:", "tcp": "tcp:", "udp-send": "udpin:",
-                  "tcp-connect": "tcpin:"}[self.transport]
-        self.url = scheme + self.addr
-
-    def json(self):
-        with open(self.store) as f:
-            return json.load(f)
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(5)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        for stream in (self.proc.stdin, self.proc.stdout):
-            stream.close()
-
-
-class Gcs:
-    """A pymavlink ground station (sysid 255) that talks only to vehicle 1/1."""
-
-    def __init__(self, test, url, passphrase=None):
-        self.conn = mavutil.mavlink_connection(url, source_system=255, source_component=190,
-                                               dialect="ardupilotmega")
-        test.addCleanup(self.conn.close)
-        if passphrase is not None:
-            key = hashlib.sha256(passphrase.encode()).digest()
-            self.conn.setup_signing(key, sign_outgoing=True)
-        self.mav = self.conn.mav
-
-    def hello(self, timeout=3.0):
-        """Make ourselves known (udpout needs a first packet) and wait for a vehicle heartbeat."""
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            self.mav.heartbeat_send(6, 8, 0, 0, 0)
-            if self.recv("HEARTBEAT", 0.5) is not None:
-                return
-        raise AssertionError("no heartbeat from the mock")
-
-    def recv(self, types, timeout=3.0, sysid=1):
-        """Next message of ``types`` from ``sysid`` within ``timeout`` s, else None."""
-        deadline = time.time() + timeout
-        while True:
-            left = deadline - time.time()
-            if left <= 0:
-                return None
-            m = self.conn.recv_match(type=types, blocking=True, timeout=left)
-            if m is not None and m.get_srcSystem() == sysid:
-                return m
-
-    def upload(self, items, float_items=False, patient=False):
-        """Upload ``items``; returns (ack result, [(request type, seq)]).
-
-        MISSION_ACK(INVALID_SEQUENCE) keeps the transfer going, as ArduPilot means it to.
-        ``patient`` also resends MISSION_COUNT until the first request arrives and the last item
-        sent when the vehicle falls quiet, as a robust client must on a faulty link.
-        """
-        self.mav.mission_count_send(1, 1, len(items), 0)
-        requests = []
-        deadline = time.time() + 20.0
-        while time.time() < deadline:
-            m = self.recv(["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"],
-                          0.3 if patient else 3.0)
-            if m is None:
-                if not patient:
-                    raise AssertionError("upload stalled after %r" % requests[-3:])
-                if not requests:
-                    self.mav.mission_count_send(1, 1, len(items), 0)
-                else:
-                    self._send_item(items, requests[-1][1], float_items)
-                continue
-            if m.get_type() == "MISSION_ACK":
-                if m.type == INVALID_SEQUENCE:
-                    continue
-                if patient and m.type == ACCEPTED and (not requests
-                                                       or requests[-1][1] != len(items) - 1):
-                    continue  # a stray ACK (duplicate, or from a restarted attempt)
-                return m.type, requests
-            requests.append((m.get_type(), m.seq))
-            self._send_item(items, m.seq, float_items)
-        raise AssertionError("upload did not finish in 20 s: %d requests" % len(requests))
-
-    def _send_item(self, items, seq, float_items):
-        it = items[seq]
-        if float_items:
-            self.mav.mission_item_send(1, 1, seq, it["frame"], it["command"], 0, 1, *it["p"],
-                                       it["x"] / 1e7, it["y"] / 1e7, it["z"], 0)
-        else:
-            self.mav.mission_item_int_send(1, 1, seq, it["frame"], it["command"], 0, 1, *it["p"],
-                                           it["x"], it["y"], it["z"], 0)
-
-    def download(self, legacy=False):
-        """Download the mission; returns the item messages in seq order."""
-        self.mav.mission_request_list_send(1, 1, 0)
-        count = self.recv("MISSION_COUNT")
-        if count is None:
-            raise AssertionError("no MISSION_COUNT")
-        items = []
-        for seq in range(count.count):
-            if legacy:
-                self.mav.mission_request_send(1, 1, seq, 0)
-            else:
-                self.mav.mission_request_int_send(1, 1, seq, 0)
-            m = self.recv(["MISSION_ITEM", "MISSION_ITEM_INT"])
-            if m is None:
-                raise AssertionError("no item %d" % seq)
-            items.append(m)
-        self.mav.mission_ack_send(1, 1, ACCEPTED, 0)
-        return items
-
-    def clear(self):
-        self.mav.mission_clear_all_send(1, 1, 0)
-        return self.recv("MISSION_ACK")
+from mock_gcs import (ACCEPTED, ERROR, HOME, INF, INVALID_PARAM1, INVALID_PARAM3,  # noqa: E402
+                      INVALID_PARAM4, INVALID_PARAM7, INVALID_SEQUENCE, MOCK, NAN, NO_SPACE,
+                      OPERATION_CANCELLED, UNSUPPORTED, Gcs, Mock, expected_readback, f32,
+                      mavutil, plan)
 
 
 class MockVehicleTest(unittest.TestCase):
@@ -616,6 +430,139 @@ class MockVehicleTest(unittest.TestCase):
         self.assertEqual(params[3], [3, f32(2.6), 300.5, 0])
         self.assertEqual(params[1], [f32(15.7), 0, 0, 0])
         self.assertEqual(params[7], [0, 0, 0, 0])
+
+    # -- --give-up and --autopilot px4 (download_state.py) ------------------------------------
+
+    def test_give_up_cancels_an_upload_after_n_requests(self):
+        # 4x300: re-ask every 300 ms, cancel after 1200 ms without an item, whatever
+        # --request-timeout-ms says: the item's request and 3 repeats, then the cancel.
+        mock = Mock(self, "--give-up", "4x300", "--request-timeout-ms", "50")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        items = plan(4)
+        gcs.mav.mission_count_send(1, 1, 4, 0)
+        self.assertEqual(gcs.recv("MISSION_REQUEST_INT").seq, 0)
+        gcs._send_item(items, 0, False)  # the clock restarts at an item
+        seen = []
+        while True:
+            m = gcs.recv(["MISSION_REQUEST_INT", "MISSION_ACK", "STATUSTEXT"], 3.0)
+            self.assertIsNotNone(m, seen)
+            if m.get_type() == "MISSION_ACK":
+                break
+            seen.append(m.text if m.get_type() == "STATUSTEXT" else m.seq)
+        self.assertEqual((seen, m.type),
+                         ([1, 1, 1, 1, "Mission upload timeout"], OPERATION_CANCELLED))
+        self.assertEqual(len(mock.json()), 1)  # truncated to 4, item 0 stored, then given up
+
+    def test_give_up_closes_a_download_and_ignores_requests_after(self):
+        mock = Mock(self, "--give-up", "3x200")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        items = plan(5)
+        self.assertEqual(gcs.upload(items)[0], ACCEPTED)
+        answers = ["MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK", "MISSION_COUNT"]
+        gcs.mav.mission_request_int_send(1, 1, 1, 0)  # no download open: no answer at all
+        self.assertIsNone(gcs.recv(answers + ["STATUSTEXT"], 0.5))
+        gcs.mav.mission_request_list_send(1, 1, 0)
+        self.assertEqual(gcs.recv("MISSION_COUNT").count, 5)
+        gcs.mav.mission_request_int_send(1, 1, 0, 0)
+        self.assertEqual(gcs.recv("MISSION_ITEM_INT").seq, 0)
+        gcs.statustext("Operation timeout")  # 600 ms without a request
+        for seq in (1, 0):
+            gcs.mav.mission_request_int_send(1, 1, seq, 0)
+        self.assertIsNone(gcs.recv(answers + ["STATUSTEXT"], 0.5))
+        # A new MISSION_REQUEST_LIST opens it again; an ArduPilot one serves any seq.
+        gcs.mav.mission_request_list_send(1, 1, 0)
+        self.assertEqual(gcs.recv("MISSION_COUNT").count, 5)
+        for seq in (3, 1):
+            gcs.mav.mission_request_int_send(1, 1, seq, 0)
+            self.assertEqual(gcs.recv("MISSION_ITEM_INT").seq, seq)
+        self.assert_readback(gcs.download(), expected_readback(items))
+
+    def test_px4_serves_in_order_and_refuses_out_of_order(self):
+        mock = Mock(self, "--autopilot", "px4")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        hb = gcs.recv("HEARTBEAT")
+        self.assertEqual((hb.type, hb.autopilot), (mavutil.mavlink.MAV_TYPE_QUADROTOR,
+                                                   mavutil.mavlink.MAV_AUTOPILOT_PX4))
+        # No download open, and we are no transfer's partner yet: PX4 says so, serves nothing.
+        gcs.mav.mission_request_int_send(1, 1, 0, 0)
+        got = gcs.gather(["MISSION_ITEM_INT", "MISSION_ACK", "STATUSTEXT"], 0.5)
+        self.assertEqual([(m.get_type(), m.text) for m in got],
+                         [("STATUSTEXT", "WPM: REJ. CMD: partner id mismatch")])
+        items = plan(6)
+        result, requests = gcs.upload(items)
+        self.assertEqual((result, [s for _, s in requests]), (ACCEPTED, list(range(6))))
+        gcs.mav.mission_request_int_send(1, 1, 0, 0)  # the partner now, but no download open
+        self.assertIsNone(gcs.recv(["MISSION_ITEM_INT", "MISSION_ACK", "STATUSTEXT"], 0.5))
+        gcs.mav.mission_request_list_send(1, 1, 0)
+        self.assertEqual(gcs.recv("MISSION_COUNT").count, 6)
+        for seq in (0, 1, 1, 2):  # the next one, or the last one again
+            gcs.mav.mission_request_int_send(1, 1, seq, 0)
+            self.assertEqual(gcs.recv("MISSION_ITEM_INT").seq, seq)
+        gcs.mav.mission_request_int_send(1, 1, 4, 0)  # skips 3: the download ends
+        ack = gcs.with_text(["MISSION_ITEM_INT", "MISSION_ACK"],
+                            "WPM: REJ. CMD: Req. WP was unexpected")
+        self.assertEqual(ack.type, ERROR)
+        gcs.mav.mission_request_int_send(1, 1, 3, 0)  # closed now: ignored silently
+        self.assertIsNone(gcs.recv(["MISSION_ITEM_INT", "MISSION_ACK", "STATUSTEXT"], 0.5))
+        gcs.mav.mission_request_list_send(1, 1, 0)  # a new download starts from 0 again
+        self.assertEqual(gcs.recv("MISSION_COUNT").count, 6)
+        gcs.mav.mission_request_int_send(1, 1, 1, 0)
+        self.assertEqual(gcs.recv(["MISSION_ITEM_INT", "MISSION_ACK"]).type, ERROR)
+        # In order, the whole mission reads back as an ArduPilot one is stored.
+        self.assert_readback(gcs.download(), expected_readback(items))
+
+    def test_px4_download_holds_off_an_upload_until_it_ends(self):
+        # An open PX4 download refuses MISSION_COUNT (ERROR) and MISSION_CLEAR_ALL (no answer)
+        # until the GCS's ACK or the protocol timeout (here --give-up's 3 x 400 ms) ends it.
+        mock = Mock(self, "--autopilot", "px4", "--give-up", "3x400")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        gcs.mav.mission_request_list_send(1, 1, 0)
+        self.assertEqual(gcs.recv("MISSION_COUNT").count, 0)
+        gcs.mav.mission_count_send(1, 1, 4, 0)
+        ack = gcs.with_text(["MISSION_ACK", "MISSION_REQUEST_INT"], "WPM: IGN MISSION_COUNT: Busy")
+        self.assertEqual(ack.type, ERROR)
+        gcs.mav.mission_clear_all_send(1, 1, 0)
+        got = gcs.gather(["MISSION_ACK", "STATUSTEXT"], 0.3)
+        self.assertEqual([m for m in got if m.get_type() == "MISSION_ACK"], [])
+        self.assertIn("WPM: IGN CLEAR CMD: Busy", [getattr(m, "text", None) for m in got])
+        gcs.statustext("Operation timeout")
+        self.assertEqual(gcs.upload(plan(4))[0], ACCEPTED)
+        gcs.mav.mission_request_list_send(1, 1, 0)
+        self.assertEqual(gcs.recv("MISSION_COUNT").count, 4)
+        gcs.mav.mission_ack_send(1, 1, ACCEPTED, 0)  # the GCS ends it itself
+        self.assertEqual(gcs.clear().type, ACCEPTED)
+        self.assertEqual(mock.json(), [])
+
+    def test_px4_ignores_an_unexpected_upload_item(self):
+        mock = Mock(self, "--autopilot", "px4")
+        gcs = Gcs(self, mock.url)
+        gcs.hello()
+        items = plan(4)
+        gcs.mav.mission_count_send(1, 1, 4, 0)
+        self.assertEqual(gcs.recv("MISSION_REQUEST_INT").seq, 0)
+        gcs._send_item(items, 2, False)  # not the one asked for: no ACK, nothing stored
+        self.assertIsNone(gcs.recv("MISSION_ACK", 0.6))
+        self.assertEqual(len(mock.json()), 0)
+        for seq in range(4):
+            gcs._send_item(items, seq, False)
+            m = gcs.recv(["MISSION_REQUEST_INT", "MISSION_ACK"])
+            while m.get_type() == "MISSION_REQUEST_INT" and m.seq == seq:
+                m = gcs.recv(["MISSION_REQUEST_INT", "MISSION_ACK"])  # a 250 ms re-ask
+            self.assertEqual(m.get_type(), "MISSION_ACK" if seq == 3 else "MISSION_REQUEST_INT")
+            if seq < 3:
+                self.assertEqual(m.seq, seq + 1)
+        self.assertEqual(m.type, ACCEPTED)
+        gcs._send_item(items, 3, False)  # a repeat of the last item: ACCEPTED again
+        self.assertEqual(gcs.recv("MISSION_ACK").type, ACCEPTED)
+        gcs._send_item(items, 1, False)  # any other item with no upload: ERROR
+        ack = gcs.with_text(["MISSION_ACK"], "IGN MISSION_ITEM: No transfer")
+        self.assertEqual(ack.type, ERROR)
+        self.assert_readback(mock.json(), expected_readback(items))
+
 
 if __name__ == "__main__":
     unittest.main()
