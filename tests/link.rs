@@ -293,8 +293,10 @@ fn a_vehicle_going_silent_mid_upload_gives_a_timeout_that_says_partial() {
     let started = std::time::Instant::now();
     let err = link::blocking::upload(&mock.url, &mission(500), &o, &Silent).unwrap_err();
     eprintln!("silent vehicle: error after {:?}: {err}", started.elapsed());
+    // Patience is (3 + 1) × 80 ms without progress, however many probes the adaptive timer
+    // sent meanwhile.
     assert!(
-        matches!(err.cause(), LinkError::Timeout { tries: 4, .. }),
+        matches!(err.cause(), LinkError::Timeout { waited, .. } if *waited == Duration::from_millis(320)),
         "{err}"
     );
     assert!(
@@ -455,7 +457,14 @@ fn items_with_the_wrong_seq_never_pass_for_the_one_asked() {
     let mock = Mock::start_with(Transport::UdpOut, &["--bad-seq"], Some(&mission(20)));
     let err = link::blocking::download(&mock.url, &opts(60, 2), &Silent).unwrap_err();
     assert!(matches!(err, LinkError::Timeout { .. }), "{err}");
-    assert!(err.to_string().contains("it sent item 1 instead"), "{err}");
+    // Each item comes labelled one more than asked: the one labelled 1 never passes for item
+    // 0 (with the window, items labelled 1–3 were asked for too, and are kept as themselves),
+    // so item 0 never arrives.
+    let text = err.to_string();
+    assert!(
+        text.contains("item 0 of 20") && text.contains("instead"),
+        "{err}"
+    );
 }
 
 #[test]
