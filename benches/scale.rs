@@ -287,7 +287,15 @@ fn bench_upload(c: &mut Criterion) {
                     let r = runtime
                         .block_on(session.upload(mission, &mavplan::progress::Silent))
                         .expect("clean upload");
-                    assert_eq!(r.stats.item_sends as usize, n, "a clean link: no resends");
+                    // The default timer may probe when the machine delays an answer: at most
+                    // one send per probe or fast recovery beyond the n first ones.
+                    let extra =
+                        r.stats.timeouts + r.stats.fast_recoveries + r.stats.duplicate_requests;
+                    assert!(
+                        r.stats.item_sends as usize <= n + extra as usize,
+                        "{:?}",
+                        r.stats
+                    );
                     r.elapsed
                 })
             })

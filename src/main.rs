@@ -263,13 +263,19 @@ fn upload(
     .map_err(link_failure)?;
     let s = &report.stats;
     say(&format!(
-        "uploaded {} items to vehicle {}:{} in {:.2} s ({} item sends, {} timeouts){}\n",
+        "uploaded {} items to vehicle {}:{} in {:.2} s ({} item sends, {} timeouts, {} fast \
+         recoveries{}){}\n",
         report.items,
         report.target.0,
         report.target.1,
         report.elapsed.as_secs_f64(),
         s.item_sends,
         s.timeouts,
+        s.fast_recoveries,
+        match report.round_trip {
+            Some(rtt) => format!(", round trip {:.1} ms", rtt.as_secs_f64() * 1e3),
+            None => String::new(),
+        },
         match (report.verified, report.confirmed) {
             (true, true) => "; read back and verified",
             (true, false) => "; the final ACK was lost, but the read-back matches",

@@ -63,7 +63,14 @@ fn upload_verifies(
 
 #[test]
 fn clean_upload_over_udpout_stores_exactly_the_mission() {
-    let r = upload_verifies(Transport::UdpOut, &[], 500, &opts(150, 5));
+    // A fixed 150 ms timer: on a clean link nothing goes twice. (The adaptive timer may probe
+    // once when a loaded machine delays an answer beyond SRTT + 4·RTTVAR; tests/link_speed.rs
+    // runs the defaults.)
+    let fixed = LinkOptions {
+        min_timeout: Duration::from_millis(150),
+        ..opts(150, 5)
+    };
+    let r = upload_verifies(Transport::UdpOut, &[], 500, &fixed);
     assert_eq!((r.stats.count_sends, r.stats.item_sends), (1, 500));
     assert!(r.confirmed);
 }

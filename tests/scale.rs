@@ -87,7 +87,9 @@ fn a_5000_item_upload_to_the_mock_verifies() {
     let m = scale::long_mission(ITEMS);
     let vehicle = Mock::start_unstored(Transport::UdpOut, &[]);
     let o = LinkOptions {
+        // A fixed timer, so that "each item once" holds on a loaded machine too.
         timeout: Duration::from_millis(300),
+        min_timeout: Duration::from_millis(300),
         retries: 5,
         connect_timeout: Duration::from_secs(3),
         ..LinkOptions::default()

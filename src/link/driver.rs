@@ -186,6 +186,7 @@ impl Session {
             stats,
             confirmed: true,
             verified: false,
+            round_trip: self.round_trip(),
         })
     }
 

@@ -105,11 +105,11 @@ pub enum LinkError {
         result: MavMissionResult,
     },
 
-    /// Every item was asked for, but the vehicle's final ACCEPTED never came; the last item,
-    /// sent again, got another answer (ArduPilot answers ERROR once an upload is over).
+    /// Every item was sent, but the vehicle's final ACCEPTED never came; an item sent again (a
+    /// probe) got another answer (ArduPilot answers ERROR once an upload is over).
     #[error(
-        "every item was asked for, but the vehicle's final MISSION_ACK did not arrive; sent the last \
-         item again, it answered {result:?}, as ArduPilot does once an upload is over, so the upload \
+        "every item was sent, but the vehicle's final MISSION_ACK did not arrive; to an item sent \
+         again it answered {result:?}, as ArduPilot does once an upload is over, so the upload \
          may well be complete: read the mission back to be sure"
     )]
     Unconfirmed {

@@ -111,6 +111,9 @@ pub struct UploadReport {
     pub confirmed: bool,
     /// Whether the mission was read back and matched ([`upload_and_verify`]).
     pub verified: bool,
+    /// The link's smoothed round trip as the transfers measured it (`None` if no answer was a
+    /// clean sample).
+    pub round_trip: Option<Duration>,
 }
 
 /// Upload `mission` to the vehicle at `url`, reporting to `progress` as "upload".
@@ -157,6 +160,7 @@ pub async fn upload_and_verify(
                         stats,
                         confirmed: false,
                         verified: true,
+                        round_trip: session.round_trip(),
                     })
                 }
                 _ => return Err(e),
@@ -168,6 +172,7 @@ pub async fn upload_and_verify(
     verify_for(rules(&session), mission, &got)
         .map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
     report.verified = true;
+    report.round_trip = session.round_trip();
     Ok(report)
 }
 

@@ -73,8 +73,11 @@ pub struct Upload {
     stats: UploadStats,
     /// The item probed (sent again because the next request was overdue), until answered.
     probing: Option<u16>,
-    /// The last item went again after every item had been sent (its ACK may be lost).
-    resent_last: bool,
+    /// An item went again on a timeout: a NACK after every item was sent may answer that
+    /// probe, arriving after the upload ended (ArduPilot answers such an item ERROR).
+    probed: bool,
+    /// Such a NACK, held until the next deadline in case the ACCEPTED it overtook arrives.
+    late_nack: Option<MavMissionResult>,
 }
 
 impl Upload {
@@ -108,7 +111,8 @@ impl Upload {
             n_sent: 0,
             stats: UploadStats::default(),
             probing: None,
-            resent_last: false,
+            probed: false,
+            late_nack: None,
         })
     }
 
@@ -225,9 +229,14 @@ impl Upload {
                 self.stats.invalid_sequence_acks += 1;
                 self.fast_recovery(now)
             }
-            // The answer to our repeat of the last item after its ACCEPTED was lost, most likely
-            // (`resent_last` is set only once every item has been asked for).
-            other if self.resent_last => self.fail(LinkError::Unconfirmed { result: other }, false),
+            // Once every item was sent, a NACK after a probe most likely answers the probe,
+            // arriving after the upload ended (the repeated last item after a lost ACCEPTED, or
+            // an earlier item probed just before its request came): wait until the next
+            // deadline for an ACCEPTED it may have overtaken, then let the read-back decide.
+            other if self.probed && self.first_missing().is_none() => {
+                self.late_nack.get_or_insert(other);
+                Vec::new()
+            }
             other => {
                 let seq = match self.phase {
                     Phase::Sending { newest } => Some(newest),
@@ -316,9 +325,13 @@ impl Transfer for Upload {
                 self.stats.timeouts += 1;
                 vec![self.send_count()]
             }
+            (Tick::Resend, Phase::Sending { .. }) if self.late_nack.is_some() => {
+                let result = self.late_nack.expect("checked");
+                self.fail(LinkError::Unconfirmed { result }, false)
+            }
             (Tick::Resend, Phase::Sending { newest }) => {
                 self.stats.timeouts += 1;
-                self.resent_last |= self.n_sent == self.items.len();
+                self.probed = true;
                 self.probing = Some(newest);
                 vec![self.send_item(newest)]
             }

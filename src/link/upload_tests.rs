@@ -298,6 +298,21 @@ fn items_outside_the_common_dialect_are_refused_before_sending() {
 }
 
 #[test]
+fn a_late_error_for_a_probe_is_overtaken_by_the_accepted_it_crossed() {
+    // Item 2 was probed just before its request came; the probe reached the vehicle after the
+    // upload ended, and its ERROR overtook the ACCEPTED.
+    let (clock, mut up) = started(upload(4));
+    ask(&mut up, 0..3, clock.at(1));
+    assert_eq!(items_sent(&up.on_tick(clock.at(101))), vec![2]);
+    ask(&mut up, 3..4, clock.at(102));
+    assert!(up
+        .on_message(&ack(R::MAV_MISSION_ERROR), clock.at(103))
+        .is_empty());
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(104)));
+    assert_eq!(stats.timeouts, 1);
+}
+
+#[test]
 fn lost_final_ack_resends_the_last_item_and_takes_a_repeated_accepted() {
     let (clock, mut up) = started(upload(4));
     ask(&mut up, 0..4, clock.at(1));
@@ -310,8 +325,12 @@ fn error_for_a_repeated_last_item_is_unconfirmed_not_refused() {
     let (clock, mut up) = started(upload(4));
     ask(&mut up, 0..4, clock.at(1));
     up.on_tick(clock.at(101));
-    // ArduPilot answers an item after the upload is over with ERROR.
-    let err = failed(up.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(102)));
+    // ArduPilot answers an item after the upload is over with ERROR: held until the next
+    // deadline (an ACCEPTED may still come), then unconfirmed.
+    assert!(up
+        .on_message(&ack(R::MAV_MISSION_ERROR), clock.at(102))
+        .is_empty());
+    let err = failed(up.on_tick(clock.at(201)));
     assert!(matches!(
         err.cause(),
         LinkError::Unconfirmed {
