@@ -101,9 +101,24 @@ fn link_seeds_end_as_the_protocol_says() {
         "upload-legacy-dup-invalid",
         "download-clean",
         "clear",
+        "download-windowed",
+        "upload-fast-recovery",
     ] {
         assert_eq!(checks::link::run(&seed(ok)), Ok(()), "{ok}");
     }
+    // Those two end well only through the new paths: without its window the download drops the
+    // items that come ahead and times out; without the MISSION_ACK(INVALID_SEQUENCE) (event 4,
+    // result 13) item 1 never goes.
+    let mut one_at_a_time = seed("download-windowed");
+    one_at_a_time[0] &= 0x7f;
+    let e = checks::link::run(&one_at_a_time).unwrap_err();
+    assert!(e.contains("timed out"), "{e}");
+    let mut no_recovery = seed("upload-fast-recovery");
+    let invalid = [4, 13, 0, 0, 0, 0, 0];
+    let at = no_recovery.windows(7).position(|w| w == invalid).unwrap();
+    no_recovery.drain(at..at + 7);
+    let e = checks::link::run(&no_recovery).unwrap_err();
+    assert!(e.contains("ACCEPTED after only 2 of 3"), "{e}");
     for (bad, says) in [
         ("upload-silent", "timed out"),
         ("upload-early-accept", "ACCEPTED after only"),
@@ -443,7 +458,8 @@ fn tin_query_far_outside_its_points_is_not_covered() {
     assert_eq!(tin.height_m(10.0, 0.0).unwrap(), 2.0);
 }
 
-/// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans) into `fuzz/seeds/`:
+/// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans, two link seeds) into
+/// `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
 #[test]
 #[ignore = "writes fuzz/seeds; run by hand when the seeds change"]

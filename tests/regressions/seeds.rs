@@ -1,10 +1,12 @@
 //! The binary seeds of the fuzzers, written from code so that they can be made again: small
-//! GeoTIFFs of each sample type and georeference, SRTM input patterns, binary point sets and
-//! `.plan` files. The text seeds (mission files, `.waypoints`, `.asc`, point files) are
+//! GeoTIFFs of each sample type and georeference, SRTM input patterns, binary point sets,
+//! `.plan` files and the link seeds of the windowed download and the upload's fast recovery
+//! (the older link seeds were written by hand). The text seeds (mission files, `.waypoints`, `.asc`, point files) are
 //! written by hand in `fuzz/seeds/`.
 
 use std::path::Path;
 
+use mavlink::dialects::common::MavMissionResult;
 use mavplan::formats::qgc;
 use mavplan::mission::{Mission, MissionItem, Vehicle};
 use mavplan_testkit::dem::{geotiff, GEOGRAPHIC, PROJECTED};
@@ -154,10 +156,82 @@ fn plans(dir: &Path) {
     );
 }
 
+/// The vehicle's side of a link transfer, encoded as `checks::link`'s `event()` decodes it
+/// (little-endian fields; mission type 0 is MISSION).
+struct Events(Vec<u8>);
+
+impl Events {
+    /// The first byte: `which % 3` picks upload, download or clear; the top bit a window of 4.
+    fn new(which: u8) -> Self {
+        Events(vec![which])
+    }
+    fn bytes(mut self, b: &[u8]) -> Self {
+        self.0.extend_from_slice(b);
+        self
+    }
+    fn wait(self, ms: u16) -> Self {
+        self.bytes(&[0]).bytes(&ms.to_le_bytes())
+    }
+    fn request_int(self, seq: u16) -> Self {
+        self.bytes(&[1]).bytes(&seq.to_le_bytes()).bytes(&[0])
+    }
+    fn ack(self, result: MavMissionResult) -> Self {
+        self.bytes(&[4, result as u8, 0, 0, 0, 0, 0])
+    }
+    fn count(self, n: u16) -> Self {
+        self.bytes(&[5])
+            .bytes(&n.to_le_bytes())
+            .bytes(&[0, 0, 0, 0, 0])
+    }
+    /// MISSION_ITEM_INT `seq`: a NAV_WAYPOINT (16) in GLOBAL_RELATIVE_ALT (3) near Zurich.
+    fn item_int(self, seq: u16) -> Self {
+        let lat = 473_977_420 + i32::from(seq) * 100;
+        let lon = 85_455_940 - i32::from(seq) * 100;
+        self.bytes(&[6])
+            .bytes(&[0; 16])
+            .bytes(&lat.to_le_bytes())
+            .bytes(&lon.to_le_bytes())
+            .bytes(&(30.0f32 + f32::from(seq)).to_le_bytes())
+            .bytes(&seq.to_le_bytes())
+            .bytes(&16u16.to_le_bytes())
+            .bytes(&[3, u8::from(seq == 0), 1, 0])
+    }
+}
+
+fn link(dir: &Path) {
+    use MavMissionResult::{MAV_MISSION_ACCEPTED, MAV_MISSION_INVALID_SEQUENCE};
+    // 130 % 3 == 1 with the top bit: a download with a window of 4. Six items: requests 0..=3
+    // go at once; 1 arrives ahead of 0 (held), 0 then releases both and the window asks for 4
+    // and 5; 3 arrives ahead of 2; then the rest are lost for 150 ms (every timer runs out:
+    // they go again and the window halves), and 2, 4, 5 end it.
+    let windowed = Events::new(0x82)
+        .count(6)
+        .item_int(1)
+        .item_int(0)
+        .item_int(3)
+        .wait(150)
+        .item_int(2)
+        .item_int(4)
+        .item_int(5);
+    put(dir, "download-windowed", &windowed.0);
+    // An upload of 3 items: the vehicle asks for 0, the request for 1 is lost, the timer runs
+    // out and item 0 goes again (the probe); the vehicle had it and answers INVALID_SEQUENCE,
+    // so item 1 goes unasked (fast recovery); then it asks for 2 and accepts.
+    let recovery = Events::new(0)
+        .bytes(&[2])
+        .request_int(0)
+        .wait(20)
+        .ack(MAV_MISSION_INVALID_SEQUENCE)
+        .request_int(2)
+        .ack(MAV_MISSION_ACCEPTED);
+    put(dir, "upload-fast-recovery", &recovery.0);
+}
+
 /// Write every binary seed under `root` (`fuzz/seeds`).
 pub fn write(root: &Path) {
     geotiffs(&root.join("geotiff"));
     srtm(&root.join("srtm"));
     points(&root.join("tin"));
     plans(&root.join("plan"));
+    link(&root.join("link"));
 }
