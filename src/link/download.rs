@@ -431,6 +431,11 @@ impl Transfer for Download {
     }
 
     fn on_tick(&mut self, now: Instant) -> Vec<Action<Mission>> {
+        // `Tick::Wait` also means "over", and an ended download may still hold requests in
+        // flight (a timeout, a refusal, a bad item): their timers must not fire after `Done`.
+        if self.exchange.is_over() {
+            return Vec::new();
+        }
         match (self.exchange.tick(now), self.phase) {
             (Tick::Wait, Phase::Items { .. }) => self.resend_overdue(now),
             (Tick::Wait, Phase::Listing) => Vec::new(),

@@ -169,6 +169,47 @@ fn a_silent_vehicle_fails_a_windowed_download_after_the_patience() {
     assert_eq!(at, clock.at(9000));
 }
 
+/// Found by the `link` fuzzer: a download that had ended with requests in flight sent them
+/// again on a later tick (their own timers), after its `Done`.
+#[test]
+fn an_ended_download_sends_nothing_on_later_ticks() {
+    type End = fn(&mut Download, &Clock) -> Vec<Action<Mission>>;
+    let ends: [End; 3] = [
+        // Patience runs out (the fuzzer's case: one tick 1024 ms after the count).
+        |dl, clock| dl.on_tick(clock.at(1024)),
+        // The vehicle refuses: `retries` NACKs are ridden out, the next is believed.
+        |dl, clock| {
+            for _ in 0..timing().retries {
+                dl.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(1));
+            }
+            dl.on_message(&ack(R::MAV_MISSION_ERROR), clock.at(2))
+        },
+        // An item beyond the count.
+        |dl, clock| dl.on_message(&item(&mission(20), 19), clock.at(2)),
+    ];
+    for (k, end) in ends.into_iter().enumerate() {
+        let clock = Clock::new();
+        let mut dl =
+            Download::new(VEHICLE, Vehicle::Copter, timing(), DEFAULT_MAX_ITEMS).windowed(4);
+        dl.start(clock.at(0));
+        assert_eq!(
+            requests_sent(&dl.on_message(&count(16), clock.at(0))).len(),
+            4
+        );
+        assert!(
+            done(end(&mut dl, &clock)).is_some_and(|r| r.is_err()),
+            "end {k}"
+        );
+        assert_eq!(dl.deadline(), None, "end {k}");
+        for t in [1024, 2048, 60_000] {
+            assert!(
+                dl.on_tick(clock.at(t)).is_empty(),
+                "end {k}: acted at {t} ms"
+            );
+        }
+    }
+}
+
 #[test]
 fn a_nack_resends_the_oldest_request() {
     let (clock, mut dl) = started(windowed(16));

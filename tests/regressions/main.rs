@@ -458,6 +458,18 @@ fn tin_query_far_outside_its_points_is_not_covered() {
     assert_eq!(tin.height_m(10.0, 0.0).unwrap(), 2.0);
 }
 
+/// Found by the `link` fuzzer (libFuzzer, 73 runs, on the windowed download's rewrite): a
+/// download of 16 items timed out on a tick 1024 ms after the count, and the next tick sent
+/// MISSION_REQUEST_INT 0 again after its `Done` (the request's own timer). Fixed in
+/// `src/link/download.rs`: an ended download ignores ticks. The crash input is
+/// `tests/data/fuzz/link/download-ticked-after-it-timed-out`.
+#[test]
+fn link_download_that_timed_out_ignores_later_ticks() {
+    let crash = repo().join("tests/data/fuzz/link/download-ticked-after-it-timed-out");
+    let e = checks::link::run(&std::fs::read(crash).unwrap()).unwrap_err();
+    assert!(e.contains("timed out") && e.contains("item 0 of 16"), "{e}");
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans, two link seeds) into
 /// `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.
