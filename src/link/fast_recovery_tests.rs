@@ -147,6 +147,23 @@ fn an_accepted_after_a_fast_recovery_of_the_last_item_is_complete() {
 }
 
 #[test]
+fn after_a_fast_recovery_the_probe_is_the_item_sent_unasked() {
+    // Item 3 went unasked and the vehicle fell silent: it is the newest item, so the next probe
+    // sends it again (lost, it is delivered; taken, its INVALID_SEQUENCE recovers item 4).
+    let (clock, mut up) = started(upload(6));
+    ask(&mut up, 0..3, clock.at(10));
+    assert_eq!(items_sent(&up.on_tick(clock.at(110))), vec![2]);
+    let a = up.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(111));
+    assert_eq!(items_sent(&a), vec![3]);
+    assert_eq!(items_sent(&up.on_tick(clock.at(211))), vec![3]);
+    let b = up.on_message(&ack(R::MAV_MISSION_INVALID_SEQUENCE), clock.at(212));
+    assert_eq!(items_sent(&b), vec![4]);
+    ask(&mut up, 5..6, clock.at(213));
+    let stats = succeeded(up.on_message(&ack(R::MAV_MISSION_ACCEPTED), clock.at(214)));
+    assert_eq!(stats.fast_recoveries, 2);
+}
+
+#[test]
 fn the_adaptive_timer_probes_at_the_link_round_trip() {
     // 20 ms round trips: after a few clean exchanges the probe goes ~20–40 ms after the last
     // item, not at the 1500 ms ceiling nor the vehicle's 1 s timer.

@@ -470,6 +470,21 @@ fn link_download_that_timed_out_ignores_later_ticks() {
     assert!(e.contains("timed out") && e.contains("item 0 of 16"), "{e}");
 }
 
+/// Found by the `link` fuzzer (libFuzzer, 166 runs): the check was wrong. After a fast recovery
+/// (item 0 probed, INVALID_SEQUENCE, item 1 sent unasked) the vehicle fell silent and the next
+/// timeout probed item 1, the newest item, as the upload is meant to; the check took that for
+/// an item sent unasked. The check now allows a probe of the highest item sent. The input is
+/// `tests/data/fuzz/link/upload-probe-of-a-fast-recovered-item`.
+#[test]
+fn link_upload_probes_an_item_it_sent_by_fast_recovery() {
+    let input = repo().join("tests/data/fuzz/link/upload-probe-of-a-fast-recovered-item");
+    let e = checks::link::run(&std::fs::read(input).unwrap()).unwrap_err();
+    assert!(
+        e.contains("timed out") && e.contains("request for item 2"),
+        "{e}"
+    );
+}
+
 /// Writes the binary seeds (GeoTIFFs, SRTM patterns, point sets, plans, two link seeds) into
 /// `fuzz/seeds/`:
 /// `cargo test --release --test regressions -- --ignored write_seeds`.

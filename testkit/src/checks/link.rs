@@ -3,7 +3,8 @@
 //!
 //! Properties: nothing panics; a machine that reports done says nothing more; an upload that
 //! succeeds sent every item, and sent none unasked except the one after the item it probed
-//! when the vehicle answered INVALID_SEQUENCE (fast recovery); a downloaded mission has exactly
+//! when the vehicle answered INVALID_SEQUENCE (fast recovery) and, as a probe, the newest item
+//! it sent (which may be one that went by fast recovery); a downloaded mission has exactly
 //! the announced count, at most `max_items`, with finite positions, windowed or not; and when
 //! the vehicle falls silent every machine ends by its own deadlines within its patience (no
 //! hang beyond the configured timeouts). The timer is adaptive (10–100 ms), so the round-trip
@@ -200,9 +201,13 @@ fn take<T>(log: &mut Log<T>, actions: Vec<Action<T>>) {
                 let seq = usize::from(i.seq);
                 let fast_recovery =
                     log.invalid_sequence && seq > 0 && log.sent.get(seq - 1) == Some(&true);
+                // A probe sends the newest item again, which may be one that went as a fast
+                // recovery: the highest item sent so far.
+                let probe = log.sent.get(seq) == Some(&true)
+                    && log.sent.get(seq + 1..).is_some_and(|s| !s.contains(&true));
                 assert!(
-                    log.asked.get(seq) == Some(&true) || fast_recovery,
-                    "item {seq} went unasked, and not as a fast recovery"
+                    log.asked.get(seq) == Some(&true) || fast_recovery || probe,
+                    "item {seq} went unasked, and not as a fast recovery or a probe"
                 );
                 if let Some(s) = log.sent.get_mut(seq) {
                     *s = true;
