@@ -1,7 +1,7 @@
 //! Shared support for mavplan's integration tests, benchmarks and fuzz targets, so that each
 //! fixture and helper exists once: the Zurich frame and the paper's example, sample missions,
 //! DEM files written from known functions, the scale inputs, the Python with pymavlink and the
-//! mock vehicle on it, criterion's per-run samples, the hostile-input checks that the fuzz
+//! mock vehicle on it, MAVProxy between the mock and mavplan, criterion's per-run samples, the hostile-input checks that the fuzz
 //! targets and `tests/regressions/main.rs` share, and models of how Mission Planner and
 //! QGroundControl read mission files.
 //!
@@ -12,6 +12,7 @@ pub mod checks;
 pub mod dem;
 pub mod frame;
 pub mod ground_stations;
+pub mod mavproxy;
 pub mod missions;
 pub mod mock;
 pub mod paper;

@@ -89,12 +89,18 @@ impl Mock {
 
     /// Start the mock with a stored mission to begin with (`--preload`).
     pub fn start_with(transport: Transport, flags: &[&str], preload: Option<&Mission>) -> Mock {
-        Mock::launch(transport, flags, preload, true)
+        Mock::launch(transport, flags, preload, true, false)
     }
 
     /// Start the mock without `--store` (it then writes no file per item: for benchmarks).
     pub fn start_unstored(transport: Transport, flags: &[&str]) -> Mock {
-        Mock::launch(transport, flags, None, false)
+        Mock::launch(transport, flags, None, false, false)
+    }
+
+    /// Start the mock with `--verbose`, its protocol log (one line per mission message, with
+    /// the sender's system/component) kept in a file for [`Mock::log`].
+    pub fn start_logged(transport: Transport, flags: &[&str], preload: Option<&Mission>) -> Mock {
+        Mock::launch(transport, flags, preload, true, true)
     }
 
     fn launch(
@@ -102,6 +108,7 @@ impl Mock {
         flags: &[&str],
         preload: Option<&Mission>,
         store: bool,
+        logged: bool,
     ) -> Mock {
         let dir = tempfile::tempdir().expect("a temporary directory");
         let mut cmd = Command::new(python());
@@ -125,12 +132,16 @@ impl Mock {
             cmd.arg("--preload").arg(&path);
         }
         let verbose = std::env::var_os("MAVPLAN_MOCK_VERBOSE").is_some();
-        if verbose {
+        if verbose || logged {
             cmd.arg("--verbose");
         }
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(if verbose {
+            .stderr(if logged {
+                let log = std::fs::File::create(dir.path().join("mock.log"))
+                    .expect("creating the mock's log");
+                Stdio::from(log)
+            } else if verbose {
                 Stdio::inherit()
             } else {
                 Stdio::null()
@@ -171,6 +182,12 @@ impl Mock {
             ))
             .expect("mavplan cannot reach the mock");
         (runtime, session)
+    }
+
+    /// The mock's protocol log so far (the mock must have been started with
+    /// [`Mock::start_logged`]).
+    pub fn log(&self) -> String {
+        std::fs::read_to_string(self.dir.path().join("mock.log")).expect("the mock's log")
     }
 
     /// The mission the mock holds now, as it stored it (the mock must have a store).

@@ -1,7 +1,8 @@
 //! The Python with pymavlink that the mock vehicle, the file cross-checks and the pymavlink
-//! baselines run on: the one `MAVPLAN_PYTHON` names, else the repository's `.venv`, which is
-//! made on first use (`python3 -m venv .venv`, then `pip install -r sitl/requirements.txt`), so
-//! that `cargo test` alone works on a fresh clone.
+//! baselines run on (and MAVProxy, for `tests/mavproxy.rs`): the one `MAVPLAN_PYTHON` names,
+//! else the repository's `.venv`, which is made on first use (`python3 -m venv .venv`, then
+//! `pip install -r sitl/requirements.txt` and `pip install --no-deps -r
+//! sitl/requirements-mavproxy.txt`), so that `cargo test` alone works on a fresh clone.
 //!
 //! Many test binaries and threads may ask at once: a file lock (`.venv.lock`, shared by every
 //! process) lets exactly one of them make the environment while the others wait, and a
@@ -27,7 +28,7 @@ pub fn python() -> &'static Path {
             Some(named) => PathBuf::from(named),
             None => venv_python(),
         };
-        if let Err(why) = imports_pymavlink(&python) {
+        if let Err(why) = imports(&python, "pymavlink") {
             panic!("{} cannot import pymavlink: {why}", python.display());
         }
         python
@@ -90,14 +91,16 @@ fn venv_python() -> PathBuf {
     // Blocks while another process makes the environment; released when `lock` is dropped.
     lock.lock()
         .unwrap_or_else(|e| panic!("cannot lock {}: {e}", lock_path.display()));
-    if imports_pymavlink(&python).is_err() {
+    // A `.venv` made before MAVProxy was a requirement lacks it: installing into it again adds it.
+    if imports(&python, "pymavlink, MAVProxy").is_err() {
         make_venv(&repo, &venv);
     }
     python
 }
 
-/// `python3 -m venv VENV` and `pip install -r sitl/requirements.txt` into it, announced on
-/// standard error past the test harness's capture (so that it shows once, whoever asked).
+/// `python3 -m venv VENV`, `pip install -r sitl/requirements.txt` and `pip install --no-deps -r
+/// sitl/requirements-mavproxy.txt` into it, announced on standard error past the test harness's
+/// capture (so that it shows once, whoever asked).
 fn make_venv(repo: &Path, venv: &Path) {
     let say = |line: String| {
         let _ = writeln!(std::io::stderr().lock(), "mavplan-testkit: {line}");
@@ -110,17 +113,24 @@ fn make_venv(repo: &Path, venv: &Path) {
     ));
     let started = Instant::now();
     run_step(Command::new("python3").arg("-m").arg("venv").arg(venv));
+    let pip = || {
+        let mut cmd = Command::new(venv.join("bin/python"));
+        cmd.args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+        ]);
+        cmd
+    };
+    run_step(pip().arg("-r").arg(&requirements));
+    // Without MAVProxy's declared dependencies: see the file's comment.
     run_step(
-        Command::new(venv.join("bin/python"))
-            .args([
-                "-m",
-                "pip",
-                "install",
-                "--quiet",
-                "--disable-pip-version-check",
-            ])
+        pip()
+            .arg("--no-deps")
             .arg("-r")
-            .arg(&requirements),
+            .arg(repo.join("sitl/requirements-mavproxy.txt")),
     );
     say(format!(
         "{} ready in {:.1} s",
@@ -141,10 +151,17 @@ fn run_step(cmd: &mut Command) {
     );
 }
 
-/// Whether `python` runs and imports pymavlink; else what went wrong.
-fn imports_pymavlink(python: &Path) -> Result<(), String> {
+/// Whether the test Python can import MAVProxy (always so for `.venv`; a `MAVPLAN_PYTHON` may
+/// lack it); else what went wrong.
+pub fn has_mavproxy() -> Result<(), String> {
+    imports(python(), "MAVProxy.mavproxy")
+}
+
+/// Whether `python` runs and imports `modules` (`import` + this text); else what went wrong.
+fn imports(python: &Path, modules: &str) -> Result<(), String> {
     let out = Command::new(python)
-        .args(["-c", "import pymavlink"])
+        .arg("-c")
+        .arg(format!("import {modules}"))
         .output()
         .map_err(|e| e.to_string())?;
     if out.status.success() {
