@@ -203,15 +203,19 @@ class Link:
         """Parse bytes from the transport and deliver good messages through the incoming faults."""
         if not data:
             return
-        good = 0
+        good = []
         for msg in self.parser.parse_buffer(data) or []:
             if msg.get_type() == "BAD_DATA":
                 self.log("<- bad data (%s)" % getattr(msg, "reason", "?"))
                 continue
-            good += 1
-            self._deliver(msg)
+            good.append(msg)
+        # The sender becomes the peer before its messages are served, so that the answer to a
+        # new sender's first packet (MAVProxy's MISSION_REQUEST_LIST from --cmd, sent before
+        # any heartbeat) goes to it, not to the previous peer or nowhere.
         if good and self.transport.accept_peer() and self.on_new_peer is not None:
             self.on_new_peer()
+        for msg in good:
+            self._deliver(msg)
 
     def _deliver(self, msg):
         kind = msg.get_type()
