@@ -21,6 +21,7 @@ import argparse
 import json
 import os
 import queue
+import shlex
 import shutil
 import statistics
 import subprocess
@@ -31,6 +32,7 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOME = (473977419, 85455939, 488.0)  # Zurich, the testkit's frame (deg·1e7, deg·1e7, m)
+STALL_S = 10  # MAVProxy silent this long at one of its dead ends: the run failed
 
 PROFILES = {
     "clean": ("0 %", []),
@@ -129,7 +131,8 @@ def run_mavplan(op, ctx, mock, cap, work):
         args, want = ["download", "-o", "back.waypoints"], "downloaded %d items" % ctx["n"]
     else:
         args, want = ["upload", ctx["wpl"]], "uploaded %d items" % ctx["n"]
-    secs, code, out = timed_process([ctx["mavplan"]] + args + ["--connect", url], cap, work)
+    cmd = [ctx["mavplan"]] + args + ["--connect", url] + ctx["mavplan_args"]
+    secs, code, out = timed_process(cmd, cap, work)
     if secs is None:
         return None, None
     if code != 0 or want not in out or (op == "upload-verify" and "read-back" not in out
@@ -178,22 +181,35 @@ def run_mavproxy(op, ctx, mock, cap, work):
     threading.Thread(target=read, daemon=True).start()
     launched = time.perf_counter()
     t0, result = None, (None, None)
+    # MAVProxy's two dead ends, from its source: it never sends MISSION_COUNT (wp load) or
+    # MISSION_REQUEST_LIST (wp list) a second time, and after "Sent all" it answers no more
+    # requests, so a lost count, or a lost final ACK, leaves it waiting for ever.
+    stall, stall_why = None, None
     try:
         while True:
-            left = launched + cap - time.perf_counter()
+            now = time.perf_counter()
+            if stall is not None and now >= stall:
+                result = (None, stall_why)
+                break
+            left = min(launched + cap, stall if stall is not None else launched + cap) - now
             if left <= 0:
                 break
             try:
                 when, line = lines.get(timeout=left)
             except queue.Empty:
-                break
+                continue
             if line is None:
                 result = (None, "MAVProxy exited")
                 break
             if t0 is None and start in line:
                 t0 = when
+                if op == "download":
+                    stall, stall_why = when + STALL_S, "no MISSION_COUNT in %d s" % STALL_S
             elif t0 is None:
                 continue
+            elif op == "upload" and line.startswith("Sent all %d waypoints" % n):
+                stall = when + STALL_S
+                stall_why = "no MISSION_ACK %d s after 'Sent all'" % STALL_S
             elif op == "upload" and line.startswith("Got MISSION_ACK: TYPE_MISSION: "):
                 verdict = line.split(": ")[-1]
                 if verdict == "ACCEPTED":
@@ -202,6 +218,8 @@ def run_mavproxy(op, ctx, mock, cap, work):
                 if verdict != "INVALID_SEQUENCE":  # a repeat it answered: the upload goes on
                     result = (None, "MISSION_ACK " + verdict)
                     break
+            elif op == "download" and line.startswith("Requesting %d waypoints" % n):
+                stall = None
             elif op == "download" and line.startswith("Saved %d waypoints to" % n):
                 result = (when - t0, None)
                 break
@@ -255,18 +273,19 @@ def fmt(secs):
 
 
 def row(profile, peer, op, outcomes, cap):
+    """A table row: the median and range over the runs that ended, a capped run counting as
+    longer than any (so a cell with most runs capped has a median "> cap"), failures apart."""
     times = [o for o in outcomes if isinstance(o, float)]
     capped = sum(1 for o in outcomes if o == "cap")
     failed = [o for o in outcomes if isinstance(o, str) and o != "cap"]
-    if times:
-        median = fmt(statistics.median(times))
-        spread = "%s – %s" % (fmt(min(times)), fmt(max(times))) if len(times) > 1 else "—"
+    ranked = sorted(times) + [float("inf")] * capped
+    shown = lambda v: "> %d s" % cap if v == float("inf") else fmt(v)  # noqa: E731
+    if ranked:
+        median = shown(statistics.median_high(ranked) if capped else statistics.median(ranked))
+        spread = "%s – %s" % (shown(ranked[0]), shown(ranked[-1])) if len(ranked) > 1 else "—"
     else:
-        median = "> %d s" % cap if capped else "failed"
-        spread = "—"
-    notes = []
-    if capped:
-        notes.append("%d > %d s" % (capped, cap))
+        median, spread = "failed", "—"
+    notes = ["%d > %d s" % (capped, cap)] if capped else []
     notes += ["failed: " + f.replace("|", "/") for f in failed]
     return "| %s | %s | %d/%d | %s | %s | %s |" % (
         PROFILES[profile][0], OP_NAMES[(peer, op)], len(times), len(outcomes), median, spread,
@@ -276,6 +295,8 @@ def row(profile, peer, op, outcomes, cap):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--mavplan", required=True, help="the mavplan binary to time")
+    ap.add_argument("--mavplan-args", default="",
+                    help="more arguments for every mavplan run, e.g. \"--timeout-ms 300\"")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--cap", type=float, default=120.0, help="seconds a run may take")
     ap.add_argument("--slow", type=float, default=30.0,
@@ -292,7 +313,8 @@ def main():
     folder = tempfile.mkdtemp(prefix="link_bench-mission-")
     items = mission(args.items)
     store, wpl = write_mission(items, folder)
-    ctx = dict(mavplan=os.path.abspath(args.mavplan), store=store, wpl=wpl, n=len(items))
+    ctx = dict(mavplan=os.path.abspath(args.mavplan), mavplan_args=shlex.split(args.mavplan_args),
+               store=store, wpl=wpl, n=len(items))
     rows = []
     try:
         for profile in profiles:
@@ -306,7 +328,8 @@ def main():
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     print("%d-item mission, mock vehicle over loopback UDP; faults per direction on MISSION_* "
-          "messages; cap %d s a run" % (len(items), args.cap))
+          "messages; cap %d s a run%s" % (len(items), args.cap, "; mavplan " + args.mavplan_args
+                                           if args.mavplan_args else ""))
     print()
     print("| link | what | runs done | median | min – max | notes |")
     print("|---|---|---|---|---|---|")

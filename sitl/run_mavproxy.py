@@ -16,7 +16,9 @@ import threading
 
 
 def _exit_on_eof():
-    sys.stdin.buffer.read()
+    # Read and drop (never hold) what comes: a parent may also give an endless stream.
+    while os.read(0, 65536):
+        pass
     os._exit(0)
 
 
