@@ -48,7 +48,7 @@ fn five_hundred_items_through_twenty_percent_loss_verify_with_the_defaults() {
 
 #[test]
 fn a_vehicle_that_gives_up_early_still_gets_a_verified_upload_through_loss() {
-    let m = numbered(200, 0);
+    let m = numbered(500, 0);
     for seed in ["2", "3"] {
         let mut flags = with_seed(&LOSSY, seed);
         flags.extend(["--give-up", "5x500"]);

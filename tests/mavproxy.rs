@@ -137,19 +137,21 @@ fn mavproxy_listing_the_mission_meanwhile_does_not_disturb_mavplan() {
 }
 
 #[test]
-fn upload_through_mavproxy_with_loss_on_the_vehicle_is_verified() {
+fn five_hundred_items_through_mavproxy_and_twenty_percent_loss_are_verified() {
+    // 20 % loss and 5 % duplication each way between the vehicle and MAVProxy, mavplan's
+    // default timers: the acceptance case of docs/mavlink.md, with a router in the path.
     let dir = tempfile::tempdir().unwrap();
     let mock = Mock::start(
         Transport::UdpOut,
-        &["--drop", "0.05", "--dup", "0.05", "--seed", "3"],
+        &["--drop", "0.2", "--dup", "0.05", "--seed", "3"],
     );
     let proxy = MavProxy::start(&mock.url, &[]);
-    let mission = numbered(50, 0);
+    let mission = numbered(500, 0);
     let file = waypoints(dir.path(), "m", &mission);
-    // mavplan's default timing: its retries must span more than one of the vehicle's re-asks
-    // (ArduPilot's, the mock's: every 1 s) in case a request and its repeat are both lost.
+    let t0 = std::time::Instant::now();
     let (code, stdout, stderr) = mavplan(&proxy.url, &["upload", &file], dir.path());
+    eprintln!("through MAVProxy, 20 % loss: {:?}: {stdout}", t0.elapsed());
     assert_eq!(code, 0, "{stderr}\nMAVProxy:\n{}", proxy.output());
-    assert!(stdout.contains("verified"), "{stdout}");
+    assert!(stdout.contains("read back and verified"), "{stdout}");
     assert_stored(&mock.stored(), &mission);
 }
