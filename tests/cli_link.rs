@@ -271,3 +271,21 @@ fn a_planned_plane_landing_uploads_to_a_plane_and_verifies() {
     // ArduPlane keeps NAV_LAND's yaw only as a direction: NaN reads back as 1.
     assert_eq!(stored.last().unwrap().param4, 1.0);
 }
+
+#[test]
+fn another_source_id_is_used_for_everything_mavplan_sends() {
+    // Another ground station on the link may be 255:190 too (QGroundControl and Mission Planner
+    // are): `--source` moves mavplan aside. The vehicle answers the sender, and mavplan drops
+    // answers addressed to anyone else, so a verified upload means every exchange used it.
+    let dir = tempfile::tempdir().unwrap();
+    let mock = Mock::start_logged(Transport::UdpOut, &[], None);
+    let (code, stdout, stderr) = upload_fig2(&mock.url, &["--source", "254:42"], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("read back and verified"), "{stdout}");
+    let log = mock.log();
+    assert!(
+        log.contains("MISSION_COUNT") && log.contains(" from 254/42"),
+        "{log}"
+    );
+    assert!(!log.contains(" from 255/190"), "{log}");
+}
