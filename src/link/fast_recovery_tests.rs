@@ -4,18 +4,9 @@
 
 use mavlink::dialects::common::MavMissionResult as R;
 
+use super::tests::{ask, upload};
 use super::*;
 use crate::link::testkit::*;
-
-fn upload(n: usize) -> Upload {
-    Upload::new(&mission(n), VEHICLE, timing()).unwrap()
-}
-
-fn ask(up: &mut Upload, seqs: impl IntoIterator<Item = u16>, at: Instant) {
-    for seq in seqs {
-        up.on_message(&request_int(seq), at);
-    }
-}
 
 #[test]
 fn a_lost_request_costs_one_timeout_not_the_vehicles_timer() {

@@ -11,12 +11,13 @@ use mavlink::dialects::common::{MavMessage, MavMissionResult as R, MavMissionTyp
 use super::*;
 use crate::link::testkit::*;
 
-fn upload(n: usize) -> Upload {
+/// An upload of [`mission`]`(n)` with the fixed test timer.
+pub(super) fn upload(n: usize) -> Upload {
     Upload::new(&mission(n), VEHICLE, timing()).unwrap()
 }
 
 /// The vehicle asks for each of `seqs` in turn, all at `at`.
-fn ask(up: &mut Upload, seqs: impl IntoIterator<Item = u16>, at: Instant) {
+pub(super) fn ask(up: &mut Upload, seqs: impl IntoIterator<Item = u16>, at: Instant) {
     for seq in seqs {
         up.on_message(&request_int(seq), at);
     }
