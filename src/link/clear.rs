@@ -1,6 +1,6 @@
 //! Clearing the vehicle's mission as a state machine: MISSION_CLEAR_ALL, resent until the
 //! vehicle's MISSION_ACK(ACCEPTED) arrives. A NACK is taken for a late answer to an
-//! earlier upload and the clear goes again; `retries` NACKs in a row are believed.
+//! earlier upload and the clear goes again, `retries` times in a row; the next NACK is believed.
 
 use std::time::Instant;
 

@@ -16,7 +16,7 @@
 //! type is not MISSION, or whose position is not a number ends the download with an error
 //! naming it. Duplicated items and items never asked for are dropped. A NACK is taken for a
 //! late answer to an earlier transfer (noisy links deliver them late, in bursts) and the
-//! request goes again; only `retries` of them in a row end the download.
+//! request goes again, `retries` times in a row; the next NACK ends the download.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
