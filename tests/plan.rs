@@ -6,6 +6,7 @@ use mavplan::plan::seed::{guess_from_path, Lattice};
 use mavplan::plan::{shooting, Plan2d};
 use mavplan::risk::{Field, Shape, Source};
 use mavplan::spec::{self, MissionSpec};
+use mavplan_testkit::fields;
 use mavplan_testkit::paper::spec as paper;
 
 /// The paper's mission, its hazard field and its plan.
@@ -242,4 +243,96 @@ fn speed_and_time_limits_give_t_star_and_v() {
     let expect_t = (l / 16.0).max(90.0);
     assert!((t.flight_time_s - expect_t).abs() < 1e-9 && (t.speed_mps - l / expect_t).abs() < 1e-9);
     assert!((10.0..=16.0).contains(&t.speed_mps) && (90.0..=140.0).contains(&t.flight_time_s));
+}
+
+/// Field 46 of `mavplan_testkit::fields`: three anisotropic, rotated hazards, two of them on the
+/// chord. Before the linearised seed near the chord (`plan::chord`), its first V̄ above the
+/// chord (1.004 chords) had no coarse solution: its only lattice seed was the shortest corridor
+/// with a saturated λ ≈ 1.3e3, where the extremal has λ + f ≈ 46.
+const NEAR_CHORD_FIELD: &str = "unit_m = 100.0\n[route]\n\
+    start = [-1.6188043535032186, -4.935738247745204]\ngoal = [-0.8568612733518552, -11.09924586061419]\n\
+    [limits]\npath_length = [6.210425376033793, 7.796003058025577]\n\
+    [[hazard]]\ncenter = [-1.3077060571185628, -8.10729341616875]\na = 0.5808600556428749\n\
+    b = 1.730627630430458\nc = 2.5553020106117095\nd = 1.7343360456886558\n\
+    rotation_deg = 111.99893439308877\nshape = \"gaussian\"\n\
+    [[hazard]]\ncenter = [-0.9667007995189714, -9.498592869705467]\na = 3.244041139046145\n\
+    b = 0.4136146661970125\nc = 1.8850034109012155\nd = 0.9245286853794801\n\
+    rotation_deg = 29.256619922182562\n\
+    [[hazard]]\ncenter = [-1.4997200468200211, -5.899034653914159]\na = 1.8405041912063869\n\
+    b = 1.3876092933055586\nc = 0.7371375050934865\nd = 0.39545512484000356\n\
+    rotation_deg = 160.15536992752487\n";
+
+#[test]
+fn the_first_path_length_above_the_chord_converges() {
+    let spec = mission(NEAR_CHORD_FIELD);
+    let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
+    let chord = spec.plan.chord();
+    let first = &plan.sweep[1];
+    assert!(first.vbar < 1.005 * chord, "V̄ = {}", first.vbar);
+    assert!(first.converged, "{first:?}");
+    assert!(first.terminal_miss < 1e-9, "{first:?}");
+    assert!(plan.sweep.iter().all(|r| r.converged), "every V̄ converges");
+    // The least ∫ f dℓ over paths of length at most V̄ cannot grow with V̄.
+    for w in plan.sweep.windows(2) {
+        assert!(
+            w[1].vbar_j_aux <= w[0].vbar_j_aux,
+            "{:?} then {:?}",
+            w[0],
+            w[1]
+        );
+    }
+}
+
+/// Whether an extremal's costate comes near zero: min |ψ| under a tenth of max |ψ| along it.
+fn costate_nearly_vanishes(e: &mavplan::plan::pmp::Extremal) -> bool {
+    let norms: Vec<f64> = e.states.iter().map(|z| z[2].hypot(z[3])).collect();
+    let (lo, hi) = norms.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &n| {
+        (lo.min(n), hi.max(n))
+    });
+    lo < 0.1 * hi
+}
+
+#[test]
+fn every_path_length_converges_on_random_fields() {
+    // Fields as a new user writes them (3–12 anisotropic, rotated hazards, some on the chord,
+    // V̄ up to 1.2–1.8 chords), 64 V̄ each. Every V̄ converges, except in a band where the
+    // extremal branch leading into it has a costate about to vanish (H + f → 0 on the path:
+    // the heading is undefined there and no regular extremal continues; docs/math.md, "Where
+    // no extremal is found"). Field 2 has such a band; field 46 failed near the chord
+    // before the linearised seed.
+    let mut banded = Vec::new();
+    for seed in 0..60 {
+        let spec = fields::mission(seed);
+        let plan = mavplan::plan::plan(&spec.plan, &mavplan::progress::Silent).unwrap();
+        let rows = &plan.sweep;
+        let extremal = |vbar: f64| plan.extremals.iter().find(|e| e.vbar == vbar);
+        let mut i = 0;
+        while i < rows.len() {
+            if rows[i].converged {
+                i += 1;
+                continue;
+            }
+            let end = (i..rows.len())
+                .find(|&j| rows[j].converged)
+                .unwrap_or(rows.len());
+            let borders = [i.checked_sub(1), (end < rows.len()).then_some(end)];
+            let vanishing = borders
+                .iter()
+                .flatten()
+                .filter_map(|&j| extremal(rows[j].vbar))
+                .any(costate_nearly_vanishes);
+            assert!(
+                vanishing,
+                "field {seed}: V̄ {}..{} failed ({:?}), and no neighbouring extremal's costate \
+                 nearly vanishes\n{}",
+                rows[i].vbar,
+                rows[end - 1].vbar,
+                rows[i].error,
+                fields::mission_text(seed)
+            );
+            banded.push(seed);
+            i = end;
+        }
+    }
+    assert!(banded.len() <= 2, "bands in fields {banded:?}");
 }

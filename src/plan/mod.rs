@@ -5,6 +5,7 @@
 //! global initial guess,
 //! [`sweep`] enumerates V̄ in parallel; [`plan`] puts them together and picks V̄*.
 
+pub mod chord;
 pub mod pmp;
 pub mod seed;
 pub mod shooting;

@@ -9,10 +9,14 @@
 use crate::progress::Progress;
 use rayon::prelude::*;
 
+use super::chord;
 use super::pmp::{self, Extremal, PmpError, Problem, Terminal};
 use super::seed::{guess_from_path, smooth, Lattice, LatticePath};
 use super::shooting::{self, Coarse};
 use crate::risk::Field;
+
+/// V̄ up to this many chords also start from the linearised extremal near the chord.
+pub const NEAR_CHORD: f64 = 1.05;
 
 /// Segments of the multiple-shooting stage.
 pub const SEGMENTS: usize = 8;
@@ -189,8 +193,28 @@ impl<'a> Sweep<'a> {
                         }
                     }
                 }
+                for guess in self.near_chord(v) {
+                    if let Ok(c) = shooting::solve_coarse(&p, &guess, input.steps) {
+                        if better(&best, &c) {
+                            best = Some(c);
+                        }
+                    }
+                }
                 best
             })
+            .collect()
+    }
+
+    /// For a V̄ just above the chord, the linearised extremals of [`chord::near_chord`]: the
+    /// lattice's zig-zag is longer than such a path, so none of its corridors is a guide there.
+    fn near_chord(&self, vbar: f64) -> Vec<shooting::Guess> {
+        let input = self.input;
+        if vbar > self.chord * NEAR_CHORD {
+            return Vec::new();
+        }
+        chord::near_chord(input.field, input.start, input.goal, vbar)
+            .into_iter()
+            .map(|(path, lambda)| guess_from_path(input.field, &path, lambda, vbar, SEGMENTS))
             .collect()
     }
 

@@ -1,5 +1,5 @@
 //! Shared support for mavplan's integration tests, benchmarks and fuzz targets, so that each
-//! fixture and helper exists once: the Zurich frame and the paper's example, sample missions,
+//! fixture and helper exists once: the Zurich frame and the paper's example, sample missions, random hazard fields,
 //! DEM files written from known functions, the scale inputs, the Python with pymavlink and the
 //! mock vehicle on it, MAVProxy between the mock and mavplan, criterion's per-run samples, the hostile-input checks that the fuzz
 //! targets and `tests/regressions/main.rs` share, and models of how Mission Planner and
@@ -10,6 +10,7 @@
 
 pub mod checks;
 pub mod dem;
+pub mod fields;
 pub mod frame;
 pub mod ground_stations;
 pub mod mavproxy;
