@@ -193,12 +193,15 @@ impl<'a> Sweep<'a> {
                         }
                     }
                 }
-                for guess in self.near_chord(v) {
-                    if let Ok(c) = shooting::solve_coarse(&p, &guess, input.steps) {
-                        if better(&best, &c) {
-                            best = Some(c);
-                        }
-                    }
+                // Where no corridor converged, the linearised extremal near the chord (a
+                // stalled solve costs many good ones, so not where a corridor already did:
+                // continuation carries the better branch between neighbours).
+                if best.is_none() {
+                    best = self
+                        .near_chord(v)
+                        .iter()
+                        .filter_map(|g| shooting::solve_coarse(&p, g, input.steps).ok())
+                        .min_by(|a, b| a.j_aux.total_cmp(&b.j_aux));
                 }
                 best
             })
@@ -206,7 +209,7 @@ impl<'a> Sweep<'a> {
     }
 
     /// For a V̄ just above the chord, the linearised extremals of [`chord::near_chord`]: the
-    /// lattice's zig-zag is longer than such a path, so none of its corridors is a guide there.
+    /// lattice's zig-zag is about as long as such a path, so its corridors are no guide there.
     fn near_chord(&self, vbar: f64) -> Vec<shooting::Guess> {
         let input = self.input;
         if vbar > self.chord * NEAR_CHORD {
