@@ -9,10 +9,14 @@
 use crate::progress::Progress;
 use rayon::prelude::*;
 
+use super::chord;
 use super::pmp::{self, Extremal, PmpError, Problem, Terminal};
 use super::seed::{guess_from_path, smooth, Lattice, LatticePath};
 use super::shooting::{self, Coarse};
 use crate::risk::Field;
+
+/// V̄ up to this many chords also start from the linearised extremal near the chord.
+pub const NEAR_CHORD: f64 = 1.05;
 
 /// Segments of the multiple-shooting stage.
 pub const SEGMENTS: usize = 8;
@@ -189,8 +193,31 @@ impl<'a> Sweep<'a> {
                         }
                     }
                 }
+                // Where no corridor converged, the linearised extremal near the chord (a
+                // stalled solve costs many good ones, so not where a corridor already did:
+                // continuation carries the better branch between neighbours).
+                if best.is_none() {
+                    best = self
+                        .near_chord(v)
+                        .iter()
+                        .filter_map(|g| shooting::solve_coarse(&p, g, input.steps).ok())
+                        .min_by(|a, b| a.j_aux.total_cmp(&b.j_aux));
+                }
                 best
             })
+            .collect()
+    }
+
+    /// For a V̄ just above the chord, the linearised extremals of [`chord::near_chord`]: the
+    /// lattice's zig-zag is about as long as such a path, so its corridors are no guide there.
+    fn near_chord(&self, vbar: f64) -> Vec<shooting::Guess> {
+        let input = self.input;
+        if vbar > self.chord * NEAR_CHORD {
+            return Vec::new();
+        }
+        chord::near_chord(input.field, input.start, input.goal, vbar)
+            .into_iter()
+            .map(|(path, lambda)| guess_from_path(input.field, &path, lambda, vbar, SEGMENTS))
             .collect()
     }
 
