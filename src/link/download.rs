@@ -22,7 +22,7 @@
 #![allow(deprecated)]
 
 use std::collections::BTreeMap;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use mavlink::dialects::common::{
     MavMessage, MavMissionResult, MavMissionType, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA,
@@ -84,6 +84,25 @@ struct Pending {
     deadline: Instant,
     /// How many times it went.
     tries: u32,
+}
+
+impl Pending {
+    /// `seq` requested for the first time at `now`, due an answer within `rto`.
+    fn first(seq: u16, now: Instant, rto: Duration) -> Pending {
+        Pending {
+            seq,
+            sent: now,
+            deadline: now + rto,
+            tries: 1,
+        }
+    }
+
+    /// Requested again at `now`: its answer is no round-trip sample any more.
+    fn again(&mut self, now: Instant, rto: Duration) {
+        self.tries += 1;
+        self.sent = now;
+        self.deadline = now + rto;
+    }
 }
 
 /// The download state machine (see the module documentation).
@@ -164,12 +183,8 @@ impl Download {
         while usize::from(self.next) - self.items.len() < room && self.next < count {
             let seq = self.next;
             self.next += 1;
-            self.inflight.push(Pending {
-                seq,
-                sent: now,
-                deadline: now + self.exchange.rtt().rto(),
-                tries: 1,
-            });
+            self.inflight
+                .push(Pending::first(seq, now, self.exchange.rtt().rto()));
             out.push(self.request(seq));
         }
         let span = usize::from(self.next) - self.items.len();
@@ -319,13 +334,9 @@ impl Download {
         let rto = self.exchange.rtt().rto();
         let mut out = Vec::with_capacity(overdue.len());
         for k in overdue {
-            let p = &mut self.inflight[k];
-            p.tries += 1;
-            p.sent = now;
-            p.deadline = now + rto;
-            let seq = p.seq;
+            self.inflight[k].again(now, rto);
             self.stats.timeouts += 1;
-            out.push(self.request(seq));
+            out.push(self.request(self.inflight[k].seq));
         }
         out
     }
@@ -336,9 +347,7 @@ impl Download {
         let Some(p) = self.inflight.first_mut() else {
             return Vec::new();
         };
-        p.tries += 1;
-        p.sent = now;
-        p.deadline = now + rto;
+        p.again(now, rto);
         let seq = p.seq;
         vec![self.request(seq)]
     }

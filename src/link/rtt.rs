@@ -90,11 +90,6 @@ impl RttEstimator {
         self.estimate.map(|(srtt, _)| srtt)
     }
 
-    /// The ceiling: the longest timeout.
-    pub fn ceiling(&self) -> Duration {
-        self.ceiling
-    }
-
     /// The same estimate under other clamps (a new transfer with other options on the same
     /// link keeps what was measured).
     pub fn clamped(self, floor: Duration, ceiling: Duration) -> Self {

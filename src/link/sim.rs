@@ -274,8 +274,6 @@ pub struct Sim {
     order: u64,
     busy_until: [Instant; 2],
     pub vehicle: Server,
-    /// Frames sent by the ground station (resends included).
-    pub gcs_frames: u32,
 }
 
 /// How often the vehicle's `update()` runs (ArduPilot: every loop, 50–400 Hz).
@@ -294,7 +292,6 @@ impl Sim {
             order: 0,
             busy_until: [now; 2],
             vehicle: Server::ardupilot(now),
-            gcs_frames: 0,
         }
     }
 
@@ -340,10 +337,7 @@ impl Sim {
         loop {
             while let Some(a) = actions.pop_front() {
                 match a {
-                    Action::Send(m) => {
-                        self.gcs_frames += 1;
-                        self.send(m, true);
-                    }
+                    Action::Send(m) => self.send(m, true),
                     Action::Progress { .. } => {}
                     Action::Done(r) => return (r, self.now - t0),
                 }
