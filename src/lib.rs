@@ -21,8 +21,9 @@
 //! | `path3d`    | altitude profile, smooth 3D curve, constant speed | geo, risk, terrain                                                   |                |
 //! | `waypoints` | legs within tolerance, their clearance, a landing | geo, path3d, risk, terrain                                           |                |
 //! | `mission`   | MAVLink mission items, ArduPilot's conventions    | geo, waypoints                                                       |                |
-//! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, mission                                             | files          |
-//! | `link`      | MAVLink transfers: sans-IO machines, the driver   | mission, progress                                                    | files, network |
+//! | `flight`    | what a vehicle flew: track, events, modes         | mission                                                              |                |
+//! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, mission, flight                                     | files          |
+//! | `link`      | MAVLink transfers: sans-IO machines, the driver   | mission, flight, progress                                            | files, network |
 //! | `spec`      | the mission file, checked, into stage options     | geo, risk, terrain, plan, path3d, waypoints, mission                 | files          |
 //! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, mission, formats, spec, progress |   |
 //! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, mission, pipeline                           |                |
@@ -30,6 +31,7 @@
 //! I/O: `files` reads or writes files (the mission file, DEMs, the outputs, a signing key);
 //! `network` opens connections. The binary (`src/main.rs`) may use everything.
 
+pub mod flight;
 pub mod formats;
 pub mod geo;
 pub mod link;
