@@ -12,6 +12,14 @@ pub trait Progress: Sync {
 
     /// `task` is over, however it ended: a bar for it should go away.
     fn finish(&self, _task: &str) {}
+
+    /// A one-line account of where `task` stands now, replacing the previous one (a flight's
+    /// item, distance to go and time against the plan).
+    fn status(&self, _task: &str, _text: &str) {}
+
+    /// Something the operator should read now and that stays (a mode change, the vehicle's
+    /// own messages, a refusal).
+    fn note(&self, _task: &str, _text: &str) {}
 }
 
 impl<F: Fn(&str, usize, usize) + Sync> Progress for F {

@@ -23,6 +23,7 @@ use super::error::LinkError;
 use super::machine::{Action, Timing, Transfer};
 use super::rtt::RttEstimator;
 use super::upload::Upload;
+use super::verify_for;
 use super::wire::{self, Address};
 use super::{LinkOptions, UploadReport};
 use crate::mission::{Mission, Vehicle};
@@ -161,7 +162,8 @@ impl Session {
         self.heard
     }
 
-    fn timing(&self) -> Timing {
+    /// The timeout and retry policy of this session's transfers.
+    pub fn timing(&self) -> Timing {
         Timing {
             timeout: self.opts.timeout,
             retries: self.opts.retries,
@@ -188,6 +190,46 @@ impl Session {
             verified: false,
             round_trip: self.round_trip(),
         })
+    }
+
+    /// Upload `mission`, read it back and verify it ([`super::verify_for`]) by the storage
+    /// rules of the vehicle's kind as its HEARTBEAT tells ([`Session::vehicle`]), else of
+    /// `mission.vehicle`; see [`super::upload_and_verify`].
+    pub async fn upload_and_verify(
+        &mut self,
+        mission: &Mission,
+        progress: &dyn Progress,
+    ) -> Result<UploadReport, LinkError> {
+        // Asked after the read-back: by then the vehicle's heartbeats have been heard.
+        let rules = |session: &Session| session.vehicle().unwrap_or(mission.vehicle);
+        let started = std::time::Instant::now();
+        let mut report = match self.upload(mission, progress).await {
+            Ok(report) => report,
+            Err(e @ LinkError::UploadIncomplete { stats, .. }) if e.upload_may_be_complete() => {
+                let elapsed = started.elapsed();
+                match self.read_back(progress).await {
+                    Ok(got) if verify_for(rules(self), mission, &got).is_ok() => {
+                        return Ok(UploadReport {
+                            items: mission.items.len(),
+                            target: self.target(),
+                            elapsed,
+                            stats,
+                            confirmed: false,
+                            verified: true,
+                            round_trip: self.round_trip(),
+                        })
+                    }
+                    _ => return Err(e),
+                }
+            }
+            Err(e) => return Err(e),
+        };
+        let got = self.read_back(progress).await?;
+        verify_for(rules(self), mission, &got)
+            .map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
+        report.verified = true;
+        report.round_trip = self.round_trip();
+        Ok(report)
     }
 
     /// Read the vehicle's mission, reporting to `progress` as "download".
@@ -242,11 +284,26 @@ impl Session {
     /// and finishing `task` however the transfer ends.
     pub async fn run<T: Transfer>(
         &mut self,
-        mut machine: T,
+        machine: T,
         task: &str,
         progress: &dyn Progress,
     ) -> Result<T::Output, LinkError> {
+        self.run_until(machine, task, progress, std::future::pending())
+            .await
+    }
+
+    /// [`Session::run`], until `stop` completes: then the machine hears of it
+    /// ([`Transfer::on_interrupt`]) and decides how the transfer ends.
+    pub async fn run_until<T: Transfer>(
+        &mut self,
+        mut machine: T,
+        task: &str,
+        progress: &dyn Progress,
+        stop: impl std::future::Future<Output = ()>,
+    ) -> Result<T::Output, LinkError> {
         let operation = machine.operation();
+        let mut stop = std::pin::pin!(stop);
+        let mut stopped = false;
         let report = TaskProgress { progress, task };
         if let Some(rtt) = self.rtt {
             machine.seed_rtt(rtt);
@@ -267,6 +324,8 @@ impl Session {
                         }
                     }
                     Action::Progress { done, total } => report.update(done, total),
+                    Action::Status(text) => progress.status(task, &text),
+                    Action::Note(text) => progress.note(task, &text),
                     Action::Done(result) => {
                         self.rtt = Some(machine.rtt());
                         return result;
@@ -277,13 +336,17 @@ impl Session {
             let wake = deadline.map_or(self.next_heartbeat, |d| d.min(self.next_heartbeat));
             tokio::select! {
                 biased;
+                () = &mut stop, if !stopped => {
+                    stopped = true;
+                    actions = machine.on_interrupt(Instant::now().into_std());
+                }
                 inbound = self.inbox.recv() => match inbound {
-                    Some(Inbound::Frame { system, message_id, message, .. }) => {
+                    Some(Inbound::Frame { system, component, message_id, message }) => {
                         if system == u32::from(self.target.0) {
                             let now = Instant::now().into_std();
                             match message {
                                 Ok(msg) => {
-                                    if let Some(msg) = self.relevant(msg) {
+                                    if let Some(msg) = self.relevant(component, msg) {
                                         actions = machine.on_message(&msg, now);
                                     }
                                 }
@@ -322,11 +385,16 @@ impl Session {
         }
     }
 
-    /// Keep `msg` (from the target system) if it concerns us; note the vehicle's kind.
-    fn relevant(&mut self, msg: MavMessage) -> Option<MavMessage> {
+    /// Keep `msg` (from component `component` of the target system) if it concerns us; note
+    /// the vehicle's kind. Only the autopilot's own HEARTBEAT goes on (a flight watch reads
+    /// the mode and the armed state from it; the mission transfers ignore it).
+    fn relevant(&mut self, component: u8, msg: MavMessage) -> Option<MavMessage> {
         if let MavMessage::HEARTBEAT(h) = &msg {
+            if component != self.target.1 {
+                return None;
+            }
             self.note_heartbeat(h);
-            return None;
+            return Some(msg);
         }
         let for_other = |to: Option<u8>, us: u8| to.is_some_and(|t| t != 0 && t != us);
         if for_other(msg.target_system_id(), self.opts.system_id)

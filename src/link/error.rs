@@ -18,6 +18,8 @@ pub enum Operation {
     Download,
     /// Erasing the vehicle's mission (MISSION_CLEAR_ALL … MISSION_ACK).
     Clear,
+    /// Watching a flight (and arming and starting it with `--arm`).
+    Flight,
 }
 
 impl fmt::Display for Operation {
@@ -26,6 +28,7 @@ impl fmt::Display for Operation {
             Operation::Upload => "upload",
             Operation::Download => "download",
             Operation::Clear => "clear",
+            Operation::Flight => "flight",
         })
     }
 }
@@ -199,6 +202,34 @@ pub enum LinkError {
     VerifyFailed {
         /// Every difference found.
         mismatches: Vec<Mismatch>,
+    },
+
+    /// mavplan would not arm the vehicle: it is not in a state where arming is safe or meant.
+    #[error("mavplan did not arm the vehicle: {why}")]
+    WillNotArm {
+        /// Why, in words that say what to do.
+        why: String,
+    },
+
+    /// The vehicle refused a command (a mode change, arming, the mission start).
+    #[error(
+        "the vehicle refused {command} ({result}){}",
+        .text.as_ref().map(|t| format!(": it said \"{t}\"")).unwrap_or_default()
+    )]
+    CommandRefused {
+        /// The command, in words ("to arm", "the switch to GUIDED").
+        command: String,
+        /// The MAV_RESULT it answered, or how long it kept refusing.
+        result: String,
+        /// The vehicle's last STATUSTEXT after the command, which says why.
+        text: Option<String>,
+    },
+
+    /// The operation was interrupted (Ctrl-C) before it ended.
+    #[error("{operation} interrupted")]
+    Interrupted {
+        /// What was going on.
+        operation: Operation,
     },
 
     /// The async runtime for the blocking wrappers could not be built.

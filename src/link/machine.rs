@@ -27,6 +27,10 @@ pub enum Action<T> {
         /// Items in the whole transfer.
         total: usize,
     },
+    /// A new one-line status of the operation ([`Progress::status`](crate::progress::Progress::status)).
+    Status(String),
+    /// A line for the operator ([`Progress::note`](crate::progress::Progress::note)).
+    Note(String),
     /// The transfer is over: its result. The machine does nothing after this.
     Done(Result<T, LinkError>),
 }
@@ -62,6 +66,15 @@ pub trait Transfer {
 
     /// When the machine next needs [`Transfer::on_tick`]; `None` once it is done.
     fn deadline(&self) -> Option<Instant>;
+
+    /// The operator interrupted the operation at `now` (Ctrl-C): what the machine makes of it.
+    /// A mission transfer simply ends with [`LinkError::Interrupted`]; a flight watch keeps
+    /// what it recorded.
+    fn on_interrupt(&mut self, _now: Instant) -> Vec<Action<Self::Output>> {
+        vec![Action::Done(Err(LinkError::Interrupted {
+            operation: self.operation(),
+        }))]
+    }
 
     /// Turn an error from outside the machine (the link failed) into this transfer's error,
     /// e.g. to say that an interrupted upload may have left a partial mission.

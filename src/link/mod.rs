@@ -28,6 +28,7 @@ pub mod rtt;
 pub mod signing;
 pub mod upload;
 pub mod verify;
+pub mod watch;
 pub mod wire;
 
 #[cfg(test)]
@@ -36,6 +37,8 @@ mod sim;
 mod sim_tests;
 #[cfg(test)]
 mod testkit;
+#[cfg(test)]
+mod watch_tests;
 
 use std::time::Duration;
 
@@ -45,8 +48,10 @@ pub use signing::{key_from_passphrase, load_signing_key};
 pub use upload::UploadStats;
 pub use verify::{stored_form, verify, verify_for, ItemField, Mismatch};
 
+use crate::flight::Flight;
 use crate::mission::Mission;
 use crate::progress::Progress;
+pub use watch::WatchOptions;
 
 /// How mavplan talks to a vehicle.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -143,37 +148,65 @@ pub async fn upload_and_verify(
     opts: &LinkOptions,
     progress: &dyn Progress,
 ) -> Result<UploadReport, LinkError> {
+    Session::connect(url, opts)
+        .await?
+        .upload_and_verify(mission, progress)
+        .await
+}
+
+/// What [`fly`] did: the delivery, and the flight it watched.
+#[derive(Debug, Clone)]
+pub struct FlyReport {
+    /// The upload, unless the mission was only checked against the vehicle's.
+    pub upload: Option<UploadReport>,
+    /// The vehicle's (system id, component id).
+    pub target: (u8, u8),
+    /// What was recorded.
+    pub flight: Flight,
+}
+
+/// Deliver `mission` to the vehicle at `url` and watch it fly ([`watch::Watch`]), reporting
+/// to `progress` as "upload", "read-back", then "flight". With `upload` the mission is
+/// uploaded and verified ([`upload_and_verify`]); without, the vehicle's mission is read and
+/// must match it before mavplan arms anything (without `watch.arm` a difference is a note).
+/// The watch ends when `stop` completes, keeping what it recorded.
+pub async fn fly(
+    url: &str,
+    mission: &Mission,
+    opts: &LinkOptions,
+    watch: WatchOptions,
+    upload: bool,
+    progress: &dyn Progress,
+    stop: impl std::future::Future<Output = ()>,
+) -> Result<FlyReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
-    // Asked after the read-back: by then the vehicle's heartbeats have been heard.
-    let rules = |session: &Session| session.vehicle().unwrap_or(mission.vehicle);
-    let started = std::time::Instant::now();
-    let mut report = match session.upload(mission, progress).await {
-        Ok(report) => report,
-        Err(e @ LinkError::UploadIncomplete { stats, .. }) if e.upload_may_be_complete() => {
-            let elapsed = started.elapsed();
-            match session.read_back(progress).await {
-                Ok(got) if verify_for(rules(&session), mission, &got).is_ok() => {
-                    return Ok(UploadReport {
-                        items: mission.items.len(),
-                        target: session.target(),
-                        elapsed,
-                        stats,
-                        confirmed: false,
-                        verified: true,
-                        round_trip: session.round_trip(),
-                    })
-                }
-                _ => return Err(e),
+    let upload = if upload {
+        Some(session.upload_and_verify(mission, progress).await?)
+    } else {
+        let got = session.read_back(progress).await?;
+        let rules = session.vehicle().unwrap_or(mission.vehicle);
+        if let Err(mismatches) = verify_for(rules, mission, &got) {
+            let e = LinkError::VerifyFailed { mismatches };
+            if watch.arm {
+                return Err(LinkError::WillNotArm {
+                    why: format!("the vehicle's mission is not the one given ({e})"),
+                });
             }
+            progress.note(
+                "flight",
+                &format!("the vehicle's mission is not the one given: {e}"),
+            );
         }
-        Err(e) => return Err(e),
+        None
     };
-    let got = session.read_back(progress).await?;
-    verify_for(rules(&session), mission, &got)
-        .map_err(|mismatches| LinkError::VerifyFailed { mismatches })?;
-    report.verified = true;
-    report.round_trip = session.round_trip();
-    Ok(report)
+    let target = session.target();
+    let machine = watch::Watch::new(mission, target, session.timing(), watch);
+    let flight = session.run_until(machine, "flight", progress, stop).await?;
+    Ok(FlyReport {
+        upload,
+        target,
+        flight,
+    })
 }
 
 /// Read the mission of the vehicle at `url`, reporting to `progress` as "download".
@@ -221,6 +254,27 @@ pub mod blocking {
         progress: &dyn Progress,
     ) -> Result<UploadReport, LinkError> {
         run(super::upload_and_verify(url, mission, opts, progress))
+    }
+
+    /// [`fn@super::fly`], blocking; with `ctrl_c` the first Ctrl-C ends the watch (keeping
+    /// what it recorded) instead of the process.
+    pub fn fly(
+        url: &str,
+        mission: &Mission,
+        opts: &LinkOptions,
+        watch: super::WatchOptions,
+        upload: bool,
+        progress: &dyn Progress,
+        ctrl_c: bool,
+    ) -> Result<super::FlyReport, LinkError> {
+        run(async {
+            let stop = async {
+                if !ctrl_c || tokio::signal::ctrl_c().await.is_err() {
+                    std::future::pending::<()>().await;
+                }
+            };
+            super::fly(url, mission, opts, watch, upload, progress, stop).await
+        })
     }
 
     /// [`fn@super::download`], blocking.

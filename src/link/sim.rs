@@ -338,7 +338,7 @@ impl Sim {
             while let Some(a) = actions.pop_front() {
                 match a {
                     Action::Send(m) => self.send(m, true),
-                    Action::Progress { .. } => {}
+                    Action::Progress { .. } | Action::Status(_) | Action::Note(_) => {}
                     Action::Done(r) => return (r, self.now - t0),
                 }
             }
