@@ -12,7 +12,6 @@ injected per packet from a seeded random stream.  As soon as it listens it print
 (``READY pty <path>`` for ``--pty``), on stdout.  Run with ``--help`` for the flags; sitl/README.md describes them all.
 """
 
-import argparse
 import hashlib
 import heapq
 import itertools
@@ -29,8 +28,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 
 import faults  # noqa: E402
+import flight  # noqa: E402
 import mission_server  # noqa: E402
 import mission_store  # noqa: E402
+from mock_args import parse_args  # noqa: E402
 from transports import Pty, TcpConnect, TcpListen, UdpListen, UdpSend  # noqa: E402
 
 HEARTBEAT_PERIOD_S = 1.0
@@ -121,6 +122,10 @@ class Link:
         self.faults_heartbeat = (faults.PacketFaults(faults.stream(args.seed, "heartbeat"),
                                                      drop=args.drop)
                                  if args.drop_heartbeats and self.faults_out is not None else None)
+        # The flight model's telemetry has a stream of its own too (drop, dup, delay, reorder).
+        self.faults_telemetry = (faults.PacketFaults(faults.stream(args.seed, "telemetry"),
+                                                     **fault_args)
+                                 if args.fault_dir in ("out", "both") else None)
         self.garbage = faults.Garbage(faults.stream(args.seed, "garbage"), args.garbage)
         self.silent = False
         self.held_out = None
@@ -132,16 +137,18 @@ class Link:
         """Fresh parse state (a new TCP client starts a new byte stream)."""
         self.parser = new_mav(0, 0, self.key, False)
 
-    def go_silent(self):
+    def go_silent(self, reason=None):
         """Stop sending anything, heartbeats included, for good (``--silent-after``)."""
         if not self.silent:
-            self.log("going silent (--silent-after %d reached)" % self.args.silent_after)
+            self.log("going silent (%s)" % (reason or "--silent-after %d reached"
+                                            % self.args.silent_after))
         self.silent = True
 
     # -- outgoing
 
-    def send(self, msg, source="main"):
-        """Queue ``msg`` from the vehicle (or the impostor) through the outgoing faults."""
+    def send(self, msg, source="main", telemetry=False):
+        """Queue ``msg`` from the vehicle (or the impostor) through the outgoing faults;
+        ``telemetry`` (the flight model's messages) draws from the telemetry stream."""
         if self.silent or not self.transport.has_peer():
             return
         encoder = self.encoders[source]
@@ -150,13 +157,16 @@ class Link:
         packet = msg.pack(encoder)
         encoder.seq = (encoder.seq + 1) % 256
         kind = msg.get_type()
-        if kind.startswith("MISSION_") and self.faults_out is not None:
+        if telemetry:
+            copies = (self.faults_telemetry.decide() if self.faults_telemetry is not None
+                      else [(0.0, False)])
+        elif kind.startswith("MISSION_") and self.faults_out is not None:
             copies = self.faults_out.decide()
         elif kind == "HEARTBEAT" and self.faults_heartbeat is not None:
             copies = [] if self.faults_heartbeat.drops() else [(0.0, False)]
         else:
             copies = [(0.0, False)]
-        if kind.startswith("MISSION_"):
+        if kind.startswith("MISSION_") or (telemetry and kind != "GLOBAL_POSITION_INT"):
             self.log("-> %s%s%s" % ("[sysid %d] " % IMPOSTOR_SYSID if source == "other" else "",
                                     msg, self._fate(copies)))
         for delay, hold in copies:
@@ -307,7 +317,8 @@ class Vehicle:
         self.server = mission_server.MissionServer(self.link.encoders["main"], self.store,
                                                    self.link, options, self.log,
                                                    on_silent=self.link.go_silent)
-        self.link.handler = lambda msg: self.server.handle(msg, time.monotonic())
+        self.flight = self._new_flight(args) if args.fly else None
+        self.link.handler = self._handle
         self.link.on_new_peer = self._send_heartbeats  # greet a new UDP client at once
         if args.silent_after == 0:
             self.link.go_silent()  # a vehicle that never says anything
@@ -315,6 +326,37 @@ class Vehicle:
         self.timers.at(time.monotonic(), self._heartbeat)
         if args.flood:
             self.timers.at(time.monotonic() + 1.0 / args.flood, self._flood)
+
+    def _new_flight(self, args):
+        """The flight model (``--fly``), its telemetry sent through the telemetry faults."""
+        link = self.link
+
+        class Telemetry:
+            def send(self, msg):
+                link.send(msg, telemetry=True)
+
+        options = flight.Options(vehicle=args.vehicle, params=args.params,
+                                 ekf_delay_s=args.ekf_delay, refuse_arm=args.refuse_arm,
+                                 operator_arm_s=args.operator_arm,
+                                 operator_mode=args.operator_mode,
+                                 silent_at_item=args.silent_at_item)
+        return flight.Flight(self.link.encoders["main"], self.store, args.home, Telemetry(),
+                             options, self.log, on_silent=self.link.go_silent,
+                             on_state_change=self._send_heartbeats,
+                             mission_ready=lambda: len(self.store) > 1
+                             and not self.server.receiving)
+
+    def _sim_now(self, now):
+        """Simulated flight time: --speedup times the wall time since the start."""
+        return (now - self.t0) * self.args.speedup
+
+    def _handle(self, msg):
+        now = time.monotonic()
+        if self.flight is not None:
+            # the world catches up first, so replies follow every earlier position report
+            self.flight.advance(self._sim_now(now))
+            self.flight.handle(msg, self.args.sysid, self.args.compid)
+        self.server.handle(msg, now)
 
     def _new_client(self):
         self.log("TCP client connected")
@@ -327,6 +369,12 @@ class Vehicle:
 
     def _send_heartbeats(self):
         mav = self.link.encoders["main"]
+        if self.flight is not None:
+            state = self.flight.heartbeat()
+            self.heartbeat_fields.update(
+                custom_mode=state["custom_mode"], system_status=state["system_status"],
+                base_mode=self.HEARTBEATS[self.args.vehicle]["base_mode"]
+                | state["base_mode_flags"])
         self.link.send(mav.heartbeat_encode(**self.heartbeat_fields))
         if self.args.other_sysid:
             self.link.send(mav.heartbeat_encode(**self.heartbeat_fields), "other")
@@ -364,7 +412,7 @@ class Vehicle:
         stdin = sys.stdin.fileno() if self.args.exit_on_stdin_eof else None
         while self.running:
             now = time.monotonic()
-            timeout = 0.05
+            timeout = 0.05 if self.flight is None else 0.02  # the flight steps >= 50 Hz
             due = self.timers.next_due()
             if due is not None:
                 timeout = min(timeout, max(0.0, due - now))
@@ -388,183 +436,9 @@ class Vehicle:
             now = time.monotonic()
             self.timers.run_due(now)
             self.server.tick(now)
+            if self.flight is not None:
+                self.flight.advance(self._sim_now(now))
         self.transport.close()
-
-
-# -- command line ---------------------------------------------------------------------------------
-
-RESULT_NAMES = {e.name: v for v, e in mavlink.enums["MAV_MISSION_RESULT"].items()
-                if e.name != "MAV_MISSION_RESULT_ENUM_END"}
-
-
-def mission_result(text):
-    """A MAV_MISSION_RESULT given as a number or a name (with or without MAV_MISSION_)."""
-    text = text.strip()
-    if text.isdigit():
-        value = int(text)
-        if value not in RESULT_NAMES.values():
-            raise argparse.ArgumentTypeError("%s is not a MAV_MISSION_RESULT (0..15)" % text)
-        return value
-    name = text.upper()
-    if not name.startswith("MAV_MISSION_"):
-        name = "MAV_MISSION_" + name
-    if name not in RESULT_NAMES:
-        raise argparse.ArgumentTypeError(
-            "unknown MAV_MISSION_RESULT %r; use a number or one of %s"
-            % (text, ", ".join(sorted(RESULT_NAMES))))
-    return RESULT_NAMES[name]
-
-
-def nack_rule(text):
-    """``CODE@SEQ`` -> (code, seq)."""
-    code, sep, seq = text.rpartition("@")
-    if not sep or not seq.strip().isdigit():
-        raise argparse.ArgumentTypeError(
-            "--nack wants CODE@SEQ, e.g. MAV_MISSION_NO_SPACE@3, got %r" % text)
-    return mission_result(code), int(seq)
-
-
-def probability(text):
-    value = float(text)
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError("a probability must be within 0..1, got %s" % text)
-    return value
-
-
-def port(text):
-    value = int(text)
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(
-            "a port must be within 0..65535 (0: pick a free one), got %s" % text)
-    return value
-
-
-def non_negative(text):
-    value = float(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError("must not be negative, got %s" % text)
-    return value
-
-
-def count(text):
-    value = int(text)
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError("must be within 0..65535, got %s" % text)
-    return value
-
-
-def give_up(text):
-    """``NxT`` -> (N, T ms): re-ask every T ms, give a transfer up after N x T ms."""
-    n, sep, t = text.lower().partition("x")
-    try:
-        n, t = int(n), float(t)
-    except ValueError:
-        n = t = None
-    if not sep or n is None or n < 1 or not 0 < t < 1e9:
-        raise argparse.ArgumentTypeError(
-            "--give-up wants NxT, N >= 1 tries and T > 0 ms, e.g. 5x500, got %r" % text)
-    return (n, t)
-
-
-def home(text):
-    parts = text.split(",")
-    try:
-        lat, lon, alt = (float(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            "--home wants LAT,LON,ALT in degrees and metres AMSL, got %r" % text) from None
-    if not (abs(lat) <= 90 and abs(lon) <= 180):
-        raise argparse.ArgumentTypeError("--home latitude/longitude out of range: %r" % text)
-    return (lat, lon, alt)
-
-
-def parse_args(argv):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    t = p.add_mutually_exclusive_group(required=True)
-    t.add_argument("--udp", type=port, metavar="PORT",
-                   help="listen on 127.0.0.1:PORT, reply to the latest sender (client: udpout)")
-    t.add_argument("--udp-send", type=port, metavar="PORT",
-                   help="send to 127.0.0.1:PORT like SITL to 14550 (client: udpin)")
-    t.add_argument("--tcp", type=port, metavar="PORT",
-                   help="listen on 127.0.0.1:PORT, one client at a time (client: tcpout)")
-    t.add_argument("--tcp-connect", type=port, metavar="PORT",
-                   help="connect to 127.0.0.1:PORT, retrying until it listens (client: tcpin)")
-    t.add_argument("--pty", action="store_true",
-                   help="a pseudo-terminal as a serial line; READY shows its path (client: serial)")
-    v = p.add_argument_group("vehicle")
-    v.add_argument("--sysid", type=int, default=1)
-    v.add_argument("--compid", type=int, default=1)
-    v.add_argument("--home", type=home, default=(0.0, 0.0, 0.0), metavar="LAT,LON,ALT",
-                   help="home that item 0 reads back as (0,0,0: SITL before home is set)")
-    v.add_argument("--store", metavar="FILE", help="write the mission as JSON after every change")
-    v.add_argument("--preload", metavar="FILE", help="start with this JSON mission")
-    v.add_argument("--legacy-requests", action="store_true",
-                   help="ask for items with MISSION_REQUEST instead of MISSION_REQUEST_INT")
-    v.add_argument("--autopilot", choices=("ardupilot", "px4"), default="ardupilot",
-                   help="HEARTBEAT autopilot (ARDUPILOTMEGA or PX4) and whose transfer rules: "
-                        "px4 keeps a download state, serves requests strictly in order (another "
-                        "seq ends the download with MISSION_ACK ERROR), ignores an upload item "
-                        "of an unexpected seq, and times out after 5 s, re-asking every 250 ms")
-    v.add_argument("--request-timeout-ms", type=non_negative, metavar="N",
-                   help="re-ask the current upload item after N ms; unset: the autopilot's "
-                        "(ArduPilot 1000, PX4 250)")
-    v.add_argument("--upload-timeout-ms", type=non_negative, metavar="N",
-                   help="cancel an upload when no item came for N ms; unset: the autopilot's "
-                        "(ArduPilot 8000, PX4 5000)")
-    v.add_argument("--give-up", type=give_up, metavar="NxT",
-                   help="a vehicle whose side of a transfer ends early: re-ask an upload item "
-                        "every T ms and cancel the upload after N*T ms without one; keep a "
-                        "download state that closes after N*T ms without a request (requests "
-                        "while closed are ignored). Overrides --request-timeout-ms and "
-                        "--upload-timeout-ms")
-    v.add_argument("--dup-last-ack", type=mission_result, default=0, metavar="CODE",
-                   help="answer to a repeat of the last item after the upload ended "
-                        "(real ArduPilot: MAV_MISSION_ERROR)")
-    v.add_argument("--vehicle", choices=("copter", "plane"), default="copter",
-                   help="HEARTBEAT MAV_TYPE (QUADROTOR or FIXED_WING) and the build whose "
-                        "storage rules the mission follows")
-    v.add_argument("--exact-params", action="store_true",
-                   help="keep every param as float32 instead of as ArduPilot packs it")
-    f = p.add_argument_group("faults")
-    f.add_argument("--fault-dir", choices=("in", "out", "both"), default="both")
-    f.add_argument("--drop", type=probability, default=0.0, metavar="P")
-    f.add_argument("--dup", type=probability, default=0.0, metavar="P")
-    f.add_argument("--delay-ms", type=non_negative, default=0.0, metavar="N")
-    f.add_argument("--jitter-ms", type=non_negative, default=0.0, metavar="N")
-    f.add_argument("--reorder", type=probability, default=0.0, metavar="P")
-    f.add_argument("--drop-heartbeats", action="store_true", help="let --drop hit heartbeats too")
-    f.add_argument("--nack", type=nack_rule, action="append", default=[], metavar="CODE@SEQ",
-                   help="answer item SEQ with MISSION_ACK(CODE) and end the upload (repeatable)")
-    f.add_argument("--capacity", type=count, metavar="N",
-                   help="MISSION_COUNT above N gets MISSION_ACK(NO_SPACE)")
-    f.add_argument("--silent-after", type=count, metavar="N",
-                   help="send nothing at all once N mission items were received")
-    f.add_argument("--require-signing", metavar="PASSPHRASE",
-                   help="MAVLink 2 signing, key SHA-256(PASSPHRASE); unsigned input is dropped")
-    f.add_argument("--seed", default="0", metavar="S", help="seed of every random decision")
-    h = p.add_argument_group("hostile vehicle")
-    h.add_argument("--hostile-count", type=count, metavar="N",
-                   help="answer MISSION_REQUEST_LIST with MISSION_COUNT N")
-    h.add_argument("--bad-seq", action="store_true",
-                   help="download: answer request k with the item numbered k+1")
-    h.add_argument("--wrong-mission-type", action="store_true",
-                   help="download: items carry mission_type 1")
-    h.add_argument("--nan-items", action="store_true",
-                   help="download: MISSION_ITEM with NaN x, y, z")
-    h.add_argument("--other-sysid", action="store_true",
-                   help="sysid 2 also sends heartbeats and misleading mission traffic")
-    h.add_argument("--flood", type=non_negative, default=0.0, metavar="N",
-                   help="N unrelated messages a second")
-    h.add_argument("--garbage", type=probability, default=0.0, metavar="P",
-                   help="random bytes or cut frames before an outgoing packet")
-    p.add_argument("--verbose", action="store_true", help="log every mission message to stderr")
-    p.add_argument("--exit-on-stdin-eof", action="store_true", help="exit when stdin closes")
-    args = p.parse_args(argv)
-    for flag in ("sysid", "compid"):
-        if not 1 <= getattr(args, flag) <= 255:
-            p.error("--%s must be within 1..255" % flag)
-    return args
 
 
 def main(argv=None):
