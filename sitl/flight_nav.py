@@ -311,7 +311,8 @@ class Nav:
             self.landed = False
             self._fly(a["target"], self.speed_xy, True, dt)
         elif kind == "wp":
-            self._fly(a["target"], self.speed_xy, a["stop"] or a["since"] is not None, dt)
+            self._fly(a["target"], self.speed_xy, a["stop"] or a["since"] is not None, dt,
+                      a["start"])
         elif kind == "hold" or (kind == "rtl" and a["stage"] == "loiter"):
             self._fly(a.get("target", tuple(self.pos)), self.speed_xy, True, dt)
         elif kind == "rtl" and a["stage"] in ("climb", "return"):
@@ -324,18 +325,30 @@ class Nav:
         elif kind in ("rtl", "land"):
             self._descend(a, dt)
 
-    def _fly(self, target, speed_xy, stop, dt):
-        """Copter: toward ``target`` with the horizontal speed, climb and descent limited
-        (the along-track speed shrinks so that no axis exceeds its limit), braking to a stop
-        at the target when ``stop``; each axis' change of velocity bounded by its acceleration."""
+    def _fly(self, target, speed_xy, stop, dt, start=None):
+        """Copter: toward ``target`` along the leg from ``start`` (default: from here) with the
+        horizontal speed, climb and descent limited (the along-track speed shrinks so that no
+        axis exceeds its limit), braking to a stop at the target when ``stop``; a cross-track
+        error is flown off within the same limits; each axis' change of velocity is bounded
+        by its acceleration."""
         d = [t - p for t, p in zip(target, self.pos)]
         dist = math.sqrt(sum(c * c for c in d))
         accel = self.p["WPNAV_ACCEL"] / 100.0
         accel_z = self.p["WPNAV_ACCEL_Z"] / 100.0
-        if dist < 1e-6:
+        leg = [t - s for t, s in zip(target, start)] if start is not None else d
+        length = math.sqrt(sum(c * c for c in leg))
+        cross = [0.0, 0.0, 0.0]
+        if length < 1e-6:
+            leg, length = d, dist
+        elif start is not None:
+            unit = [c / length for c in leg]
+            along = sum((p - s) * u for p, s, u in zip(self.pos, start, unit))
+            cross = [s + u * along - p for s, u, p in zip(start, unit, self.pos)]
+            dist = max(length - along, 0.0)
+        if dist < 1e-6 or length < 1e-6:
             want = (0.0, 0.0, 0.0)
         else:
-            unit = [c / dist for c in d]
+            unit = [c / length for c in leg]
             speed = float("inf")
             horizontal = math.hypot(unit[0], unit[1])
             if horizontal > 1e-9:
@@ -347,7 +360,10 @@ class Nav:
             if stop:
                 brake = accel if horizontal >= abs(unit[2]) else accel_z
                 speed = min(speed, math.sqrt(2 * brake * dist))
-            want = tuple(c * speed for c in unit)
+            want = [c * speed + k for c, k in zip(unit, cross)]
+            want[0], want[1] = _limit((want[0], want[1]), speed_xy)
+            want[2] = max(-self.speed_dn, min(self.speed_up, want[2]))
+        dist = math.sqrt(sum(c * c for c in d))
         if stop and dist <= max(math.sqrt(sum(v * v for v in self.vel)) * dt, 0.01):
             self.pos = list(target)  # arrived: the next step starts at rest on the target
             self.vel = [0.0, 0.0, 0.0]

@@ -149,7 +149,9 @@ class FlightTest(unittest.TestCase):
             if items[seq]["command"] == 16:  # within WPNAV_RADIUS (2 m) + one report (0.2 s)
                 target = local_of(items[seq])
                 self.assertLess(dist(local(pos), target), 2.0 + 8.0 * 0.2 + 0.5, seq)
-        last = local(log["pos"][-1])
+        after = gcs.gather("GLOBAL_POSITION_INT", 0.5)  # reports after the disarm
+        self.assertGreater(len(after), 3)
+        last = local(after[-1])
         self.assertLess(math.hypot(last[0], last[1]), 0.5)
         self.assertLess(abs(last[2]), 0.05)
         self.assertIn("Reached command #3", log["text"])
