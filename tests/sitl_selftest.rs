@@ -1,21 +1,31 @@
-//! The mock vehicle's own self-test (`sitl/test_mock.py`: pymavlink drives it as a ground
-//! station would), run here so that CI checks the mock the link tests rely on.
+//! The mock vehicle's own self-tests (`sitl/test_mock.py` for the mission protocol,
+//! `sitl/test_flight.py` for the flight model: pymavlink drives it as a ground station would),
+//! run here so that CI checks the mock the link tests rely on.
 
 use std::process::Command;
 
 use mavplan_testkit::{python, repo};
 
-#[test]
-fn the_mock_vehicle_passes_its_self_test() {
+fn passes(script: &str) {
     let out = Command::new(python())
-        .arg(repo().join("sitl/test_mock.py"))
+        .arg(repo().join(script))
         .output()
-        .expect("cannot run sitl/test_mock.py");
+        .unwrap_or_else(|e| panic!("cannot run {script}: {e}"));
     let report = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "sitl/test_mock.py failed:\n{report}");
+    assert!(out.status.success(), "{script} failed:\n{report}");
     // unittest's summary: every test ran (none skipped for a missing module).
     assert!(
         report.contains("\nOK") && !report.contains("skipped"),
         "{report}"
     );
+}
+
+#[test]
+fn the_mock_vehicle_passes_its_self_test() {
+    passes("sitl/test_mock.py");
+}
+
+#[test]
+fn the_mock_vehicle_flies_its_self_test() {
+    passes("sitl/test_flight.py");
 }
