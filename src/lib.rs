@@ -22,15 +22,17 @@
 //! | `waypoints` | legs within tolerance, their clearance, a landing | geo, path3d, risk, terrain                                           |                |
 //! | `mission`   | MAVLink mission items, ArduPilot's conventions    | geo, waypoints                                                       |                |
 //! | `flight`    | what a vehicle flew: track, events, modes         | mission                                                              |                |
+//! | `fidelity`  | how faithfully a flight followed its plan         | geo, risk, terrain, flight                                           |                |
 //! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, mission, flight                                     | files          |
 //! | `link`      | MAVLink transfers: sans-IO machines, the driver   | mission, flight, progress                                            | files, network |
 //! | `spec`      | the mission file, checked, into stage options     | geo, risk, terrain, plan, path3d, waypoints, mission                 | files          |
-//! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, mission, formats, spec, progress |   |
-//! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, mission, pipeline                           |                |
+//! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, mission, formats, spec, progress, flight, fidelity |   |
+//! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, mission, pipeline, flight, fidelity         |                |
 //!
 //! I/O: `files` reads or writes files (the mission file, DEMs, the outputs, a signing key);
 //! `network` opens connections. The binary (`src/main.rs`) may use everything.
 
+pub mod fidelity;
 pub mod flight;
 pub mod formats;
 pub mod geo;
