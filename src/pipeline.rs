@@ -4,6 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+mod flown;
+pub use flown::{reference, render_flown};
+
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
 use crate::mission::{self, Finish, Home, Mission, Vehicle};
@@ -381,6 +384,7 @@ fn map_input(p: &Planned) -> svg::MapInput<'_> {
         waypoints: p.waypoints.iter().map(|w| w.map).collect(),
         start: p.spec.plan.start,
         goal: p.spec.plan.goal,
+        flown: None,
     }
 }
 
@@ -407,6 +411,7 @@ fn profile_input(p: &Planned) -> svg::ProfileInput {
                 .collect(),
             _ => Vec::new(),
         },
+        flown: None,
     }
 }
 

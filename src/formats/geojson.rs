@@ -188,20 +188,20 @@ pub fn write(path: &Path, input: &GeoJsonInput) -> Result<(), FormatError> {
     write_atomic(path, text.as_bytes())
 }
 
-fn feature(geometry: Value, properties: Map<String, Value>) -> Value {
+pub(super) fn feature(geometry: Value, properties: Map<String, Value>) -> Value {
     json!({ "type": "Feature", "geometry": geometry, "properties": properties })
 }
 
-fn props<const N: usize>(pairs: [(&str, Value); N]) -> Map<String, Value> {
+pub(super) fn props<const N: usize>(pairs: [(&str, Value); N]) -> Map<String, Value> {
     pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
 }
 
-fn point(lat: f64, lon: f64, what: &str) -> Result<Value, GeoJsonError> {
+pub(super) fn point(lat: f64, lon: f64, what: &str) -> Result<Value, GeoJsonError> {
     Ok(json!({ "type": "Point", "coordinates": position(lat, lon, what)? }))
 }
 
 /// `[lon, lat]`, checked and rounded to 8 decimals.
-fn position(lat: f64, lon: f64, what: &str) -> Result<Value, GeoJsonError> {
+pub(super) fn position(lat: f64, lon: f64, what: &str) -> Result<Value, GeoJsonError> {
     let bad = |message: String| GeoJsonError {
         what: what.to_string(),
         message,
@@ -219,7 +219,7 @@ fn position(lat: f64, lon: f64, what: &str) -> Result<Value, GeoJsonError> {
     Ok(json!([round(lon, 8), round(lat, 8)]))
 }
 
-fn finite(v: f64, what: &str, key: &str) -> Result<Value, GeoJsonError> {
+pub(super) fn finite(v: f64, what: &str, key: &str) -> Result<Value, GeoJsonError> {
     if v.is_finite() {
         Ok(json!(v))
     } else {
@@ -231,7 +231,7 @@ fn finite(v: f64, what: &str, key: &str) -> Result<Value, GeoJsonError> {
 }
 
 /// `v` rounded to `decimals` places, via the decimal text so that it prints as such.
-fn round(v: f64, decimals: usize) -> f64 {
+pub(super) fn round(v: f64, decimals: usize) -> f64 {
     if !v.is_finite() {
         return v;
     }

@@ -7,6 +7,7 @@
 //! so a reader (or a crash) sees either the old file or the new one, never half of one.
 
 pub mod control;
+pub mod flown;
 pub mod geojson;
 pub mod qgc;
 pub mod svg;

@@ -78,6 +78,7 @@ fn paper_map<'a>(field: &'a Field) -> MapInput<'a> {
         waypoints,
         start: A,
         goal: B,
+        flown: None,
     }
 }
 
@@ -119,6 +120,7 @@ fn hilly_profile() -> ProfileInput {
         tolerance_m: 3.0,
         waypoints,
         glide: vec![],
+        flown: None,
     }
 }
 

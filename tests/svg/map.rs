@@ -268,6 +268,7 @@ fn map_contour_of_a_round_hazard_is_a_circle_of_the_right_radius() {
         waypoints: vec![],
         start: [-3.0, -3.0],
         goal: [3.0, 2.0],
+        flown: None,
     };
     let svg = map_svg(&input).unwrap();
     keep("round-map.svg", &svg);
@@ -328,6 +329,7 @@ fn map_of_a_long_narrow_mission_is_in_kilometres_at_one_scale() {
         waypoints: path.iter().step_by(40).copied().collect(),
         start: path[0],
         goal: path[400],
+        flown: None,
     };
     let svg = map_svg(&input).unwrap();
     keep("valley-map.svg", &svg);
@@ -366,6 +368,7 @@ fn map_without_hazards_has_no_contours_and_says_so() {
         waypoints: vec![[0.0, 0.0], [150.0, 200.0], [300.0, 400.0]],
         start: [0.0, 0.0],
         goal: [300.0, 400.0],
+        flown: None,
     };
     let svg = map_svg(&input).unwrap();
     keep("empty-map.svg", &svg);
@@ -409,6 +412,7 @@ fn map_of_the_planned_paper_mission() {
         waypoints: path.iter().step_by(100).copied().collect(),
         start: spec.plan.start,
         goal: spec.plan.goal,
+        flown: None,
     };
     let svg = map_svg(&input).unwrap();
     keep("planned-map.svg", &svg);

@@ -129,6 +129,7 @@ fn bad_profile_input_is_an_error_not_a_panic() {
         tolerance_m: 0.0,
         waypoints: vec![],
         glide: vec![],
+        flown: None,
     };
     parse(&profile_svg(&flat).unwrap());
 }

@@ -57,6 +57,11 @@ pub(super) fn route_style() -> ShapeStyle {
     stroke(BLUE, 1.0, 3)
 }
 
+/// The flown track's stroke.
+pub(super) fn flown_style() -> ShapeStyle {
+    stroke(INK, 1.0, 2)
+}
+
 /// The pale box behind a label on the map.
 pub(super) fn backing() -> ShapeStyle {
     fill(WHITE, 0.72)
@@ -170,6 +175,15 @@ pub(super) fn legend(input: &MapInput) -> Result<Vec<(String, Glyph)>, SvgError>
             Glyph::Nothing,
         ),
     ];
+    if let Some(f) = &input.flown {
+        lines.push(("flown track".to_string(), Glyph::Line(flown_style())));
+        if let Some(r) = f.risk {
+            lines.push((
+                format!("route ∫f dℓ = {} flown", pretty(r, 3)),
+                Glyph::Nothing,
+            ));
+        }
+    }
     if !input.family.is_empty() {
         let opacity = family_opacity(input.family.len()).max(0.3);
         lines.push((

@@ -36,6 +36,17 @@ pub struct MapInput<'a> {
     pub start: [f64; 2],
     /// Goal B, map units.
     pub goal: [f64; 2],
+    /// What the vehicle flew, drawn over the plan; `None` for the plan alone.
+    pub flown: Option<FlownMap>,
+}
+
+/// A flown track for the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlownMap {
+    /// The track's horizontal positions in order, map units (at least 1 point).
+    pub track: Vec<[f64; 2]>,
+    /// ∫ f dℓ flown over the route segment, map units, for the legend.
+    pub risk: Option<f64>,
 }
 
 /// Picture width; the margins round the plot and its width, pixels.
@@ -73,6 +84,7 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
     all.extend(&input.path);
     all.extend(input.family.iter().flatten());
     all.extend(&input.waypoints);
+    all.extend(input.flown.iter().flat_map(|f| &f.track));
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in &all {
         x0 = x0.min(p[0] * u);
@@ -227,6 +239,12 @@ fn check(input: &MapInput) -> Result<(), SvgError> {
         finite_points(&format!("map.family[{k}]"), f)?;
     }
     finite_points("map.waypoints", &input.waypoints)?;
+    if let Some(f) = &input.flown {
+        finite_points("map.flown.track", &f.track)?;
+        if let Some(r) = f.risk {
+            finite("map.flown.risk", r)?;
+        }
+    }
     finite_points("map.start", &[input.start])?;
     finite_points("map.goal", &[input.goal])?;
     for (k, (name, c)) in input.hazards.iter().enumerate() {
@@ -309,6 +327,19 @@ fn draw_paths(
         PathElement::new(pts.clone(), stroke(WHITE, 0.85, 7)),
         PathElement::new(pts, key::route_style()),
     ]))?;
+    // The flown track over the plan, thinner, so that the planned path shows either side of a
+    // track that follows it.
+    if let Some(f) = &input.flown {
+        let pts = metres_of(
+            &contour::simplify(&f.track, [px_per_unit; 2], SIMPLIFY_PX),
+            u,
+        );
+        placer.avoid_line(&to_px(chart, &pts), 1.0);
+        drawn(chart.draw_series([
+            PathElement::new(pts.clone(), stroke(WHITE, 0.7, 4)),
+            PathElement::new(pts, key::flown_style()),
+        ]))?;
+    }
     Ok(())
 }
 

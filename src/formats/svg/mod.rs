@@ -19,8 +19,8 @@ mod place;
 mod profile;
 mod sweep;
 
-pub use map::{map_svg, MapInput};
-pub use profile::{profile_svg, ProfileInput};
+pub use map::{map_svg, FlownMap, MapInput};
+pub use profile::{profile_svg, FlownProfile, ProfileInput};
 pub use sweep::{sweep_svg, SweepInput};
 
 /// Input that cannot be drawn: what is wrong, naming the value (`path[3]`, `rows[2].vbar`).

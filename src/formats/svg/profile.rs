@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::chart::{
     axis, draw_axes, draw_corner_legend, draw_frame, drawn, fill, line_chart, line_plot_height,
-    stroke, text, ticks, titles, top_above_legend, Scale, BLUE, GREEN, SIMPLIFY_PX, SWATCH,
+    stroke, text, ticks, titles, top_above_legend, Scale, BLUE, GREEN, INK, SIMPLIFY_PX, SWATCH,
     TICK_PX, VERMILLION,
 };
 use super::contour::simplify;
@@ -33,6 +33,18 @@ pub struct ProfileInput {
     /// A plane's landing glide on from the last waypoint as [distance along the route, terrain
     /// AMSL, altitude AMSL], metres, the touchdown last; empty when there is none.
     pub glide: Vec<[f64; 3]>,
+    /// What the vehicle flew over the route, drawn over the plan; `None` for the plan alone.
+    pub flown: Option<FlownProfile>,
+}
+
+/// A flown altitude for the profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlownProfile {
+    /// (distance along the planned path of the track point's projection, altitude AMSL),
+    /// metres, in the track's order.
+    pub points: Vec<(f64, f64)>,
+    /// The least height above the terrain flown over the route, metres, for the legend.
+    pub least_height_m: Option<f64>,
 }
 
 const WIDTH: u32 = 900;
@@ -63,6 +75,12 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         .terrain_m
         .iter()
         .chain(input.glide.iter().map(|g| &g[1]))
+        .chain(
+            input
+                .flown
+                .iter()
+                .flat_map(|f| f.points.iter().map(|p| &p.1)),
+        )
         .cloned()
         .fold(f64::INFINITY, f64::min);
     let highest = input
@@ -71,6 +89,12 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         .chain(&band_top)
         .chain(input.waypoints.iter().map(|w| &w.1))
         .chain(input.glide.iter().map(|g| &g[2]))
+        .chain(
+            input
+                .flown
+                .iter()
+                .flat_map(|f| f.points.iter().map(|p| &p.1)),
+        )
         .cloned()
         .fold(f64::NEG_INFINITY, f64::max);
     let least = input
@@ -109,6 +133,15 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         )),
         _ => None,
     };
+    let flown_label = input.flown.as_ref().map(|f| match f.least_height_m {
+        Some(h) => format!("flown altitude, least height {} m", short(h, 3)),
+        None => "flown altitude".to_string(),
+    });
+    // The room for the legend counts the flown line; the plan-only picture stays as it was.
+    if let Some(label) = &flown_label {
+        legend.extend(glide_label.clone());
+        legend.push(label.clone());
+    }
 
     let mut svg = String::new();
     {
@@ -187,6 +220,18 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
         )))?
         .label(legend[2].clone())
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + SWATCH, y)], stroke(BLUE, 1.0, 3)));
+
+        // The flown altitude over the planned one, thinner, so the plan shows either side.
+        if let (Some(label), Some(f)) = (flown_label, &input.flown) {
+            let pts: Vec<[f64; 2]> = f.points.iter().map(|p| [p.0, p.1]).collect();
+            let pts = pairs(simplify(&pts, scale, SIMPLIFY_PX));
+            drawn(chart.draw_series(LineSeries::new(pts.clone(), stroke(WHITE, 0.7, 4))))?;
+            drawn(chart.draw_series(LineSeries::new(pts, stroke(INK, 1.0, 2))))?
+                .label(label)
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + SWATCH, y)], stroke(INK, 1.0, 2))
+                });
+        }
 
         draw_frame(&root, &chart)?;
 
@@ -296,6 +341,15 @@ fn check(input: &ProfileInput) -> Result<(), SvgError> {
     for (i, w) in input.waypoints.iter().enumerate() {
         finite(&format!("profile.waypoints[{i}].distance_m"), w.0)?;
         finite(&format!("profile.waypoints[{i}].alt_m"), w.1)?;
+    }
+    if let Some(f) = &input.flown {
+        for (i, p) in f.points.iter().enumerate() {
+            finite(&format!("profile.flown.points[{i}].distance_m"), p.0)?;
+            finite(&format!("profile.flown.points[{i}].alt_m"), p.1)?;
+        }
+        if let Some(h) = f.least_height_m {
+            finite("profile.flown.least_height_m", h)?;
+        }
     }
     for (i, g) in input.glide.iter().enumerate() {
         for v in g {
