@@ -4,6 +4,8 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use crate::fidelity::Fidelity;
+use crate::flight::Ending;
 use crate::mission::{AltFrame, Vehicle};
 use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;
@@ -84,6 +86,9 @@ pub struct Summary {
     pub mission: MissionSummary,
     /// The files written, by kind (`waypoints`, `plan`, `geojson`, `map_svg`, ...).
     pub outputs: BTreeMap<String, String>,
+    /// How faithfully a flight followed the plan, when one was flown (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fidelity: Option<Fidelity>,
 }
 
 impl Summary {
@@ -130,7 +135,14 @@ impl Summary {
                 .iter()
                 .map(|p| (output_kind(&spec.name, p), p.display().to_string()))
                 .collect(),
+            fidelity: None,
         }
+    }
+
+    /// The same summary with the fidelity report of a flight of the plan.
+    pub fn with_fidelity(mut self, fidelity: Fidelity) -> Self {
+        self.fidelity = Some(fidelity);
+        self
     }
 
     /// The sweep table as the paper prints it (Fig. 3), marking V̄*.
@@ -211,11 +223,81 @@ impl Summary {
                 l.glide_deg, l.glide_m, l.ground_m
             );
         }
+        if let Some(f) = &self.fidelity {
+            out += &fidelity_report(&self.name, f);
+        }
         for path in self.outputs.values() {
             out += &format!("  wrote {path}\n");
         }
         out
     }
+}
+
+/// The fidelity section of the report: a few lines, the figures against the plan's.
+fn fidelity_report(name: &str, f: &Fidelity) -> String {
+    let num = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |v| format!("{v:.d$}"));
+    let mut out = format!(
+        "\n{name} flown: route {}, {}/{} waypoints reached{}\n",
+        if f.route_complete {
+            "completed"
+        } else {
+            "not completed"
+        },
+        f.waypoints_reached,
+        f.waypoints_planned,
+        if f.route_start_reached || f.route_begin_t_s.is_none() {
+            ""
+        } else {
+            " (the start was not reported reached)"
+        }
+    );
+    match (f.risk_flown, f.risk_ratio) {
+        (Some(r), Some(q)) => {
+            out += &format!(
+                "  risk ∫f dℓ flown {r:.5} vs planned {:.5} ({:+.1} %)\n",
+                f.risk_planned,
+                (q - 1.0) * 100.0
+            )
+        }
+        _ => out += "  risk: the route was never flown\n",
+    }
+    if let (Some(max), Some(p95)) = (f.cross_track_max_m, f.cross_track_p95_m) {
+        out += &format!("  cross-track from the planned path: max {max:.1} m, 95 % {p95:.1} m\n");
+    }
+    // Only the route is held to the legs' floor: the whole flight includes take-off and landing.
+    let route = match f.min_height_route_m {
+        Some(h) if h < f.height_floor_m => {
+            format!("{h:.1} m, BELOW the legs' {:.1} m", f.height_floor_m)
+        }
+        Some(h) => format!("{h:.1} m (the legs keep {:.1} m)", f.height_floor_m),
+        None => "–".to_string(),
+    };
+    out += &format!(
+        "  least height above the terrain: route {route}; whole flight, take-off and landing included, {} m\n",
+        num(f.min_height_flight_m, 1),
+    );
+    out += &format!(
+        "  route time {} s vs planned {:.1} s (T* {:.1} s)\n",
+        num(f.route_time_s, 1),
+        f.planned_route_time_s,
+        f.flight_time_s
+    );
+    let ending = match f.ending {
+        Ending::Landed => "landed and disarmed".to_string(),
+        Ending::ReachedItem { seq } => format!("reached item {seq}"),
+        Ending::Interrupted => "interrupted by the operator".to_string(),
+        Ending::LinkLost { silent_s } => format!("link lost ({silent_s:.0} s silent)"),
+    };
+    let modes: Vec<&str> = f.modes.iter().map(|m| m.name.as_str()).collect();
+    out += &format!(
+        "  ending: {ending}{}\n",
+        if modes.is_empty() {
+            String::new()
+        } else {
+            format!("; modes {}", modes.join(" → "))
+        }
+    );
+    out
 }
 
 /// A setting as the mission file spells it (`terrain`, `relative`).

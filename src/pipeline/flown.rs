@@ -96,12 +96,18 @@ pub fn render_flown(
 
     let svg_error = |path: PathBuf| move |source| FormatError::Svg { path, source };
     let mut map = map_input(planned);
+    let drawn: Vec<_> = fits
+        .iter()
+        .filter(|f| f.map[0].is_finite() && f.map[1].is_finite())
+        .collect();
+    let first = drawn.iter().position(|f| f.on_route);
+    let last = drawn.iter().rposition(|f| f.on_route);
     map.flown = Some(svg::FlownMap {
-        track: fits
-            .iter()
-            .map(|f| f.map)
-            .filter(|p| p[0].is_finite() && p[1].is_finite())
-            .collect(),
+        track: drawn.iter().map(|f| f.map).collect(),
+        route: match (first, last) {
+            (Some(a), Some(b)) => a..b + 1,
+            _ => 0..0,
+        },
         risk: fidelity.risk_flown,
     });
     let map_path = at("-map.svg");

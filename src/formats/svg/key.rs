@@ -1,6 +1,7 @@
 //! The map's key and styles: the band colours, the markers shared by the map and its legend,
 //! the legend entries, the colour bar of the contour levels and the scale bar.
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -57,9 +58,19 @@ pub(super) fn route_style() -> ShapeStyle {
     stroke(BLUE, 1.0, 3)
 }
 
-/// The flown track's stroke.
+/// The planned path's stroke under a flown track: wider, to show on both sides of it.
+pub(super) fn route_under_flown_style() -> ShapeStyle {
+    stroke(BLUE, 1.0, 6)
+}
+
+/// The flown track's stroke over the route.
 pub(super) fn flown_style() -> ShapeStyle {
     stroke(INK, 1.0, 2)
+}
+
+/// The flown track's stroke before and after the route (dashed).
+pub(super) fn flown_off_route_style() -> ShapeStyle {
+    stroke(INK, 0.8, 1)
 }
 
 /// The pale box behind a label on the map.
@@ -144,6 +155,8 @@ pub(super) mod marker {
 pub(super) enum Glyph {
     /// A line sample.
     Line(ShapeStyle),
+    /// A dashed line sample.
+    Dashed(ShapeStyle),
     /// Nothing: a second line of the entry above.
     Nothing,
     Waypoint,
@@ -168,19 +181,26 @@ pub(super) fn legend(input: &MapInput) -> Result<Vec<(String, Glyph)>, SvgError>
             format!("∫ f dℓ along the path is {risk}: the hazard field must be finite on the path"),
         ));
     }
+    let planned = match input.flown {
+        Some(_) => route_under_flown_style(),
+        None => route_style(),
+    };
     let mut lines = vec![
-        ("planned path".to_string(), Glyph::Line(route_style())),
+        ("planned path".to_string(), Glyph::Line(planned)),
         (
             format!("{}, ∫f dℓ = {}", metres(length_m), pretty(risk, 3)),
             Glyph::Nothing,
         ),
     ];
     if let Some(f) = &input.flown {
-        lines.push(("flown track".to_string(), Glyph::Line(flown_style())));
+        lines.push(("flown track, route".to_string(), Glyph::Line(flown_style())));
         if let Some(r) = f.risk {
+            lines.push((format!("∫f dℓ = {} flown", pretty(r, 3)), Glyph::Nothing));
+        }
+        if f.route.start > 0 || f.route.end < f.track.len() {
             lines.push((
-                format!("route ∫f dℓ = {} flown", pretty(r, 3)),
-                Glyph::Nothing,
+                "flown to and from the route".to_string(),
+                Glyph::Dashed(flown_off_route_style()),
             ));
         }
     }
@@ -216,6 +236,9 @@ pub(super) fn draw_legend_entries<'a, 'b: 'a>(
         match glyph {
             Glyph::Line(style) => legend_entry(chart, label, move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + SWATCH, y)], style)
+            })?,
+            Glyph::Dashed(style) => legend_entry(chart, label, move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + SWATCH, y)], 5, 4, style)
             })?,
             Glyph::Nothing => legend_entry(chart, label, EmptyElement::at)?,
             Glyph::Waypoint => legend_entry(chart, label, move |c| marker::waypoint(mid(c)))?,

@@ -2,6 +2,7 @@
 //! the chosen path bold over the other V̄ extremals, waypoints, start and goal, axes in metres at
 //! one scale on both axes, a scale bar, a colour bar and a legend.
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::chart::{
@@ -45,6 +46,9 @@ pub struct MapInput<'a> {
 pub struct FlownMap {
     /// The track's horizontal positions in order, map units (at least 1 point).
     pub track: Vec<[f64; 2]>,
+    /// The indices of `track` that fly the route, drawn solid; the rest (the climb from home,
+    /// the way home) dashed.
+    pub route: std::ops::Range<usize>,
     /// ∫ f dℓ flown over the route segment, map units, for the legend.
     pub risk: Option<f64>,
 }
@@ -323,22 +327,44 @@ fn draw_paths(
         u,
     );
     placer.avoid_line(&to_px(chart, &pts), 1.0);
+    // Under a flown track the planned path widens, so that it shows either side of a track
+    // that follows it.
+    let (casing, route) = match input.flown {
+        Some(_) => (9, key::route_under_flown_style()),
+        None => (7, key::route_style()),
+    };
     drawn(chart.draw_series([
-        PathElement::new(pts.clone(), stroke(WHITE, 0.85, 7)),
-        PathElement::new(pts, key::route_style()),
+        PathElement::new(pts.clone(), stroke(WHITE, 0.85, casing)),
+        PathElement::new(pts, route),
     ]))?;
-    // The flown track over the plan, thinner, so that the planned path shows either side of a
-    // track that follows it.
     if let Some(f) = &input.flown {
-        let pts = metres_of(
-            &contour::simplify(&f.track, [px_per_unit; 2], SIMPLIFY_PX),
-            u,
-        );
-        placer.avoid_line(&to_px(chart, &pts), 1.0);
-        drawn(chart.draw_series([
-            PathElement::new(pts.clone(), stroke(WHITE, 0.7, 4)),
-            PathElement::new(pts, key::flown_style()),
-        ]))?;
+        let n = f.track.len();
+        let (a, b) = (f.route.start.min(n), f.route.end.min(n));
+        let part = |r: std::ops::Range<usize>| {
+            metres_of(
+                &contour::simplify(&f.track[r], [px_per_unit; 2], SIMPLIFY_PX),
+                u,
+            )
+        };
+        // Off the route: before it (through its first point) and after it (from its last).
+        for r in [0..(a + 1).min(n), b.saturating_sub(1)..n] {
+            if r.len() < 2 {
+                continue;
+            }
+            let pts = part(r);
+            placer.avoid_line(&to_px(chart, &pts), 0.5);
+            drawn(chart.draw_series(std::iter::once(DashedPathElement::new(
+                pts,
+                5,
+                4,
+                key::flown_off_route_style(),
+            ))))?;
+        }
+        if b > a {
+            let pts = part(a..b);
+            placer.avoid_line(&to_px(chart, &pts), 1.0);
+            drawn(chart.draw_series(std::iter::once(PathElement::new(pts, key::flown_style()))))?;
+        }
     }
     Ok(())
 }

@@ -213,19 +213,19 @@ pub fn profile_svg(input: &ProfileInput) -> Result<String, SvgError> {
             .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + SWATCH, y + 6)], fill(GREEN, 0.3)));
         drawn(chart.draw_series(DashedLineSeries::new(upper, 5, 3, stroke(GREEN, 1.0, 1))))?;
 
-        // The planned altitude.
+        // The planned altitude; wider under a flown one, to show either side of it.
+        let planned = stroke(BLUE, 1.0, if input.flown.is_some() { 6 } else { 3 });
         drawn(chart.draw_series(LineSeries::new(
             pairs(simplify(&series(&input.altitude_m), scale, SIMPLIFY_PX)),
-            stroke(BLUE, 1.0, 3),
+            planned,
         )))?
         .label(legend[2].clone())
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + SWATCH, y)], stroke(BLUE, 1.0, 3)));
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + SWATCH, y)], planned));
 
-        // The flown altitude over the planned one, thinner, so the plan shows either side.
+        // The flown altitude over the planned one.
         if let (Some(label), Some(f)) = (flown_label, &input.flown) {
             let pts: Vec<[f64; 2]> = f.points.iter().map(|p| [p.0, p.1]).collect();
             let pts = pairs(simplify(&pts, scale, SIMPLIFY_PX));
-            drawn(chart.draw_series(LineSeries::new(pts.clone(), stroke(WHITE, 0.7, 4))))?;
             drawn(chart.draw_series(LineSeries::new(pts, stroke(INK, 1.0, 2))))?
                 .label(label)
                 .legend(|(x, y)| {
