@@ -2,6 +2,7 @@
 //! the chosen path bold over the other V̄ extremals, waypoints, start and goal, axes in metres at
 //! one scale on both axes, a scale bar, a colour bar and a legend.
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::chart::{
@@ -36,6 +37,20 @@ pub struct MapInput<'a> {
     pub start: [f64; 2],
     /// Goal B, map units.
     pub goal: [f64; 2],
+    /// What the vehicle flew, drawn over the plan; `None` for the plan alone.
+    pub flown: Option<FlownMap>,
+}
+
+/// A flown track for the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlownMap {
+    /// The track's horizontal positions in order, map units (at least 1 point).
+    pub track: Vec<[f64; 2]>,
+    /// The indices of `track` that fly the route, drawn solid; the rest (the climb from home,
+    /// the way home) dashed.
+    pub route: std::ops::Range<usize>,
+    /// ∫ f dℓ flown over the route segment, map units, for the legend.
+    pub risk: Option<f64>,
 }
 
 /// Picture width; the margins round the plot and its width, pixels.
@@ -73,6 +88,7 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
     all.extend(&input.path);
     all.extend(input.family.iter().flatten());
     all.extend(&input.waypoints);
+    all.extend(input.flown.iter().flat_map(|f| &f.track));
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in &all {
         x0 = x0.min(p[0] * u);
@@ -227,6 +243,12 @@ fn check(input: &MapInput) -> Result<(), SvgError> {
         finite_points(&format!("map.family[{k}]"), f)?;
     }
     finite_points("map.waypoints", &input.waypoints)?;
+    if let Some(f) = &input.flown {
+        finite_points("map.flown.track", &f.track)?;
+        if let Some(r) = f.risk {
+            finite("map.flown.risk", r)?;
+        }
+    }
     finite_points("map.start", &[input.start])?;
     finite_points("map.goal", &[input.goal])?;
     for (k, (name, c)) in input.hazards.iter().enumerate() {
@@ -305,10 +327,45 @@ fn draw_paths(
         u,
     );
     placer.avoid_line(&to_px(chart, &pts), 1.0);
+    // Under a flown track the planned path widens, so that it shows either side of a track
+    // that follows it.
+    let (casing, route) = match input.flown {
+        Some(_) => (9, key::route_under_flown_style()),
+        None => (7, key::route_style()),
+    };
     drawn(chart.draw_series([
-        PathElement::new(pts.clone(), stroke(WHITE, 0.85, 7)),
-        PathElement::new(pts, key::route_style()),
+        PathElement::new(pts.clone(), stroke(WHITE, 0.85, casing)),
+        PathElement::new(pts, route),
     ]))?;
+    if let Some(f) = &input.flown {
+        let n = f.track.len();
+        let (a, b) = (f.route.start.min(n), f.route.end.min(n));
+        let part = |r: std::ops::Range<usize>| {
+            metres_of(
+                &contour::simplify(&f.track[r], [px_per_unit; 2], SIMPLIFY_PX),
+                u,
+            )
+        };
+        // Off the route: before it (through its first point) and after it (from its last).
+        for r in [0..(a + 1).min(n), b.saturating_sub(1)..n] {
+            if r.len() < 2 {
+                continue;
+            }
+            let pts = part(r);
+            placer.avoid_line(&to_px(chart, &pts), 0.5);
+            drawn(chart.draw_series(std::iter::once(DashedPathElement::new(
+                pts,
+                5,
+                4,
+                key::flown_off_route_style(),
+            ))))?;
+        }
+        if b > a {
+            let pts = part(a..b);
+            placer.avoid_line(&to_px(chart, &pts), 1.0);
+            drawn(chart.draw_series(std::iter::once(PathElement::new(pts, key::flown_style()))))?;
+        }
+    }
     Ok(())
 }
 
