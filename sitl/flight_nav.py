@@ -22,6 +22,21 @@ INFO = 6
 HOLD_MODES = ("STABILIZE", "ACRO", "ALT_HOLD", "GUIDED", "LOITER", "CIRCLE", "POSHOLD", "BRAKE")
 
 
+POS_P = 1.0  # PSC_POSXY_P and PSC_POSZ_P, ArduCopter's defaults
+
+
+def _sqrt_controller(error, p, accel, dt):
+    """AP_Math's sqrt_controller for a non-negative ``error``: ``p * error`` within
+    accel / p² of the target, sqrt(2 accel (error - accel / 2p²)) beyond; never more than
+    closes the error in one step."""
+    linear = accel / (p * p)
+    if error > linear:
+        out = math.sqrt(2.0 * accel * (error - linear / 2.0))
+    else:
+        out = error * p
+    return min(out, error / dt) if dt > 0 else out
+
+
 def _limit(vec, length):
     norm = math.hypot(*vec)
     if norm <= length or norm == 0:
@@ -43,6 +58,7 @@ class Nav:
         self.mission_state = None  # None (not started), "running", "stopped", "complete"
         self.nav_seq = None
         self.act = {"kind": "ground"}
+        self.origin = None  # where the next leg starts: the last destination reached
         self._reset_speeds()
 
     # -- speeds -------------------------------------------------------------------------------
@@ -76,6 +92,7 @@ class Nav:
         if self.mission_state == "stopped" and self.nav_seq is not None \
                 and self.nav_seq < len(self.items()):
             self.mission_state = "running"
+            self.origin = None  # resumed: the leg is flown afresh from here
             self._start_nav(self.nav_seq)
             return
         self.mission_state = "running"
@@ -146,14 +163,37 @@ class Nav:
             hold = item["param1"] if command in (NAV_WAYPOINT, NAV_LOITER_TIME) else 0.0
             if command == NAV_LOITER_UNLIM:
                 hold = float("inf")
-            self.act = {"kind": "wp", "target": target, "start": here, "hold": hold,
-                        "since": None, "stop": hold > 0 or not self._next_is_wp(seq)}
+            stop = hold > 0 or not self._next_is_wp(seq)
+            start = self.origin if self.origin is not None else here
+            self.origin = None
+            self.act = {"kind": "wp", "target": target, "start": start, "hold": hold,
+                        "since": None, "stop": stop,
+                        "corner": 0.0 if stop else self._corner(here, target, seq)}
 
     def _next_is_wp(self, seq):
         for item in self.items()[seq + 1:]:
             if item["command"] <= NAV_LAST:
                 return item["command"] == NAV_WAYPOINT and item["param1"] <= 0
         return False
+
+    def _corner(self, here, target, seq):
+        """The share of the leg's speed kept through the corner at ``target`` into the next
+        waypoint's leg: the cosine of the turn, at least 0. ArduCopter's S-curves slow the
+        vehicle for a corner so that the turn stays within WPNAV_ACCEL, and stop it for a
+        right angle or more (AC_WPNav::set_wp_destination_next_loc, SCurve); the cosine is
+        the mock's simple stand-in for that (a straight on: full speed; a climb into a level
+        leg: a stop)."""
+        nxt = next((i for i in self.items()[seq + 1:] if i["command"] <= NAV_LAST), None)
+        if nxt is None:
+            return 0.0
+        after = self.f.item_target(nxt)
+        a = [t - h for t, h in zip(target, here)]
+        b = [n - t for n, t in zip(after, target)]
+        na = math.sqrt(sum(c * c for c in a))
+        nb = math.sqrt(sum(c * c for c in b))
+        if na < 1e-6 or nb < 1e-6:
+            return 1.0
+        return max(0.0, sum(x * y for x, y in zip(a, b)) / (na * nb))
 
     def _rtl_activity(self):
         """Copter ModeRTL: climb to RTL_ALT (or stay higher), return, loiter, land.
@@ -277,6 +317,11 @@ class Nav:
 
     def _nav_done(self):
         seq = self.nav_seq
+        # The next leg starts at this one's destination, not where the vehicle was when it
+        # counted it reached (AC_WPNav::set_wp_destination_next: the origin is the previous
+        # destination), so a waypoint passed within WPNAV_RADIUS does not shift the line.
+        self.origin = self.act.get("target") if self.act.get("kind") in ("wp", "takeoff") \
+            else None
         self.f.item_reached(seq)
         self._advance(seq + 1)
 
@@ -312,7 +357,7 @@ class Nav:
             self._fly(a["target"], self.speed_xy, True, dt)
         elif kind == "wp":
             self._fly(a["target"], self.speed_xy, a["stop"] or a["since"] is not None, dt,
-                      a["start"])
+                      a["start"], corner=a["corner"])
         elif kind == "hold" or (kind == "rtl" and a["stage"] == "loiter"):
             self._fly(a.get("target", tuple(self.pos)), self.speed_xy, True, dt)
         elif kind == "rtl" and a["stage"] in ("climb", "return"):
@@ -325,12 +370,12 @@ class Nav:
         elif kind in ("rtl", "land"):
             self._descend(a, dt)
 
-    def _fly(self, target, speed_xy, stop, dt, start=None):
+    def _fly(self, target, speed_xy, stop, dt, start=None, corner=0.0):
         """Copter: toward ``target`` along the leg from ``start`` (default: from here) with the
         horizontal speed, climb and descent limited (the along-track speed shrinks so that no
-        axis exceeds its limit), braking to a stop at the target when ``stop``; a cross-track
-        error is flown off within the same limits; each axis' change of velocity is bounded
-        by its acceleration."""
+        axis exceeds its limit), braking to a stop at the target when ``stop``, else to the
+        share ``corner`` of the leg's speed; a cross-track error is flown off within the same
+        limits; each axis' change of velocity is bounded by its acceleration."""
         d = [t - p for t, p in zip(target, self.pos)]
         dist = math.sqrt(sum(c * c for c in d))
         accel = self.p["WPNAV_ACCEL"] / 100.0
@@ -357,10 +402,25 @@ class Nav:
                 speed = min(speed, self.speed_up / unit[2])
             elif unit[2] < -1e-9:
                 speed = min(speed, self.speed_dn / -unit[2])
-            if stop:
-                brake = accel if horizontal >= abs(unit[2]) else accel_z
-                speed = min(speed, math.sqrt(2 * brake * dist))
-            want = [c * speed + k for c, k in zip(unit, cross)]
+            brake = accel if horizontal >= abs(unit[2]) else accel_z
+            exit_speed = 0.0 if stop else corner * speed
+            speed = min(speed, math.sqrt(exit_speed ** 2 + 2 * brake * dist))
+            # The cross-track error is flown off as AC_PosControl does, through the square-root
+            # controller (AP_Math/control.cpp, sqrt_controller: linear near the line, then the
+            # speed from which the acceleration limit stops the vehicle on it), so that the
+            # correction does not overshoot the line.
+            ch = _sqrt_controller(math.hypot(cross[0], cross[1]), POS_P, accel, dt)
+            hn = math.hypot(cross[0], cross[1])
+            k = [cross[0] / hn * ch, cross[1] / hn * ch] if hn > 1e-9 else [0.0, 0.0]
+            k.append(math.copysign(_sqrt_controller(abs(cross[2]), POS_P, accel_z, dt),
+                                   cross[2]))
+            want = [c * speed + kk for c, kk in zip(unit, k)]
+            if horizontal > 0.1:
+                # The climb follows the horizontal progress actually made (the position target
+                # moves along the 3D line), not the speed still being reached: otherwise an
+                # accelerating vehicle runs ahead vertically and leaves the line.
+                progress = (self.vel[0] * unit[0] + self.vel[1] * unit[1]) / horizontal
+                want[2] = unit[2] / horizontal * max(progress, 0.0) + k[2]
             want[0], want[1] = _limit((want[0], want[1]), speed_xy)
             want[2] = max(-self.speed_dn, min(self.speed_up, want[2]))
         dist = math.sqrt(sum(c * c for c in d))

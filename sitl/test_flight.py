@@ -169,8 +169,14 @@ class FlightTest(unittest.TestCase):
         self.assertGreater(len(steep), 5)
         for p in steep:
             self.assertLessEqual(-p.vz / 100.0, 2.5 + 0.011)
-        # established on the leg: climbing at 2.5 m/s, so 2.5 * 60 / 40 = 3.75 m/s along it
-        climbing = [p for p in steep if -p.vz / 100.0 > 2.49]
+        # established on the leg (climbing at 2.5 m/s for a second: the corner into the leg
+        # keeps cos(turn) of the level leg's speed, shed at WPNAV_ACCEL), so 2.5 * 60 / 40 =
+        # 3.75 m/s along it
+        up = [-p.vz / 100.0 > 2.49 for p in steep]
+        climbing = [p for k, p in enumerate(steep) if k >= 5 and all(up[k - 5:k + 1])]
+        # the leg starts at the previous waypoint, passed 2 m off: the second half of the
+        # climb, once the vehicle is back on the line
+        climbing = climbing[len(climbing) // 2:]
         self.assertGreater(len(climbing), 5)
         for p in climbing:
             self.assertAlmostEqual(math.hypot(p.vx, p.vy) / 100.0, 3.75, delta=0.05)

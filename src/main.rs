@@ -6,6 +6,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+#[path = "main/bars.rs"]
+mod bars;
+#[path = "main/fly.rs"]
+mod fly;
+
+use bars::Bars;
+
 /// Plans risk-minimal, terrain-following UAV missions and delivers them over MAVLink.
 #[derive(Parser)]
 #[command(name = "mavplan", version, about)]
@@ -39,6 +46,41 @@ enum Command {
         /// Where a planned TOML mission's files go.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+    },
+    /// Uploads and verifies a mission, watches it fly, and reports how the flight kept to the
+    /// plan (risk, cross-track error, height above the terrain, arrival times).
+    Fly {
+        /// A mission file (.toml, planned first), or a .waypoints or .plan file.
+        mission: PathBuf,
+        #[command(flatten)]
+        link: LinkArgs,
+        /// The mission file a .waypoints or .plan was planned from: the field and terrain the
+        /// flight is judged against.
+        #[arg(long)]
+        plan: Option<PathBuf>,
+        /// Fly the mission the vehicle holds, which must be this one (read back and compared
+        /// instead of uploaded).
+        #[arg(long)]
+        no_upload: bool,
+        /// Arm the vehicle and start the mission (only a disarmed vehicle on the ground, once
+        /// the mission is verified); without it mavplan waits for the operator.
+        #[arg(long)]
+        arm: bool,
+        /// Stop recording once this mission item is reached.
+        #[arg(long)]
+        until_item: Option<u16>,
+        /// Seconds without a message from the vehicle after which the link counts as lost.
+        #[arg(long, default_value_t = 5.0)]
+        link_timeout_s: f64,
+        /// Seconds to keep asking a vehicle that refuses to arm.
+        #[arg(long, default_value_t = 30.0)]
+        arm_wait_s: f64,
+        /// Where the planned and the flown files go.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Print the JSON summary (with `fidelity`) instead of the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Reads the vehicle's mission into a .waypoints or .plan file.
     Download {
@@ -319,59 +361,6 @@ fn clear(link: &LinkArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The library's progress drawn as one bar per task on stderr, only when it is a terminal:
-/// piped output stays clean.
-struct Bars {
-    on_terminal: bool,
-    bar: std::sync::Mutex<Option<(String, indicatif::ProgressBar)>>,
-}
-
-impl Bars {
-    fn new() -> Bars {
-        use std::io::IsTerminal;
-        Bars {
-            on_terminal: std::io::stderr().is_terminal(),
-            bar: std::sync::Mutex::new(None),
-        }
-    }
-}
-
-impl mavplan::progress::Progress for Bars {
-    fn update(&self, task: &str, done: usize, total: usize) {
-        if !self.on_terminal {
-            return;
-        }
-        let mut slot = self.bar.lock().unwrap_or_else(|e| e.into_inner());
-        if slot.as_ref().is_none_or(|(t, _)| t != task) {
-            let style = indicatif::ProgressStyle::with_template(
-                "{msg:>11} [{bar:40}] {pos}/{len} {elapsed}",
-            )
-            .expect("the template is valid")
-            .progress_chars("=> ");
-            if let Some((_, old)) = slot.take() {
-                old.finish_and_clear();
-            }
-            let bar = indicatif::ProgressBar::new(total as u64)
-                .with_style(style)
-                .with_message(task.to_string());
-            *slot = Some((task.to_string(), bar));
-        }
-        if let Some((_, bar)) = slot.as_ref() {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-        }
-    }
-
-    fn finish(&self, task: &str) {
-        let mut slot = self.bar.lock().unwrap_or_else(|e| e.into_inner());
-        if slot.as_ref().is_some_and(|(t, _)| t == task) {
-            if let Some((_, bar)) = slot.take() {
-                bar.finish_and_clear();
-            }
-        }
-    }
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -382,6 +371,31 @@ fn main() -> ExitCode {
             no_verify,
             out,
         } => upload(mission, link, *no_verify, out),
+        Command::Fly {
+            mission,
+            link,
+            plan,
+            no_upload,
+            arm,
+            until_item,
+            link_timeout_s,
+            arm_wait_s,
+            out,
+            json,
+        } => fly::fly(
+            &fly::FlyArgs {
+                mission,
+                plan: plan.as_deref(),
+                no_upload: *no_upload,
+                arm: *arm,
+                until_item: *until_item,
+                link_timeout_s: *link_timeout_s,
+                arm_wait_s: *arm_wait_s,
+                out,
+                json: *json,
+            },
+            link,
+        ),
         Command::Download { link, output } => download(link, output),
         Command::Clear { link } => clear(link),
     };

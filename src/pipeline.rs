@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod flown;
-pub use flown::{reference, render_flown};
+pub use flown::{reference, render_flown, render_unplanned};
 
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
@@ -17,6 +17,11 @@ use crate::spec::MissionSpec;
 use crate::terrain::{self, Terrain, TerrainError};
 use crate::waypoints::landing::{self, Landing};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
+
+/// ArduCopter's default WPNAV_SPEED_UP, m/s (`libraries/AC_WPNav/AC_WPNav.cpp`).
+pub const WPNAV_SPEED_UP_MPS: f64 = 2.5;
+/// ArduCopter's default WPNAV_SPEED_DN, m/s.
+pub const WPNAV_SPEED_DN_MPS: f64 = 1.5;
 
 /// Why a mission could not be planned.
 #[derive(Debug, thiserror::Error)]
@@ -120,7 +125,35 @@ impl Planned {
                 self.spec.items.takeoff_alt_m
             ));
         }
+        if self.spec.items.vehicle == Vehicle::Copter {
+            out.extend(self.copter_vertical_speeds());
+        }
         out
+    }
+
+    /// ArduCopter flies a leg at the commanded horizontal speed but climbs at most at
+    /// WPNAV_SPEED_UP (default 2.5 m/s) and sinks at most at WPNAV_SPEED_DN (1.5 m/s)
+    /// (`AC_WPNav`: the S-curve's kinematic limits), so a steeper leg is flown slower than
+    /// planned: say what the legs need.
+    fn copter_vertical_speeds(&self) -> Option<String> {
+        let v = self.plan.timing.speed_mps;
+        let (mut up, mut down) = (0.0f64, 0.0f64);
+        for w in self.waypoints.windows(2) {
+            let h = (w[1].east_m - w[0].east_m).hypot(w[1].north_m - w[0].north_m);
+            if h > 0.0 {
+                let rate = v * (w[1].alt_amsl_m - w[0].alt_amsl_m) / h;
+                up = up.max(rate);
+                down = down.max(-rate);
+            }
+        }
+        let cms = |r: f64| (r * 100.0 / 50.0).ceil() * 50.0; // the parameters' 50 cm/s steps
+        (up > WPNAV_SPEED_UP_MPS || down > WPNAV_SPEED_DN_MPS).then(|| {
+            format!(
+                "at {v:.1} m/s the legs climb at up to {up:.1} m/s and sink at up to {down:.1} m/s; ArduCopter's defaults (WPNAV_SPEED_UP 250, WPNAV_SPEED_DN 150 cm/s) would fly them slower than planned: set WPNAV_SPEED_UP to at least {:.0} and WPNAV_SPEED_DN to at least {:.0} cm/s",
+                cms(up).max(250.0),
+                cms(down).max(150.0)
+            )
+        })
     }
 
     /// The mission item number of each waypoint, in order (home, item 0, is none of them).

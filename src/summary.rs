@@ -181,7 +181,7 @@ fn output_kind(name: &str, path: &std::path::Path) -> String {
     let rest = rest.trim_start_matches('-');
     match rest.rsplit_once('.') {
         Some(("", ext)) => ext.to_string(),
-        Some((stem, ext)) => format!("{}_{ext}", stem.trim_start_matches('.')),
+        Some((stem, ext)) => format!("{}_{ext}", stem.trim_start_matches('.').replace('-', "_")),
         None => rest.to_string(),
     }
 }

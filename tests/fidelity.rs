@@ -172,8 +172,8 @@ fn the_flown_files_and_the_summary_carry_the_figures() {
         [
             "paper-fig2-flown.csv",
             "paper-fig2-flown.geojson",
-            "paper-fig2-map.svg",
-            "paper-fig2-profile.svg"
+            "paper-fig2-flown-map.svg",
+            "paper-fig2-flown-profile.svg"
         ]
     );
     let text = |i: usize| String::from_utf8(files[i].1.clone()).unwrap();

@@ -37,8 +37,9 @@ pub fn reference(planned: &Planned) -> Reference<'_> {
 }
 
 /// The files of a flown mission, rendered: `NAME-flown.csv`, `NAME-flown.geojson`, and
-/// `NAME-map.svg` and `NAME-profile.svg` redrawn with the track over the plan (the same names
-/// as [`render`](super::render)'s, which they replace when written). Nothing is written.
+/// `NAME-flown-map.svg` and `NAME-flown-profile.svg`, the plan's pictures redrawn with the
+/// track over the plan (beside [`render`](super::render)'s, which stay as planned). Nothing
+/// is written.
 pub fn render_flown(
     planned: &Planned,
     flight: &Flight,
@@ -110,7 +111,7 @@ pub fn render_flown(
         },
         risk: fidelity.risk_flown,
     });
-    let map_path = at("-map.svg");
+    let map_path = at("-flown-map.svg");
     let map_svg = svg::map_svg(&map).map_err(svg_error(map_path.clone()))?;
     let mut profile = profile_input(planned);
     let route = flight.track.iter().zip(fits).filter(|(_, f)| f.on_route);
@@ -118,7 +119,7 @@ pub fn render_flown(
         points: route.map(|(p, f)| (f.along_m, p.alt_amsl_m)).collect(),
         least_height_m: fidelity.min_height_route_m,
     });
-    let profile_path = at("-profile.svg");
+    let profile_path = at("-flown-profile.svg");
     let profile_svg = svg::profile_svg(&profile).map_err(svg_error(profile_path.clone()))?;
 
     Ok(vec![
@@ -127,4 +128,47 @@ pub fn render_flown(
         (map_path, map_svg.into_bytes()),
         (profile_path, profile_svg.into_bytes()),
     ])
+}
+
+/// The files of a flight recorded without its plan: `NAME-flown.csv` (no terrain, no distances
+/// from a path) and `NAME-flown.geojson` (the track, no figures). Nothing is written.
+pub fn render_unplanned(
+    name: &str,
+    flight: &Flight,
+    out: &Path,
+) -> Result<Vec<(PathBuf, Vec<u8>)>, PipelineError> {
+    let at = |ext: &str| out.join(format!("{name}{ext}"));
+    let rows: Vec<flown::FlownRow> = flight
+        .track
+        .iter()
+        .map(|&point| flown::FlownRow {
+            point,
+            terrain_m: None,
+            height_m: None,
+            along_m: f64::NAN,
+            cross_track_m: f64::NAN,
+            on_route: false,
+        })
+        .collect();
+    let mut files = vec![(at("-flown.csv"), flown::csv(&rows).into_bytes())];
+    // A track without a single position has no GeoJSON: the CSV (its header) says so.
+    if flight
+        .track
+        .iter()
+        .any(|p| p.lat_deg.is_finite() && p.lon_deg.is_finite())
+    {
+        let geo_path = at("-flown.geojson");
+        let geojson = flown::geojson(&flown::FlownGeoJsonInput {
+            name: name.to_string(),
+            track: flight.track.clone(),
+            reached: Vec::new(),
+            figures: serde_json::Map::new(),
+        })
+        .map_err(|source| FormatError::GeoJson {
+            path: geo_path.clone(),
+            source,
+        })?;
+        files.push((geo_path, geojson.into_bytes()));
+    }
+    Ok(files)
 }

@@ -1,0 +1,272 @@
+//! `mavplan fly` against the flying mock vehicle (sitl/flight.py): complete flights of the
+//! bundled missions with `--arm` and with the operator arming, a vehicle that refuses to arm,
+//! a mode change by someone else, a link lost mid-flight. The mock runs simulated time faster
+//! (`--speedup`); mavplan takes every time from the vehicle's clock, so the figures are flight
+//! seconds.
+
+use std::path::Path;
+
+use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::repo;
+use serde_json::Value;
+
+/// Plans `mission` as `mavplan fly` will, for the home the mock must start at and the figures
+/// the flight is judged by.
+fn planned(mission: &str) -> mavplan::pipeline::Planned {
+    let spec = mavplan::spec::load(&repo().join(mission)).unwrap();
+    mavplan::pipeline::plan_mission(spec, &mavplan::progress::Silent).unwrap()
+}
+
+/// `--home LAT,LON,ALT` of `p`'s home: the vehicle stands where the mission takes off.
+fn home_flag(p: &mavplan::pipeline::Planned) -> String {
+    format!("{},{},{}", p.home.lat_deg, p.home.lon_deg, p.home.alt_m)
+}
+
+/// Runs `mavplan fly MISSION --connect URL --out out FLAGS --json` in `dir`.
+fn fly(mission: &str, url: &str, flags: &[&str], dir: &Path) -> (i32, String, String) {
+    let mission = repo().join(mission).display().to_string();
+    let mut args = vec!["fly", &mission, "--connect", url, "--out", "out", "--json"];
+    args.extend_from_slice(flags);
+    mavplan_testkit::run(env!("CARGO_BIN_EXE_mavplan"), &args, dir)
+}
+
+fn json(stdout: &str) -> Value {
+    serde_json::from_str(stdout).unwrap_or_else(|e| panic!("{e}: {stdout}"))
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("fidelity.{key} is {}", v[key]))
+}
+
+/// The acceptance figures of a complete flight: the risk flown within 1 % of the planned
+/// path's, the least height on the route at least clearance − tolerance, the route time within
+/// 5 % of the plan's plus the time lost accelerating to the planned speed at `accel_mps2`.
+fn assert_faithful(f: &Value, p: &mavplan::pipeline::Planned, accel_mps2: f64) {
+    assert_eq!(f["route_complete"], true, "{f:#}");
+    assert_eq!(f["ending"]["reason"], "landed", "{f:#}");
+    let ratio = num(f, "risk_ratio");
+    assert!((ratio - 1.0).abs() < 0.01, "risk flown / planned = {ratio}");
+    let floor = p.spec.altitude.clearance_m - p.spec.legs.tolerance_m;
+    let least = num(f, "min_height_route_m");
+    assert!(least >= floor, "least height {least} m below {floor} m");
+    let planned_s = num(f, "planned_route_time_s");
+    let flown_s = num(f, "route_time_s");
+    let v = p.plan.timing.speed_mps;
+    let allowance = 0.05 * planned_s + v / (2.0 * accel_mps2);
+    assert!(
+        (flown_s - planned_s).abs() <= allowance,
+        "route flown in {flown_s:.1} s, planned {planned_s:.1} s (allowance {allowance:.1} s)"
+    );
+    assert_eq!(f["waypoints_reached"], f["waypoints_planned"]);
+}
+
+#[test]
+fn paper_fig2_flies_as_planned_over_udp_with_arm() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "2",
+            "--home",
+            &home,
+        ],
+    );
+    let (code, stdout, stderr) = fly(
+        "missions/paper-fig2.toml",
+        &mock.url,
+        &["--arm"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let summary = json(&stdout);
+    assert_faithful(&summary["fidelity"], &p, 2.5);
+    for file in ["paper-fig2-flown.csv", "paper-fig2-flown.geojson"] {
+        assert!(dir.path().join("out").join(file).is_file(), "{file}");
+    }
+    assert!(stderr.contains("mission started"), "{stderr}");
+}
+
+#[test]
+fn zurich_dem_flies_as_planned_over_tcp_with_arm() {
+    let p = planned("missions/zurich-dem.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    // At 18 m/s the 12° legs climb and sink at up to 3.8 m/s: more than ArduCopter's default
+    // WPNAV_SPEED_UP / _DN (2.5 / 1.5 m/s), which would slow them (docs/mavlink.md).
+    let mock = Mock::start(
+        Transport::Tcp,
+        &[
+            "--fly",
+            "--speedup",
+            "100",
+            "--ekf-delay",
+            "2",
+            "--home",
+            &home,
+            "--param",
+            "WPNAV_SPEED_UP=400",
+            "--param",
+            "WPNAV_SPEED_DN=400",
+        ],
+    );
+    let (code, stdout, stderr) = fly(
+        "missions/zurich-dem.toml",
+        &mock.url,
+        &["--arm"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert_faithful(&json(&stdout)["fidelity"], &p, 2.5);
+}
+
+#[test]
+fn an_operator_armed_flight_is_recorded_and_mavplan_commands_nothing() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mock = Mock::start_logged(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "2",
+            "--operator-arm",
+            "20",
+            "--home",
+            &home,
+        ],
+        None,
+    );
+    let (code, stdout, stderr) = fly("missions/paper-fig2.toml", &mock.url, &[], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("waiting for the operator"), "{stderr}");
+    assert_faithful(&json(&stdout)["fidelity"], &p, 2.5);
+    let log = mock.log();
+    assert!(
+        !log.contains("COMMAND_LONG"),
+        "mavplan sent a command without --arm:\n{log}"
+    );
+}
+
+#[test]
+fn a_vehicle_that_refuses_to_arm_is_named_and_left_disarmed() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = planned("missions/paper-fig2.toml");
+    let home = home_flag(&p);
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--home",
+            &home,
+            "--refuse-arm",
+            "Throttle below Failsafe",
+        ],
+    );
+    let (code, _, stderr) = fly(
+        "missions/paper-fig2.toml",
+        &mock.url,
+        &["--arm", "--arm-wait-s", "3"],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("refused to arm") && stderr.contains("Throttle below Failsafe"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("mavplan: flight: armed"), "{stderr}");
+}
+
+#[test]
+fn a_mode_change_by_someone_else_is_reported_and_the_recording_goes_on() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "2",
+            "--home",
+            &home,
+            "--operator-mode",
+            "7:LOITER:15",
+        ],
+    );
+    let (code, stdout, stderr) = fly(
+        "missions/paper-fig2.toml",
+        &mock.url,
+        &["--arm"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("mode LOITER"), "{stderr}");
+    let f = &json(&stdout)["fidelity"];
+    let modes: Vec<&str> = f["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    let loiter = modes
+        .iter()
+        .position(|m| *m == "LOITER")
+        .expect("LOITER recorded");
+    assert_eq!(modes[loiter + 1], "AUTO", "{modes:?}");
+    assert_eq!(f["route_complete"], true);
+    assert_eq!(f["ending"]["reason"], "landed");
+    // 15 s held in LOITER: the route takes that much longer than planned.
+    let late = num(f, "route_time_s") - num(f, "planned_route_time_s");
+    assert!(late > 14.0, "route only {late:.1} s late");
+}
+
+#[test]
+fn a_link_lost_mid_flight_keeps_what_was_recorded_and_exits_1() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "2",
+            "--home",
+            &home,
+            "--silent-at-item",
+            "8",
+        ],
+    );
+    let (code, stdout, stderr) = fly(
+        "missions/paper-fig2.toml",
+        &mock.url,
+        &["--arm", "--link-timeout-s", "2"],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("the link was lost"), "{stderr}");
+    let f = &json(&stdout)["fidelity"];
+    assert_eq!(f["route_complete"], false);
+    assert_eq!(f["ending"]["reason"], "link_lost");
+    let csv = std::fs::read_to_string(dir.path().join("out/paper-fig2-flown.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert!(rows > 20, "only {rows} rows recorded");
+    assert_eq!(num(f, "track_points") as usize, rows);
+}
