@@ -168,13 +168,25 @@ class Nav:
             self.origin = None
             self.act = {"kind": "wp", "target": target, "start": start, "hold": hold,
                         "since": None, "stop": stop,
-                        "corner": 0.0 if stop else self._corner(here, target, seq)}
+                        "corner": 0.0 if stop else self._corner(here, target, seq),
+                        "turn_deg": self._turn_deg(start, target, seq)}
 
     def _next_is_wp(self, seq):
         for item in self.items()[seq + 1:]:
             if item["command"] <= NAV_LAST:
                 return item["command"] == NAV_WAYPOINT and item["param1"] <= 0
         return False
+
+    def _turn_deg(self, start, target, seq):
+        """The horizontal turn at ``target`` into the next nav item's leg, degrees (180 when
+        there is none: the vehicle turns for whatever comes next)."""
+        nxt = next((i for i in self.items()[seq + 1:] if i["command"] <= NAV_LAST), None)
+        if nxt is None or nxt["command"] != NAV_WAYPOINT:
+            return 180.0
+        after = self.f.item_target(nxt)
+        a = math.atan2(target[1] - start[1], target[0] - start[0])
+        b = math.atan2(after[1] - target[1], after[0] - target[0])
+        return abs(math.degrees((b - a + math.pi) % (2 * math.pi) - math.pi))
 
     def _corner(self, here, target, seq):
         """The share of the leg's speed kept through the corner at ``target`` into the next
@@ -291,7 +303,7 @@ class Nav:
     def _check_plane_wp(self, a):
         n, e = self.pos[0] - a["target"][0], self.pos[1] - a["target"][1]
         dist = math.hypot(n, e)
-        if dist <= self.p["WP_RADIUS"]:
+        if dist <= self._plane_acceptance(a):
             self.f.text(INFO, "Reached waypoint #%i dist %um" % (self.nav_seq, int(dist)))
             self._nav_done()
             return
@@ -303,6 +315,18 @@ class Nav:
             if along >= length:  # past the finish line
                 self.f.text(INFO, "Passed waypoint #%i dist %um" % (self.nav_seq, int(dist)))
                 self._nav_done()
+
+    def _plane_acceptance(self, a):
+        """ArduPlane's acceptance distance of a waypoint without its own radius
+        (`Plane::verify_nav_wp`: `nav_controller->turn_distance(get_wp_radius(),
+        auto_state.next_turn_angle)`): WP_RADIUS, at most the L1 distance
+        (`AP_L1_Control::turn_distance`; L1 = damping × period × ground speed / π,
+        `update_waypoint`), scaled by the turn into the next leg over 90° (a waypoint passed
+        straight on is not reached early). 90° or more with no next leg."""
+        speed = math.hypot(self.vel[0], self.vel[1])
+        l1 = 0.3183099 * self.p["NAVL1_DAMPING"] * self.p["NAVL1_PERIOD"] * speed
+        distance_90 = min(self.p["WP_RADIUS"], l1)
+        return distance_90 * min(a.get("turn_deg", 90.0), 90.0) / 90.0
 
     def _check_rtl(self, a):
         if a["stage"] == "climb" and self.pos[2] >= a["u"] - 1e-3:

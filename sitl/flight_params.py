@@ -38,6 +38,8 @@ PLANE_PARAMS = {
     "TECS_SINK_MAX": 5.0,      # m/s
     "ROLL_LIMIT_DEG": 45.0,    # deg (LIM_ROLL_CD, cdeg, before Plane 4.5)
     "TKOFF_ALT": 50.0,         # m, TAKEOFF mode's altitude
+    "NAVL1_PERIOD": 17.0,      # s, the L1 controller's period (AP_L1_Control var_info)
+    "NAVL1_DAMPING": 0.75,     # the L1 controller's damping
 }
 
 # Older (or newer) names and how they convert to the name the model reads.

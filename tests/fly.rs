@@ -270,3 +270,110 @@ fn a_link_lost_mid_flight_keeps_what_was_recorded_and_exits_1() {
     assert!(rows > 20, "only {rows} rows recorded");
     assert_eq!(num(f, "track_points") as usize, rows);
 }
+
+#[test]
+fn ctrl_c_ends_the_watch_and_keeps_what_was_recorded() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    // Nobody arms: the watch records the vehicle standing at home until interrupted.
+    let mock = Mock::start(Transport::UdpOut, &["--fly", "--speedup", "20", "--home", &home]);
+    let mission = repo().join("missions/paper-fig2.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mavplan"))
+        .args(["fly", mission.to_str().unwrap(), "--connect", &mock.url])
+        .args(["--out", "out", "--json"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut said = String::new();
+    while !said.contains("waiting for the operator") {
+        let mut line = String::new();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "{said}");
+        said += &line;
+    }
+    // A second of positions at 5 Hz of vehicle time, 20× faster: about 100 reports.
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{said}");
+    let summary = json(&String::from_utf8_lossy(&out.stdout));
+    let f = &summary["fidelity"];
+    assert_eq!(f["ending"]["reason"], "interrupted");
+    assert_eq!(f["route_complete"], false);
+    let csv = std::fs::read_to_string(dir.path().join("out/paper-fig2-flown.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert!(rows > 10, "only {rows} rows recorded");
+    assert_eq!(num(f, "track_points") as usize, rows);
+}
+
+#[test]
+fn no_upload_with_arm_refuses_a_vehicle_holding_another_mission() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mut other = p.mission.clone();
+    other.items.truncate(other.items.len() - 3);
+    let mock = Mock::start_with(
+        Transport::UdpOut,
+        &["--fly", "--speedup", "50", "--ekf-delay", "1", "--home", &home],
+        Some(&other),
+    );
+    let (code, _, stderr) = fly(
+        "missions/paper-fig2.toml",
+        &mock.url,
+        &["--no-upload", "--arm"],
+        dir.path(),
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("did not arm") && stderr.contains("not the one given"),
+        "{stderr}"
+    );
+    assert_eq!(mock.stored().len(), other.items.len(), "nothing was uploaded");
+}
+
+#[test]
+fn a_plane_flies_its_route_to_until_item() {
+    // ArduPlane's RTL loiters over home for good: a plane's recording ends at an item.
+    let p = planned("missions/paper-fig6.toml");
+    let last = *p.waypoint_seqs().last().unwrap() as u16;
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--vehicle",
+            "plane",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "1",
+            "--home",
+            &home,
+        ],
+    );
+    let until = last.to_string();
+    let (code, stdout, stderr) = fly(
+        "missions/paper-fig6.toml",
+        &mock.url,
+        &["--arm", "--until-item", &until],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let f = &json(&stdout)["fidelity"];
+    assert_eq!(f["ending"]["reason"], "reached_item", "{f:#}");
+    assert_eq!(f["ending"]["seq"], u64::from(last));
+    assert_eq!(f["route_complete"], true, "{f:#}");
+    let ratio = num(f, "risk_ratio");
+    assert!(ratio.is_finite() && ratio > 0.0, "{ratio}");
+}
