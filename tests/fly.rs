@@ -279,7 +279,10 @@ fn ctrl_c_ends_the_watch_and_keeps_what_was_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let home = home_flag(&p);
     // Nobody arms: the watch records the vehicle standing at home until interrupted.
-    let mock = Mock::start(Transport::UdpOut, &["--fly", "--speedup", "20", "--home", &home]);
+    let mock = Mock::start(
+        Transport::UdpOut,
+        &["--fly", "--speedup", "20", "--home", &home],
+    );
     let mission = repo().join("missions/paper-fig2.toml");
     let mut child = Command::new(env!("CARGO_BIN_EXE_mavplan"))
         .args(["fly", mission.to_str().unwrap(), "--connect", &mock.url])
@@ -324,7 +327,15 @@ fn no_upload_with_arm_refuses_a_vehicle_holding_another_mission() {
     other.items.truncate(other.items.len() - 3);
     let mock = Mock::start_with(
         Transport::UdpOut,
-        &["--fly", "--speedup", "50", "--ekf-delay", "1", "--home", &home],
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "1",
+            "--home",
+            &home,
+        ],
         Some(&other),
     );
     let (code, _, stderr) = fly(
@@ -338,7 +349,11 @@ fn no_upload_with_arm_refuses_a_vehicle_holding_another_mission() {
         stderr.contains("did not arm") && stderr.contains("not the one given"),
         "{stderr}"
     );
-    assert_eq!(mock.stored().len(), other.items.len(), "nothing was uploaded");
+    assert_eq!(
+        mock.stored().len(),
+        other.items.len(),
+        "nothing was uploaded"
+    );
 }
 
 #[test]

@@ -301,29 +301,36 @@ impl Watch {
         s
     }
 
+    /// Why the vehicle, as it last reported itself, is not one to arm: already armed, or more
+    /// than [`AIRBORNE_M`] above home (it may be in the air).
+    fn not_on_ground(&self) -> Option<String> {
+        if self.armed == Some(true) {
+            return Some(
+                "the vehicle is already armed; mavplan arms only a disarmed vehicle on the \
+                 ground (leave out --arm to watch a flight someone else started)"
+                    .to_string(),
+            );
+        }
+        let rel = self.rel_alt_m.unwrap_or(0.0);
+        (rel.abs() > AIRBORNE_M).then(|| {
+            format!(
+                "the vehicle reports {rel:.1} m above home, so it may be in the air; mavplan \
+                 arms only a vehicle on the ground"
+            )
+        })
+    }
+
     /// The arming sequence: begin it once the vehicle's state is known, send its next step.
     fn advance(&mut self, now: Instant) -> Vec<Action<Flight>> {
         if self.over || !self.opts.arm || self.pending.is_some() {
             return Vec::new();
         }
         if self.arming_since.is_none() {
-            let (Some(armed), Some(rel)) = (self.armed, self.rel_alt_m) else {
+            if self.armed.is_none() || self.rel_alt_m.is_none() {
                 return Vec::new(); // the vehicle's state is not known yet
-            };
-            if armed {
-                return self.fail(LinkError::WillNotArm {
-                    why: "the vehicle is already armed; mavplan arms only a disarmed vehicle \
-                          on the ground (leave out --arm to watch a flight someone else started)"
-                        .to_string(),
-                });
             }
-            if rel.abs() > AIRBORNE_M {
-                return self.fail(LinkError::WillNotArm {
-                    why: format!(
-                        "the vehicle reports {rel:.1} m above home, so it may be in the air; \
-                         mavplan arms only a vehicle on the ground"
-                    ),
-                });
+            if let Some(why) = self.not_on_ground() {
+                return self.fail(LinkError::WillNotArm { why });
             }
             self.arming_since = Some(now);
             self.steps = match self.vehicle() {
@@ -347,6 +354,13 @@ impl Watch {
         let Some(step) = self.steps.front().copied() else {
             return Vec::new();
         };
+        // Checked again before every ARM (a retry included): the state may have changed
+        // since the sequence began.
+        if step == Step::Arm {
+            if let Some(why) = self.not_on_ground() {
+                return self.fail(LinkError::WillNotArm { why });
+            }
+        }
         let mut exchange = Exchange::new(Operation::Flight, self.target, self.timing);
         exchange.seed_rtt(self.rtt);
         exchange.begin(now);

@@ -370,3 +370,35 @@ fn a_mode_change_by_someone_else_is_noted_and_the_recording_goes_on() {
         .unwrap();
     assert_eq!(loiter.t_s, Some(1.0));
 }
+
+#[test]
+fn a_vehicle_that_climbs_or_is_armed_by_someone_else_before_the_arm_is_not_armed() {
+    let (clock, mut w) = watch(arming());
+    w.on_message(&heartbeat(0, false), clock.at(0));
+    w.on_message(&position(1000, 0.0), clock.at(0));
+    // GUIDED went; before its ACK the vehicle reports itself 5 m up.
+    w.on_message(&position(1200, 5.0), clock.at(10));
+    let a = w.on_message(
+        &ack(MavCmd::MAV_CMD_DO_SET_MODE, MavResult::MAV_RESULT_ACCEPTED),
+        clock.at(20),
+    );
+    assert!(commands(&a).is_empty(), "no ARM: {a:?}");
+    let e = done(a);
+    assert!(
+        matches!(&e, Some(Err(LinkError::WillNotArm { why })) if why.contains("5.0 m above home")),
+        "{e:?}"
+    );
+
+    let (clock, mut w) = watch(arming());
+    w.on_message(&heartbeat(0, false), clock.at(0));
+    w.on_message(&position(1000, 0.0), clock.at(0));
+    w.on_message(&heartbeat(mode::copter::GUIDED, true), clock.at(10));
+    let e = done(w.on_message(
+        &ack(MavCmd::MAV_CMD_DO_SET_MODE, MavResult::MAV_RESULT_ACCEPTED),
+        clock.at(20),
+    ));
+    assert!(
+        matches!(&e, Some(Err(LinkError::WillNotArm { why })) if why.contains("already armed")),
+        "{e:?}"
+    );
+}

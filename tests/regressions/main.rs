@@ -87,6 +87,24 @@ fn tin_inputs_replay() {
 }
 
 #[test]
+fn watch_inputs_replay() {
+    replay("watch");
+}
+
+/// The watch seeds end as their flights do, so the fuzzer starts from real flights.
+#[test]
+fn watch_seeds_end_as_their_flights_do() {
+    let seed = |name: &str| std::fs::read(repo().join("fuzz/seeds/watch").join(name)).unwrap();
+    for ok in ["arm-fly-land", "operator-until-item", "link-lost"] {
+        assert_eq!(checks::watch::run(&seed(ok)), Ok(()), "{ok}");
+    }
+    let refused = checks::watch::run(&seed("arm-refused")).unwrap_err();
+    assert!(refused.contains("Need Position Estimate"), "{refused}");
+    let lost = checks::watch::run(&seed("arm-command-lost")).unwrap_err();
+    assert!(lost.contains("timed out"), "{lost}");
+}
+
+#[test]
 fn link_inputs_replay() {
     replay("link");
 }

@@ -13,6 +13,7 @@ pub mod link;
 pub mod plan;
 pub mod spec;
 pub mod tin;
+pub mod watch;
 pub mod wpl;
 
 /// A check: feeds the bytes to a reader and panics when a property fails.
@@ -20,7 +21,7 @@ pub type Check = fn(&[u8]);
 
 /// The targets by name (the fuzz target's name and its folders under `fuzz/seeds/` and
 /// `tests/data/fuzz/`), each with its check.
-pub const TARGETS: [(&str, Check); 8] = [
+pub const TARGETS: [(&str, Check); 9] = [
     ("spec", spec::check),
     ("wpl", wpl::check),
     ("plan", plan::check),
@@ -29,6 +30,7 @@ pub const TARGETS: [(&str, Check); 8] = [
     ("geotiff", grid::check_geotiff),
     ("tin", tin::check),
     ("link", link::check),
+    ("watch", watch::check),
 ];
 
 /// How strictly two `f32`s of a mission file must agree.
