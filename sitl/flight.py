@@ -203,6 +203,12 @@ class Flight:
     def handle(self, msg, sysid, compid):
         """COMMAND_LONG, COMMAND_INT and SET_MODE addressed to this vehicle."""
         kind = msg.get_type()
+        if kind in ("SET_MODE", "COMMAND_LONG", "COMMAND_INT"):
+            # One line per command heard, whoever it is for: the tests read it to prove that
+            # mavplan commands nothing without --arm.
+            what = msg.custom_mode if kind == "SET_MODE" else msg.command
+            self.log("%s %s from %d/%d" % (kind, what, msg.get_srcSystem(),
+                                           msg.get_srcComponent()))
         if kind == "SET_MODE":
             if msg.target_system not in (0, sysid):
                 return

@@ -153,9 +153,47 @@ fn an_operator_armed_flight_is_recorded_and_mavplan_commands_nothing() {
     assert_faithful(&json(&stdout)["fidelity"], &p, 2.5);
     let log = mock.log();
     assert!(
-        !log.contains("COMMAND_LONG"),
+        !log.contains("COMMAND_LONG") && !log.contains("SET_MODE"),
         "mavplan sent a command without --arm:\n{log}"
     );
+    // The log does show commands: the same flight with --arm has them.
+    assert!(log.contains("operator: arming"), "{log}");
+}
+
+#[test]
+fn the_mocks_log_shows_the_commands_of_an_arm() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let mock = Mock::start_logged(
+        Transport::UdpOut,
+        &[
+            "--fly",
+            "--speedup",
+            "50",
+            "--ekf-delay",
+            "1",
+            "--home",
+            &home,
+        ],
+        None,
+    );
+    let (code, _, stderr) = fly(
+        "missions/paper-fig2.toml",
+        &mock.url,
+        &["--arm", "--until-item", "4"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let log = mock.log();
+    // DO_SET_MODE 176, COMPONENT_ARM_DISARM 400, MISSION_START 300, from mavplan's 255:190.
+    for command in [
+        "COMMAND_LONG 176 from 255/190",
+        "COMMAND_LONG 400 from 255/190",
+        "COMMAND_LONG 300 from 255/190",
+    ] {
+        assert!(log.contains(command), "{command} not in\n{log}");
+    }
 }
 
 #[test]
