@@ -430,3 +430,54 @@ fn a_plane_flies_its_route_to_until_item() {
     let ratio = num(f, "risk_ratio");
     assert!(ratio.is_finite() && ratio > 0.0, "{ratio}");
 }
+
+#[test]
+fn a_waypoints_file_flies_judged_by_its_plan_or_recorded_without_one() {
+    let p = planned("missions/paper-fig2.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let home = home_flag(&p);
+    let file = dir.path().join("fig2.waypoints");
+    std::fs::write(&file, mavplan::formats::wpl::to_string(&p.mission.items)).unwrap();
+    let file = file.display().to_string();
+    let plan = repo()
+        .join("missions/paper-fig2.toml")
+        .display()
+        .to_string();
+    let flags = [
+        "--fly",
+        "--speedup",
+        "50",
+        "--ekf-delay",
+        "1",
+        "--home",
+        &home,
+    ];
+
+    // With --plan: the same figures as the TOML's own flight.
+    let mock = Mock::start(Transport::UdpOut, &flags);
+    let (code, stdout, stderr) = fly(&file, &mock.url, &["--arm", "--plan", &plan], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    assert_faithful(&json(&stdout)["fidelity"], &p, 2.5);
+
+    // Without: the track is recorded and written under the file's name, with nothing to
+    // compare it with.
+    let mock = Mock::start(Transport::UdpOut, &flags);
+    let (code, stdout, stderr) = fly(
+        &file,
+        &mock.url,
+        &["--arm", "--until-item", "5"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    assert_eq!(v["flight"]["ending"]["reason"], "reached_item");
+    let csv = std::fs::read_to_string(dir.path().join("out/fig2-flown.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert_eq!(rows, v["flight"]["track"].as_array().unwrap().len());
+    assert!(dir.path().join("out/fig2-flown.geojson").is_file());
+
+    // --plan must be a mission file, and a TOML is its own plan.
+    let (code, _, stderr) = fly(&file, &mock.url, &["--plan", &file], dir.path());
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--plan takes the mission file"), "{stderr}");
+}
