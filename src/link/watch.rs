@@ -259,6 +259,9 @@ impl Watch {
         };
         self.flight.track.push(point);
         let mut out = self.advance(now);
+        if self.over {
+            return out; // the arming sequence refused this vehicle: nothing after the end
+        }
         if self.status_at.is_none_or(|t| now >= t + STATUS_PERIOD) {
             self.status_at = Some(now);
             out.push(Action::Status(self.status(&point)));
