@@ -237,8 +237,11 @@ impl Watch {
     }
 
     fn on_position(&mut self, p: &GLOBAL_POSITION_INT_DATA, now: Instant) -> Vec<Action<Flight>> {
-        // A duplicate or a report overtaken by a newer one adds nothing to the track.
-        if self.last_time_ms.is_some_and(|t| p.time_boot_ms <= t) {
+        // A duplicate or a report overtaken by a newer one adds nothing to the track; nor does
+        // one at exactly 0, 0: ArduPilot streams GLOBAL_POSITION_INT whether or not it knows
+        // where it is, with the zero location before its first fix (ArduPlane's and ArduSub's
+        // `send_location` send `current_loc` as it is).
+        if self.last_time_ms.is_some_and(|t| p.time_boot_ms <= t) || (p.lat, p.lon) == (0, 0) {
             return Vec::new();
         }
         self.last_time_ms = Some(p.time_boot_ms);

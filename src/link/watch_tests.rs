@@ -127,9 +127,14 @@ fn an_operator_flown_mission_is_recorded_until_it_lands_and_nothing_is_sent() {
     feed(&mut w, 30, heartbeat(mode::copter::AUTO, true));
     feed(&mut w, 40, current(1));
     feed(&mut w, 50, position(1200, 10.0));
-    // A duplicate and an overtaken report add nothing.
+    // A duplicate, an overtaken report and one without a position fix add nothing.
     feed(&mut w, 51, position(1200, 10.0));
     feed(&mut w, 52, position(1100, 5.0));
+    let mut no_fix = position(1300, 0.0);
+    if let MavMessage::GLOBAL_POSITION_INT(p) = &mut no_fix {
+        (p.lat, p.lon) = (0, 0);
+    }
+    feed(&mut w, 53, no_fix);
     feed(&mut w, 60, reached(1));
     feed(&mut w, 70, position(1400, 30.0));
     feed(&mut w, 80, reached(3));
