@@ -38,6 +38,8 @@ pub struct Reference<'a> {
     pub clearance_m: f64,
     /// How far a leg may stray from the smooth path, metres.
     pub tolerance_m: f64,
+    /// Home, where the vehicle takes off and lands, map units.
+    pub home: [f64; 2],
 }
 
 /// One waypoint of the planned route.
@@ -99,6 +101,10 @@ pub struct Fidelity {
     /// Least height above the terrain model while airborne (armed, more than 1 m above home),
     /// the climb from home and the transit home included, metres.
     pub min_height_flight_m: Option<f64>,
+    /// Least height above the terrain model while airborne off the route (the way to its
+    /// start and back home, RTL included) more than [`HOME_RADIUS_M`] from home (the climb
+    /// after takeoff and the descent to land are left out), metres; `None` when never there.
+    pub min_height_off_route_m: Option<f64>,
     /// The height the plan's legs keep at least: clearance − tolerance, metres.
     pub height_floor_m: f64,
     /// Samples of the heights that fell outside the terrain model (not counted in the minima).
@@ -171,6 +177,10 @@ pub struct PointFit {
 const HEIGHT_STEP_M: f64 = 5.0;
 /// The risk integrand is sampled at most this far apart, metres.
 const RISK_STEP_M: f64 = 1.0;
+/// Within this horizontal distance of home the vehicle climbs after takeoff and descends to
+/// land: heights there are not judged as a transit's, metres.
+pub const HOME_RADIUS_M: f64 = 10.0;
+
 /// A vehicle is airborne when armed and more than this above home, metres.
 const AIRBORNE_M: f64 = 1.0;
 
@@ -280,6 +290,16 @@ pub fn assess(flight: &Flight, r: &Reference) -> Result<Fidelity, FidelityError>
         .filter(|&i| airborne(i))
         .map(|i| (i, (i + 1 < track.len() && airborne(i + 1)).then_some(i + 1)));
     let min_height_flight_m = least_height(r, track, &points, spans, &mut terrain_missing);
+    // Off the route: the transits to it and home, away from home itself.
+    let away = |i: usize| {
+        let m = r.frame.to_metres(points[i].map);
+        let h = r.frame.to_metres(r.home);
+        airborne(i) && !points[i].on_route && (m[0] - h[0]).hypot(m[1] - h[1]) > HOME_RADIUS_M
+    };
+    let spans = (0..track.len())
+        .filter(|&i| away(i))
+        .map(|i| (i, (i + 1 < track.len() && away(i + 1)).then_some(i + 1)));
+    let min_height_off_route_m = least_height(r, track, &points, spans, &mut 0);
 
     let arrivals = r
         .route
@@ -314,6 +334,7 @@ pub fn assess(flight: &Flight, r: &Reference) -> Result<Fidelity, FidelityError>
         cross_track_p95_m: cross_track.1,
         min_height_route_m,
         min_height_flight_m,
+        min_height_off_route_m,
         height_floor_m: r.clearance_m - r.tolerance_m,
         terrain_missing,
         route_time_s: segment.map(|(b, e)| track[e].t_s - track[b].t_s),

@@ -273,7 +273,8 @@ fn fidelity_report(name: &str, f: &Fidelity) -> String {
         None => "–".to_string(),
     };
     out += &format!(
-        "  least height above the terrain: route {route}; whole flight, take-off and landing included, {} m\n",
+        "  least height above the terrain: route {route}; to and from the route (RTL included) {} m; whole flight, take-off and landing included, {} m\n",
+        num(f.min_height_off_route_m, 1),
         num(f.min_height_flight_m, 1),
     );
     out += &format!(

@@ -69,6 +69,7 @@ fn reference<'a>(field: &'a Field, terrain: &'a Analytic, path: Vec<[f64; 2]>) -
         flight_time_s: len / 10.0,
         clearance_m: 60.0,
         tolerance_m: 3.0,
+        home: a,
     }
 }
 
@@ -332,4 +333,43 @@ fn an_empty_track_cannot_be_assessed() {
         assess(&fl, &no_route),
         Err(FidelityError::Reference { .. })
     ));
+}
+
+#[test]
+fn the_way_home_is_judged_off_the_route_and_home_itself_is_not() {
+    // Over flat ground at BASE_M: the route at 60 m; then back home at 20 m and a landing.
+    let terrain = flat();
+    let field = Field::new(Vec::new());
+    let r = reference(&field, &terrain, vec![[0.0, 0.0], [10.0, 0.0]]);
+    let (a, b) = (r.route[0].map, r.route[1].map);
+    let at = |t: f64, m: [f64; 2], h: f64| {
+        let (lat_deg, lon_deg) = r.frame.to_latlon(m);
+        TrackPoint {
+            t_s: t,
+            lat_deg,
+            lon_deg,
+            alt_amsl_m: BASE_M + h,
+            rel_alt_m: h,
+            seq: None,
+            armed: true,
+        }
+    };
+    let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+    let track = vec![
+        at(0.0, a, 2.0),    // the climb at home: not judged off the route
+        at(1.0, a, 60.0),   // the start reached
+        at(2.0, b, 60.0),   // the goal reached
+        at(3.0, mid, 20.0), // the way home, 20 m up
+        at(4.0, a, 0.5),    // landed at home
+    ];
+    let flight = flight(track, vec![reached(1.0, 1), reached(2.0, 2)]);
+    let f = assess(&flight, &r).unwrap();
+    assert!((f.min_height_route_m.unwrap() - 60.0).abs() < 1e-6);
+    // Off the route only the report on the way home counts (the lines to the goal and on
+    // to home end at points that are on the route or at home): 20 m.
+    let off = f.min_height_off_route_m.unwrap();
+    assert!((off - 20.0).abs() < 1e-6, "{off}");
+    // The whole airborne flight has the climb at home, 2 m up (the landed report at 0.5 m is
+    // not airborne).
+    assert!((f.min_height_flight_m.unwrap() - 2.0).abs() < 1e-6);
 }

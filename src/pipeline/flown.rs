@@ -33,6 +33,10 @@ pub fn reference(planned: &Planned) -> Reference<'_> {
         flight_time_s: planned.plan.timing.flight_time_s,
         clearance_m: planned.spec.altitude.clearance_m,
         tolerance_m: planned.spec.legs.tolerance_m,
+        home: planned
+            .spec
+            .frame
+            .from_latlon(planned.home.lat_deg, planned.home.lon_deg),
     }
 }
 
