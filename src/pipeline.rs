@@ -18,6 +18,8 @@ use crate::terrain::{self, Terrain, TerrainError};
 use crate::waypoints::landing::{self, Landing};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
 
+/// ArduCopter's default RTL_ALT, metres (1500 cm, `ArduCopter/Parameters.cpp`).
+pub const RTL_ALT_M: f64 = 15.0;
 /// ArduCopter's default WPNAV_SPEED_UP, m/s (`libraries/AC_WPNav/AC_WPNav.cpp`).
 pub const WPNAV_SPEED_UP_MPS: f64 = 2.5;
 /// ArduCopter's default WPNAV_SPEED_DN, m/s.
@@ -127,8 +129,37 @@ impl Planned {
         }
         if self.spec.items.vehicle == Vehicle::Copter {
             out.extend(self.copter_vertical_speeds());
+            if let Some(c) = self.copter_return_clearance_m().filter(|&c| c < floor) {
+                out.push(format!(
+                    "the return home (RTL: ArduCopter flies straight home at the goal's altitude or {RTL_ALT_M:.0} m above home, RTL_ALT's default, whichever is higher) passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): raise RTL_ALT on the vehicle, or finish with \"land\""
+                ));
+            }
         }
         out
+    }
+
+    /// Least height above the terrain of the way ArduCopter returns from the goal after a
+    /// finishing RTL (`ArduCopter/mode_rtl.cpp`: the return altitude is the current one or
+    /// RTL_ALT above home, whichever is higher, flown straight home; the RTL cone and a
+    /// changed RTL_ALT left out), metres; `None` without an RTL or off the terrain model.
+    pub fn copter_return_clearance_m(&self) -> Option<f64> {
+        let goal = self.waypoints.last()?;
+        if self.spec.items.finish != Finish::Rtl {
+            return None;
+        }
+        let home = self
+            .spec
+            .frame
+            .local
+            .latlon_to_map(self.home.lat_deg, self.home.lon_deg);
+        let alt = goal.alt_amsl_m.max(self.home.alt_m + RTL_ALT_M);
+        let mut least = f64::INFINITY;
+        for (e, n, z) in
+            waypoints::leg_samples([goal.east_m, goal.north_m, alt], [home.0, home.1, alt])
+        {
+            least = least.min(z - self.terrain.height_m(e, n).ok()?);
+        }
+        least.is_finite().then_some(least)
     }
 
     /// ArduCopter flies a leg at the commanded horizontal speed but climbs at most at

@@ -217,3 +217,32 @@ fn a_transit_from_home_into_a_hill_is_reported() {
     // With home at the start (the bundled missions) `check_flight` sees no transit and no
     // warning.
 }
+
+/// What ArduCopter flies differently from the plan is said before the flight: zurich-dem's
+/// 12° legs at 18 m/s need 3.8 m/s of climb and sink (ArduCopter's defaults are 2.5 and 1.5),
+/// and its return home at RTL_ALT (15 m above home) passes low over the ground near home;
+/// paper-fig2 (level legs, flat ground) has neither.
+#[test]
+fn a_copter_plan_warns_of_vertical_speeds_and_a_low_return() {
+    let warnings = |m: &str| {
+        let spec = mavplan::spec::load(&repo().join(m)).unwrap();
+        let p = mavplan::pipeline::plan_mission(spec, &mavplan::progress::Silent).unwrap();
+        (p.warnings(), p.copter_return_clearance_m())
+    };
+    let (w, ret) = warnings("missions/zurich-dem.toml");
+    assert!(
+        w.iter()
+            .any(|w| w.contains("WPNAV_SPEED_UP to at least 400")),
+        "{w:?}"
+    );
+    let ret = ret.unwrap();
+    assert!(ret < 57.0, "{ret}");
+    assert!(
+        w.iter()
+            .any(|w| w.contains(&format!("passes only {ret:.1} m"))),
+        "{w:?}"
+    );
+    let (w, ret) = warnings("missions/paper-fig2.toml");
+    assert!(w.is_empty(), "{w:?}");
+    assert!(ret.unwrap() >= 57.0);
+}

@@ -124,7 +124,17 @@ fn zurich_dem_flies_as_planned_over_tcp_with_arm() {
         dir.path(),
     );
     assert_eq!(code, 0, "{stderr}");
-    assert_faithful(&json(&stdout)["fidelity"], &p, 2.5);
+    let f = &json(&stdout)["fidelity"];
+    assert_faithful(f, &p, 2.5);
+    // The return home is the autopilot's RTL at 15 m above home: the planner's estimate of its
+    // clearance (a straight line) and what was flown agree, and both warn.
+    let planned_return = p.copter_return_clearance_m().unwrap();
+    let flown_return = num(f, "min_height_off_route_m");
+    assert!(
+        (planned_return - flown_return).abs() < 1.0,
+        "return: planned {planned_return:.2} m, flown {flown_return:.2} m"
+    );
+    assert!(stderr.contains("the return home"), "{stderr}");
 }
 
 #[test]
