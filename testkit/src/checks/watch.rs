@@ -121,11 +121,14 @@ fn event(b: &mut Bytes) -> Event {
     }
 }
 
-/// What the vehicle last said of itself, for the arming property.
+/// What the vehicle last said of itself, for the arming property: its last HEARTBEAT, and its
+/// newest position report by its own clock that has a fix (an older or duplicated report, or
+/// one at 0, 0, says nothing new: the watch's rule).
 #[derive(Default)]
 struct Said {
     armed: bool,
     high: bool,
+    newest_ms: Option<u32>,
 }
 
 fn take(
@@ -207,8 +210,12 @@ pub fn run(data: &[u8]) -> Result<(), String> {
                             .base_mode
                             .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
                     }
-                    MavMessage::GLOBAL_POSITION_INT(p) => {
-                        said.high = f64::from(p.relative_alt).abs() / 1000.0 > AIRBORNE_M
+                    MavMessage::GLOBAL_POSITION_INT(p)
+                        if said.newest_ms.is_none_or(|t| p.time_boot_ms > t)
+                            && (p.lat, p.lon) != (0, 0) =>
+                    {
+                        said.newest_ms = Some(p.time_boot_ms);
+                        said.high = f64::from(p.relative_alt).abs() / 1000.0 > AIRBORNE_M;
                     }
                     _ => {}
                 }
