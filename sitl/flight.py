@@ -15,6 +15,8 @@ from flight_nav import Nav
 
 POSITION_PERIOD_S = 0.2  # GLOBAL_POSITION_INT at 5 Hz
 CURRENT_PERIOD_S = 1.0  # MISSION_CURRENT at 1 Hz
+TERRAIN_UPDATE_S = 0.1  # AP_Terrain::update at 10 Hz (the vehicles' scheduler tables)
+TERRAIN_STREAM_S = 1.0  # SRn_EXTRA3, which carries TERRAIN_REPORT and TERRAIN_REQUEST
 MAX_STEP_S = 0.05  # physics sub-step
 
 MAV_CMD_NAV_TAKEOFF = 22
@@ -43,6 +45,7 @@ class Options:
         self.operator_arm_s = None
         self.operator_mode = None  # (seq, mode name, seconds)
         self.silent_at_item = None
+        self.terrain = None  # a terrain.Terrain, or None: no terrain protocol at all
         for k, v in kw.items():
             if not hasattr(self, k):
                 raise TypeError("unknown option %s" % k)
@@ -80,6 +83,9 @@ class Flight:
         self.ready_since = None
         self.operator_armed = False
         self.operator_mode_done = False
+        self.terrain = options.terrain
+        self.next_terrain_update = 0.0
+        self.next_terrain_stream = 0.0
 
     # -- frames -------------------------------------------------------------------------------
 
@@ -138,14 +144,42 @@ class Flight:
             if self.t >= self.next_current - 1e-9:
                 self.send_mission_current(force=True)
                 self.next_current += CURRENT_PERIOD_S
+            if self.terrain is not None:
+                self._terrain_tick()
             dt = min(MAX_STEP_S, t_target - self.t, self.next_position - self.t,
                      self.next_current - self.t)
+            if self.terrain is not None:
+                dt = min(dt, self.next_terrain_update - self.t, self.next_terrain_stream - self.t)
             if self.timers:
                 dt = min(dt, max(self.timers[0][0] - self.t, 1e-6))
             dt = max(dt, 1e-6)
             self.nav.step(dt)
             self.t += dt
             self.nav.check()
+
+    # -- terrain ------------------------------------------------------------------------------
+
+    def terrain_args(self):
+        """(now ms, position, home, mission items, altitude above home m) for terrain.py;
+        positions as (lat, lon) deg*1e7, None before the position estimate / a home."""
+        known = self.t >= self.opt.ekf_delay_s
+        lat, lon, _ = self.to_location(*self.nav.pos)
+        position = (int(round(lat * 1e7)), int(round(lon * 1e7))) if known else None
+        hlat, hlon, _ = self.to_location(*self.nav.home)
+        home = (int(round(hlat * 1e7)), int(round(hlon * 1e7)))
+        home = home if home != (0, 0) else None
+        return (int(round(self.t * 1000)), position, home, self.store.items,
+                self.nav.pos[2] - self.nav.home[2])
+
+    def _terrain_tick(self):
+        if self.t >= self.next_terrain_update - 1e-9:
+            now, position, home, items, _ = self.terrain_args()
+            self.terrain.update(now, position, home, items)
+            self.next_terrain_update += TERRAIN_UPDATE_S
+        if self.t >= self.next_terrain_stream - 1e-9:
+            now, position, _, _, rel_alt = self.terrain_args()
+            self.terrain.stream(now, position, rel_alt)
+            self.next_terrain_stream += TERRAIN_STREAM_S
 
     # -- messages out -------------------------------------------------------------------------
 
@@ -203,6 +237,10 @@ class Flight:
     def handle(self, msg, sysid, compid):
         """COMMAND_LONG, COMMAND_INT and SET_MODE addressed to this vehicle."""
         kind = msg.get_type()
+        if kind in ("TERRAIN_DATA", "TERRAIN_CHECK"):  # these carry no target
+            if self.terrain is not None:
+                self.terrain.handle(msg, *self.terrain_args())
+            return
         if kind in ("SET_MODE", "COMMAND_LONG", "COMMAND_INT"):
             # One line per command heard, whoever it is for: the tests read it to prove that
             # mavplan commands nothing without --arm.
@@ -254,6 +292,11 @@ class Flight:
         if checks and self.opt.refuse_arm is not None:
             self.text(SEVERITY_CRITICAL, "Arm: %s" % self.opt.refuse_arm)
             ok = False
+        if checks and self.terrain is not None:
+            failure = self.terrain.pre_arm_failure(self.store.items)
+            if failure is not None:  # AP_Arming::terrain_checks, through check_failed
+                self.text(SEVERITY_CRITICAL, "Arm: %s" % failure)
+                ok = False
         if ok and checks and self.copter and self.mode in (
                 self.modes["AUTO"], self.modes["RTL"], self.modes["LAND"]):
             self.text(SEVERITY_CRITICAL, "Arm: %s mode not armable"

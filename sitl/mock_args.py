@@ -121,7 +121,17 @@ def operator_mode(text):
 
 # Flight flags and their defaults: any of them changed needs --fly.
 FLIGHT_DEFAULTS = {"speedup": 1.0, "ekf-delay": 5.0, "param": [], "refuse-arm": None,
-                   "operator-arm": None, "operator-mode": None, "silent-at-item": None}
+                   "operator-arm": None, "operator-mode": None, "silent-at-item": None,
+                   "terrain-request": False, "terrain-spacing": 100, "terrain-dem": None,
+                   "terrain-log": None}
+
+
+def terrain_spacing(text):
+    value = int(text)
+    if not 1 <= value <= 32767:  # TERRAIN_SPACING is an AP_Int16 of metres
+        raise argparse.ArgumentTypeError("--terrain-spacing must be within 1..32767 m, got %s"
+                                         % text)
+    return value
 
 
 def parse_args(argv):
@@ -222,6 +232,15 @@ def parse_args(argv):
                    help="when item SEQ is reached switch to MODE for SECONDS, then back to AUTO")
     g.add_argument("--silent-at-item", type=count, metavar="SEQ",
                    help="when item SEQ is reached, send nothing ever again")
+    g.add_argument("--terrain-request", action="store_true",
+                   help="ask the ground station for terrain as AP_Terrain does, whatever the "
+                        "mission (without it: only once a mission has a terrain-frame item)")
+    g.add_argument("--terrain-spacing", type=terrain_spacing, default=100, metavar="M",
+                   help="TERRAIN_SPACING: metres between grid points")
+    g.add_argument("--terrain-dem", metavar="FILE.asc",
+                   help="check every served terrain height against this ESRI ASCII grid")
+    g.add_argument("--terrain-log", metavar="FILE",
+                   help="write a JSON summary of the terrain exchange after every change")
     p.add_argument("--verbose", action="store_true", help="log every mission message to stderr")
     p.add_argument("--exit-on-stdin-eof", action="store_true", help="exit when stdin closes")
     args = p.parse_args(argv)

@@ -31,6 +31,8 @@ import faults  # noqa: E402
 import flight  # noqa: E402
 import mission_server  # noqa: E402
 import mission_store  # noqa: E402
+import terrain  # noqa: E402
+import terrain_check  # noqa: E402
 from mock_args import parse_args  # noqa: E402
 from transports import Pty, TcpConnect, TcpListen, UdpListen, UdpSend  # noqa: E402
 
@@ -317,6 +319,7 @@ class Vehicle:
         self.server = mission_server.MissionServer(self.link.encoders["main"], self.store,
                                                    self.link, options, self.log,
                                                    on_silent=self.link.go_silent)
+        self.terrain_check = None
         self.flight = self._new_flight(args) if args.fly else None
         self.link.handler = self._handle
         self.link.on_new_peer = self._send_heartbeats  # greet a new UDP client at once
@@ -335,11 +338,22 @@ class Vehicle:
             def send(self, msg):
                 link.send(msg, telemetry=True)
 
+        try:
+            dem = terrain_check.AscDem(args.terrain_dem) if args.terrain_dem else None
+        except OSError as e:
+            raise ValueError("--terrain-dem: %s" % e) from None
+        if dem is not None or args.terrain_log is not None:
+            self.terrain_check = terrain_check.Check(dem, args.terrain_log, self.log)
+            self.terrain_check.write()
+        # Always there with --fly: it stays silent until --terrain-request or a terrain mission.
+        client = terrain.Terrain(self.link.encoders["main"], Telemetry(), args.terrain_spacing,
+                                 always=args.terrain_request, check=self.terrain_check,
+                                 log=self.log)
         options = flight.Options(vehicle=args.vehicle, params=args.params,
                                  ekf_delay_s=args.ekf_delay, refuse_arm=args.refuse_arm,
                                  operator_arm_s=args.operator_arm,
                                  operator_mode=args.operator_mode,
-                                 silent_at_item=args.silent_at_item)
+                                 silent_at_item=args.silent_at_item, terrain=client)
         return flight.Flight(self.link.encoders["main"], self.store, args.home, Telemetry(),
                              options, self.log, on_silent=self.link.go_silent,
                              on_state_change=self._send_heartbeats,
@@ -438,6 +452,8 @@ class Vehicle:
             self.server.tick(now)
             if self.flight is not None:
                 self.flight.advance(self._sim_now(now))
+        if self.flight is not None and self.terrain_check is not None:
+            self.terrain_check.write()
         self.transport.close()
 
 
