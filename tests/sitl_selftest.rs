@@ -1,5 +1,6 @@
 //! The mock vehicle's own self-tests (`sitl/test_mock.py` for the mission protocol,
-//! `sitl/test_flight.py` for the flight model: pymavlink drives it as a ground station would),
+//! `sitl/test_flight.py` for the flight model, `sitl/test_terrain.py` for its terrain client:
+//! pymavlink drives it as a ground station would),
 //! run here so that CI checks the mock the link tests rely on.
 
 use std::process::Command;
@@ -28,4 +29,9 @@ fn the_mock_vehicle_passes_its_self_test() {
 #[test]
 fn the_mock_vehicle_flies_its_self_test() {
     passes("sitl/test_flight.py");
+}
+
+#[test]
+fn the_mock_vehicle_loads_terrain_in_its_self_test() {
+    passes("sitl/test_terrain.py");
 }
