@@ -66,20 +66,27 @@ def point(req_lat, req_lon, spacing, x, y):
 class TerrainGcs(Gcs):
     """A ground station that answers TERRAIN_REQUEST (``serve``) and records what it hears."""
 
-    def __init__(self, test, url, wrong_bit=None, answer=True):
+    def __init__(self, test, url, wrong_bit=None, answer=True, extent=None):
         super().__init__(test, url)
         self.wrong_bit = wrong_bit
         self.answer = answer
+        self.extent = extent  # (south, north, west, east): no heights outside
         self.requests = []
         self.reports = []
         self.texts = []
         self.acks = []
 
     def data_for(self, req, bit):
+        """The 16 heights of sub-grid ``bit``, or None where the server has none."""
         heights = []
         for i in range(16):
             x, y = bit // 8 * 4 + i // 4, bit % 8 * 4 + i % 4
-            h = field(*point(req.lat, req.lon, req.grid_spacing, x, y))
+            lat, lon = point(req.lat, req.lon, req.grid_spacing, x, y)
+            if self.extent is not None:
+                south, north, west, east = self.extent
+                if not (south <= lat <= north and west <= lon <= east):
+                    return None
+            h = field(lat, lon)
             heights.append(int(round(h + (3.0 if bit == self.wrong_bit else 0.0))))
         return heights
 
@@ -96,9 +103,9 @@ class TerrainGcs(Gcs):
                 self.requests.append(m)
                 if self.answer:
                     for bit in range(56):
-                        if m.mask >> bit & 1:
-                            self.mav.terrain_data_send(m.lat, m.lon, m.grid_spacing, bit,
-                                                       self.data_for(m, bit))
+                        data = self.data_for(m, bit) if m.mask >> bit & 1 else None
+                        if data is not None:
+                            self.mav.terrain_data_send(m.lat, m.lon, m.grid_spacing, bit, data)
             elif kind == "TERRAIN_REPORT":
                 self.reports.append(m)
             elif kind == "STATUSTEXT":
@@ -118,8 +125,8 @@ class TerrainGcs(Gcs):
             self.pump(0.05)
         return None
 
-    def upload_terrain_mission(self):
-        """Home, takeoff, two waypoints 1.5 km out in the terrain frame, RTL."""
+    def upload_terrain_mission(self, points=((1500, 0), (1500, 1500))):
+        """Home, takeoff, waypoints (north, east metres from home) in the terrain frame, RTL."""
         def at(north, east):
             lat = HOME[0] + north / (LSF * 1e7)
             lon = HOME[1] + east / (LSF * 1e7 * math.cos(math.radians(HOME[0])))
@@ -127,7 +134,7 @@ class TerrainGcs(Gcs):
         items = [dict(command=16, frame=0, p=(0, 0, 0, 0), x=at(0, 0)[0], y=at(0, 0)[1],
                       z=HOME[2]),
                  dict(command=22, frame=3, p=(0, 0, 0, 0), x=0, y=0, z=20.0)]
-        for n, e in ((1500, 0), (1500, 1500)):
+        for n, e in points:
             x, y = at(n, e)
             items.append(dict(command=16, frame=10, p=(0, 0, 0, 0), x=x, y=y, z=50.0))
         items.append(dict(command=20, frame=0, p=(0, 0, 0, 0), x=0, y=0, z=0.0))
@@ -138,11 +145,11 @@ class TerrainGcs(Gcs):
 
 
 class TerrainTest(unittest.TestCase):
-    def start(self, *flags, **gcs):
+    def start(self, *flags, dem=None, **gcs):
         tmp = tempfile.mkdtemp(prefix="terrain-")
         self.dem = os.path.join(tmp, "dem.asc")
         self.log = os.path.join(tmp, "terrain.json")
-        write_dem(self.dem)
+        write_dem(self.dem, **(dem or {}))
         mock = Mock(self, "--fly", "--speedup", SPEEDUP, "--ekf-delay", "1",
                     "--terrain-dem", self.dem, "--terrain-log", self.log, *flags)
         g = TerrainGcs(self, mock.url, **gcs)
@@ -229,6 +236,38 @@ class TerrainTest(unittest.TestCase):
         g.mav.command_long_send(1, 1, ARM, 0, 1, 2989, 0, 0, 0, 0, 0)
         g.pump(1.0)
         self.assertEqual([a.result for a in g.acks if a.command == ARM], [ACCEPTED])
+
+    def test_the_blocks_around_the_vehicle_must_be_complete_too(self):
+        # a server with heights only 2.2 km around home: the home block (2.7 x 3.1 km at
+        # 100 m spacing) fits, the 3 x 3 around it does not, and arming waits for them
+        extent = dict(south=HOME[0] - 0.02, west=HOME[1] - 0.03, rows=20, cols=30)
+        box = (extent["south"], extent["south"] + 0.04, extent["west"], extent["west"] + 0.06)
+        _, g = self.start(dem=extent, extent=box)
+        g.upload_terrain_mission(points=((500, 500),))
+        g.pump(2.0)  # 40 simulated seconds
+        self.assertEqual(g.arm(), FAILED)
+        self.assertIn(WAITING, g.texts)
+        s = self.summary()
+        first = s["requests"][0]
+        home_block = [b for b in s["blocks"] if (b["lat"], b["lon"]) == (first["lat"],
+                                                                       first["lon"])]
+        self.assertTrue(home_block[0]["complete"])
+        self.assertGreater(len(s["unanswered"]), 0)
+        self.assertGreater(s["vehicle"]["pending"], 0)
+        self.assertLessEqual(s["max_abs_error_m"], 0.5)
+        self.assertEqual(s["points_outside_dem"], 0)
+
+    def test_a_finer_spacing_fits_the_same_server(self):
+        extent = dict(south=HOME[0] - 0.02, west=HOME[1] - 0.03, rows=20, cols=30)
+        box = (extent["south"], extent["south"] + 0.04, extent["west"], extent["west"] + 0.06)
+        _, g = self.start("--terrain-spacing", "30", dem=extent, extent=box)
+        g.upload_terrain_mission(points=((500, 500),))
+        self.serve_until_armed(g)
+        s = self.summary()
+        self.assertEqual(s["unanswered"], [])
+        self.assertTrue(all(r["spacing"] == 30 for r in s["requests"]))
+        self.assertLessEqual(s["max_abs_error_m"], 0.5)
+        self.assertEqual(g.reports[-1].spacing, 30)
 
     def test_terrain_request_without_a_terrain_mission(self):
         _, g = self.start("--terrain-request", answer=False)
