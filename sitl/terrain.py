@@ -325,7 +325,8 @@ class Terrain:
             block.bitmap |= 1 << msg.gridbit
         if self.check is not None:
             self.check.data(msg, points)
-        self.update(now_ms, position, home, items)  # as handle_terrain_data ends
+        if block is not None:
+            self.update(now_ms, position, home, items)  # as handle_terrain_data ends
 
     # -- arming -------------------------------------------------------------------------------
 
