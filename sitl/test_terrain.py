@@ -231,12 +231,13 @@ class TerrainTest(unittest.TestCase):
                                                 spacing=SPACING, bits_missing=56)])
         self.assertGreater(g.reports[-1].pending, 0)
         self.assertEqual((g.reports[-1].loaded, g.reports[-1].spacing), (0, 0))
-        # handle_terrain_data's rules: another spacing, gridbit 56, a corner 1e-7 deg off
+        # handle_terrain_data's rules: another spacing, gridbit 56, a corner 1e-6 deg off
+        # (beyond newer firmware's TERRAIN_MARGIN tolerance of 5e-7 deg too)
         req = g.requests[-1]
         heights = g.data_for(req, 0)
         g.mav.terrain_data_send(req.lat, req.lon, 50, 0, heights)
         g.mav.terrain_data_send(req.lat, req.lon, SPACING, 56, heights)
-        g.mav.terrain_data_send(req.lat + 1, req.lon, SPACING, 0, heights)
+        g.mav.terrain_data_send(req.lat + 10, req.lon, SPACING, 0, heights)
         g.pump(0.5)
         s = self.summary()
         self.assertEqual((s["data_received"], s["data_ignored"]), (3, 3))
