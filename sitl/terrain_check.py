@@ -25,6 +25,8 @@ class AscDem:
             tokens = f.read().split()
         header, k = {}, 0
         while k + 1 < len(tokens) and not _is_number(tokens[k]):
+            if not _is_number(tokens[k + 1]):
+                raise ValueError("%s: header key %s has no number" % (path, tokens[k]))
             header[tokens[k].lower()] = float(tokens[k + 1])
             k += 2
         try:
@@ -39,7 +41,10 @@ class AscDem:
         except KeyError as e:
             raise ValueError("%s: the ESRI grid header lacks %s" % (path, e)) from None
         self.nodata = header.get("nodata_value")
-        values = [float(t) for t in tokens[k:]]
+        try:
+            values = [float(t) for t in tokens[k:]]
+        except ValueError as e:
+            raise ValueError("%s: %s" % (path, e)) from None
         if len(values) != self.ncols * self.nrows or self.ncols < 2 or self.nrows < 2:
             raise ValueError("%s: %d values for a %d x %d grid"
                              % (path, len(values), self.ncols, self.nrows))

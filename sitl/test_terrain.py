@@ -10,13 +10,14 @@ mock's ``--terrain-dem``, and served at each requested grid point as ArduPilot p
 import json
 import math
 import os
+import subprocess
 import sys
 import tempfile
 import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mock_gcs import HOME, Gcs, Mock  # noqa: E402
+from mock_gcs import HOME, MOCK, Gcs, Mock  # noqa: E402
 
 ARM, SET_MODE = 400, 176
 ACCEPTED, FAILED = 0, 4
@@ -285,6 +286,21 @@ class TerrainTest(unittest.TestCase):
         g.pump(0.5)
         self.assertGreaterEqual(len(g.requests), 2)
         self.assertEqual(g.arm(), ACCEPTED)  # no terrain item: the database is not required
+
+    def test_bad_terrain_flags(self):
+        tmp = tempfile.mkdtemp(prefix="terrain-")
+        bad = os.path.join(tmp, "bad.asc")
+        with open(bad, "w") as f:
+            f.write("ncols 2\nnrows 2\nxllcorner 8\nyllcorner 47\ncellsize 1\n1 2\n3\n")
+        for flags, word in ((["--terrain-request"], "--fly"),
+                            (["--fly", "--terrain-spacing", "0"], "terrain-spacing"),
+                            (["--fly", "--terrain-dem", os.path.join(tmp, "none.asc")],
+                             "none.asc"),
+                            (["--fly", "--terrain-dem", bad], "3 values for a 2 x 2 grid")):
+            proc = subprocess.run([sys.executable, MOCK, "--udp", "0"] + flags,
+                                  stdin=subprocess.DEVNULL, capture_output=True, timeout=10)
+            self.assertEqual(proc.returncode, 2, flags)
+            self.assertIn(word, proc.stderr.decode(), flags)
 
 
 if __name__ == "__main__":
