@@ -18,6 +18,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mock_gcs import HOME, MOCK, Gcs, Mock  # noqa: E402
+from terrain_check import AscDem  # noqa: E402
 
 ARM, SET_MODE = 400, 176
 ACCEPTED, FAILED = 0, 4
@@ -286,6 +287,26 @@ class TerrainTest(unittest.TestCase):
         g.pump(0.5)
         self.assertGreaterEqual(len(g.requests), 2)
         self.assertEqual(g.arm(), ACCEPTED)  # no terrain item: the database is not required
+
+    def test_the_dem_reads_as_mavplans_reader(self):
+        # the grids and answers of src/terrain/asc.rs's own tests
+        tmp = tempfile.mkdtemp(prefix="terrain-")
+        corner, centre = os.path.join(tmp, "corner.asc"), os.path.join(tmp, "centre.asc")
+        with open(corner, "w") as f:
+            f.write("ncols 3\nnrows 2\nxllcorner 8.0\nyllcorner 47.0\ncellsize 0.5\n"
+                    "NODATA_value -9999\n1 2 3\n4 5 -9999\n")
+        with open(centre, "w") as f:
+            f.write("NCOLS 2\nNROWS 2\nXLLCENTER 8.0\nYLLCENTER 47.0\nDX 0.25\nDY 0.5\n"
+                    "0 1\n2 3\n")
+        g = AscDem(corner)
+        self.assertEqual((g.lat_north, g.lon_west, g.south, g.east), (47.75, 8.25, 47.0, 9.5))
+        self.assertEqual([g.height(47.75, 8.25), g.height(47.25, 8.25), g.height(47.5, 8.5)],
+                         [1.0, 4.0, 3.0])
+        self.assertIsNone(g.height(47.5, 9.0))  # a void with weight
+        self.assertIsNone(g.height(46.9, 8.25))  # outside
+        g = AscDem(centre)
+        self.assertEqual((g.north, g.east), (47.5, 8.25))
+        self.assertEqual([g.height(47.5, 8.25), g.height(47.0, 8.0)], [1.0, 2.0])
 
     def test_bad_terrain_flags(self):
         tmp = tempfile.mkdtemp(prefix="terrain-")
