@@ -148,7 +148,7 @@ class Flight:
                 self._terrain_tick()
             dt = min(MAX_STEP_S, t_target - self.t, self.next_position - self.t,
                      self.next_current - self.t)
-            if self.terrain is not None:
+            if self.terrain is not None and self.terrain.active:  # else steps as without it
                 dt = min(dt, self.next_terrain_update - self.t, self.next_terrain_stream - self.t)
             if self.timers:
                 dt = min(dt, max(self.timers[0][0] - self.t, 1e-6))
@@ -175,11 +175,11 @@ class Flight:
         if self.t >= self.next_terrain_update - 1e-9:
             now, position, home, items, _ = self.terrain_args()
             self.terrain.update(now, position, home, items)
-            self.next_terrain_update += TERRAIN_UPDATE_S
+            self.next_terrain_update = max(self.next_terrain_update + TERRAIN_UPDATE_S, self.t)
         if self.t >= self.next_terrain_stream - 1e-9:
             now, position, _, _, rel_alt = self.terrain_args()
             self.terrain.stream(now, position, rel_alt)
-            self.next_terrain_stream += TERRAIN_STREAM_S
+            self.next_terrain_stream = max(self.next_terrain_stream + TERRAIN_STREAM_S, self.t)
 
     # -- messages out -------------------------------------------------------------------------
 
