@@ -595,6 +595,12 @@ impl Transfer for Watch {
                 Tick::Resend => {
                     p.confirmation = p.confirmation.saturating_add(1);
                     let (step, c) = (p.step, p.confirmation);
+                    // A resent ARM is checked like the first: the vehicle may have moved.
+                    if step == Step::Arm {
+                        if let Some(why) = self.not_on_ground() {
+                            return self.fail(LinkError::WillNotArm { why });
+                        }
+                    }
                     return vec![Action::Send(self.command(step, c))];
                 }
                 Tick::GiveUp => {
