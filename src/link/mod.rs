@@ -26,6 +26,8 @@ pub mod error;
 pub mod machine;
 pub mod rtt;
 pub mod signing;
+pub mod terrain;
+pub mod terrain_grid;
 pub mod upload;
 pub mod verify;
 pub mod watch;
@@ -35,6 +37,8 @@ pub mod wire;
 mod sim;
 #[cfg(test)]
 mod sim_tests;
+#[cfg(test)]
+mod terrain_tests;
 #[cfg(test)]
 mod testkit;
 #[cfg(test)]
