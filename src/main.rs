@@ -10,6 +10,8 @@ use clap::{Parser, Subcommand};
 mod bars;
 #[path = "main/fly.rs"]
 mod fly;
+#[path = "main/terrain.rs"]
+mod terrain;
 
 use bars::Bars;
 
@@ -81,6 +83,17 @@ enum Command {
         /// Print the JSON summary (with `fidelity`) instead of the table.
         #[arg(long)]
         json: bool,
+    },
+    /// Answers the vehicle's terrain requests (TERRAIN_REQUEST) from the mission's terrain
+    /// model until Ctrl-C, for a vehicle flying a terrain-frame mission.
+    Terrain {
+        /// The mission file (TOML) whose terrain is served.
+        mission: PathBuf,
+        #[command(flatten)]
+        link: LinkArgs,
+        /// Seconds without a message from the vehicle after which the link counts as lost.
+        #[arg(long, default_value_t = 5.0)]
+        link_timeout_s: f64,
     },
     /// Reads the vehicle's mission into a .waypoints or .plan file.
     Download {
@@ -287,21 +300,27 @@ fn upload(
     let is_toml = mission
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
-    let mission = if is_toml {
+    // A planned mission's terrain answers the vehicle's terrain requests.
+    let (mission, terrain) = if is_toml {
         let (planned, paths) = plan_and_write(mission, out)?;
         for p in &paths {
             eprintln!("mavplan: wrote {}", p.display());
         }
-        planned.mission
+        let terrain = mavplan::pipeline::height_source(&planned);
+        (planned.mission, Some(terrain))
     } else {
-        mavplan::formats::read_mission(mission).map_err(Failure::input)?
+        let mission = mavplan::formats::read_mission(mission).map_err(Failure::input)?;
+        (mission, None)
     };
     let bars = Bars::new();
-    let report = if no_verify {
-        mavplan::link::blocking::upload(&link.connect, &mission, &opts, &bars)
-    } else {
-        mavplan::link::blocking::upload_and_verify(&link.connect, &mission, &opts, &bars)
-    }
+    let report = mavplan::link::blocking::deliver(
+        &link.connect,
+        &mission,
+        &opts,
+        !no_verify,
+        terrain,
+        &bars,
+    )
     .map_err(link_failure)?;
     let s = &report.stats;
     say(&format!(
@@ -324,6 +343,9 @@ fn upload(
             (false, _) => "; not read back (--no-verify)",
         }
     ))?;
+    if let Some(t) = &report.terrain {
+        say(&format!("{}\n", t.summary()))?;
+    }
     Ok(())
 }
 
@@ -396,6 +418,11 @@ fn main() -> ExitCode {
             },
             link,
         ),
+        Command::Terrain {
+            mission,
+            link,
+            link_timeout_s,
+        } => terrain::terrain(mission, link, *link_timeout_s),
         Command::Download { link, output } => download(link, output),
         Command::Clear { link } => clear(link),
     };

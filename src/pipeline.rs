@@ -3,9 +3,12 @@
 //! function; this one only hands data along and decides which failures are the user's input.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 mod flown;
+mod heights;
 pub use flown::{reference, render_flown, render_unplanned};
+pub use heights::{height_source, mission_heights, TerrainHeights};
 
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
@@ -93,8 +96,9 @@ impl PipelineError {
 pub struct Planned {
     /// The mission file, checked.
     pub spec: MissionSpec,
-    /// The ground under it.
-    pub terrain: Box<dyn Terrain>,
+    /// The ground under it (shared: the link's terrain server answers from it too,
+    /// [`height_source`]).
+    pub terrain: Arc<dyn Terrain>,
     /// The 2D plan and its V̄ sweep.
     pub plan: Plan2d,
     /// The terrain-following 3D path at constant speed.
@@ -279,7 +283,7 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         )?;
     Ok(Planned {
         spec,
-        terrain,
+        terrain: Arc::from(terrain),
         plan,
         path,
         waypoints,

@@ -22,6 +22,7 @@ use super::download::Download;
 use super::error::LinkError;
 use super::machine::{Action, Timing, Transfer};
 use super::rtt::RttEstimator;
+use super::terrain::{HeightSource, Served, TerrainOptions, TerrainServer, TerrainStats};
 use super::upload::Upload;
 use super::verify_for;
 use super::wire::{self, Address};
@@ -87,6 +88,8 @@ pub struct Session {
     /// The link's round-trip estimate, carried from one transfer to the next.
     rtt: Option<RttEstimator>,
     next_heartbeat: Instant,
+    /// Answers the vehicle's terrain requests alongside every transfer, once given a source.
+    terrain: Option<TerrainServer>,
 }
 
 impl Drop for Session {
@@ -141,6 +144,7 @@ impl Session {
             autopilot: None,
             rtt: None,
             next_heartbeat: Instant::now(),
+            terrain: None,
         };
         if let Err(detail) = session.heartbeat_if_due().await {
             return Err(session.setup_error(detail));
@@ -149,6 +153,22 @@ impl Session {
             session.find_vehicle().await?;
         }
         Ok(session)
+    }
+
+    /// Answer the vehicle's terrain requests from `source` during every transfer and watch
+    /// from now on ([`TerrainServer`], paced by `opts`).
+    pub fn serve_terrain(&mut self, source: Arc<dyn HeightSource>, opts: TerrainOptions) {
+        self.terrain = Some(TerrainServer::new(source, opts));
+    }
+
+    /// What the terrain server did so far; `None` without one.
+    pub fn terrain_stats(&self) -> Option<TerrainStats> {
+        self.terrain.as_ref().map(TerrainServer::stats)
+    }
+
+    /// The terrain server's stats if the vehicle asked it anything.
+    pub(super) fn terrain_asked(&self) -> Option<TerrainStats> {
+        self.terrain_stats().filter(TerrainStats::asked)
     }
 
     /// The vehicle's system and component id.
@@ -189,6 +209,7 @@ impl Session {
             confirmed: true,
             verified: false,
             round_trip: self.round_trip(),
+            terrain: None,
         })
     }
 
@@ -217,6 +238,7 @@ impl Session {
                             confirmed: false,
                             verified: true,
                             round_trip: self.round_trip(),
+                            terrain: None,
                         })
                     }
                     _ => return Err(e),
@@ -308,10 +330,25 @@ impl Session {
         if let Some(rtt) = self.rtt {
             machine.seed_rtt(rtt);
         }
-        // Leftovers of an earlier transfer (late duplicates) are not answers to this one.
+        // Leftovers of an earlier transfer (late duplicates) are not answers to this one, but
+        // a terrain request among them is still owed its answer.
         while let Ok(inbound) = self.inbox.try_recv() {
-            if let Inbound::Closed(detail) = inbound {
-                return Err(LinkError::Link { operation, detail });
+            match inbound {
+                Inbound::Closed(detail) => return Err(LinkError::Link { operation, detail }),
+                Inbound::Frame {
+                    system,
+                    component,
+                    message: Ok(msg),
+                    ..
+                } if system == u32::from(self.target.0) => {
+                    if let Some(msg) = self.relevant(component, msg) {
+                        let served = self.terrain_message(&msg);
+                        self.serve(served, task, progress)
+                            .await
+                            .map_err(|detail| LinkError::Link { operation, detail })?;
+                    }
+                }
+                Inbound::Frame { .. } => {}
             }
         }
         let mut actions = machine.start(Instant::now().into_std());
@@ -333,7 +370,15 @@ impl Session {
                 }
             }
             let deadline = machine.deadline().map(Instant::from_std);
-            let wake = deadline.map_or(self.next_heartbeat, |d| d.min(self.next_heartbeat));
+            let terrain_due = self
+                .terrain
+                .as_ref()
+                .and_then(TerrainServer::deadline)
+                .map(Instant::from_std);
+            let wake = [deadline, terrain_due]
+                .into_iter()
+                .flatten()
+                .fold(self.next_heartbeat, Instant::min);
             tokio::select! {
                 biased;
                 () = &mut stop, if !stopped => {
@@ -347,6 +392,10 @@ impl Session {
                             match message {
                                 Ok(msg) => {
                                     if let Some(msg) = self.relevant(component, msg) {
+                                        let served = self.terrain_message(&msg);
+                                        if let Err(detail) = self.serve(served, task, progress).await {
+                                            return Err(machine.abort(LinkError::Link { operation, detail }));
+                                        }
                                         actions = machine.on_message(&msg, now);
                                     }
                                 }
@@ -369,10 +418,43 @@ impl Session {
                 return Err(machine.abort(LinkError::Link { operation, detail }));
             }
             let now = Instant::now();
+            if terrain_due.is_some_and(|d| now >= d) {
+                let served = match self.terrain.as_mut() {
+                    Some(t) => t.on_tick(now.into_std()),
+                    None => Vec::new(),
+                };
+                if let Err(detail) = self.serve(served, task, progress).await {
+                    return Err(machine.abort(LinkError::Link { operation, detail }));
+                }
+            }
             if deadline.is_some_and(|d| now >= d) {
                 actions.extend(machine.on_tick(now.into_std()));
             }
         }
+    }
+
+    /// The terrain server's answers to `msg` (none without a server).
+    fn terrain_message(&mut self, msg: &MavMessage) -> Vec<Served> {
+        match self.terrain.as_mut() {
+            Some(t) => t.on_message(msg, Instant::now().into_std()),
+            None => Vec::new(),
+        }
+    }
+
+    /// Send the terrain server's messages and pass its notes to `progress` under `task`.
+    async fn serve(
+        &mut self,
+        served: Vec<Served>,
+        task: &str,
+        progress: &dyn Progress,
+    ) -> Result<(), String> {
+        for s in served {
+            match s {
+                Served::Send(msg) => self.send(&msg).await?,
+                Served::Note(text) => progress.note(task, &text),
+            }
+        }
+        Ok(())
     }
 
     /// Note the vehicle's kind from its HEARTBEAT.

@@ -20,6 +20,8 @@ pub enum Operation {
     Clear,
     /// Watching a flight (and arming and starting it with `--arm`).
     Flight,
+    /// Serving the vehicle's terrain requests.
+    Terrain,
 }
 
 impl fmt::Display for Operation {
@@ -29,6 +31,7 @@ impl fmt::Display for Operation {
             Operation::Download => "download",
             Operation::Clear => "clear",
             Operation::Flight => "flight",
+            Operation::Terrain => "terrain",
         })
     }
 }

@@ -28,6 +28,7 @@ pub mod rtt;
 pub mod signing;
 pub mod terrain;
 pub mod terrain_grid;
+pub mod terrain_wait;
 pub mod upload;
 pub mod verify;
 pub mod watch;
@@ -44,11 +45,13 @@ mod testkit;
 #[cfg(test)]
 mod watch_tests;
 
+use std::sync::Arc;
 use std::time::Duration;
 
 pub use driver::{vehicle_of, Session};
 pub use error::{LinkError, Operation};
 pub use signing::{key_from_passphrase, load_signing_key};
+pub use terrain::{HeightSource, TerrainOptions, TerrainStats};
 pub use upload::UploadStats;
 pub use verify::{stored_form, verify, verify_for, ItemField, Mismatch};
 
@@ -105,7 +108,7 @@ impl Default for LinkOptions {
 }
 
 /// What an upload did.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct UploadReport {
     /// Items uploaded (home included).
     pub items: usize,
@@ -123,6 +126,9 @@ pub struct UploadReport {
     /// The link's smoothed round trip as the transfers measured it (`None` if no answer was a
     /// clean sample).
     pub round_trip: Option<Duration>,
+    /// What the terrain server did, if it was given a source and the vehicle asked
+    /// ([`deliver`]).
+    pub terrain: Option<TerrainStats>,
 }
 
 /// Upload `mission` to the vehicle at `url`, reporting to `progress` as "upload".
@@ -158,6 +164,55 @@ pub async fn upload_and_verify(
         .await
 }
 
+/// Upload `mission` (read it back and verify it with `verify`, as [`upload_and_verify`]),
+/// answering the vehicle's terrain requests from `terrain` throughout; when the vehicle asked,
+/// the session stays open while it still asks ([`terrain_wait::Linger`], at most
+/// [`terrain_wait::MAX_LINGER`]), and the report holds the server's stats.
+pub async fn deliver(
+    url: &str,
+    mission: &Mission,
+    opts: &LinkOptions,
+    verify: bool,
+    terrain: Option<Arc<dyn HeightSource>>,
+    progress: &dyn Progress,
+) -> Result<UploadReport, LinkError> {
+    let mut session = Session::connect(url, opts).await?;
+    if let Some(source) = terrain {
+        session.serve_terrain(source, TerrainOptions::default());
+    }
+    let mut report = if verify {
+        session.upload_and_verify(mission, progress).await?
+    } else {
+        session.upload(mission, progress).await?
+    };
+    if session.terrain_asked().is_some() {
+        let linger = terrain_wait::Linger::new(terrain_wait::MAX_LINGER);
+        session.run(linger, "terrain", progress).await?;
+    }
+    report.terrain = session.terrain_asked();
+    Ok(report)
+}
+
+/// Answer the vehicle's terrain requests at `url` from `source` until `stop` completes (or
+/// nothing was heard from the vehicle for `link_timeout`: [`LinkError::Link`]), reporting to
+/// `progress` as "terrain"; what the server did.
+pub async fn serve_terrain(
+    url: &str,
+    opts: &LinkOptions,
+    source: Arc<dyn HeightSource>,
+    link_timeout: Duration,
+    progress: &dyn Progress,
+    stop: impl std::future::Future<Output = ()>,
+) -> Result<TerrainStats, LinkError> {
+    let mut session = Session::connect(url, opts).await?;
+    session.serve_terrain(source, TerrainOptions::default());
+    let serving = terrain_wait::ServeUntil::new(link_timeout);
+    session
+        .run_until(serving, "terrain", progress, stop)
+        .await?;
+    Ok(session.terrain_stats().unwrap_or_default())
+}
+
 /// What [`fly`] did: the delivery, and the flight it watched.
 #[derive(Debug, Clone)]
 pub struct FlyReport {
@@ -167,23 +222,31 @@ pub struct FlyReport {
     pub target: (u8, u8),
     /// What was recorded.
     pub flight: Flight,
+    /// What the terrain server did, if it was given a source and the vehicle asked.
+    pub terrain: Option<TerrainStats>,
 }
 
 /// Deliver `mission` to the vehicle at `url` and watch it fly ([`watch::Watch`]), reporting
 /// to `progress` as "upload", "read-back", then "flight". With `upload` the mission is
 /// uploaded and verified ([`upload_and_verify`]); without, the vehicle's mission is read and
 /// must match it before mavplan arms anything (without `watch.arm` a difference is a note).
-/// The watch ends when `stop` completes, keeping what it recorded.
+/// The watch ends when `stop` completes, keeping what it recorded. With `terrain` the
+/// vehicle's terrain requests are answered from it throughout.
+#[allow(clippy::too_many_arguments)]
 pub async fn fly(
     url: &str,
     mission: &Mission,
     opts: &LinkOptions,
     watch: WatchOptions,
     upload: bool,
+    terrain: Option<Arc<dyn HeightSource>>,
     progress: &dyn Progress,
     stop: impl std::future::Future<Output = ()>,
 ) -> Result<FlyReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
+    if let Some(source) = terrain {
+        session.serve_terrain(source, TerrainOptions::default());
+    }
     let upload = if upload {
         Some(session.upload_and_verify(mission, progress).await?)
     } else {
@@ -210,6 +273,7 @@ pub async fn fly(
         upload,
         target,
         flight,
+        terrain: session.terrain_asked(),
     })
 }
 
@@ -230,7 +294,7 @@ pub async fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
 /// The same operations for callers without an async runtime: each builds a single-threaded
 /// tokio runtime for the call.
 pub mod blocking {
-    use super::{LinkError, LinkOptions, Mission, Progress, UploadReport};
+    use super::{Arc, HeightSource, LinkError, LinkOptions, Mission, Progress, UploadReport};
 
     fn run<T>(f: impl std::future::Future<Output = Result<T, LinkError>>) -> Result<T, LinkError> {
         tokio::runtime::Builder::new_current_thread()
@@ -260,25 +324,63 @@ pub mod blocking {
         run(super::upload_and_verify(url, mission, opts, progress))
     }
 
+    /// Completes on the first Ctrl-C with `ctrl_c`, else never.
+    async fn interrupted(ctrl_c: bool) {
+        if !ctrl_c || tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+    }
+
     /// [`fn@super::fly`], blocking; with `ctrl_c` the first Ctrl-C ends the watch (keeping
     /// what it recorded) instead of the process.
+    #[allow(clippy::too_many_arguments)]
     pub fn fly(
         url: &str,
         mission: &Mission,
         opts: &LinkOptions,
         watch: super::WatchOptions,
         upload: bool,
+        terrain: Option<Arc<dyn HeightSource>>,
         progress: &dyn Progress,
         ctrl_c: bool,
     ) -> Result<super::FlyReport, LinkError> {
         run(async {
-            let stop = async {
-                if !ctrl_c || tokio::signal::ctrl_c().await.is_err() {
-                    std::future::pending::<()>().await;
-                }
-            };
-            super::fly(url, mission, opts, watch, upload, progress, stop).await
+            let stop = interrupted(ctrl_c);
+            super::fly(url, mission, opts, watch, upload, terrain, progress, stop).await
         })
+    }
+
+    /// [`super::deliver`], blocking.
+    pub fn deliver(
+        url: &str,
+        mission: &Mission,
+        opts: &LinkOptions,
+        verify: bool,
+        terrain: Option<Arc<dyn HeightSource>>,
+        progress: &dyn Progress,
+    ) -> Result<UploadReport, LinkError> {
+        run(super::deliver(
+            url, mission, opts, verify, terrain, progress,
+        ))
+    }
+
+    /// [`super::serve_terrain`], blocking; with `ctrl_c` the first Ctrl-C ends it.
+    pub fn serve_terrain(
+        url: &str,
+        opts: &LinkOptions,
+        source: Arc<dyn HeightSource>,
+        link_timeout: std::time::Duration,
+        progress: &dyn Progress,
+        ctrl_c: bool,
+    ) -> Result<super::TerrainStats, LinkError> {
+        run(super::serve_terrain(
+            url,
+            opts,
+            source,
+            link_timeout,
+            progress,
+            interrupted(ctrl_c),
+        ))
     }
 
     /// [`fn@super::download`], blocking.

@@ -18,7 +18,7 @@ pub struct FlyArgs<'a> {
 }
 
 /// A duration given in seconds on the command line: finite and positive.
-fn seconds(flag: &str, v: f64) -> Result<std::time::Duration, Failure> {
+pub fn seconds(flag: &str, v: f64) -> Result<std::time::Duration, Failure> {
     if v.is_finite() && v > 0.0 && v < 1e9 {
         Ok(std::time::Duration::from_secs_f64(v))
     } else {
@@ -78,6 +78,10 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
             .map(|(&s, w)| (s as u16, w.t_s - t0))
             .collect();
     }
+    // The vehicle's terrain requests are answered from the plan's own terrain model.
+    let terrain = planned
+        .as_ref()
+        .map(|(p, _)| mavplan::pipeline::height_source(p));
     let bars = Bars::new();
     let report = mavplan::link::blocking::fly(
         &link.connect,
@@ -85,10 +89,14 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
         &opts,
         watch,
         !args.no_upload,
+        terrain,
         &bars,
         true,
     )
     .map_err(link_failure)?;
+    if let Some(t) = &report.terrain {
+        eprintln!("mavplan: {}", t.summary());
+    }
     if let Some(up) = &report.upload {
         eprintln!(
             "mavplan: uploaded {} items to vehicle {}:{} and verified them",

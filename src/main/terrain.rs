@@ -1,0 +1,51 @@
+//! `mavplan terrain`: answer a vehicle's terrain requests from a mission's terrain model until
+//! Ctrl-C.
+
+use super::{link_failure, pipeline_failure, say, Bars, Failure, LinkArgs};
+
+pub fn terrain(
+    mission: &std::path::Path,
+    link: &LinkArgs,
+    link_timeout_s: f64,
+) -> Result<(), Failure> {
+    let opts = link.options()?;
+    let link_timeout = super::fly::seconds("--link-timeout-s", link_timeout_s)?;
+    if !mission
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+    {
+        return Err(Failure::input(format!(
+            "{}: give the mission file (.toml) whose terrain is served",
+            mission.display()
+        )));
+    }
+    // Only the terrain is needed: the mission is not planned.
+    let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
+    let source = mavplan::pipeline::mission_heights(&spec).map_err(pipeline_failure)?;
+    eprintln!(
+        "mavplan: serving terrain from {} on {}; Ctrl-C stops",
+        mission.display(),
+        link.connect
+    );
+    let stats = mavplan::link::blocking::serve_terrain(
+        &link.connect,
+        &opts,
+        source,
+        link_timeout,
+        &Bars::new(),
+        true,
+    )
+    .map_err(link_failure)?;
+    let mut text = format!("{}\n", stats.summary());
+    for r in stats.refused.iter().take(20) {
+        text.push_str(&format!(
+            "  not served: block at {:.7}, {:.7}, spacing {} m, sub-blocks {:#016x} ({:?})\n",
+            f64::from(r.block.lat_e7) * 1e-7,
+            f64::from(r.block.lon_e7) * 1e-7,
+            r.block.spacing,
+            r.bits,
+            r.why
+        ));
+    }
+    say(&text)
+}
