@@ -6,7 +6,7 @@
 #
 #   fuzz/run.sh TARGET [MAX_SECONDS] [RUNS]
 #
-# TARGET: spec wpl plan srtm asc geotiff tin link watch. Crashes land in fuzz/artifacts/TARGET/; copy
+# TARGET: spec wpl plan srtm asc geotiff tin link watch terrain. Crashes land in fuzz/artifacts/TARGET/; copy
 # each into tests/data/fuzz/TARGET/ (tests/regressions/main.rs replays them) once it is fixed.
 # cargo-fuzz wants a nightly compiler; RUSTC_BOOTSTRAP=1 lets the stable one take its flags.
 set -euo pipefail

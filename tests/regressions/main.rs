@@ -91,6 +91,34 @@ fn watch_inputs_replay() {
     replay("watch");
 }
 
+#[test]
+fn terrain_inputs_replay() {
+    replay("terrain");
+}
+
+/// The terrain seeds serve what they were made to serve, so the fuzzer starts from real
+/// requests, refusals and hostile corners.
+#[test]
+fn terrain_seeds_serve_as_made() {
+    let seed = |name: &str| std::fs::read(repo().join("fuzz/seeds/terrain").join(name)).unwrap();
+    let full = checks::terrain::run(&seed("zurich-block"));
+    // 56 asked, 6 touch the model's hole; then 8 asked again.
+    assert_eq!(
+        (full.blocks_sent, full.blocks_refused),
+        (50 + 8, 6),
+        "{full:?}"
+    );
+    assert_eq!(full.report.map(|r| r.loaded), Some(56));
+    let hole = checks::terrain::run(&seed("hole-and-spacings"));
+    assert!(hole.blocks_sent > 0 && hole.blocks_refused > 0, "{hole:?}");
+    let hostile = checks::terrain::run(&seed("hostile"));
+    assert_eq!(hostile.blocks_sent, 0, "{hostile:?}");
+    assert!(
+        hostile.invalid_requests >= 3 && hostile.checks == 2,
+        "{hostile:?}"
+    );
+}
+
 /// The watch seeds end as their flights do, so the fuzzer starts from real flights.
 #[test]
 fn watch_seeds_end_as_their_flights_do() {

@@ -12,6 +12,7 @@ pub mod grid;
 pub mod link;
 pub mod plan;
 pub mod spec;
+pub mod terrain;
 pub mod tin;
 pub mod watch;
 pub mod wpl;
@@ -21,7 +22,7 @@ pub type Check = fn(&[u8]);
 
 /// The targets by name (the fuzz target's name and its folders under `fuzz/seeds/` and
 /// `tests/data/fuzz/`), each with its check.
-pub const TARGETS: [(&str, Check); 9] = [
+pub const TARGETS: [(&str, Check); 10] = [
     ("spec", spec::check),
     ("wpl", wpl::check),
     ("plan", plan::check),
@@ -31,6 +32,7 @@ pub const TARGETS: [(&str, Check); 9] = [
     ("tin", tin::check),
     ("link", link::check),
     ("watch", watch::check),
+    ("terrain", terrain::check),
 ];
 
 /// How strictly two `f32`s of a mission file must agree.
