@@ -332,8 +332,10 @@ impl TerrainServer {
         if self.tokens >= 1.0 {
             return Some(last);
         }
-        let wait = (1.0 - self.tokens) / self.rate();
-        Some(last + std::time::Duration::from_secs_f64(wait.min(1e6)))
+        // At least a microsecond: a wait that rounds to nothing would be a tick that refills
+        // nothing, again and again (the terrain fuzzer found that livelock).
+        let wait = std::time::Duration::from_secs_f64(((1.0 - self.tokens) / self.rate()).min(1e6));
+        Some(last + wait.max(std::time::Duration::from_micros(1)))
     }
 
     fn rate(&self) -> f64 {
