@@ -38,20 +38,22 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("terrain_server");
     group.throughput(Throughput::Elements(56));
     group.measurement_time(Duration::from_secs(5));
-    group.bench_function("serve one grid block (56 sub-blocks) from the Zurich DEM", |b| {
-        let now = Instant::now();
-        b.iter(|| {
-            let mut server = TerrainServer::new(source.clone(), opts);
-            let out = server.on_message(black_box(&request), now);
-            let sent = out.iter().filter(|s| matches!(s, Served::Send(_))).count();
-            assert_eq!(sent, 56);
-            out
-        })
-    });
-    // Baseline: the model alone at the same points, their map coordinates computed before.
-    let terrain: Arc<dyn Terrain> = Arc::from(
-        mavplan::terrain::load(&spec.terrain, &spec.frame, 488.0, spec.dir()).unwrap(),
+    group.bench_function(
+        "serve one grid block (56 sub-blocks) from the Zurich DEM",
+        |b| {
+            let now = Instant::now();
+            b.iter(|| {
+                let mut server = TerrainServer::new(source.clone(), opts);
+                let out = server.on_message(black_box(&request), now);
+                let sent = out.iter().filter(|s| matches!(s, Served::Send(_))).count();
+                assert_eq!(sent, 56);
+                out
+            })
+        },
     );
+    // Baseline: the model alone at the same points, their map coordinates computed before.
+    let terrain: Arc<dyn Terrain> =
+        Arc::from(mavplan::terrain::load(&spec.terrain, &spec.frame, 488.0, spec.dir()).unwrap());
     let p = place(block).unwrap();
     let points: Vec<(f64, f64)> = (0..56u8)
         .flat_map(|bit| (0..16).map(move |i| data_point(bit, i)))
@@ -60,14 +62,17 @@ fn bench(c: &mut Criterion) {
             spec.frame.local.latlon_to_map(lat, lon)
         })
         .collect();
-    group.bench_function("baseline: the same 896 heights from the model at map points", |b| {
-        b.iter(|| {
-            points
-                .iter()
-                .map(|&(e, n)| terrain.height_m(black_box(e), n).unwrap())
-                .sum::<f64>()
-        })
-    });
+    group.bench_function(
+        "baseline: the same 896 heights from the model at map points",
+        |b| {
+            b.iter(|| {
+                points
+                    .iter()
+                    .map(|&(e, n)| terrain.height_m(black_box(e), n).unwrap())
+                    .sum::<f64>()
+            })
+        },
+    );
     group.finish();
 }
 
