@@ -86,7 +86,7 @@ fn event(b: &mut Bytes) -> Event {
             grid_spacing: b.u16(),
         })),
         6 => Event::Message(MavMessage::TERRAIN_CHECK(TERRAIN_CHECK_DATA {
-            lat: if b.u8() % 2 == 0 {
+            lat: if b.u8().is_multiple_of(2) {
                 e7(ZURICH.lat_deg) + i32::from(b.u16() as i16) * 40
             } else {
                 b.u32() as i32
