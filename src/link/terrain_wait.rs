@@ -3,6 +3,7 @@
 //! watch the vehicle's terrain traffic; the session's [`super::terrain::TerrainServer`]
 //! answers it.
 
+use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 use mavlink::dialects::common::MavMessage;
@@ -18,14 +19,18 @@ pub const QUIET: Duration = Duration::from_secs(3);
 /// The longest an upload lingers for the vehicle's terrain requests.
 pub const MAX_LINGER: Duration = Duration::from_secs(60);
 
-/// Waits while the vehicle asks for terrain: done [`QUIET`] after its last TERRAIN_REQUEST (or
-/// after a TERRAIN_REPORT with nothing pending), at most `max` after the start.
+/// Waits while the vehicle asks for terrain: done [`QUIET`] after its last new TERRAIN_REQUEST
+/// (or 1 s after it, once a TERRAIN_REPORT says nothing is pending), at most `max` after the
+/// start. A request repeating the last one for its block exactly is not new: the vehicle asks
+/// again for what was refused (outside the model), and would otherwise hold the upload for
+/// `max`.
 #[derive(Debug)]
 pub struct Linger {
     max: Duration,
     started: Option<Instant>,
     last_request: Option<Instant>,
     pending: Option<u16>,
+    asked: HashMap<(i32, i32, u16), u64>,
     over: bool,
 }
 
@@ -37,6 +42,7 @@ impl Linger {
             started: None,
             last_request: None,
             pending: None,
+            asked: HashMap::new(),
             over: false,
         }
     }
@@ -67,7 +73,13 @@ impl Transfer for Linger {
             return Vec::new();
         }
         match msg {
-            MavMessage::TERRAIN_REQUEST(_) => self.last_request = Some(now),
+            MavMessage::TERRAIN_REQUEST(r) => {
+                let block = (r.lat, r.lon, r.grid_spacing);
+                // A vehicle cycling through many blocks is bounded by `max`; the map by it.
+                if self.asked.insert(block, r.mask) != Some(r.mask) {
+                    self.last_request = Some(now);
+                }
+            }
             MavMessage::TERRAIN_REPORT(r) => {
                 self.pending = Some(r.pending);
                 return vec![Action::Status(format!(
@@ -203,14 +215,23 @@ mod tests {
         MavMessage::TERRAIN_REQUEST(TERRAIN_REQUEST_DATA::default())
     }
 
+    fn asking(mask: u64) -> MavMessage {
+        MavMessage::TERRAIN_REQUEST(TERRAIN_REQUEST_DATA {
+            mask,
+            ..Default::default()
+        })
+    }
+
     #[test]
     fn linger_waits_while_the_vehicle_asks() {
         let clock = Clock::new();
         let mut l = Linger::new(MAX_LINGER);
         l.start(clock.at(0));
         assert_eq!(l.deadline(), Some(clock.at(3000)));
-        l.on_message(&request(), clock.at(2000));
-        l.on_message(&request(), clock.at(4000));
+        l.on_message(&asking(0b111), clock.at(2000));
+        l.on_message(&asking(0b110), clock.at(4000));
+        // The same request again asks for what was refused: no reason to stay longer.
+        l.on_message(&asking(0b110), clock.at(6000));
         assert!(l.on_tick(clock.at(6999)).is_empty());
         assert!(matches!(
             l.on_tick(clock.at(7000)).as_slice(),
@@ -221,7 +242,7 @@ mod tests {
         let mut l = Linger::new(Duration::from_secs(10));
         l.start(clock.at(0));
         for t in (0..20_000).step_by(2000) {
-            l.on_message(&request(), clock.at(t));
+            l.on_message(&asking(t), clock.at(t));
         }
         assert_eq!(l.deadline(), Some(clock.at(10_000)));
         let mut l = Linger::new(MAX_LINGER);
