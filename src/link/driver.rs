@@ -90,6 +90,8 @@ pub struct Session {
     next_heartbeat: Instant,
     /// Answers the vehicle's terrain requests alongside every transfer, once given a source.
     terrain: Option<TerrainServer>,
+    /// Terrain messages heard from the vehicle before it was found (kept for the server).
+    early: Vec<(u32, u8, MavMessage)>,
 }
 
 impl Drop for Session {
@@ -145,6 +147,7 @@ impl Session {
             rtt: None,
             next_heartbeat: Instant::now(),
             terrain: None,
+            early: Vec::new(),
         };
         if let Err(detail) = session.heartbeat_if_due().await {
             return Err(session.setup_error(detail));
@@ -329,6 +332,17 @@ impl Session {
         let report = TaskProgress { progress, task };
         if let Some(rtt) = self.rtt {
             machine.seed_rtt(rtt);
+        }
+        // Terrain requests heard while the vehicle was being found are owed their answers.
+        for (system, component, msg) in std::mem::take(&mut self.early) {
+            if system == u32::from(self.target.0) {
+                if let Some(msg) = self.relevant(component, msg) {
+                    let served = self.terrain_message(&msg);
+                    self.serve(served, task, progress)
+                        .await
+                        .map_err(|detail| LinkError::Link { operation, detail })?;
+                }
+            }
         }
         // Leftovers of an earlier transfer (late duplicates) are not answers to this one, but
         // a terrain request among them is still owed its answer.
@@ -523,6 +537,15 @@ impl Session {
             tokio::select! {
                 inbound = self.inbox.recv() => match inbound {
                     Some(Inbound::Frame { system, component, message, .. }) => {
+                        if let Ok(
+                            m @ (MavMessage::TERRAIN_REQUEST(_) | MavMessage::TERRAIN_CHECK(_)),
+                        ) = &message
+                        {
+                            // Bounded: a vehicle asks every 2 s, and finding it takes seconds.
+                            if self.early.len() < 64 {
+                                self.early.push((system, component, m.clone()));
+                            }
+                        }
                         let Ok(system8) = u8::try_from(system) else { continue };
                         let heartbeat = match &message {
                             Ok(MavMessage::HEARTBEAT(h)) => Some(h),
