@@ -344,7 +344,7 @@ class Vehicle:
             raise ValueError("--terrain-dem: %s" % e) from None
         if dem is not None or args.terrain_log is not None:
             self.terrain_check = terrain_check.Check(dem, args.terrain_log, self.log)
-            self.terrain_check.write()
+            self.terrain_check.write(force=True)
         # Always there with --fly: it stays silent until --terrain-request or a terrain mission.
         client = terrain.Terrain(self.link.encoders["main"], Telemetry(), args.terrain_spacing,
                                  always=args.terrain_request, check=self.terrain_check,
@@ -452,8 +452,10 @@ class Vehicle:
             self.server.tick(now)
             if self.flight is not None:
                 self.flight.advance(self._sim_now(now))
+            if self.terrain_check is not None:
+                self.terrain_check.flush()
         if self.flight is not None and self.terrain_check is not None:
-            self.terrain_check.write()
+            self.terrain_check.write(force=True)
         self.transport.close()
 
 

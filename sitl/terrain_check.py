@@ -12,6 +12,7 @@ keeps the JSON summary that tests read (sitl/README.md, "Terrain").
 import json
 import math
 import os
+import time
 
 VOID_WEIGHT = 1e-9  # a void corner with less weight than this is rounding, not a void
 EDGE_DEG = 1e-9
@@ -108,6 +109,13 @@ class Check:
         self.worst = None
         self.blocks = {}  # (lat, lon, spacing) -> {"requested": n, "bits": set}
         self.state = {}
+        self.dirty = False
+        self.last_write = float("-inf")
+
+    def flush(self):
+        """Write a summary marked due once its period has passed (the event loop calls it)."""
+        if self.dirty:
+            self.write()
 
     def request(self, t_ms, lat, lon, spacing, mask):
         self.requests_sent += 1
@@ -170,9 +178,19 @@ class Check:
             max_abs_error_m=None if self.max_abs_error is None else round(self.max_abs_error, 3),
             worst=self.worst, vehicle=self.state)
 
-    def write(self):
+    WRITE_PERIOD_S = 0.2  # a summary per TERRAIN_DATA would cost O(n^2) for n blocks
+
+    def write(self, force=False):
+        """Write the summary now if ``force`` or the last write is WRITE_PERIOD_S old, else
+        mark it due (``flush`` writes it then)."""
         if self.path is None:
             return
+        now = time.monotonic()
+        if not force and now - self.last_write < self.WRITE_PERIOD_S:
+            self.dirty = True
+            return
+        self.dirty = False
+        self.last_write = now
         tmp = self.path + ".tmp"
         with open(tmp, "w") as f:
             json.dump(self.summary(), f, indent=1, sort_keys=True)

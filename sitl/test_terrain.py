@@ -159,6 +159,8 @@ class TerrainTest(unittest.TestCase):
         return mock, g
 
     def summary(self):
+        # The mock writes its summary within terrain_check.Check.WRITE_PERIOD_S of a change.
+        time.sleep(0.4)
         with open(self.log) as f:
             return json.load(f)
 
@@ -228,7 +230,10 @@ class TerrainTest(unittest.TestCase):
         self.assertTrue(all((r["lat"], r["lon"], r["mask"]) == (first["lat"], first["lon"],
                                                                 first["mask"])
                             for r in s["requests"]))
-        self.assertEqual(len(g.requests), len(times))
+        # every request the summary lists reached the ground station (the mock went on asking
+        # while the summary was being written, so listen a little longer first)
+        g.pump(0.3)
+        self.assertGreaterEqual(len(g.requests), len(times))
         self.assertEqual(s["unanswered"], [dict(lat=first["lat"], lon=first["lon"],
                                                 spacing=SPACING, bits_missing=56)])
         self.assertGreater(g.reports[-1].pending, 0)

@@ -164,6 +164,11 @@ impl Session {
         self.terrain = Some(TerrainServer::new(source, opts));
     }
 
+    /// The terrain server's pacing for this session's link ([`TerrainOptions::for_link`]).
+    pub fn terrain_options(&self) -> TerrainOptions {
+        TerrainOptions::for_link(self.endpoint.scheme, &self.endpoint.url)
+    }
+
     /// What the terrain server did so far; `None` without one.
     pub fn terrain_stats(&self) -> Option<TerrainStats> {
         self.terrain.as_ref().map(TerrainServer::stats)

@@ -178,7 +178,8 @@ pub async fn deliver(
 ) -> Result<UploadReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
     if let Some(source) = terrain {
-        session.serve_terrain(source, TerrainOptions::default());
+        let pacing = session.terrain_options();
+        session.serve_terrain(source, pacing);
     }
     let mut report = if verify {
         session.upload_and_verify(mission, progress).await?
@@ -205,7 +206,8 @@ pub async fn serve_terrain(
     stop: impl std::future::Future<Output = ()>,
 ) -> Result<TerrainStats, LinkError> {
     let mut session = Session::connect(url, opts).await?;
-    session.serve_terrain(source, TerrainOptions::default());
+    let pacing = session.terrain_options();
+    session.serve_terrain(source, pacing);
     let serving = terrain_wait::ServeUntil::new(link_timeout);
     session
         .run_until(serving, "terrain", progress, stop)
@@ -245,7 +247,8 @@ pub async fn fly(
 ) -> Result<FlyReport, LinkError> {
     let mut session = Session::connect(url, opts).await?;
     if let Some(source) = terrain {
-        session.serve_terrain(source, TerrainOptions::default());
+        let pacing = session.terrain_options();
+        session.serve_terrain(source, pacing);
     }
     let upload = if upload {
         Some(session.upload_and_verify(mission, progress).await?)

@@ -132,6 +132,38 @@ impl Default for TerrainOptions {
     }
 }
 
+/// The bytes of one TERRAIN_DATA on the wire: its 43-byte payload and MAVLink 2's 12 bytes of
+/// header and checksum.
+const TERRAIN_DATA_FRAME_BYTES: f64 = 55.0;
+
+impl TerrainOptions {
+    /// The pacing for a link: on a serial line half of what its baud rate carries (10 bits a
+    /// byte), so that the mission protocol and the telemetry keep the other half; on UDP and
+    /// TCP a whole block (56 sub-blocks) at once and 2,000 a second, which a loopback or a
+    /// network takes without loss (a 5 km route's blocks in well under a second).
+    pub fn for_link(scheme: super::connection::Scheme, url: &str) -> TerrainOptions {
+        use super::connection::Scheme;
+        match scheme {
+            Scheme::Serial => {
+                let baud = url
+                    .rsplit(':')
+                    .next()
+                    .and_then(|b| b.parse::<f64>().ok())
+                    .filter(|b| b.is_finite() && *b > 0.0)
+                    .unwrap_or(57_600.0);
+                TerrainOptions {
+                    rate_per_s: (0.5 * baud / 10.0 / TERRAIN_DATA_FRAME_BYTES).max(1.0),
+                    burst: 8,
+                }
+            }
+            _ => TerrainOptions {
+                rate_per_s: 2000.0,
+                burst: 56,
+            },
+        }
+    }
+}
+
 /// What the server asks its driver to do.
 // Nearly every answer is a send: boxing the message would only add an allocation.
 #[allow(clippy::large_enum_variant)]

@@ -435,3 +435,15 @@ fn checks_are_answered_and_reports_kept() {
         .is_empty());
     let _ = Duration::ZERO;
 }
+
+#[test]
+fn the_pacing_follows_the_link() {
+    use crate::link::connection::Scheme;
+    let serial = TerrainOptions::for_link(Scheme::Serial, "serial:/dev/ttyUSB0:57600");
+    // 57,600 baud is 5,760 bytes a second; half of it in 55-byte frames.
+    assert!((serial.rate_per_s - 0.5 * 5760.0 / 55.0).abs() < 1e-9);
+    let slow = TerrainOptions::for_link(Scheme::Serial, "serial:/dev/ttyS0:9600");
+    assert!(slow.rate_per_s < serial.rate_per_s);
+    let udp = TerrainOptions::for_link(Scheme::UdpOut, "udpout:127.0.0.1:14550");
+    assert!(udp.rate_per_s >= 1000.0 && udp.burst == 56);
+}
