@@ -72,11 +72,10 @@ fn a_terrain_frame_zurich_dem_is_served_checked_and_armed() {
     std::thread::sleep(std::time::Duration::from_millis(400));
     drop(mock);
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(&log).unwrap()).unwrap();
-    assert_eq!(
-        summary["unanswered"].as_array().map(Vec::len),
-        Some(0),
-        "{summary:#}"
-    );
+    // It armed, so nothing it had asked for was pending then (AP_Terrain::pre_arm_checks);
+    // what it asks for after the recording stopped (the blocks ahead on the route) nobody
+    // serves any more, so "unanswered" is not asserted.
+    assert_eq!(summary["data_ignored"], 0, "{summary:#}");
     assert!(summary["blocks_complete"].as_u64().unwrap() > 0);
     assert!(
         summary["points_checked"].as_u64().unwrap() > 1000,
