@@ -23,5 +23,10 @@ def _exit_on_eof():
 
 
 threading.Thread(target=_exit_on_eof, daemon=True).start()
+# Python puts this script's folder first on the path; MAVProxy's module loader falls back to a
+# bare import of the module's name, and sitl/ has a terrain.py (the mock's) that is not
+# MAVProxy's terrain module.
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != here]
 sys.argv = ["mavproxy.py"] + sys.argv[1:]
 runpy.run_module("MAVProxy.mavproxy", run_name="__main__", alter_sys=True)
