@@ -22,6 +22,22 @@ fn home_flag(p: &mavplan::pipeline::Planned) -> String {
     format!("{},{},{}", p.home.lat_deg, p.home.lon_deg, p.home.alt_m)
 }
 
+/// The flying mock's flags: flying, standing at `home`, simulated time 50× faster, a position
+/// estimate after 2 s; then `flags` (a later flag wins: `--speedup 100` overrides).
+fn flying<'a>(home: &'a str, flags: &[&'a str]) -> Vec<&'a str> {
+    let mut all = vec![
+        "--fly",
+        "--speedup",
+        "50",
+        "--ekf-delay",
+        "2",
+        "--home",
+        home,
+    ];
+    all.extend_from_slice(flags);
+    all
+}
+
 /// Runs `mavplan fly MISSION --connect URL --out out FLAGS --json` in `dir`.
 fn fly(mission: &str, url: &str, flags: &[&str], dir: &Path) -> (i32, String, String) {
     let mission = repo().join(mission).display().to_string();
@@ -67,18 +83,7 @@ fn paper_fig2_flies_as_planned_over_udp_with_arm() {
     let p = planned("missions/paper-fig2.toml");
     let dir = tempfile::tempdir().unwrap();
     let home = home_flag(&p);
-    let mock = Mock::start(
-        Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "2",
-            "--home",
-            &home,
-        ],
-    );
+    let mock = Mock::start(Transport::UdpOut, &flying(&home, &[]));
     let (code, stdout, stderr) = fly(
         "missions/paper-fig2.toml",
         &mock.url,
@@ -103,19 +108,17 @@ fn zurich_dem_flies_as_planned_over_tcp_with_arm() {
     // WPNAV_SPEED_UP / _DN (2.5 / 1.5 m/s), which would slow them (docs/mavlink.md).
     let mock = Mock::start(
         Transport::Tcp,
-        &[
-            "--fly",
-            "--speedup",
-            "100",
-            "--ekf-delay",
-            "2",
-            "--home",
+        &flying(
             &home,
-            "--param",
-            "WPNAV_SPEED_UP=400",
-            "--param",
-            "WPNAV_SPEED_DN=400",
-        ],
+            &[
+                "--speedup",
+                "100",
+                "--param",
+                "WPNAV_SPEED_UP=400",
+                "--param",
+                "WPNAV_SPEED_DN=400",
+            ],
+        ),
     );
     let (code, stdout, stderr) = fly(
         "missions/zurich-dem.toml",
@@ -144,17 +147,7 @@ fn an_operator_armed_flight_is_recorded_and_mavplan_commands_nothing() {
     let home = home_flag(&p);
     let mock = Mock::start_logged(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "2",
-            "--operator-arm",
-            "20",
-            "--home",
-            &home,
-        ],
+        &flying(&home, &["--operator-arm", "20"]),
         None,
     );
     let (code, stdout, stderr) = fly("missions/paper-fig2.toml", &mock.url, &[], dir.path());
@@ -177,15 +170,7 @@ fn the_mocks_log_shows_the_commands_of_an_arm() {
     let home = home_flag(&p);
     let mock = Mock::start_logged(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "1",
-            "--home",
-            &home,
-        ],
+        &flying(&home, &["--ekf-delay", "1"]),
         None,
     );
     let (code, _, stderr) = fly(
@@ -213,15 +198,7 @@ fn a_vehicle_that_refuses_to_arm_is_named_and_left_disarmed() {
     let home = home_flag(&p);
     let mock = Mock::start(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--home",
-            &home,
-            "--refuse-arm",
-            "Throttle below Failsafe",
-        ],
+        &flying(&home, &["--refuse-arm", "Throttle below Failsafe"]),
     );
     let (code, _, stderr) = fly(
         "missions/paper-fig2.toml",
@@ -244,17 +221,7 @@ fn a_mode_change_by_someone_else_is_reported_and_the_recording_goes_on() {
     let home = home_flag(&p);
     let mock = Mock::start(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "2",
-            "--home",
-            &home,
-            "--operator-mode",
-            "7:LOITER:15",
-        ],
+        &flying(&home, &["--operator-mode", "7:LOITER:15"]),
     );
     let (code, stdout, stderr) = fly(
         "missions/paper-fig2.toml",
@@ -290,17 +257,7 @@ fn a_link_lost_mid_flight_keeps_what_was_recorded_and_exits_1() {
     let home = home_flag(&p);
     let mock = Mock::start(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "2",
-            "--home",
-            &home,
-            "--silent-at-item",
-            "8",
-        ],
+        &flying(&home, &["--silent-at-item", "8"]),
     );
     let (code, stdout, stderr) = fly(
         "missions/paper-fig2.toml",
@@ -375,15 +332,7 @@ fn no_upload_with_arm_refuses_a_vehicle_holding_another_mission() {
     other.items.truncate(other.items.len() - 3);
     let mock = Mock::start_with(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "1",
-            "--home",
-            &home,
-        ],
+        &flying(&home, &["--ekf-delay", "1"]),
         Some(&other),
     );
     let (code, _, stderr) = fly(
@@ -413,17 +362,7 @@ fn a_plane_flies_its_route_to_until_item() {
     let home = home_flag(&p);
     let mock = Mock::start(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--vehicle",
-            "plane",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "1",
-            "--home",
-            &home,
-        ],
+        &flying(&home, &["--vehicle", "plane", "--ekf-delay", "1"]),
     );
     let until = last.to_string();
     let (code, stdout, stderr) = fly(
@@ -453,15 +392,7 @@ fn a_waypoints_file_flies_judged_by_its_plan_or_recorded_without_one() {
         .join("missions/paper-fig2.toml")
         .display()
         .to_string();
-    let flags = [
-        "--fly",
-        "--speedup",
-        "50",
-        "--ekf-delay",
-        "1",
-        "--home",
-        &home,
-    ];
+    let flags = flying(&home, &[]);
 
     // With --plan: the same figures as the TOML's own flight.
     let mock = Mock::start(Transport::UdpOut, &flags);
