@@ -159,7 +159,8 @@ fn an_operator_armed_flight_is_recorded_and_mavplan_commands_nothing() {
         !log.contains("COMMAND_LONG") && !log.contains("SET_MODE"),
         "mavplan sent a command without --arm:\n{log}"
     );
-    // The log does show commands: the same flight with --arm has them.
+    // The log is the whole flight's: the operator (the mock itself) armed it; that the log
+    // shows mavplan's commands when there are some is the next test.
     assert!(log.contains("operator: arming"), "{log}");
 }
 
