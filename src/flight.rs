@@ -90,6 +90,14 @@ pub enum Ending {
         /// Seconds of silence (the ground station's clock).
         silent_s: f64,
     },
+    /// The vehicle's clock went back: it restarted (a reboot, a brown-out), and what it
+    /// reports from then on belongs to no flight of this mission.
+    Restarted {
+        /// The vehicle time of the last report before, seconds.
+        last_s: f64,
+        /// The vehicle time of the first report after, seconds.
+        now_s: f64,
+    },
 }
 
 /// A recorded flight.

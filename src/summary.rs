@@ -288,6 +288,9 @@ fn fidelity_report(name: &str, f: &Fidelity) -> String {
         Ending::ReachedItem { seq } => format!("reached item {seq}"),
         Ending::Interrupted => "interrupted by the operator".to_string(),
         Ending::LinkLost { silent_s } => format!("link lost ({silent_s:.0} s silent)"),
+        Ending::Restarted { last_s, now_s } => {
+            format!("the vehicle restarted (its clock went from {last_s:.1} s to {now_s:.1} s)")
+        }
     };
     let modes: Vec<&str> = f.modes.iter().map(|m| m.name.as_str()).collect();
     out += &format!(

@@ -9,7 +9,8 @@
 //! so that the takeoff begins); a plane switched to AUTO, armed, started. A refused ARM is
 //! asked again every [`ARM_RETRY`] until `arm_wait` has passed, naming the vehicle's reason.
 //! Recording ends when the vehicle has flown and disarms, at `until_item`, on an interrupt
-//! (what was recorded is kept), or when nothing was heard for `link_timeout`.
+//! (what was recorded is kept), when nothing was heard for `link_timeout`, or when the
+//! vehicle's clock goes back (it restarted).
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -33,6 +34,11 @@ pub const ARM_RETRY: Duration = Duration::from_secs(2);
 /// Above this height over home, a vehicle counts as in the air: mavplan never arms it, and
 /// an armed vehicle that got this high has flown.
 pub const AIRBORNE_M: f64 = 1.0;
+
+/// A position report this much older by the vehicle's clock than the newest one means the
+/// vehicle restarted: a link delivers packets late by a second or two, never by 10 s of
+/// vehicle time.
+pub const RESTART_GAP_MS: u64 = 10_000;
 
 /// How often at most the status line is renewed.
 const STATUS_PERIOD: Duration = Duration::from_millis(250);
@@ -237,6 +243,19 @@ impl Watch {
     }
 
     fn on_position(&mut self, p: &GLOBAL_POSITION_INT_DATA, now: Instant) -> Vec<Action<Flight>> {
+        // A clock more than RESTART_GAP behind the newest report is no late packet: the
+        // vehicle restarted, and the flight is over.
+        if let Some(last) = self.last_time_ms {
+            if u64::from(p.time_boot_ms) + RESTART_GAP_MS < u64::from(last) {
+                let (last_s, now_s) =
+                    (f64::from(last) / 1000.0, f64::from(p.time_boot_ms) / 1000.0);
+                let mut out = vec![Action::Note(format!(
+                    "the vehicle's clock went back from {last_s:.1} s to {now_s:.1} s: it restarted"
+                ))];
+                out.extend(self.end(Ending::Restarted { last_s, now_s }));
+                return out;
+            }
+        }
         // A duplicate or a report overtaken by a newer one adds nothing to the track; nor does
         // one at exactly 0, 0: ArduPilot streams GLOBAL_POSITION_INT whether or not it knows
         // where it is, with the zero location before its first fix (ArduPlane's and ArduSub's

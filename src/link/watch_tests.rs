@@ -407,3 +407,24 @@ fn a_vehicle_that_climbs_or_is_armed_by_someone_else_before_the_arm_is_not_armed
         "{e:?}"
     );
 }
+
+#[test]
+fn a_vehicle_whose_clock_goes_back_restarted_and_the_recording_ends() {
+    let (clock, mut w) = watch(WatchOptions::default());
+    w.on_message(&heartbeat(mode::copter::AUTO, true), clock.at(0));
+    w.on_message(&position(60_000, 40.0), clock.at(1));
+    // Late by 9 s of vehicle time: an old packet, dropped, the recording goes on.
+    assert!(done(w.on_message(&position(51_000, 40.0), clock.at(2))).is_none());
+    // 55 s back: the vehicle booted again.
+    let a = w.on_message(&position(5_000, 0.0), clock.at(3));
+    assert!(notes(&a)[0].contains("it restarted"), "{a:?}");
+    let flight = done(a).unwrap().unwrap();
+    assert_eq!(
+        flight.ending,
+        Ending::Restarted {
+            last_s: 60.0,
+            now_s: 5.0
+        }
+    );
+    assert_eq!(flight.track.len(), 1);
+}

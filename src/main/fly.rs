@@ -149,15 +149,23 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
             paths
         }
     };
+    let kept = || {
+        written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     match flight.ending {
         Ending::LinkLost { silent_s } => Err(Failure::other(format!(
             "the link was lost: nothing heard from the vehicle for {silent_s:.1} s; what was \
              recorded until then is in {}",
-            written
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
+            kept()
+        ))),
+        Ending::Restarted { .. } => Err(Failure::other(format!(
+            "{}: the flight ended there; what was recorded until then is in {}",
+            ending_words(&flight.ending),
+            kept()
         ))),
         _ => Ok(()),
     }
@@ -170,6 +178,9 @@ fn ending_words(e: &mavplan::flight::Ending) -> String {
         Ending::Landed => "the vehicle landed and disarmed".to_string(),
         Ending::ReachedItem { seq } => format!("stopped at item {seq} as asked"),
         Ending::Interrupted => "interrupted".to_string(),
+        Ending::Restarted { last_s, now_s } => {
+            format!("the vehicle restarted (its clock went from {last_s:.1} s to {now_s:.1} s)")
+        }
         Ending::LinkLost { silent_s } => format!("the link was lost ({silent_s:.1} s silent)"),
     }
 }
