@@ -291,10 +291,12 @@ pub fn assess(flight: &Flight, r: &Reference) -> Result<Fidelity, FidelityError>
         .map(|i| (i, (i + 1 < track.len() && airborne(i + 1)).then_some(i + 1)));
     let min_height_flight_m = least_height(r, track, &points, spans, &mut terrain_missing);
     // Off the route: the transits to it and home, away from home itself.
+    let home_m = r.frame.to_metres(r.home);
     let away = |i: usize| {
         let m = r.frame.to_metres(points[i].map);
-        let h = r.frame.to_metres(r.home);
-        airborne(i) && !points[i].on_route && (m[0] - h[0]).hypot(m[1] - h[1]) > HOME_RADIUS_M
+        airborne(i)
+            && !points[i].on_route
+            && (m[0] - home_m[0]).hypot(m[1] - home_m[1]) > HOME_RADIUS_M
     };
     let spans = (0..track.len())
         .filter(|&i| away(i))

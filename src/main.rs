@@ -254,6 +254,12 @@ impl Failure {
     }
 }
 
+/// Whether `path` names a mission file (.toml) rather than a .waypoints or .plan.
+fn is_mission_file(path: &std::path::Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+}
+
 /// Plans a mission file, writes its files into `out`, and returns what was planned.
 fn plan_and_write(
     mission: &std::path::Path,
@@ -297,9 +303,7 @@ fn upload(
     out: &std::path::Path,
 ) -> Result<(), Failure> {
     let opts = link.options()?;
-    let is_toml = mission
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let is_toml = is_mission_file(mission);
     // A planned mission's terrain answers the vehicle's terrain requests.
     let (mission, terrain) = if is_toml {
         let (planned, paths) = plan_and_write(mission, out)?;

@@ -157,13 +157,8 @@ impl Planned {
             .local
             .latlon_to_map(self.home.lat_deg, self.home.lon_deg);
         let alt = goal.alt_amsl_m.max(self.home.alt_m + RTL_ALT_M);
-        let mut least = f64::INFINITY;
-        for (e, n, z) in
-            waypoints::leg_samples([goal.east_m, goal.north_m, alt], [home.0, home.1, alt])
-        {
-            least = least.min(z - self.terrain.height_m(e, n).ok()?);
-        }
-        least.is_finite().then_some(least)
+        let (from, to) = ([goal.east_m, goal.north_m, alt], [home.0, home.1, alt]);
+        waypoints::line_clearance(self.terrain.as_ref(), from, to, 0).ok()
     }
 
     /// ArduCopter flies a leg at the commanded horizontal speed but climbs at most at
@@ -345,11 +340,7 @@ fn transit_clearance(
         home.alt_m + spec.items.takeoff_alt_m,
     ];
     let first = [first.east_m, first.north_m, first.alt_amsl_m];
-    let mut least = f64::INFINITY;
-    for (e, n, alt) in waypoints::leg_samples(home, first).skip(1) {
-        least = least.min(alt - terrain.height_m(e, n)?);
-    }
-    Ok(Some(least))
+    waypoints::line_clearance(terrain, home, first, 1).map(Some)
 }
 
 /// The files of a planned mission, rendered: (path under `out`, bytes). Nothing is written.

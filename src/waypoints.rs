@@ -320,6 +320,21 @@ pub fn leg_samples(a: [f64; 3], b: [f64; 3]) -> impl Iterator<Item = (f64, f64, 
     })
 }
 
+/// Least height above `terrain` of the straight line a → b (east, north, altitude AMSL),
+/// sampled as [`leg_samples`] does, `skip` samples from `a` left out (0: all).
+pub fn line_clearance(
+    terrain: &dyn Terrain,
+    a: [f64; 3],
+    b: [f64; 3],
+    skip: usize,
+) -> Result<f64, TerrainError> {
+    let mut least = f64::INFINITY;
+    for (e, n, alt) in leg_samples(a, b).skip(skip) {
+        least = least.min(alt - terrain.height_m(e, n)?);
+    }
+    Ok(least)
+}
+
 /// What the autopilot flies: the straight legs between the waypoints, checked densely.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegReport {

@@ -357,12 +357,11 @@ impl Transfer for Watch {
                 Vec::new()
             }
             MavMessage::MISSION_ITEM_REACHED(r) => {
-                let first = self.flight.reached_at(r.seq).is_none()
-                    && !self
-                        .flight
-                        .events
-                        .iter()
-                        .any(|e| e.kind == EventKind::Reached { seq: r.seq });
+                let first = !self
+                    .flight
+                    .events
+                    .iter()
+                    .any(|e| e.kind == EventKind::Reached { seq: r.seq });
                 self.event(EventKind::Reached { seq: r.seq });
                 match self.opts.until_item {
                     Some(until) if first && r.seq >= until => {

@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use super::{link_failure, pipeline_failure, plan_and_write, say, Bars, Failure, LinkArgs};
+use super::{
+    is_mission_file, link_failure, pipeline_failure, plan_and_write, say, Bars, Failure, LinkArgs,
+};
 
 /// What `mavplan fly` was asked to do, besides the link.
 pub struct FlyArgs<'a> {
@@ -33,18 +35,14 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
     let opts = link.options()?;
     let link_timeout = seconds("--link-timeout-s", args.link_timeout_s)?;
     let arm_wait = seconds("--arm-wait-s", args.arm_wait_s)?;
-    let is_toml = |p: &std::path::Path| {
-        p.extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-    };
-    if let Some(plan) = args.plan.filter(|p| !is_toml(p)) {
+    if let Some(plan) = args.plan.filter(|p| !is_mission_file(p)) {
         return Err(Failure::input(format!(
             "{}: --plan takes the mission file (.toml) the mission was planned from",
             plan.display()
         )));
     }
     // The plan the flight is judged against, and the mission that flies.
-    let (planned, mission) = if is_toml(args.mission) {
+    let (planned, mission) = if is_mission_file(args.mission) {
         if args.plan.is_some() {
             return Err(Failure::input(
                 "--plan is for a .waypoints or .plan mission; a .toml is its own plan",

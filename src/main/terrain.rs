@@ -10,10 +10,7 @@ pub fn terrain(
 ) -> Result<(), Failure> {
     let opts = link.options()?;
     let link_timeout = super::fly::seconds("--link-timeout-s", link_timeout_s)?;
-    if !mission
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-    {
+    if !super::is_mission_file(mission) {
         return Err(Failure::input(format!(
             "{}: give the mission file (.toml) whose terrain is served",
             mission.display()
