@@ -27,7 +27,6 @@ pub mod machine;
 pub mod rtt;
 pub mod signing;
 pub mod terrain;
-pub mod terrain_grid;
 pub mod terrain_wait;
 pub mod upload;
 pub mod verify;

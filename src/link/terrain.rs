@@ -19,7 +19,8 @@ use mavlink::dialects::common::{
     MavMessage, TERRAIN_DATA_DATA, TERRAIN_REPORT_DATA, TERRAIN_REQUEST_DATA,
 };
 
-pub use super::terrain_grid::*;
+pub use crate::terrain::ardupilot::grid::*;
+use crate::terrain::ardupilot::served_height;
 
 /// Heights of the ground for the terrain server: the bridge from a mission's height model,
 /// given where it is in the world.
@@ -435,11 +436,7 @@ impl TerrainServer {
         for (i, d) in data.iter_mut().enumerate() {
             let (x, y) = data_point(bit, i);
             let (lat, lon) = point_latlon(place, block.spacing, x, y)?;
-            let h = self.source.height_amsl(lat, lon)?.round();
-            if !(f64::from(i16::MIN)..=f64::from(i16::MAX)).contains(&h) {
-                return None;
-            }
-            *d = h as i16;
+            *d = served_height(self.source.height_amsl(lat, lon)?)?;
         }
         Some(data)
     }

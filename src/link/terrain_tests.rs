@@ -447,3 +447,72 @@ fn the_pacing_follows_the_link() {
     let udp = TerrainOptions::for_link(Scheme::UdpOut, "udpout:127.0.0.1:14550");
     assert!(udp.rate_per_s >= 1000.0 && udp.burst == 56);
 }
+
+/// A rough ground in a mission's map: hills of 60 m over a few hundred metres.
+struct Hills;
+
+impl crate::terrain::Terrain for Hills {
+    fn height_m(&self, east_m: f64, north_m: f64) -> Result<f64, crate::terrain::TerrainError> {
+        Ok(450.0 + 30.0 * (east_m / 170.0).sin() * (north_m / 230.0).cos() + 0.013 * north_m)
+    }
+    fn describe(&self) -> String {
+        "hills".into()
+    }
+}
+
+/// The vehicle's ground the planner checks terrain-frame legs against
+/// (`terrain::ardupilot::VehicleGround`) is exactly what a vehicle interpolates from the
+/// blocks the server sent it.
+#[test]
+fn the_planners_vehicle_ground_is_what_the_vehicle_was_sent() {
+    use crate::geo::{Geodetic, LocalFrame, MapFrame};
+    use crate::terrain::ardupilot::{height_at_latlon, VehicleGround};
+    use crate::terrain::Terrain;
+
+    struct Bridge(MapFrame);
+    impl HeightSource for Bridge {
+        fn height_amsl(&self, lat: f64, lon: f64) -> Option<f64> {
+            height_at_latlon(&Hills, &self.0, lat, lon)
+        }
+    }
+    let frame = MapFrame {
+        local: LocalFrame::new(Geodetic {
+            lat_deg: 47.3977,
+            lon_deg: 8.5456,
+            alt_m: 450.0,
+        }),
+        unit_m: 1.0,
+    };
+    for spacing in [30u16, 100] {
+        let (lat, lon) = frame.local.map_to_latlon(0.0, 0.0);
+        let info = grid_info(e7(lat), e7(lon), spacing).unwrap();
+        let mut server = TerrainServer::new(Arc::new(Bridge(frame)), TerrainOptions::default());
+        let sent = serve_all(&mut server, &request(info.block, ALL), Clock::new().at(0));
+        let mut vehicle = VehicleBlock::new(info.block);
+        sent.iter().for_each(|d| vehicle.take(d));
+        assert_eq!(vehicle.bitmap, ALL);
+        let ground = VehicleGround::new(&Hills, &frame, spacing);
+        let s = f64::from(spacing);
+        let (mut checked, mut rough) = (0, 0.0f64);
+        let mut rng = Lcg(u64::from(spacing));
+        for _ in 0..400 {
+            let (e, n) = ((rng.unit() - 0.5) * 20.0 * s, (rng.unit() - 0.5) * 20.0 * s);
+            let (la, lo) = frame.local.map_to_latlon(e, n);
+            if grid_info(e7(la), e7(lo), spacing).map(|i| i.block) != Some(info.block) {
+                continue;
+            }
+            let want = vehicle.height_amsl(e7(la), e7(lo)).unwrap();
+            let got = ground.height_m(e, n).unwrap();
+            assert!(
+                (got - want).abs() < 1e-9,
+                "{spacing} m at {e:.0}, {n:.0}: {got} vs {want}"
+            );
+            rough = rough.max((got - Hills.height_m(e, n).unwrap()).abs());
+            checked += 1;
+        }
+        assert!(checked > 50, "{checked}");
+        // And it is not the ground itself: beyond the half metre of rounding, the grid does
+        // not resolve the hills.
+        assert!(rough > 0.5, "{spacing} m: {rough}");
+    }
+}

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use super::Planned;
 use crate::geo::MapFrame;
 use crate::link::HeightSource;
+use crate::terrain::ardupilot::height_at_latlon;
 use crate::terrain::Terrain;
 
 /// A mission's terrain model seen from the world: a latitude and longitude become the map
@@ -20,14 +21,7 @@ pub struct TerrainHeights {
 
 impl HeightSource for TerrainHeights {
     fn height_amsl(&self, lat_deg: f64, lon_deg: f64) -> Option<f64> {
-        if !(lat_deg.is_finite() && lon_deg.is_finite()) {
-            return None;
-        }
-        let (east_m, north_m) = self.frame.local.latlon_to_map(lat_deg, lon_deg);
-        self.terrain
-            .height_m(east_m, north_m)
-            .ok()
-            .filter(|h| h.is_finite())
+        height_at_latlon(self.terrain.as_ref(), &self.frame, lat_deg, lon_deg)
     }
 }
 

@@ -16,6 +16,7 @@
 //!
 //! Grids are interpolated bilinearly in latitude and longitude, point sets barycentrically.
 
+pub mod ardupilot;
 pub mod asc;
 pub mod geotiff;
 pub mod grid;
