@@ -24,7 +24,7 @@
 //! | `flight`    | what a vehicle flew: track, events, modes         | mission                                                              |                |
 //! | `fidelity`  | how faithfully a flight followed its plan         | geo, risk, terrain, flight                                           |                |
 //! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, mission, flight                                     | files          |
-//! | `link`      | MAVLink transfers: sans-IO machines, the driver   | terrain, mission, flight, progress                                   | files, network |
+//! | `link`      | MAVLink transfers: sans-IO machines, the driver   | geo, terrain, mission, flight, progress                              | files, network |
 //! | `spec`      | the mission file, checked, into stage options     | geo, risk, terrain, plan, path3d, waypoints, mission                 | files          |
 //! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, mission, formats, spec, progress, flight, fidelity, link |   |
 //! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, mission, pipeline, flight, fidelity         |                |
