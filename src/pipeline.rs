@@ -12,13 +12,15 @@ pub use heights::{height_source, mission_heights, TerrainHeights};
 
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;
-use crate::mission::{self, Finish, Home, Mission, Vehicle};
+use crate::mission::{self, AltFrame, Finish, Home, Mission, Vehicle};
 use crate::path3d::{self, Path3d, Path3dError};
 use crate::plan::{self, Plan2d, PlanError};
 use crate::progress::Progress;
 use crate::spec::MissionSpec;
+use crate::terrain::ardupilot::VehicleGround;
 use crate::terrain::{self, Terrain, TerrainError};
 use crate::waypoints::landing::{self, Landing};
+use crate::waypoints::terrain_frame::{check_terrain_frame, TerrainFrameReport};
 use crate::waypoints::{self, LegReport, Waypoint, WaypointError};
 
 /// ArduCopter's default RTL_ALT, metres (1500 cm, `ArduCopter/Parameters.cpp`).
@@ -118,6 +120,9 @@ pub struct Planned {
     /// The straight transit from home at takeoff altitude to the first waypoint, when home is
     /// not the start: its least height above the terrain, metres.
     pub transit_clearance_m: Option<f64>,
+    /// For `mission.frame = "terrain"`: the legs as the vehicle flies them over the terrain
+    /// it is served (at `mission.terrain_spacing_m`).
+    pub terrain_frame: Option<TerrainFrameReport>,
 }
 
 impl Planned {
@@ -130,6 +135,9 @@ impl Planned {
                 "the straight transit from home (takeoff to {:.0} m) to the first waypoint passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): put route.start at home or raise mission.takeoff_alt_m",
                 self.spec.items.takeoff_alt_m
             ));
+        }
+        if let Some(t) = &self.terrain_frame {
+            out.extend(t.warnings(floor));
         }
         if self.spec.items.vehicle == Vehicle::Copter {
             out.extend(self.copter_vertical_speeds());
@@ -307,6 +315,22 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
                 source,
             },
         )?;
+    let terrain_frame = (spec.items.frame == AltFrame::Terrain)
+        .then(|| {
+            let vehicle = VehicleGround::new(terrain.as_ref(), &spec.frame, spec.terrain_spacing_m);
+            check_terrain_frame(
+                &waypoints,
+                terrain.as_ref(),
+                &vehicle,
+                vehicle.spacing(),
+                home_map,
+            )
+        })
+        .transpose()
+        .map_err(|source| PipelineError::Terrain {
+            file: file.clone(),
+            source,
+        })?;
     Ok(Planned {
         spec,
         terrain: Arc::from(terrain),
@@ -318,6 +342,7 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         landing,
         home,
         transit_clearance_m,
+        terrain_frame,
     })
 }
 

@@ -11,6 +11,7 @@ use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;
 use crate::plan::{SweepRow, Timing};
 use crate::waypoints::landing::Touchdown;
+use crate::waypoints::terrain_frame::TerrainFrameReport;
 
 /// `path`: the chosen 2D path.
 #[derive(Debug, Clone, Serialize)]
@@ -51,6 +52,58 @@ pub struct AltitudeSummary {
     /// Least height above the terrain of the straight transit from home (at the takeoff
     /// altitude) to the first waypoint; null when the route starts at home.
     pub transit_clearance_m: Option<f64>,
+    /// For a terrain-frame mission: the legs as the vehicle flies them over the terrain it
+    /// is served (absent for the other frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain_frame: Option<TerrainFrameSummary>,
+}
+
+/// `altitude.terrain_frame`: the legs of a terrain-frame mission as the vehicle flies them,
+/// its height above its own terrain (the DEM served on its grid) between the waypoints'
+/// heights above terrain.
+#[derive(Debug, Clone, Serialize)]
+pub struct TerrainFrameSummary {
+    /// The vehicle's terrain grid spacing (TERRAIN_SPACING), metres.
+    pub spacing_m: u16,
+    /// Least height above the terrain model along the legs as flown, metres (null when the
+    /// vehicle has no terrain at home).
+    pub min_clearance_m: f64,
+    /// The leg where it is least (0: from the first waypoint to the second).
+    pub min_clearance_leg: usize,
+    /// Largest difference between the vehicle's terrain and the model along the legs, metres.
+    pub max_ground_error_m: f64,
+    /// The vehicle's terrain at home minus the model's there, metres.
+    pub home_ground_error_m: f64,
+    /// The first place where the vehicle would have no terrain; null when it has it all.
+    pub uncovered: Option<Uncovered>,
+}
+
+/// Where a vehicle would have no terrain data.
+#[derive(Debug, Clone, Serialize)]
+pub struct Uncovered {
+    /// The leg (null: at home).
+    pub leg: Option<usize>,
+    /// Metres east of the origin.
+    pub east_m: f64,
+    /// Metres north of the origin.
+    pub north_m: f64,
+}
+
+impl From<&TerrainFrameReport> for TerrainFrameSummary {
+    fn from(r: &TerrainFrameReport) -> Self {
+        TerrainFrameSummary {
+            spacing_m: r.spacing_m,
+            min_clearance_m: r.min_clearance_m,
+            min_clearance_leg: r.min_clearance_leg,
+            max_ground_error_m: r.max_ground_error_m,
+            home_ground_error_m: r.home_ground_error_m,
+            uncovered: r.uncovered.map(|(leg, [east_m, north_m])| Uncovered {
+                leg,
+                east_m,
+                north_m,
+            }),
+        }
+    }
 }
 
 /// `mission`: what is uploaded.
@@ -123,6 +176,7 @@ impl Summary {
                     .map(|p| p.alt_m)
                     .fold(f64::NEG_INFINITY, f64::max),
                 transit_clearance_m: planned.transit_clearance_m,
+                terrain_frame: planned.terrain_frame.as_ref().map(Into::into),
             },
             mission: MissionSummary {
                 items: planned.mission.items.len(),
@@ -211,6 +265,12 @@ impl Summary {
             "  altitude {}: least clearance over the legs {:.1} m, steepest leg {:.1}°, highest {:.0} m AMSL\n",
             word(&a.mode), a.min_clearance_m, a.max_climb_deg, a.max_alt_amsl_m
         );
+        if let Some(t) = &a.terrain_frame {
+            out += &format!(
+                "  flown in the terrain frame on a {} m grid: least clearance {:.1} m (leg {}), the vehicle's terrain within {:.1} m of the model\n",
+                t.spacing_m, t.min_clearance_m, t.min_clearance_leg, t.max_ground_error_m
+            );
+        }
         out += &format!(
             "  mission: {} items, {} waypoints, frame {}\n",
             self.mission.items,

@@ -408,6 +408,7 @@ pub fn check_legs(
 }
 
 pub mod landing;
+pub mod terrain_frame;
 
 #[cfg(test)]
 mod tests;

@@ -378,6 +378,12 @@ fn checked_values_are_refused_with_their_line() {
         ("sweep = 8", "sweep = 0", "solver.sweep", "sweep = "),
         ("unit_m = 100.0", "unit_m = -1", "frame.unit_m", "unit_m = "),
         (
+            "[solver]",
+            "[mission]\nterrain_spacing_m = 0\n[solver]",
+            "mission.terrain_spacing_m",
+            "terrain_spacing_m = ",
+        ),
+        (
             "goal = [3.0, 3.0]",
             "goal = [-3.0, -4.0]",
             "route.goal",

@@ -111,6 +111,9 @@ fn longitude(key: &str, span: Range<usize>, lon: f64) -> Check<f64> {
     Ok(lon)
 }
 
+/// ArduPilot's default TERRAIN_SPACING, metres (`AP_Terrain.cpp`, `var_info`).
+pub const DEFAULT_TERRAIN_SPACING_M: u16 = 100;
+
 pub(super) fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
     let frame = check_frame(&raw)?;
     let (start, goal) = check_route(&raw, &frame)?;
@@ -142,7 +145,24 @@ pub(super) fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
         altitude,
         legs,
         items,
+        terrain_spacing_m: check_terrain_spacing(&raw)?,
     })
+}
+
+/// `mission.terrain_spacing_m`: a TERRAIN_REQUEST's `grid_spacing` (uint16, and ArduPilot's
+/// TERRAIN_SPACING is an int16 that must be positive).
+fn check_terrain_spacing(raw: &RawFile) -> Check<u16> {
+    let v = raw
+        .mission
+        .as_ref()
+        .and_then(|m| m.get_ref().terrain_spacing_m.as_ref());
+    let s = count(
+        "mission.terrain_spacing_m",
+        &v.cloned(),
+        DEFAULT_TERRAIN_SPACING_M.into(),
+        within(1, i16::MAX as usize),
+    )?;
+    Ok(s as u16)
 }
 
 /// `[frame]`: a local map around an origin that is neither off the globe nor at a pole.

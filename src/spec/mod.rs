@@ -85,6 +85,9 @@ pub struct MissionSpec {
     pub legs: LegLimits,
     /// How the legs become MAVLink items.
     pub items: ItemOptions,
+    /// The vehicle's TERRAIN_SPACING, metres (`mission.terrain_spacing_m`, ArduPilot's default
+    /// 100): the grid a terrain-frame mission's legs are checked on as the vehicle flies them.
+    pub terrain_spacing_m: u16,
 }
 
 impl MissionSpec {

@@ -125,6 +125,7 @@ pub(super) struct RawMission {
     pub(super) finish: Option<Finish>,
     pub(super) vehicle: Option<Vehicle>,
     pub(super) home: Option<Home>,
+    pub(super) terrain_spacing_m: Option<Spanned<usize>>,
 }
 
 #[derive(Debug, Deserialize)]
