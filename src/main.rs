@@ -88,7 +88,12 @@ enum Command {
     /// model until Ctrl-C, for a vehicle flying a terrain-frame mission.
     Terrain {
         /// The mission file (TOML) whose terrain is served.
-        mission: PathBuf,
+        #[arg(required_unless_present = "terrain", conflicts_with = "terrain")]
+        mission: Option<PathBuf>,
+        /// Serve this DEM instead, without a mission: an SRTM .hgt tile, an ESRI .asc grid, a
+        /// GeoTIFF, or a folder of tiles.
+        #[arg(long, value_name = "FILE")]
+        terrain: Option<PathBuf>,
         #[command(flatten)]
         link: LinkArgs,
         /// Seconds without a message from the vehicle after which the link counts as lost.
@@ -424,9 +429,15 @@ fn main() -> ExitCode {
         ),
         Command::Terrain {
             mission,
+            terrain,
             link,
             link_timeout_s,
-        } => terrain::terrain(mission, link, *link_timeout_s),
+        } => terrain::terrain(
+            mission.as_deref(),
+            terrain.as_deref(),
+            link,
+            *link_timeout_s,
+        ),
         Command::Download { link, output } => download(link, output),
         Command::Clear { link } => clear(link),
     };

@@ -8,7 +8,7 @@ use std::sync::Arc;
 mod flown;
 mod heights;
 pub use flown::{reference, render_flown, render_unplanned};
-pub use heights::{height_source, mission_heights, TerrainHeights};
+pub use heights::{dem_heights, height_source, mission_heights, DemHeights, TerrainHeights};
 
 use crate::formats::{self, geojson, svg};
 use crate::geo::Geodetic;

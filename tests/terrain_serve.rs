@@ -16,6 +16,21 @@ const ALL: u64 = (1 << 56) - 1;
 
 #[test]
 fn mavplan_terrain_serves_the_dem_where_the_vehicle_reads_it() {
+    serves_where_the_vehicle_reads_it(&[repo().join("missions/zurich-dem.toml").into()]);
+}
+
+/// The same DEM given alone (`--terrain FILE`, no mission): the same heights.
+#[test]
+fn mavplan_terrain_serves_a_dem_without_a_mission() {
+    serves_where_the_vehicle_reads_it(&[
+        "--terrain".into(),
+        repo().join("missions/terrain/zurich-hills-1s.asc").into(),
+    ]);
+}
+
+/// `mavplan terrain SOURCE… --connect` against the Python vehicle asking for two blocks of
+/// the Zurich DEM, every height checked against the mission's terrain model.
+fn serves_where_the_vehicle_reads_it(source_args: &[std::ffi::OsString]) {
     let port = free_udp_port();
     let mut vehicle = Command::new(python())
         .arg(repo().join("tests/py/terrain_vehicle.py"))
@@ -30,7 +45,7 @@ fn mavplan_terrain_serves_the_dem_where_the_vehicle_reads_it() {
     let mission = repo().join("missions/zurich-dem.toml");
     let server = Command::new(env!("CARGO_BIN_EXE_mavplan"))
         .arg("terrain")
-        .arg(&mission)
+        .args(source_args)
         .args(["--connect", &format!("udpout:127.0.0.1:{port}")])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -112,4 +127,37 @@ fn mavplan_terrain_serves_the_dem_where_the_vehicle_reads_it() {
     );
     assert!(stdout.contains("(Outside)"), "{stdout}");
     assert!(stderr.contains("the vehicle asks for terrain"), "{stderr}");
+}
+
+/// What `mavplan terrain` cannot serve is refused before it connects, naming the file.
+#[test]
+fn mavplan_terrain_refuses_what_it_cannot_serve() {
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_mavplan"))
+            .arg("terrain")
+            .args(args)
+            .args(["--connect", "udpout:127.0.0.1:9"])
+            .output()
+            .unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let spots = repo().join("missions/terrain/zurich-spots.csv");
+    let (code, stderr) = run(&["--terrain", spots.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("zurich-spots.csv") && stderr.contains("point set"),
+        "{stderr}"
+    );
+    let (code, stderr) = run(&[]);
+    assert_eq!(code, Some(2), "{stderr}");
+    let mission = repo().join("missions/zurich-dem.toml");
+    let (code, stderr) = run(&[
+        mission.to_str().unwrap(),
+        "--terrain",
+        spots.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
 }

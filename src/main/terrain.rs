@@ -1,27 +1,45 @@
-//! `mavplan terrain`: answer a vehicle's terrain requests from a mission's terrain model until
-//! Ctrl-C.
+//! `mavplan terrain`: answer a vehicle's terrain requests from a mission's terrain model, or
+//! from a DEM on its own, until Ctrl-C.
+
+use std::path::Path;
 
 use super::{link_failure, pipeline_failure, say, Bars, Failure, LinkArgs};
 
 pub fn terrain(
-    mission: &std::path::Path,
+    mission: Option<&Path>,
+    dem: Option<&Path>,
     link: &LinkArgs,
     link_timeout_s: f64,
 ) -> Result<(), Failure> {
     let opts = link.options()?;
     let link_timeout = super::fly::seconds("--link-timeout-s", link_timeout_s)?;
-    if !super::is_mission_file(mission) {
-        return Err(Failure::input(format!(
-            "{}: give the mission file (.toml) whose terrain is served",
-            mission.display()
-        )));
-    }
-    // Only the terrain is needed: the mission is not planned.
-    let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
-    let source = mavplan::pipeline::mission_heights(&spec).map_err(pipeline_failure)?;
+    let (source, what) = match (mission, dem) {
+        (Some(mission), None) => {
+            if !super::is_mission_file(mission) {
+                return Err(Failure::input(format!(
+                    "{}: give the mission file (.toml) whose terrain is served, or the DEM with --terrain FILE",
+                    mission.display()
+                )));
+            }
+            // Only the terrain is needed: the mission is not planned.
+            let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
+            let source = mavplan::pipeline::mission_heights(&spec).map_err(pipeline_failure)?;
+            (source, mission)
+        }
+        (None, Some(dem)) => {
+            let source = mavplan::pipeline::dem_heights(dem).map_err(pipeline_failure)?;
+            (source, dem)
+        }
+        _ => {
+            return Err(Failure::input(
+                "give the mission file whose terrain is served, or --terrain FILE, not both"
+                    .to_string(),
+            ))
+        }
+    };
     eprintln!(
         "mavplan: serving terrain from {} on {}; Ctrl-C stops",
-        mission.display(),
+        what.display(),
         link.connect
     );
     let stats = mavplan::link::blocking::serve_terrain(

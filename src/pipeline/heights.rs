@@ -7,6 +7,7 @@ use super::Planned;
 use crate::geo::MapFrame;
 use crate::link::HeightSource;
 use crate::terrain::ardupilot::height_at_latlon;
+use crate::terrain::grid::Surface;
 use crate::terrain::Terrain;
 
 /// A mission's terrain model seen from the world: a latitude and longitude become the map
@@ -47,4 +48,33 @@ pub fn mission_heights(
         terrain: Arc::from(terrain),
         frame: spec.frame,
     }))
+}
+
+/// A DEM's grids seen from the world, without a mission: each latitude and longitude is
+/// answered by the first grid that has a height there.
+pub struct DemHeights {
+    /// The grids, in the order tried.
+    pub grids: Vec<Box<dyn Surface>>,
+}
+
+impl HeightSource for DemHeights {
+    fn height_amsl(&self, lat_deg: f64, lon_deg: f64) -> Option<f64> {
+        if !(lat_deg.is_finite() && lon_deg.is_finite()) {
+            return None;
+        }
+        self.grids
+            .iter()
+            .find_map(|g| g.lookup(lat_deg, lon_deg).ok())
+            .filter(|h| h.is_finite())
+    }
+}
+
+/// The height source of a DEM file or a folder of tiles on its own (`mavplan terrain
+/// --terrain`): its grids in their own latitudes and longitudes.
+pub fn dem_heights(path: &std::path::Path) -> Result<Arc<dyn HeightSource>, super::PipelineError> {
+    let grids = crate::terrain::surfaces(path).map_err(|source| super::PipelineError::Terrain {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    Ok(Arc::new(DemHeights { grids }))
 }

@@ -311,10 +311,22 @@ fn tile(path: &Path) -> Result<Box<dyn grid::Surface>, TerrainError> {
         "tif" | "tiff" => geotiff::read_tif(path),
         "csv" | "xyz" => Err(file_error(
             path,
-            "a point set cannot be one of several tiles: give it alone as `file`".into(),
+            "a point set is triangulated in a mission's map: it cannot be one of several \
+             tiles, nor served without its mission (give it alone as `file`)"
+                .into(),
         )),
         _ => Err(unknown_type(path)),
     }
+}
+
+/// The grids of a DEM file or a folder of tiles in their own latitudes and longitudes, with
+/// no map: what a vehicle can be served from without a mission. Point sets (.csv, .xyz) are
+/// triangulated in a mission's map and are refused here.
+pub fn surfaces(path: &Path) -> Result<Vec<Box<dyn grid::Surface>>, TerrainError> {
+    if path.is_dir() {
+        return folder_tiles(path)?.iter().map(|p| tile(p)).collect();
+    }
+    tile(path).map(|t| vec![t])
 }
 
 fn unknown_type(path: &Path) -> TerrainError {
