@@ -336,3 +336,23 @@ fn every_path_length_converges_on_random_fields() {
     }
     assert!(banded.len() <= 2, "bands in fields {banded:?}");
 }
+
+/// The sweep's rows are solved at an eighth of the steps, where their RK4 error estimate
+/// allows (`plan::sweep::J_AUX_TOL`): every row's J_aux agrees with the same extremal solved
+/// again at the full 2000 steps to within that tolerance (the estimate is honest), and the
+/// chosen one is the full-step solution.
+#[test]
+fn the_sweep_rows_are_as_accurate_as_their_error_estimate_says() {
+    let (spec, field, plan) = paper_planned();
+    assert_eq!(plan.extremals.len(), 64);
+    let mut worst: f64 = 0.0;
+    for e in &plan.extremals {
+        let p = paper_problem(&spec, &field, e.vbar);
+        let full = shooting::refine(&p, e, 8, 2000).unwrap();
+        worst = worst.max((e.j_aux - full.j_aux).abs() / full.j_aux);
+    }
+    assert!(worst <= mavplan::plan::sweep::J_AUX_TOL, "{worst:e}");
+    // Not trivially: the rows are not the full-step solutions.
+    assert!(worst > 1e-12, "{worst:e}");
+    assert_eq!(plan.best.states.len(), 2001);
+}

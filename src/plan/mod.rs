@@ -285,14 +285,15 @@ fn sweep_rows(input: &PlanInput, progress: &dyn Progress) -> (Vec<SweepRow>, Vec
         (vec![chord], vec![Ok(straight)])
     } else {
         let vbars = vbar_grid(input.limits.path_length, input.solver.sweep);
-        // The sweep compares V̄ at a quarter of the steps (J_aux is good to ~1e-9 there: RK4
-        // with smooth fields); the chosen V̄ is solved again at the full step count.
+        // The sweep compares V̄ at an eighth of the steps, twice that for a row whose RK4
+        // error estimate is above 1e-8 of its J_aux (`sweep::J_AUX_TOL`); the chosen V̄ is
+        // solved again at the full step count.
         let sweep_input = sweep::SweepInput {
             field: &input.field,
             start: input.start,
             goal: input.goal,
             terminal: input.solver.terminal,
-            steps: (input.solver.steps / 4).max(128),
+            steps: (input.solver.steps / 8).max(128),
             lattice: input.solver.lattice,
         };
         let results = sweep::run(&sweep_input, &vbars, progress);

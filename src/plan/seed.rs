@@ -50,6 +50,11 @@ pub struct Lattice {
     goal_edges: Vec<(usize, f64, f64)>,
     start: [f64; 2],
     goal: [f64; 2],
+    /// Each node's straight distance to B, for the A* bound.
+    to_goal: Vec<f64>,
+    /// The least ∫ f dℓ per unit length of any edge: no path of length ℓ costs less than
+    /// (f_edge_min + λ)·ℓ, which makes A*'s bound.
+    f_edge_min: f64,
     /// Least f over the active nodes: λ must stay above −f_min for Dijkstra.
     pub f_min: f64,
     /// Mean f over the active nodes: the scale of λ.
@@ -172,6 +177,21 @@ impl Lattice {
         };
         let start_edges = near(start);
         let goal_edges = near(goal);
+        let per_length = edge_f
+            .iter()
+            .flat_map(|e| e.iter().zip(&edge_len).map(|(f, l)| f / l))
+            .chain(start_edges.iter().chain(&goal_edges).map(|e| e.1 / e.2))
+            .filter(|r| !r.is_nan());
+        let f_edge_min = per_length.fold(f64::INFINITY, f64::min);
+        let to_goal = (0..nx * ny)
+            .map(|k| {
+                let p = [
+                    origin[0] + (k % nx) as f64 * h,
+                    origin[1] + (k / nx) as f64 * h,
+                ];
+                (p[0] - goal[0]).hypot(p[1] - goal[1])
+            })
+            .collect();
         Lattice {
             nx,
             ny,
@@ -184,6 +204,8 @@ impl Lattice {
             goal_edges,
             start,
             goal,
+            to_goal,
+            f_edge_min,
             f_min: if count > 0 { f_min } else { 0.0 },
             f_mean: if count > 0 { f_sum / count as f64 } else { 0.0 },
         }
@@ -196,8 +218,21 @@ impl Lattice {
         ]
     }
 
-    /// The lattice geodesic of ∫ (f + λ) dℓ from A to B (λ > −f_min), by Dijkstra.
+    /// The lattice geodesic of ∫ (f + λ) dℓ from A to B (λ > −f_min), by A*: Dijkstra
+    /// ordered by the cost so far plus (f_edge_min + λ)·|p − B|, a bound no way on to B beats
+    /// (every edge costs at least that rate times its length, and its length is at least the
+    /// drop in distance to B), so the first time B comes off the heap its path is the least,
+    /// as Dijkstra's would be, with fewer nodes expanded the larger λ is.
     pub fn geodesic(&self, lambda: f64) -> Option<LatticePath> {
+        let rate = (self.f_edge_min + lambda).max(0.0);
+        let rate = if rate.is_finite() { rate } else { 0.0 };
+        let bound = |k: usize| {
+            if k < self.to_goal.len() {
+                rate * self.to_goal[k]
+            } else {
+                0.0
+            }
+        };
         let n = self.nx * self.ny;
         let (src, dst) = (n, n + 1);
         let mut dist = vec![f64::INFINITY; n + 2];
@@ -214,16 +249,19 @@ impl Lattice {
             if c < dist[k] {
                 dist[k] = c;
                 prev[k] = src;
-                heap.push(Entry(c, k));
+                heap.push(Entry(c + bound(k), k));
             }
         }
-        while let Some(Entry(d, k)) = heap.pop() {
+        while let Some(Entry(key, k)) = heap.pop() {
             if k == dst {
                 break;
             }
-            if d > dist[k] {
+            // A stale entry: the node was reached more cheaply since (the same sum, computed
+            // the same way, when it was not).
+            if key > dist[k] + bound(k) {
                 continue;
             }
+            let d = dist[k];
             if let Some(c) = goal_in[k] {
                 if d + c < dist[dst] {
                     dist[dst] = d + c;
@@ -242,7 +280,7 @@ impl Lattice {
                 if c < dist[t] {
                     dist[t] = c;
                     prev[t] = k;
-                    heap.push(Entry(c, t));
+                    heap.push(Entry(c + bound(t), t));
                 }
             }
         }

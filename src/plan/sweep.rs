@@ -21,6 +21,9 @@ pub const NEAR_CHORD: f64 = 1.05;
 /// Segments of the multiple-shooting stage.
 pub const SEGMENTS: usize = 8;
 
+/// The relative error of J_aux the sweep's rows are polished to (estimated, RK4).
+pub const J_AUX_TOL: f64 = 1e-8;
+
 /// The task name the sweep reports its progress under.
 pub const SWEEP_TASK: &str = "sweeping V̄";
 
@@ -286,6 +289,22 @@ impl<'a> Sweep<'a> {
         improved
     }
 
+    /// One V̄ polished at the sweep's step, and again at twice that where the RK4 error
+    /// estimate of its J_aux is above [`J_AUX_TOL`]. RK4's global error falls as N⁻⁴, so the
+    /// coarse solution's J_aux (at N_c steps) and the polished one (at N) estimate the latter's
+    /// error as |J(N) − J(N_c)| / ((N/N_c)⁴ − 1) (Richardson).
+    fn polish_one(&self, p: &Problem, c: &Coarse) -> Result<Extremal, PmpError> {
+        let steps = self.input.steps;
+        let e = shooting::polish(p, c, steps)?;
+        let n_c = (shooting::coarse_steps(steps, c.nodes.len()) * c.nodes.len()) as f64;
+        let ratio = (steps as f64 / n_c).powi(4) - 1.0;
+        let error = (e.j_aux - c.j_aux).abs() / ratio.max(1.0);
+        if error <= J_AUX_TOL * e.j_aux.abs() {
+            return Ok(e);
+        }
+        shooting::polish(p, c, 2 * steps)
+    }
+
     /// Stage 3: polish every V̄ at the fine step.
     fn polish(
         &self,
@@ -302,7 +321,7 @@ impl<'a> Sweep<'a> {
                     Ok(pmp::straight(&p, self.input.steps))
                 } else {
                     match c {
-                        Some(c) => shooting::polish(&p, c, self.input.steps),
+                        Some(c) => self.polish_one(&p, c),
                         None => Err(PmpError::NoCoarseSolution),
                     }
                 };
