@@ -351,6 +351,7 @@ fn the_sweep_rows_are_as_accurate_as_their_error_estimate_says() {
         let full = shooting::refine(&p, e, 8, 2000).unwrap();
         worst = worst.max((e.j_aux - full.j_aux).abs() / full.j_aux);
     }
+    eprintln!("worst row against 2000 steps: {worst:e}");
     assert!(worst <= mavplan::plan::sweep::J_AUX_TOL, "{worst:e}");
     // Not trivially: the rows are not the full-step solutions.
     assert!(worst > 1e-12, "{worst:e}");
