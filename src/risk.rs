@@ -6,6 +6,10 @@
 
 use serde::Deserialize;
 
+pub mod raster;
+
+pub use raster::{Outside, RiskMap};
+
 /// The radial profile of a source: f = g(q), q = c u² + d v².
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -141,28 +145,34 @@ impl Source {
     }
 }
 
-/// The total hazard rate f = Σ fᵢ (paper §1.1: independent sources).
+/// The total hazard rate f = Σ fᵢ (paper §1.1: independent sources), sources and raster maps.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Field {
     /// The sources.
     pub sources: Vec<Source>,
+    /// Raster risk maps (`[[risk_map]]`), each a C² spline added to the sources.
+    pub maps: Vec<RiskMap>,
 }
 
 impl Field {
     /// A field of the given sources.
     pub fn new(sources: Vec<Source>) -> Self {
-        Field { sources }
+        Field {
+            sources,
+            maps: Vec::new(),
+        }
     }
 
     /// Whether there is no hazard at all (f ≡ 0).
     pub fn is_empty(&self) -> bool {
-        self.sources.is_empty()
+        self.sources.is_empty() && self.maps.is_empty()
     }
 
     /// f at p.
     #[inline]
     pub fn value(&self, p: [f64; 2]) -> f64 {
-        self.sources.iter().map(|s| s.value(p)).sum()
+        self.sources.iter().map(|s| s.value(p)).sum::<f64>()
+            + self.maps.iter().map(|m| m.value(p)).sum::<f64>()
     }
 
     /// f, ∇f and the Hessian at p.
@@ -171,6 +181,15 @@ impl Field {
         let mut j = Jet::default();
         for s in &self.sources {
             let k = s.jet(p);
+            j.f += k.f;
+            j.grad[0] += k.grad[0];
+            j.grad[1] += k.grad[1];
+            j.hess[0] += k.hess[0];
+            j.hess[1] += k.hess[1];
+            j.hess[2] += k.hess[2];
+        }
+        for m in &self.maps {
+            let k = m.jet(p);
             j.f += k.f;
             j.grad[0] += k.grad[0];
             j.grad[1] += k.grad[1];
