@@ -84,7 +84,10 @@ impl IndexMap {
         let n = 12;
         for i in 0..=n {
             for j in 0..=n {
-                let p = [at(n, i, bbox[0][0], bbox[1][0]), at(n, j, bbox[0][1], bbox[1][1])];
+                let p = [
+                    at(n, i, bbox[0][0], bbox[1][0]),
+                    at(n, j, bbox[0][1], bbox[1][1]),
+                ];
                 let m = monomials([(p[0] - centre[0]) / half, (p[1] - centre[1]) / half]);
                 let [u, v] = index(p);
                 for a in 0..10 {
@@ -108,7 +111,10 @@ impl IndexMap {
         let n = 20;
         for i in 0..=n {
             for j in 0..=n {
-                let p = [at(n, i, bbox[0][0], bbox[1][0]), at(n, j, bbox[0][1], bbox[1][1])];
+                let p = [
+                    at(n, i, bbox[0][0], bbox[1][0]),
+                    at(n, j, bbox[0][1], bbox[1][1]),
+                ];
                 let [u, v] = index(p);
                 let (pu, pv) = (map.eval(p, true).0, map.eval(p, false).0);
                 worst = worst.max((pu - u).abs()).max((pv - v).abs());
@@ -126,9 +132,17 @@ impl IndexMap {
             + x * (k[1] + x * (k[3] + x * k[6]))
             + y * (k[2] + y * (k[5] + y * k[9]))
             + x * y * (k[4] + x * k[7] + y * k[8]);
-        let gx = k[1] + 2.0 * k[3] * x + k[4] * y + 3.0 * k[6] * x * x + 2.0 * k[7] * x * y
+        let gx = k[1]
+            + 2.0 * k[3] * x
+            + k[4] * y
+            + 3.0 * k[6] * x * x
+            + 2.0 * k[7] * x * y
             + k[8] * y * y;
-        let gy = k[2] + k[4] * x + 2.0 * k[5] * y + k[7] * x * x + 2.0 * k[8] * x * y
+        let gy = k[2]
+            + k[4] * x
+            + 2.0 * k[5] * y
+            + k[7] * x * x
+            + 2.0 * k[8] * x * y
             + 3.0 * k[9] * y * y;
         let hxx = 2.0 * k[3] + 6.0 * k[6] * x + 2.0 * k[7] * y;
         let hxy = k[4] + 2.0 * k[7] * x + 2.0 * k[8] * y;
@@ -141,7 +155,10 @@ impl IndexMap {
         let (gu, gv) = (self.eval(p, true).1, self.eval(p, false).1);
         let det = gu[0] * gv[1] - gu[1] * gv[0];
         // Columns of the inverse Jacobian: the map step of one column, of one row.
-        [gv[1].hypot(gv[0]) / det.abs(), gu[1].hypot(gu[0]) / det.abs()]
+        [
+            gv[1].hypot(gv[0]) / det.abs(),
+            gu[1].hypot(gu[0]) / det.abs(),
+        ]
     }
 }
 
@@ -499,7 +516,10 @@ pub fn geographic_index(frame: &MapFrame, at: &Lattice) -> Result<IndexMap, Stri
     }
     let index = |p: [f64; 2]| {
         let (lat, lon) = frame.to_latlon(p);
-        [(lon - at.lon_west) / at.dlon, (at.lat_north - lat) / at.dlat]
+        [
+            (lon - at.lon_west) / at.dlon,
+            (at.lat_north - lat) / at.dlat,
+        ]
     };
     let wide = [
         [lo[0] - 0.5 * (hi[0] - lo[0]), lo[1] - 0.5 * (hi[1] - lo[1])],

@@ -24,9 +24,9 @@ pub(super) struct Refusal {
     pub(super) message: String,
 }
 
-type Check<T> = Result<T, Refusal>;
+pub(super) type Check<T> = Result<T, Refusal>;
 
-fn refuse<T>(key: &str, span: Range<usize>, message: impl Into<String>) -> Check<T> {
+pub(super) fn refuse<T>(key: &str, span: Range<usize>, message: impl Into<String>) -> Check<T> {
     Err(Refusal {
         key: key.into(),
         span: Some(span),
@@ -34,7 +34,7 @@ fn refuse<T>(key: &str, span: Range<usize>, message: impl Into<String>) -> Check
     })
 }
 
-fn finite(key: &str, v: &Num) -> Check<f64> {
+pub(super) fn finite(key: &str, v: &Num) -> Check<f64> {
     let x = *v.get_ref();
     if x.is_finite() {
         Ok(x)
@@ -43,7 +43,7 @@ fn finite(key: &str, v: &Num) -> Check<f64> {
     }
 }
 
-fn positive(key: &str, v: &Num) -> Check<f64> {
+pub(super) fn positive(key: &str, v: &Num) -> Check<f64> {
     let x = finite(key, v)?;
     if x > 0.0 {
         Ok(x)
@@ -52,7 +52,7 @@ fn positive(key: &str, v: &Num) -> Check<f64> {
     }
 }
 
-fn non_negative(key: &str, v: &Num) -> Check<f64> {
+pub(super) fn non_negative(key: &str, v: &Num) -> Check<f64> {
     let x = finite(key, v)?;
     if x >= 0.0 {
         Ok(x)
@@ -119,7 +119,8 @@ pub(super) fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
         (goal[0] - start[0]).hypot(goal[1] - start[1]),
         frame.unit_m,
     )?;
-    let (hazard_names, field) = check_hazards(&raw.hazard, &frame)?;
+    let (hazard_names, mut field) = check_hazards(&raw.hazard, &frame)?;
+    field.maps = super::risk_map::check_risk_maps(&raw.risk_map, &frame, path)?;
     let terrain = check_terrain(raw.terrain.as_ref(), &frame)?;
     let altitude = check_altitude(&raw)?;
     let legs = check_legs(&raw)?;

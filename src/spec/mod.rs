@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod check;
 mod raw;
+mod risk_map;
 
 use crate::geo::MapFrame;
 use crate::mission::ItemOptions;

@@ -9,7 +9,7 @@ use toml::Spanned;
 
 use crate::mission::{AltFrame, Finish, Home, Vehicle};
 use crate::path3d::AltitudeMode;
-use crate::risk::Shape;
+use crate::risk::{Outside, Shape};
 
 /// A checked number: its value and where it stands.
 pub(super) type Num = Spanned<f64>;
@@ -23,6 +23,8 @@ pub(super) struct RawFile {
     pub(super) limits: Spanned<RawLimits>,
     #[serde(default)]
     pub(super) hazard: Vec<Spanned<RawSource>>,
+    #[serde(default)]
+    pub(super) risk_map: Vec<Spanned<RawRiskMap>>,
     pub(super) terrain: Option<Spanned<RawTerrain>>,
     pub(super) altitude: Option<Spanned<RawAltitude>>,
     pub(super) waypoints: Option<Spanned<RawWaypoints>>,
@@ -89,6 +91,16 @@ pub(super) struct RawSource {
     #[serde(default)]
     pub(super) shape: Shape,
     pub(super) name: Option<Spanned<String>>,
+}
+
+/// A `[[risk_map]]`: a raster of hazard rates (docs/mission-file.md).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawRiskMap {
+    pub(super) file: Spanned<PathBuf>,
+    pub(super) scale: Num,
+    pub(super) smoothing_m: Option<Num>,
+    pub(super) outside: Option<Outside>,
 }
 
 #[derive(Debug, Deserialize)]

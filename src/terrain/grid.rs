@@ -116,6 +116,11 @@ pub trait Surface: Send + Sync {
     fn bounds(&self) -> LatLonBox;
     /// The model's name for messages ("SRTM N47E008.hgt").
     fn name(&self) -> &str;
+    /// The lattice and its samples (row-major, row 0 north, voids NaN) when the model is one
+    /// grid in memory, for `[[risk_map]]`, which splines the samples themselves.
+    fn samples(&self) -> Option<(Lattice, Vec<f64>)> {
+        None
+    }
 }
 
 /// The lattice of a grid: where its samples are, in degrees.
@@ -291,6 +296,21 @@ impl<T: Sample> Surface for GeoGrid<T> {
 
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn samples(&self) -> Option<(Lattice, Vec<f64>)> {
+        let values = self
+            .values
+            .iter()
+            .map(|&v| {
+                if self.is_void(v) {
+                    f64::NAN
+                } else {
+                    v.to_f64()
+                }
+            })
+            .collect();
+        Some((self.at, values))
     }
 }
 

@@ -186,7 +186,13 @@ fn a_constant_raster_is_a_constant_field() {
 fn outside_zero_tapers_to_nothing_and_edge_continues_the_edge() {
     let z = aligned(Outside::Zero, 0.0);
     // The raster spans x -2 .. 2, y -1.5 .. 1.5; two cells (1 unit) past it f is 0.
-    for p in [[3.0, 0.0], [-3.0001, 0.2], [0.0, 2.5], [0.4, -2.5001], [50.0, -80.0]] {
+    for p in [
+        [3.0, 0.0],
+        [-3.0001, 0.2],
+        [0.0, 2.5],
+        [0.4, -2.5001],
+        [50.0, -80.0],
+    ] {
         assert_eq!(z.jet(p), Jet::default(), "at {p:?}");
     }
     assert!(z.value([2.5, 0.0]) > 0.0 && z.value([2.0, 0.0]) > z.value([2.5, 0.0]));
@@ -273,7 +279,10 @@ fn the_index_polynomial_follows_the_exact_conversion() {
         let (u, v) = (359.0 * rand(&mut s), 299.0 * rand(&mut s));
         let p = map.map_point([u, v]);
         let (lat, lon) = frame.to_latlon(p);
-        let (eu, ev) = ((lon - at.lon_west) / at.dlon - u, (at.lat_north - lat) / at.dlat - v);
+        let (eu, ev) = (
+            (lon - at.lon_west) / at.dlon - u,
+            (at.lat_north - lat) / at.dlat - v,
+        );
         assert!(eu.abs().max(ev.abs()) < 1e-3, "({u}, {v}): {eu} {ev}");
     }
     // A whole continent is refused.
