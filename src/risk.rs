@@ -163,6 +163,14 @@ impl Field {
         }
     }
 
+    /// A field of the given sources and raster risk maps.
+    pub fn with_maps(sources: Vec<Source>, maps: Vec<RiskMap>) -> Self {
+        Field {
+            maps,
+            ..Field::new(sources)
+        }
+    }
+
     /// Whether there is no hazard at all (f ≡ 0).
     pub fn is_empty(&self) -> bool {
         self.sources.is_empty() && self.maps.is_empty()

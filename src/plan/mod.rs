@@ -26,6 +26,26 @@ pub(crate) fn test_field() -> crate::risk::Field {
     ])
 }
 
+/// [`test_field`] sampled every 0.05 map units over −6..6 as a raster risk map: the planner's
+/// unit tests run on both.
+#[cfg(test)]
+pub(crate) fn test_raster_field() -> crate::risk::Field {
+    use crate::risk::raster::{Cells, IndexMap};
+    use crate::risk::{Field, Outside, RiskMap};
+    let (analytic, h, n) = (test_field(), 0.05, 241);
+    let values = (0..n * n)
+        .map(|k| analytic.value([-6.0 + h * (k % n) as f64, 6.0 - h * (k / n) as f64]))
+        .collect();
+    let cells = Cells {
+        ncols: n,
+        nrows: n,
+        values,
+    };
+    let index = IndexMap::aligned([-6.0, 6.0], [h, h]);
+    let map = RiskMap::new("test".into(), cells, index, Outside::Edge, 0.0).unwrap();
+    Field::with_maps(Vec::new(), vec![map])
+}
+
 /// The cruise speed assumed when the mission gives only `limits.path_length`.
 pub const DEFAULT_SPEED_MPS: f64 = 10.0;
 

@@ -266,45 +266,49 @@ mod tests {
 
     #[test]
     fn variational_equations_match_finite_differences_of_the_flow() {
-        let f = field();
-        let z0 = [-3.0, -4.0, 0.05, 0.03];
-        let seg = integrate(&f, 12.0, z0, (0.0, 1.0), 4000, true, None).unwrap();
-        let h = 1e-7;
-        for c in 0..4 {
-            let (mut zp, mut zm) = (z0, z0);
-            zp[c] += h;
-            zm[c] -= h;
-            let ep = integrate(&f, 12.0, zp, (0.0, 1.0), 4000, false, None)
-                .unwrap()
-                .end;
-            let em = integrate(&f, 12.0, zm, (0.0, 1.0), 4000, false, None)
-                .unwrap()
-                .end;
-            for r in 0..4 {
-                let fd = (ep[r] - em[r]) / (2.0 * h);
-                let scale = seg.phi[(r, c)].abs().max(fd.abs()).max(1.0);
-                assert!(
-                    (seg.phi[(r, c)] - fd).abs() < 1e-5 * scale,
-                    "Φ[{r}][{c}] = {} vs {fd}",
-                    seg.phi[(r, c)]
-                );
+        for f in [field(), crate::plan::test_raster_field()] {
+            let z0 = [-3.0, -4.0, 0.05, 0.03];
+            let seg = integrate(&f, 12.0, z0, (0.0, 1.0), 4000, true, None).unwrap();
+            let h = 1e-7;
+            for c in 0..4 {
+                let (mut zp, mut zm) = (z0, z0);
+                zp[c] += h;
+                zm[c] -= h;
+                let ep = integrate(&f, 12.0, zp, (0.0, 1.0), 4000, false, None)
+                    .unwrap()
+                    .end;
+                let em = integrate(&f, 12.0, zm, (0.0, 1.0), 4000, false, None)
+                    .unwrap()
+                    .end;
+                for r in 0..4 {
+                    let fd = (ep[r] - em[r]) / (2.0 * h);
+                    let scale = seg.phi[(r, c)].abs().max(fd.abs()).max(1.0);
+                    assert!(
+                        (seg.phi[(r, c)] - fd).abs() < 1e-5 * scale,
+                        "Φ[{r}][{c}] = {} vs {fd}",
+                        seg.phi[(r, c)]
+                    );
+                }
             }
         }
     }
 
     #[test]
     fn hamiltonian_is_conserved_along_the_flow() {
-        let f = field();
-        let seg = integrate(
-            &f,
-            12.0,
-            [-3.0, -4.0, 0.05, 0.03],
-            (0.0, 1.0),
-            2000,
-            false,
-            None,
-        )
-        .unwrap();
-        assert!(seg.h_range[1] - seg.h_range[0] < 1e-9, "{:?}", seg.h_range);
+        // RK4 is fourth order on the analytic field; on a raster's spline the third derivative
+        // jumps at every cell line (here every 8 steps), which costs it about two digits.
+        for (f, tol) in [(field(), 1e-9), (crate::plan::test_raster_field(), 1e-7)] {
+            let seg = integrate(
+                &f,
+                12.0,
+                [-3.0, -4.0, 0.05, 0.03],
+                (0.0, 1.0),
+                2000,
+                false,
+                None,
+            )
+            .unwrap();
+            assert!(seg.h_range[1] - seg.h_range[0] < tol, "{:?}", seg.h_range);
+        }
     }
 }

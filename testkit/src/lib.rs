@@ -18,6 +18,7 @@ pub mod missions;
 pub mod mock;
 pub mod paper;
 pub mod python;
+pub mod raster;
 pub mod relief;
 pub mod rng;
 pub mod samples;
