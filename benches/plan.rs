@@ -1,5 +1,7 @@
 //! The whole 2D plan of the paper's example (64 V̄), on all cores and, as the baseline in the
-//! same run, on one thread; plus the parts: the lattice seed and one boundary problem.
+//! same run, on one thread; plus the parts: the lattice seed and one boundary problem. And the
+//! plan over a 1000 × 1000-cell raster risk map with ten point sources (16 V̄), with the
+//! raster's build and one evaluation of its field.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mavplan::plan::pmp::{Problem, Terminal};
@@ -53,5 +55,29 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn bench_raster(c: &mut Criterion) {
+    let input = mavplan_testkit::raster::city(1000, 16);
+    let plan = mavplan::plan::plan(&input, &mavplan::progress::Silent).unwrap();
+    let converged = plan.sweep.iter().filter(|r| r.converged).count();
+    println!(
+        "raster 1000 × 1000 + 10 sources: {converged} of {} V̄ converged, best ∫f dℓ = {:.6}",
+        plan.sweep.len(),
+        plan.best.risk_integral()
+    );
+    let mut g = c.benchmark_group("raster-1000");
+    g.sample_size(10);
+    g.bench_function("plan, 16 V̄, all cores", |b| {
+        b.iter(|| mavplan::plan::plan(&input, &mavplan::progress::Silent).unwrap())
+    });
+    g.bench_function("build the 1000 × 1000 raster and its spline", |b| {
+        b.iter(|| mavplan_testkit::raster::city(1000, 16))
+    });
+    let map = &input.field.maps[0];
+    g.bench_function("one jet of the raster's field", |b| {
+        b.iter(|| map.jet(std::hint::black_box([0.3, -1.7])))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_raster);
 criterion_main!(benches);

@@ -261,7 +261,7 @@ fn bad_cells_are_refused_by_row_and_column() {
 
 #[test]
 fn the_index_polynomial_follows_the_exact_conversion() {
-    // Over the shipped DEM's extent (≈ 7.5 × 9.3 km) the cubic is within a thousandth of a
+    // Over the shipped DEM's extent (≈ 7.5 × 9.3 km) the cubic is within 1e-5 of a
     // 1″ cell of the tangent plane's lat/lon.
     let at = Lattice {
         ncols: 360,
@@ -274,7 +274,7 @@ fn the_index_polynomial_follows_the_exact_conversion() {
     };
     let frame = zurich();
     let map = geographic_index(&frame, &at).unwrap();
-    let mut s = 2;
+    let (mut s, mut worst) = (2, 0.0f64);
     for _ in 0..200 {
         let (u, v) = (359.0 * rand(&mut s), 299.0 * rand(&mut s));
         let p = map.map_point([u, v]);
@@ -283,8 +283,10 @@ fn the_index_polynomial_follows_the_exact_conversion() {
             (lon - at.lon_west) / at.dlon - u,
             (at.lat_north - lat) / at.dlat - v,
         );
-        assert!(eu.abs().max(ev.abs()) < 1e-3, "({u}, {v}): {eu} {ev}");
+        worst = worst.max(eu.abs().max(ev.abs()));
     }
+    eprintln!("index polynomial: largest error {worst:e} cells");
+    assert!(worst < 1e-5, "{worst} cells");
     // A whole continent is refused.
     let huge = Lattice {
         ncols: 100,
