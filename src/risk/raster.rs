@@ -185,10 +185,11 @@ fn solve10(mut a: [[f64; 10]; 10], mut b: [f64; 10]) -> [f64; 10] {
             .unwrap_or(c);
         a.swap(c, p);
         b.swap(c, p);
+        let pivot = a[c];
         for r in c + 1..10 {
-            let m = a[r][c] / a[c][c];
-            for k in c..10 {
-                a[r][k] -= m * a[c][k];
+            let m = a[r][c] / pivot[c];
+            for (x, p) in a[r][c..].iter_mut().zip(&pivot[c..]) {
+                *x -= m * p;
             }
             b[r] -= m * b[c];
         }
@@ -454,7 +455,7 @@ fn weights(t: f64) -> [[f64; 4]; 3] {
 /// A separable Gaussian of σ `sigma` cells along rows (`along_rows`) or columns, in place;
 /// past the array the cells are the edge cell's (`clamp`) or zero.
 fn blur(data: &mut [f64], cols: usize, rows: usize, sigma: f64, along_rows: bool, clamp: bool) {
-    if !(sigma > 0.0) {
+    if sigma.is_nan() || sigma <= 0.0 {
         return;
     }
     let radius = (3.0 * sigma).ceil() as isize;
@@ -526,7 +527,7 @@ pub fn geographic_index(frame: &MapFrame, at: &Lattice) -> Result<IndexMap, Stri
         [hi[0] + 0.5 * (hi[0] - lo[0]), hi[1] + 0.5 * (hi[1] - lo[1])],
     ];
     let (map, worst) = IndexMap::fit(wide, index);
-    if !(worst <= 0.05) {
+    if worst.is_nan() || worst > 0.05 {
         return Err(format!(
             "the raster spans {:.0} × {:.0} km, over which the map's bending of its lat/lon \
              lattice is {worst:.2} cells from a cubic; crop it to the mission's area \

@@ -117,3 +117,74 @@ fn read(path: &Path) -> Result<(String, Lattice, Vec<f64>), String> {
         .ok_or_else(|| format!("{}: is not a single grid", path.display()))?;
     Ok((name, lattice, samples))
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::spec::{parse, SpecError};
+
+    /// A mission beside an ESRI grid of `cells` (3 × 2, 1″, round the origin), with `keys` in
+    /// its `[[risk_map]]`.
+    fn mission(cells: &str, keys: &str) -> Result<crate::spec::MissionSpec, SpecError> {
+        let dir = tempfile::tempdir().unwrap();
+        let grid = format!(
+            "ncols 3\nnrows 2\nxllcenter 8.545\nyllcenter 47.397\ncellsize 0.001\n\
+             NODATA_value -9999\n{cells}\n"
+        );
+        std::fs::write(dir.path().join("pop.asc"), grid).unwrap();
+        let text = format!(
+            "[frame]\norigin = {{ lat = 47.397742, lon = 8.545594, alt_m = 488.0 }}\n\
+             [route]\nstart = [-50.0, 0.0]\ngoal = [50.0, 0.0]\n[limits]\npath_length = [100.0, 150.0]\n\
+             [[risk_map]]\nfile = \"pop.asc\"\n{keys}\n"
+        );
+        parse(&text, &dir.path().join("m.toml"))
+    }
+
+    #[test]
+    fn a_raster_becomes_a_map_of_the_field() {
+        let spec = mission("1 2 3\n4 -9999 6", "scale = 0.5\noutside = \"zero\"").unwrap();
+        let maps = &spec.plan.field.maps;
+        assert_eq!(maps.len(), 1);
+        // The NODATA cell counts as 0; the largest coefficient is 6 × 0.5.
+        assert_eq!(maps[0].max(), 3.0);
+        assert_eq!(maps[0].outside(), crate::risk::Outside::Zero);
+        assert!(!spec.plan.field.is_empty());
+        // Far outside, "zero" means nothing.
+        assert_eq!(spec.plan.field.value([5000.0, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn refusals_name_the_key_the_line_the_file_and_the_cell() {
+        let e = mission("1 2 3\n4 -0.5 6", "scale = 1.0").unwrap_err();
+        assert_eq!(e.key, "risk_map[0].file");
+        assert_eq!(e.at.unwrap().line, 9);
+        assert!(
+            e.message.contains("pop.asc") && e.message.contains("row 1, column 1"),
+            "{}",
+            e.message
+        );
+        let e = mission("1 2 3\n4 5 6", "scale = 0.0").unwrap_err();
+        assert_eq!(e.key, "risk_map[0].scale");
+        assert!(e.message.contains("greater than 0"), "{}", e.message);
+        let e = mission("1 2 3\n4 5 6", "scale = 1.0\nsmoothing_m = -3.0").unwrap_err();
+        assert_eq!(e.key, "risk_map[0].smoothing_m");
+        let e = mission("1 2 3\n4 5 6", "scale = 1.0\noutside = \"wrap\"").unwrap_err();
+        assert_eq!(e.key, "risk_map[0].outside");
+        assert!(
+            e.message.contains("edge") && e.message.contains("zero"),
+            "{}",
+            e.message
+        );
+        let e = mission("1 2 3\n4 5 6", "scale = 1.0e308").unwrap_err();
+        assert!(e.message.contains("overflows"), "{}", e.message);
+        let text = "[frame]\norigin = { lat = 47.4, lon = 8.5, alt_m = 488.0 }\n[route]\n\
+                    start = [0.0, 0.0]\ngoal = [1.0, 0.0]\n[limits]\npath_length = [1.0, 2.0]\n\
+                    [[risk_map]]\nfile = \"nowhere.tif\"\nscale = 1.0\n";
+        let e = parse(text, std::path::Path::new("/tmp/m.toml")).unwrap_err();
+        assert_eq!(e.key, "risk_map[0].file");
+        assert!(
+            e.message.contains("nowhere.tif: not found"),
+            "{}",
+            e.message
+        );
+    }
+}
