@@ -18,15 +18,13 @@
 //! both rules keep f C² everywhere.
 //!
 //! The raster's lattice is regular in latitude and longitude, which the tangent-plane map bends
-//! slightly; (u, v) is a cubic polynomial of the map point fitted to the exact conversion
-//! ([`IndexMap`]), so the composition is C² with analytic derivatives, and evaluation is O(1):
-//! two polynomials and 4 × 4 coefficients.
+//! slightly; (u, v) is a cubic polynomial of the map point ([`IndexMap`], fitted to the exact
+//! conversion by the mission-file check), so the composition is C² with analytic derivatives,
+//! and evaluation is O(1): two polynomials and 4 × 4 coefficients.
 
 use serde::Deserialize;
 
 use super::Jet;
-use crate::geo::MapFrame;
-use crate::terrain::grid::Lattice;
 
 /// How points outside a raster count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -497,46 +495,6 @@ fn blur(data: &mut [f64], cols: usize, rows: usize, sigma: f64, along_rows: bool
             data[at(line, k)] = *v;
         }
     }
-}
-
-/// The index map of a geographic lattice under `frame`, fitted over the raster's extent and
-/// half of it again on each side; fails when the cubic misses the lattice by more than
-/// 0.05 cells (a raster too large for one tangent-plane map).
-pub fn geographic_index(frame: &MapFrame, at: &Lattice) -> Result<IndexMap, String> {
-    let lat_south = at.lat_north - (at.nrows - 1) as f64 * at.dlat;
-    let lon_east = at.lon_west + (at.ncols - 1) as f64 * at.dlon;
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for lat in [at.lat_north, 0.5 * (at.lat_north + lat_south), lat_south] {
-        for lon in [at.lon_west, 0.5 * (at.lon_west + lon_east), lon_east] {
-            let p = frame.from_latlon(lat, lon);
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-    }
-    let index = |p: [f64; 2]| {
-        let (lat, lon) = frame.to_latlon(p);
-        [
-            (lon - at.lon_west) / at.dlon,
-            (at.lat_north - lat) / at.dlat,
-        ]
-    };
-    let wide = [
-        [lo[0] - 0.5 * (hi[0] - lo[0]), lo[1] - 0.5 * (hi[1] - lo[1])],
-        [hi[0] + 0.5 * (hi[0] - lo[0]), hi[1] + 0.5 * (hi[1] - lo[1])],
-    ];
-    let (map, worst) = IndexMap::fit(wide, index);
-    if worst.is_nan() || worst > 0.05 {
-        return Err(format!(
-            "the raster spans {:.0} × {:.0} km, over which the map's bending of its lat/lon \
-             lattice is {worst:.2} cells from a cubic; crop it to the mission's area \
-             (`gdal_translate -projwin`)",
-            (hi[0] - lo[0]) * frame.unit_m / 1000.0,
-            (hi[1] - lo[1]) * frame.unit_m / 1000.0
-        ));
-    }
-    Ok(map)
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use toml::Spanned;
 use super::check::{non_negative, positive, refuse, Check, Refusal};
 use super::raw::RawRiskMap;
 use crate::geo::MapFrame;
-use crate::risk::raster::{geographic_index, Cells};
+use crate::risk::raster::{Cells, IndexMap};
 use crate::risk::RiskMap;
 use crate::terrain::grid::{Lattice, Surface};
 use crate::terrain::{asc, geotiff};
@@ -88,6 +88,46 @@ pub(super) fn check_risk_maps(
     Ok(maps)
 }
 
+/// The index map of a geographic lattice under `frame`, fitted over the raster's extent and
+/// half of it again on each side; fails when the cubic misses the lattice by more than
+/// 0.05 cells (a raster too large for one tangent-plane map).
+fn geographic_index(frame: &MapFrame, at: &Lattice) -> Result<IndexMap, String> {
+    let lat_south = at.lat_north - (at.nrows - 1) as f64 * at.dlat;
+    let lon_east = at.lon_west + (at.ncols - 1) as f64 * at.dlon;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for lat in [at.lat_north, 0.5 * (at.lat_north + lat_south), lat_south] {
+        for lon in [at.lon_west, 0.5 * (at.lon_west + lon_east), lon_east] {
+            let p = frame.from_latlon(lat, lon);
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    let index = |p: [f64; 2]| {
+        let (lat, lon) = frame.to_latlon(p);
+        [
+            (lon - at.lon_west) / at.dlon,
+            (at.lat_north - lat) / at.dlat,
+        ]
+    };
+    let wide = [
+        [lo[0] - 0.5 * (hi[0] - lo[0]), lo[1] - 0.5 * (hi[1] - lo[1])],
+        [hi[0] + 0.5 * (hi[0] - lo[0]), hi[1] + 0.5 * (hi[1] - lo[1])],
+    ];
+    let (map, worst) = IndexMap::fit(wide, index);
+    if worst.is_nan() || worst > 0.05 {
+        return Err(format!(
+            "the raster spans {:.0} × {:.0} km, over which the map's bending of its lat/lon \
+             lattice is {worst:.2} cells from a cubic; crop it to the mission's area \
+             (`gdal_translate -projwin`)",
+            (hi[0] - lo[0]) * frame.unit_m / 1000.0,
+            (hi[1] - lo[1]) * frame.unit_m / 1000.0
+        ));
+    }
+    Ok(map)
+}
+
 /// The raster's name, lattice and samples (voids NaN).
 fn read(path: &Path) -> Result<(String, Lattice, Vec<f64>), String> {
     if !path.is_file() {
@@ -120,7 +160,10 @@ fn read(path: &Path) -> Result<(String, Lattice, Vec<f64>), String> {
 
 #[cfg(test)]
 mod tests {
+    use super::geographic_index;
+    use crate::geo::{Geodetic, LocalFrame, MapFrame};
     use crate::spec::{parse, SpecError};
+    use crate::terrain::grid::Lattice;
 
     /// A mission beside an ESRI grid of `cells` (3 × 2, 1″, round the origin), with `keys` in
     /// its `[[risk_map]]`.
@@ -186,5 +229,59 @@ mod tests {
             "{}",
             e.message
         );
+    }
+
+    #[test]
+    fn the_index_polynomial_follows_the_exact_conversion() {
+        // Over the shipped DEM's extent (≈ 7.5 × 9.3 km) the cubic is within 1e-5 of a
+        // 1″ cell of the tangent plane's lat/lon.
+        let at = Lattice {
+            ncols: 360,
+            nrows: 300,
+            lat_north: 47.439444,
+            lon_west: 8.495972,
+            dlat: 1.0 / 3600.0,
+            dlon: 1.0 / 3600.0,
+            margin: 0.5,
+        };
+        let frame = MapFrame {
+            local: LocalFrame::new(Geodetic {
+                lat_deg: 47.397742,
+                lon_deg: 8.545594,
+                alt_m: 488.0,
+            }),
+            unit_m: 100.0,
+        };
+        let map = geographic_index(&frame, &at).unwrap();
+        let mut worst = 0.0f64;
+        for k in 0..=17 * 13 {
+            // Off the lattice's nodes, across the whole raster.
+            let (u, v) = (
+                359.0 * (k % 18) as f64 / 17.3,
+                299.0 * (k / 18) as f64 / 12.4,
+            );
+            let p = map.map_point([u, v]);
+            let (lat, lon) = frame.to_latlon(p);
+            let (eu, ev) = (
+                (lon - at.lon_west) / at.dlon - u,
+                (at.lat_north - lat) / at.dlat - v,
+            );
+            worst = worst.max(eu.abs().max(ev.abs()));
+        }
+        eprintln!("index polynomial: largest error {worst:e} cells");
+        assert!(worst < 1e-5, "{worst} cells");
+        // A whole continent is refused.
+        let huge = Lattice {
+            ncols: 100,
+            nrows: 100,
+            lat_north: 60.0,
+            lon_west: -10.0,
+            dlat: 0.3,
+            dlon: 0.4,
+            margin: 0.5,
+        };
+        assert!(geographic_index(&frame, &huge)
+            .unwrap_err()
+            .contains("crop it"));
     }
 }

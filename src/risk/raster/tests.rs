@@ -1,5 +1,4 @@
 use super::*;
-use crate::geo::{Geodetic, LocalFrame};
 
 /// A deterministic pseudo-random number in [0, 1).
 fn rand(state: &mut u64) -> f64 {
@@ -24,30 +23,18 @@ fn aligned(outside: Outside, smoothing: f64) -> RiskMap {
     RiskMap::new("t".into(), cells(9, 7, 7), index, outside, smoothing).unwrap()
 }
 
-fn zurich() -> MapFrame {
-    MapFrame {
-        local: LocalFrame::new(Geodetic {
-            lat_deg: 47.397742,
-            lon_deg: 8.545594,
-            alt_m: 488.0,
-        }),
-        unit_m: 100.0,
-    }
-}
-
-/// A lattice of 30″ cells round the Zurich origin under a map of 100 m units: the index map has
-/// curvature, so every chain-rule term counts.
-fn geographic(outside: Outside) -> RiskMap {
-    let at = Lattice {
-        ncols: 12,
-        nrows: 10,
-        lat_north: 47.43,
-        lon_west: 8.50,
-        dlat: 30.0 / 3600.0,
-        dlon: 30.0 / 3600.0,
-        margin: 0.5,
-    };
-    let index = geographic_index(&zurich(), &at).unwrap();
+/// 12 × 10 cells placed by a curved (cubic) index map, so that every chain-rule term counts,
+/// as the fit to a geographic lattice does.
+fn curved(outside: Outside) -> RiskMap {
+    let bbox = [[-40.0, -30.0], [30.0, 40.0]];
+    let (index, worst) = IndexMap::fit(bbox, |p| {
+        let (x, y) = (p[0] / 6.0, p[1] / 7.0);
+        [
+            5.0 + x + 0.004 * y * y + 1e-4 * x * x * y,
+            4.5 - y + 0.003 * x * y - 2e-4 * x * x * x,
+        ]
+    });
+    assert!(worst < 1e-9, "a cubic fits itself: {worst}");
     RiskMap::new("g".into(), cells(12, 10, 3), index, outside, 0.0).unwrap()
 }
 
@@ -96,7 +83,7 @@ fn value_gradient_and_hessian_match_central_differences() {
             worst = worst.max(derivative_error(&m, p, 1e-5));
         }
     }
-    for m in [geographic(Outside::Edge), geographic(Outside::Zero)] {
+    for m in [curved(Outside::Edge), curved(Outside::Zero)] {
         for _ in 0..300 {
             let p = [-45.0 + 70.0 * rand(&mut s), -30.0 + 70.0 * rand(&mut s)];
             worst = worst.max(derivative_error(&m, p, 1e-4));
@@ -257,47 +244,4 @@ fn bad_cells_are_refused_by_row_and_column() {
     c.values[6] = f64::INFINITY;
     let e = RiskMap::new("b".into(), c, index, Outside::Edge, 0.0).unwrap_err();
     assert!(e.contains("row 1, column 2") && e.contains("inf"), "{e}");
-}
-
-#[test]
-fn the_index_polynomial_follows_the_exact_conversion() {
-    // Over the shipped DEM's extent (≈ 7.5 × 9.3 km) the cubic is within 1e-5 of a
-    // 1″ cell of the tangent plane's lat/lon.
-    let at = Lattice {
-        ncols: 360,
-        nrows: 300,
-        lat_north: 47.439444,
-        lon_west: 8.495972,
-        dlat: 1.0 / 3600.0,
-        dlon: 1.0 / 3600.0,
-        margin: 0.5,
-    };
-    let frame = zurich();
-    let map = geographic_index(&frame, &at).unwrap();
-    let (mut s, mut worst) = (2, 0.0f64);
-    for _ in 0..200 {
-        let (u, v) = (359.0 * rand(&mut s), 299.0 * rand(&mut s));
-        let p = map.map_point([u, v]);
-        let (lat, lon) = frame.to_latlon(p);
-        let (eu, ev) = (
-            (lon - at.lon_west) / at.dlon - u,
-            (at.lat_north - lat) / at.dlat - v,
-        );
-        worst = worst.max(eu.abs().max(ev.abs()));
-    }
-    eprintln!("index polynomial: largest error {worst:e} cells");
-    assert!(worst < 1e-5, "{worst} cells");
-    // A whole continent is refused.
-    let huge = Lattice {
-        ncols: 100,
-        nrows: 100,
-        lat_north: 60.0,
-        lon_west: -10.0,
-        dlat: 0.3,
-        dlon: 0.4,
-        margin: 0.5,
-    };
-    assert!(geographic_index(&frame, &huge)
-        .unwrap_err()
-        .contains("crop it"));
 }
