@@ -1,5 +1,6 @@
 //! The risk contour map: structure, one scale on both axes, contour geometry, kilometre
-//! maps, a map without hazards, and the map of the planned paper mission.
+//! maps, a map without hazards, a raster risk map's contours, and the map of the planned paper
+//! mission.
 
 use super::*;
 
@@ -246,10 +247,9 @@ fn scale_bar(doc: &Document) -> Box4 {
     bars[0]
 }
 
-#[test]
-fn map_contour_of_a_round_hazard_is_a_circle_of_the_right_radius() {
-    // f = 4 / (1 + r²): the contour f = L is the circle r = sqrt(4 / L − 1) map units.
-    let field = Field::new(vec![Source::new(
+/// f = 4 / (1 + r²) round (0.5, −0.5).
+fn round_hazard() -> Field {
+    Field::new(vec![Source::new(
         [0.5, -0.5],
         4.0,
         1.0,
@@ -257,11 +257,38 @@ fn map_contour_of_a_round_hazard_is_a_circle_of_the_right_radius() {
         1.0,
         0.0,
         Shape::Rational,
-    )]);
+    )])
+}
+
+#[test]
+fn map_contour_of_a_round_hazard_is_a_circle_of_the_right_radius() {
+    round_contours(&round_hazard(), "round-map.svg");
+}
+
+#[test]
+fn map_contour_of_a_round_hazard_on_a_raster_is_the_same_circle() {
+    // The same hazard as a raster risk map of 1 m cells (0.02 map units), drawn from
+    // `Field::value` like any other field.
+    let map = mavplan_testkit::raster::sampled(
+        &round_hazard(),
+        [-5.0, -5.0],
+        [5.0, 5.0],
+        [501, 501],
+        mavplan::risk::Outside::Edge,
+    );
+    round_contours(
+        &Field::with_maps(Vec::new(), vec![map]),
+        "round-raster-map.svg",
+    );
+}
+
+/// The contour f = L of `field` (the round hazard, as sources or a raster) is the circle
+/// r = sqrt(4 / L − 1) map units.
+fn round_contours(field: &Field, file: &str) {
     let input = MapInput {
         name: "round".into(),
         unit_m: 50.0,
-        field: &field,
+        field,
         hazards: vec![("H".into(), [0.5, -0.5])],
         path: vec![[-3.0, -3.0], [3.0, 2.0]],
         family: vec![],
@@ -271,7 +298,7 @@ fn map_contour_of_a_round_hazard_is_a_circle_of_the_right_radius() {
         flown: None,
     };
     let svg = map_svg(&input).unwrap();
-    keep("round-map.svg", &svg);
+    keep(file, &svg);
     let doc = parse(&svg);
     let (x, y) = (axis(&doc, true), axis(&doc, false));
     let (bands, levels) = colour_bar(&doc);
