@@ -169,6 +169,57 @@ proptest! {
     }
 }
 
+/// A random raster risk map over the box round `spec`'s route (two map units each side):
+/// `n` cells a side, rates 0–5 with about a third of the cells 0, smoothed by `smoothing` map
+/// units, outside "zero" or "edge".
+fn raster(
+    spec: &MissionSpec,
+    n: [usize; 2],
+    seed: u64,
+    zero: bool,
+    smoothing: f64,
+) -> mavplan::risk::RiskMap {
+    use mavplan::risk::raster::{Cells, IndexMap};
+    use mavplan::risk::{Outside, RiskMap};
+    let (a, b) = (spec.plan.start, spec.plan.goal);
+    let lo = [a[0].min(b[0]) - 2.0, a[1].min(b[1]) - 2.0];
+    let hi = [a[0].max(b[0]) + 2.0, a[1].max(b[1]) + 2.0];
+    let spacing = [
+        (hi[0] - lo[0]) / (n[0] - 1) as f64,
+        (hi[1] - lo[1]) / (n[1] - 1) as f64,
+    ];
+    let mut rng = mavplan_testkit::rng::SplitMix64::new(seed);
+    let values = (0..n[0] * n[1])
+        .map(|_| rng.uniform(-2.5, 5.0).max(0.0))
+        .collect();
+    let cells = Cells {
+        ncols: n[0],
+        nrows: n[1],
+        values,
+    };
+    let outside = if zero { Outside::Zero } else { Outside::Edge };
+    let index = IndexMap::aligned([lo[0], hi[1]], spacing);
+    RiskMap::new("prop".into(), cells, index, outside, smoothing).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_planner_over_a_raster_reaches_the_goal_or_says_why(
+        text in mission(),
+        n in (2usize..40, 2usize..40),
+        seed in any::<u64>(),
+        zero in any::<bool>(),
+        smoothing in prop_oneof![Just(0.0), 0.05f64..1.0],
+    ) {
+        let mut spec = spec::parse(&text, Path::new("prop.toml"))
+            .unwrap_or_else(|e| panic!("{e}\n{text}"));
+        spec.plan.field.maps.push(raster(&spec, [n.0, n.1], seed, zero, smoothing));
+        check_plan(&spec);
+    }
+}
+
 /// The extremes a hostile file picks for a number.
 fn wild() -> impl Strategy<Value = f64> {
     prop_oneof![

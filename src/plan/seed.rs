@@ -50,7 +50,8 @@ pub struct Lattice {
     goal_edges: Vec<(usize, f64, f64)>,
     start: [f64; 2],
     goal: [f64; 2],
-    /// Least f over the active nodes: λ must stay above −f_min for Dijkstra.
+    /// Least f over the active nodes and the mean f along each edge: λ must stay above
+    /// −f_min for Dijkstra (every edge cost positive).
     pub f_min: f64,
     /// Mean f over the active nodes: the scale of λ.
     pub f_mean: f64,
@@ -172,6 +173,21 @@ impl Lattice {
         };
         let start_edges = near(start);
         let goal_edges = near(goal);
+        // An edge's mean f can lie below every node's (a raster's low cell between nodes, a
+        // narrow valley): with λ between the two some edge costs would be negative, and
+        // Dijkstra would then relax a negative cycle without end. The bound covers the edges.
+        for (k, row) in edge_f.iter().enumerate() {
+            for (e, fi) in row.iter().enumerate() {
+                if !fi.is_nan() && active[k] {
+                    f_min = f_min.min(fi / edge_len[e]);
+                }
+            }
+        }
+        for &(_, fi, len) in start_edges.iter().chain(&goal_edges) {
+            if len > 0.0 {
+                f_min = f_min.min(fi / len);
+            }
+        }
         Lattice {
             nx,
             ny,
@@ -356,4 +372,51 @@ pub fn guess_from_path(
         })
         .collect();
     Guess { nodes }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::raster::{Cells, IndexMap};
+    use crate::risk::{Outside, RiskMap};
+
+    #[test]
+    fn every_edge_costs_more_than_zero_just_above_minus_f_min() {
+        // A raster with cells of 6 on the lattice's nodes and 0 between: f is 2.7 at every
+        // node and 0.7..1.3 between, so edges' mean f is below every node's. f_min must cover
+        // the edges, or Dijkstra at λ just above −f_min relaxes a negative cycle for ever.
+        let (a, b) = ([-3.0, -4.0], [3.0, 3.0]);
+        let plain = Lattice::new(&Field::default(), a, b, 14.0, 31);
+        let (h, o) = (plain.h, plain.origin);
+        let (cols, rows) = (2 * plain.nx + 7, 2 * plain.ny + 7);
+        let values = (0..cols * rows)
+            .map(|k| {
+                if (k % cols) % 2 == 0 && (k / cols) % 2 == 0 {
+                    6.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let cells = Cells {
+            ncols: cols,
+            nrows: rows,
+            values,
+        };
+        let north_west = [o[0] - 2.0 * h, o[1] + (plain.ny + 1) as f64 * h];
+        let index = IndexMap::aligned(north_west, [0.5 * h; 2]);
+        let map = RiskMap::new("r".into(), cells, index, Outside::Edge, 0.0).unwrap();
+        let field = Field::with_maps(Vec::new(), vec![map]);
+        let lat = Lattice::new(&field, a, b, 14.0, 31);
+        assert!(lat.f_min < 2.0, "f_min {} (2.7 at the nodes)", lat.f_min);
+        for (k, row) in lat.edge_f.iter().enumerate() {
+            for (e, fi) in row.iter().enumerate() {
+                if lat.active[k] && !fi.is_nan() {
+                    assert!(fi / lat.edge_len[e] >= lat.f_min, "edge {k}/{e}");
+                }
+            }
+        }
+        let path = lat.geodesic(-lat.f_min + 1e-9).unwrap();
+        assert!(path.length >= 6.0f64.hypot(7.0));
+    }
 }
