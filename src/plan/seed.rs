@@ -52,10 +52,9 @@ pub struct Lattice {
     goal: [f64; 2],
     /// Each node's straight distance to B, for the A* bound.
     to_goal: Vec<f64>,
-    /// The least ∫ f dℓ per unit length of any edge: no path of length ℓ costs less than
-    /// (f_edge_min + λ)·ℓ, which makes A*'s bound.
-    f_edge_min: f64,
-    /// Least f over the active nodes: λ must stay above −f_min for Dijkstra.
+    /// Least f over the active nodes and the mean f along each edge: λ must stay above
+    /// −f_min for Dijkstra (every edge cost positive), and no path of length ℓ costs less
+    /// than (f_min + λ)·ℓ, which makes A*'s bound.
     pub f_min: f64,
     /// Mean f over the active nodes: the scale of λ.
     pub f_mean: f64,
@@ -177,12 +176,21 @@ impl Lattice {
         };
         let start_edges = near(start);
         let goal_edges = near(goal);
-        let per_length = edge_f
-            .iter()
-            .flat_map(|e| e.iter().zip(&edge_len).map(|(f, l)| f / l))
-            .chain(start_edges.iter().chain(&goal_edges).map(|e| e.1 / e.2))
-            .filter(|r| !r.is_nan());
-        let f_edge_min = per_length.fold(f64::INFINITY, f64::min);
+        // An edge's mean f can lie below every node's (a raster's low cell between nodes, a
+        // narrow valley): with λ between the two some edge costs would be negative, and
+        // Dijkstra would then relax a negative cycle without end. The bound covers the edges.
+        for (k, row) in edge_f.iter().enumerate() {
+            for (e, fi) in row.iter().enumerate() {
+                if !fi.is_nan() && active[k] {
+                    f_min = f_min.min(fi / edge_len[e]);
+                }
+            }
+        }
+        for &(_, fi, len) in start_edges.iter().chain(&goal_edges) {
+            if len > 0.0 {
+                f_min = f_min.min(fi / len);
+            }
+        }
         let to_goal = (0..nx * ny)
             .map(|k| {
                 let p = [
@@ -205,7 +213,6 @@ impl Lattice {
             start,
             goal,
             to_goal,
-            f_edge_min,
             f_min: if count > 0 { f_min } else { 0.0 },
             f_mean: if count > 0 { f_sum / count as f64 } else { 0.0 },
         }
@@ -219,12 +226,12 @@ impl Lattice {
     }
 
     /// The lattice geodesic of ∫ (f + λ) dℓ from A to B (λ > −f_min), by A*: Dijkstra
-    /// ordered by the cost so far plus (f_edge_min + λ)·|p − B|, a bound no way on to B beats
+    /// ordered by the cost so far plus (f_min + λ)·|p − B|, a bound no way on to B beats
     /// (every edge costs at least that rate times its length, and its length is at least the
     /// drop in distance to B), so the first time B comes off the heap its path is the least,
     /// as Dijkstra's would be, with fewer nodes expanded the larger λ is.
     pub fn geodesic(&self, lambda: f64) -> Option<LatticePath> {
-        let rate = (self.f_edge_min + lambda).max(0.0);
+        let rate = (self.f_min + lambda).max(0.0);
         let rate = if rate.is_finite() { rate } else { 0.0 };
         let bound = |k: usize| {
             if k < self.to_goal.len() {
@@ -394,4 +401,51 @@ pub fn guess_from_path(
         })
         .collect();
     Guess { nodes }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::raster::{Cells, IndexMap};
+    use crate::risk::{Outside, RiskMap};
+
+    #[test]
+    fn every_edge_costs_more_than_zero_just_above_minus_f_min() {
+        // A raster with cells of 6 on the lattice's nodes and 0 between: f is 2.7 at every
+        // node and 0.7..1.3 between, so edges' mean f is below every node's. f_min must cover
+        // the edges, or Dijkstra at λ just above −f_min relaxes a negative cycle for ever.
+        let (a, b) = ([-3.0, -4.0], [3.0, 3.0]);
+        let plain = Lattice::new(&Field::default(), a, b, 14.0, 31);
+        let (h, o) = (plain.h, plain.origin);
+        let (cols, rows) = (2 * plain.nx + 7, 2 * plain.ny + 7);
+        let values = (0..cols * rows)
+            .map(|k| {
+                if (k % cols) % 2 == 0 && (k / cols) % 2 == 0 {
+                    6.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let cells = Cells {
+            ncols: cols,
+            nrows: rows,
+            values,
+        };
+        let north_west = [o[0] - 2.0 * h, o[1] + (plain.ny + 1) as f64 * h];
+        let index = IndexMap::aligned(north_west, [0.5 * h; 2]);
+        let map = RiskMap::new("r".into(), cells, index, Outside::Edge, 0.0).unwrap();
+        let field = Field::with_maps(Vec::new(), vec![map]);
+        let lat = Lattice::new(&field, a, b, 14.0, 31);
+        assert!(lat.f_min < 2.0, "f_min {} (2.7 at the nodes)", lat.f_min);
+        for (k, row) in lat.edge_f.iter().enumerate() {
+            for (e, fi) in row.iter().enumerate() {
+                if lat.active[k] && !fi.is_nan() {
+                    assert!(fi / lat.edge_len[e] >= lat.f_min, "edge {k}/{e}");
+                }
+            }
+        }
+        let path = lat.geodesic(-lat.f_min + 1e-9).unwrap();
+        assert!(path.length >= 6.0f64.hypot(7.0));
+    }
 }
