@@ -176,14 +176,17 @@ pub(super) fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
     }
 
     // Every crossed edge is shared by exactly two cells of the padded grid: chain into rings.
-    let mut by_edge: std::collections::HashMap<usize, [usize; 2]> =
-        std::collections::HashMap::with_capacity(segments.len());
+    // The segments at each edge, by edge id (a table over all edges is cheaper than hashing
+    // the few crossed ones).
+    let mut by_edge = vec![[usize::MAX; 2]; 2 * px * py];
     for (k, s) in segments.iter().enumerate() {
         for &e in s {
-            by_edge
-                .entry(e)
-                .and_modify(|pair| pair[1] = k)
-                .or_insert([k, usize::MAX]);
+            let pair = &mut by_edge[e];
+            if pair[0] == usize::MAX {
+                pair[0] = k;
+            } else {
+                pair[1] = k;
+            }
         }
     }
     let point_of = |e: usize| -> [f64; 2] {
@@ -207,7 +210,7 @@ pub(super) fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
         let (mut seg, mut edge) = (start, segments[start][1]);
         while edge != first_edge {
             ring.push(point_of(edge));
-            let pair = by_edge[&edge];
+            let pair = by_edge[edge];
             let next = if pair[0] == seg { pair[1] } else { pair[0] };
             if next == usize::MAX || used[next] {
                 break;
