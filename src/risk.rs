@@ -4,7 +4,13 @@
 //! The planner needs the gradient for the costate equations (3.5) and the Hessian for their
 //! variational equations (Newton's Jacobian), so all three come from one pass.
 
+use std::sync::Arc;
+
 use serde::Deserialize;
+
+pub mod far;
+
+pub use far::{FarField, FarFieldMode};
 
 /// The radial profile of a source: f = g(q), q = c u² + d v².
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -146,12 +152,49 @@ impl Source {
 pub struct Field {
     /// The sources.
     pub sources: Vec<Source>,
+    /// When set, `value` and `jet` come from this approximation of Σ `sources` ([`far`]);
+    /// the integrals stay exact.
+    far: Option<Arc<FarField>>,
 }
 
 impl Field {
-    /// A field of the given sources.
+    /// A field of the given sources, evaluated exactly.
     pub fn new(sources: Vec<Source>) -> Self {
-        Field { sources }
+        Field { sources, far: None }
+    }
+
+    /// The same field with `value` and `jet` approximated over `domain` ([lo, hi]) by
+    /// [`FarField`]; `segment_integral` and `path_integral` stay exact.
+    pub fn approximated(&self, domain: [[f64; 2]; 2]) -> Self {
+        Field {
+            sources: self.sources.clone(),
+            far: Some(FarField::build(&self.sources, domain)),
+        }
+    }
+
+    /// The same field evaluated exactly everywhere.
+    pub fn exact(&self) -> Self {
+        Field::new(self.sources.clone())
+    }
+
+    /// The approximation `value` and `jet` use, if any.
+    pub fn far_field(&self) -> Option<&FarField> {
+        self.far.as_deref()
+    }
+
+    /// f at p, exactly (Σ over every source) even when approximated.
+    #[inline]
+    pub fn exact_value(&self, p: [f64; 2]) -> f64 {
+        self.sources.iter().map(|s| s.value(p)).sum()
+    }
+
+    /// f, ∇f and the Hessian at p of the sources (approximated when asked for).
+    #[inline]
+    fn sources_jet(&self, p: [f64; 2]) -> Jet {
+        match &self.far {
+            Some(far) => far.jet(&self.sources, p),
+            None => far::exact_jet(&self.sources, p),
+        }
     }
 
     /// Whether there is no hazard at all (f ≡ 0).
@@ -159,36 +202,30 @@ impl Field {
         self.sources.is_empty()
     }
 
-    /// f at p.
+    /// f at p (through the approximation when the field has one).
     #[inline]
     pub fn value(&self, p: [f64; 2]) -> f64 {
-        self.sources.iter().map(|s| s.value(p)).sum()
+        match &self.far {
+            Some(far) => far.value(&self.sources, p),
+            None => self.exact_value(p),
+        }
     }
 
-    /// f, ∇f and the Hessian at p.
+    /// f, ∇f and the Hessian at p (through the approximation when the field has one).
     #[inline]
     pub fn jet(&self, p: [f64; 2]) -> Jet {
-        let mut j = Jet::default();
-        for s in &self.sources {
-            let k = s.jet(p);
-            j.f += k.f;
-            j.grad[0] += k.grad[0];
-            j.grad[1] += k.grad[1];
-            j.hess[0] += k.hess[0];
-            j.hess[1] += k.hess[1];
-            j.hess[2] += k.hess[2];
-        }
-        j
+        self.sources_jet(p)
     }
 
     /// ∫ f dℓ along the segment p → q, by adaptive Simpson to a relative tolerance of about
-    /// 1e-10, so that the result does not depend on how a path is cut into segments.
+    /// 1e-10, so that the result does not depend on how a path is cut into segments. Always
+    /// with the exact field: this is the figure mavplan reports.
     pub fn segment_integral(&self, p: [f64; 2], q: [f64; 2]) -> f64 {
         let len = (q[0] - p[0]).hypot(q[1] - p[1]);
         if len == 0.0 {
             return 0.0;
         }
-        let at = |t: f64| self.value([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+        let at = |t: f64| self.exact_value([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
         let (fa, fm, fb) = (at(0.0), at(0.5), at(1.0));
         let whole = (fa + 4.0 * fm + fb) / 6.0;
         let scale = whole.abs().max(1e-300);

@@ -12,7 +12,7 @@ pub mod shooting;
 pub mod sweep;
 
 use crate::progress::Progress;
-use crate::risk::Field;
+use crate::risk::{FarFieldMode, Field};
 use pmp::{Extremal, Terminal};
 
 /// The unit tests' field: the paper's rational source and a rotated Gaussian beside it, so that
@@ -55,16 +55,20 @@ pub struct SolverOptions {
     pub terminal: Terminal,
     /// Lattice nodes along the longer side of the box for the global initial guess.
     pub lattice: usize,
+    /// Whether the field is evaluated exactly or through [`crate::risk::far`] while solving.
+    pub far_field: FarFieldMode,
 }
 
 impl Default for SolverOptions {
-    /// 64 V̄ values, 2000 steps, the exact terminal condition, an 81-node lattice.
+    /// 64 V̄ values, 2000 steps, the exact terminal condition, an 81-node lattice, the far
+    /// field approximated automatically.
     fn default() -> Self {
         SolverOptions {
             sweep: 64,
             steps: 2000,
             terminal: Terminal::Exact,
             lattice: 81,
+            far_field: FarFieldMode::Auto,
         }
     }
 }
@@ -90,6 +94,22 @@ impl PlanInput {
     /// The straight-line distance |B − A| in map units.
     pub fn chord(&self) -> f64 {
         (self.goal[0] - self.start[0]).hypot(self.goal[1] - self.start[1])
+    }
+
+    /// The box that holds every admissible path, with a margin: the bounding box of the ellipse
+    /// |p − A| + |p − B| ≤ V̄_max (widened like the seed lattice's), 5 % wider on each side.
+    pub fn domain(&self) -> [[f64; 2]; 2] {
+        let chord = self.chord();
+        let a = 0.5 * self.limits.path_length[1].max(chord * 1.0001) * 1.02;
+        let b = (a * a - 0.25 * chord * chord).max(0.0).sqrt();
+        let th = (self.goal[1] - self.start[1]).atan2(self.goal[0] - self.start[0]);
+        let wx = (a * a * th.cos().powi(2) + b * b * th.sin().powi(2)).sqrt() * 1.05;
+        let wy = (a * a * th.sin().powi(2) + b * b * th.cos().powi(2)).sqrt() * 1.05;
+        let c = [
+            0.5 * (self.start[0] + self.goal[0]),
+            0.5 * (self.start[1] + self.goal[1]),
+        ];
+        [[c[0] - wx, c[1] - wy], [c[0] + wx, c[1] + wy]]
     }
 
     /// The boundary problem for path length `vbar` at this input's ends and terminal condition.
@@ -246,10 +266,32 @@ fn usable(e: &Extremal, exact: bool) -> Result<(), String> {
 /// Plans the 2D path: sweeps V̄ over the admissible range and keeps the least V̄ · J_aux (the
 /// shortest V̄ among ties), solved again at the full step count, with its flight's timing.
 /// `progress` follows the sweep ([`sweep::SWEEP_TASK`]).
+///
+/// With `solver.far_field` approximating (many sources), the sweep and the refinement solve
+/// with the far-field approximation over [`PlanInput::domain`]; the chosen extremal's J_aux is
+/// then integrated again with the exact field, so that the reported ∫ f dℓ is exact.
 pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanError> {
-    let (sweep, extremals) = sweep_rows(input, progress);
+    let approximated;
+    let work = if input.solver.far_field.approximates(input.field.sources.len()) {
+        approximated = PlanInput {
+            field: input.field.approximated(input.domain()),
+            ..input.clone()
+        };
+        &approximated
+    } else {
+        input
+    };
+    let (sweep, extremals) = sweep_rows(work, progress);
     let chosen = choose(&extremals, &sweep)?;
-    let best = refine(input, chosen)?;
+    let mut best = refine(work, chosen)?;
+    if work.field.far_field().is_some() {
+        let fs: Vec<f64> = best
+            .states
+            .iter()
+            .map(|z| input.field.exact_value([z[0], z[1]]))
+            .collect();
+        best.j_aux = pmp::simpson_j_aux(&fs);
+    }
     let timing = timing(&input.limits, best.vbar * input.unit_m, best.j_aux);
     if ![
         timing.speed_mps,

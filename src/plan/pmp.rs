@@ -216,16 +216,7 @@ pub(crate) fn finish(
         .zip(&fs)
         .map(|(z, f)| p.vbar * z[2].hypot(z[3]) - f)
         .collect();
-    let h = 1.0 / n as f64;
-    let j_aux = if n.is_multiple_of(2) {
-        let mut s = fs[0] + fs[n];
-        for (i, f) in fs.iter().enumerate().take(n).skip(1) {
-            s += if i % 2 == 1 { 4.0 * f } else { 2.0 * f };
-        }
-        s * h / 3.0
-    } else {
-        fs.windows(2).map(|w| 0.5 * h * (w[0] + w[1])).sum()
-    };
+    let j_aux = simpson_j_aux(&fs);
     let end = states[n];
     let hmin = hs.iter().cloned().fold(f64::INFINITY, f64::min);
     let hmax = hs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -239,6 +230,22 @@ pub(crate) fn finish(
         iterations,
         states,
     })
+}
+
+/// J_aux = ∫₀¹ f ds from f at the n + 1 states of a uniform s grid: Simpson for even n, the
+/// trapezoid rule otherwise.
+pub(crate) fn simpson_j_aux(fs: &[f64]) -> f64 {
+    let n = fs.len() - 1;
+    let h = 1.0 / n as f64;
+    if n.is_multiple_of(2) {
+        let mut s = fs[0] + fs[n];
+        for (i, f) in fs.iter().enumerate().take(n).skip(1) {
+            s += if i % 2 == 1 { 4.0 * f } else { 2.0 * f };
+        }
+        s * h / 3.0
+    } else {
+        fs.windows(2).map(|w| 0.5 * h * (w[0] + w[1])).sum()
+    }
 }
 
 /// The straight segment A → B: the only admissible path when V̄ equals |B − A|.

@@ -563,6 +563,7 @@ fn check_solver(raw: &RawFile) -> Check<SolverOptions> {
         steps,
         terminal,
         lattice,
+        far_field: s.far_field.unwrap_or(d.far_field),
     })
 }
 

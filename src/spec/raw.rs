@@ -9,7 +9,7 @@ use toml::Spanned;
 
 use crate::mission::{AltFrame, Finish, Home, Vehicle};
 use crate::path3d::AltitudeMode;
-use crate::risk::Shape;
+use crate::risk::{FarFieldMode, Shape};
 
 /// A checked number: its value and where it stands.
 pub(super) type Num = Spanned<f64>;
@@ -135,6 +135,7 @@ pub(super) struct RawSolver {
     pub(super) method: Option<Method>,
     pub(super) k: Option<Num>,
     pub(super) lattice: Option<Spanned<usize>>,
+    pub(super) far_field: Option<FarFieldMode>,
 }
 
 /// `solver.method`: how the boundary problem of paper §3.4 is closed.

@@ -1,0 +1,463 @@
+//! The far-field approximation of a field of many sources (docs/math.md, "Many hazards"): the
+//! planner's cost independent of the number of sources.
+//!
+//! Over a box (the planner's domain) the field is split per source into a part evaluated
+//! exactly and a part interpolated once by a tensor-product cubic B-spline of spacing h:
+//!
+//! - a *wide* source (its own width ≥ [`WIDE_CELLS`] · h) goes wholly into the spline: it is
+//!   smooth at the scale of h, and its share of the error has the a-priori bound of
+//!   [`FarField::error_bound`];
+//! - a *narrow* source is split by a C² partition of unity fᵢ = fᵢ wᵢ + fᵢ (1 − wᵢ), wᵢ = 1 within
+//!   [`NEAR_CELLS`]·h / 2 of its centre and 0 beyond [`NEAR_CELLS`]·h: the peak fᵢ wᵢ is
+//!   evaluated exactly (found through a bucket grid, O(1) per point), the smooth rest goes into
+//!   the spline.
+//!
+//! The spline is Schoenberg's quasi-interpolant (coefficients (−F₋₁ + 8F₀ − F₊₁)/6 in x, then in
+//! y): local, exact for cubics, C² everywhere. Across a band around the box it is blended with
+//! the exact field by a C² weight; beyond the band the field is exact, so the whole is C².
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use serde::Deserialize;
+
+use super::{Jet, Shape, Source};
+
+/// Whether the planner evaluates the field exactly or through the far-field approximation
+/// (mission file `solver.far_field`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum FarFieldMode {
+    /// Approximate from [`AUTO_MIN_SOURCES`] sources on, exact below.
+    #[default]
+    Auto,
+    /// Always exact (Σ over every source at every point).
+    Exact,
+    /// Always approximate.
+    Approximate,
+}
+
+impl FarFieldMode {
+    /// Whether a field of `n` sources is approximated in this mode.
+    pub fn approximates(self, n: usize) -> bool {
+        match self {
+            FarFieldMode::Auto => n >= AUTO_MIN_SOURCES,
+            FarFieldMode::Exact => false,
+            FarFieldMode::Approximate => n > 0,
+        }
+    }
+}
+
+/// The source count from which `auto` approximates: below it the exact planner is as fast
+/// (docs/benchmarks.md, "Planner vs hazards", the crossover).
+pub const AUTO_MIN_SOURCES: usize = 40;
+
+/// Spline nodes along the longer side of the domain.
+pub const GRID: usize = 160;
+
+/// A source at least this many grid spacings wide goes wholly into the spline.
+pub const WIDE_CELLS: f64 = 4.0;
+
+/// The radius of a narrow source's exact part, grid spacings.
+pub const NEAR_CELLS: f64 = 16.0;
+
+/// The width of the band where the spline blends into the exact field, grid spacings.
+const BAND_CELLS: f64 = 3.0;
+
+/// The sharp constant K of ‖g − Qg‖∞ ≤ K h⁴ ‖g⁗‖∞ for the 1D cubic quasi-interpolant Q
+/// (35/1152: sup over x of ∫ |Peano kernel|, computed on a fine grid; docs/math.md).
+pub const PEANO_K0: f64 = 35.0 / 1152.0;
+
+/// The far-field approximation of one field over one domain box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FarField {
+    /// The box where the spline alone (with the exact near parts) is used: [lo, hi].
+    domain: [[f64; 2]; 2],
+    /// Grid spacing h.
+    h: f64,
+    /// First node.
+    origin: [f64; 2],
+    nx: usize,
+    ny: usize,
+    /// B-spline coefficients, row-major (y outer); only indices 1..n−2 are meaningful.
+    coef: Vec<f64>,
+    /// The narrow sources (their exact peaks) and the radius of their exact part.
+    near: Vec<Source>,
+    radius: f64,
+    /// Buckets of cell `radius` over the narrow centres: indices into `near`.
+    buckets: Vec<Vec<u32>>,
+    bucket_origin: [f64; 2],
+    bnx: usize,
+    bny: usize,
+    /// Per source: whether it is narrow (split), for [`Self::error_bound`].
+    narrow: Vec<bool>,
+}
+
+/// A source's width: the distance over which it changes by O(1) along its narrow axis.
+fn width(s: &Source) -> f64 {
+    let k = s.c.max(s.d);
+    match s.shape {
+        Shape::Rational => (s.b / k).sqrt(),
+        Shape::Gaussian => 1.0 / k.sqrt(),
+    }
+}
+
+/// The smootherstep S(x) = 6x⁵ − 15x⁴ + 10x³ on [0, 1] (C²: S', S'' vanish at both ends) and
+/// its first two derivatives.
+fn smootherstep(x: f64) -> (f64, f64, f64) {
+    if x <= 0.0 {
+        (0.0, 0.0, 0.0)
+    } else if x >= 1.0 {
+        (1.0, 0.0, 0.0)
+    } else {
+        let x2 = x * x;
+        (
+            x2 * x * (10.0 + x * (-15.0 + 6.0 * x)),
+            30.0 * x2 * (1.0 - x) * (1.0 - x),
+            60.0 * x * (1.0 - x) * (1.0 - 2.0 * x),
+        )
+    }
+}
+
+/// The weight w of a narrow source's exact part at p and its gradient and Hessian: 1 within
+/// r/2 of the centre, 0 beyond r, a smootherstep of the distance between.
+fn bump(center: [f64; 2], r: f64, p: [f64; 2]) -> Jet {
+    let (dx, dy) = (p[0] - center[0], p[1] - center[1]);
+    let dist = dx.hypot(dy);
+    let rho = dist / r;
+    if rho <= 0.5 {
+        return Jet {
+            f: 1.0,
+            ..Jet::default()
+        };
+    }
+    if rho >= 1.0 {
+        return Jet::default();
+    }
+    let (s, s1, s2) = smootherstep(2.0 * rho - 1.0);
+    // w = 1 − S(2ρ − 1): w' = −2 S', w'' = −4 S'' in ρ; ∇ρ = n / r, Hess ρ = (I − n nᵀ) / (r |d|).
+    let (w1, w2) = (-2.0 * s1, -4.0 * s2);
+    let n = [dx / dist, dy / dist];
+    let g = [n[0] / r, n[1] / r];
+    let k = 1.0 / (r * dist);
+    Jet {
+        f: 1.0 - s,
+        grad: [w1 * g[0], w1 * g[1]],
+        hess: [
+            w2 * g[0] * g[0] + w1 * k * (1.0 - n[0] * n[0]),
+            w2 * g[0] * g[1] - w1 * k * n[0] * n[1],
+            w2 * g[1] * g[1] + w1 * k * (1.0 - n[1] * n[1]),
+        ],
+    }
+}
+
+/// The product of two jets (value, gradient, Hessian of f·w).
+fn product(f: &Jet, w: &Jet) -> Jet {
+    Jet {
+        f: f.f * w.f,
+        grad: [
+            f.grad[0] * w.f + f.f * w.grad[0],
+            f.grad[1] * w.f + f.f * w.grad[1],
+        ],
+        hess: [
+            f.hess[0] * w.f + f.f * w.hess[0] + 2.0 * f.grad[0] * w.grad[0],
+            f.hess[1] * w.f + f.f * w.hess[1] + f.grad[0] * w.grad[1] + f.grad[1] * w.grad[0],
+            f.hess[2] * w.f + f.f * w.hess[2] + 2.0 * f.grad[1] * w.grad[1],
+        ],
+    }
+}
+
+/// Uniform cubic B-spline weights of the four coefficients around t ∈ [0, 1), and their first
+/// and second derivatives in t.
+#[inline]
+fn basis(t: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    let (t2, u) = (t * t, 1.0 - t);
+    (
+        [
+            u * u * u / 6.0,
+            (3.0 * t2 * t - 6.0 * t2 + 4.0) / 6.0,
+            (-3.0 * t2 * t + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
+            t2 * t / 6.0,
+        ],
+        [-0.5 * u * u, 1.5 * t2 - 2.0 * t, -1.5 * t2 + t + 0.5, 0.5 * t2],
+        [u, 3.0 * t - 2.0, 1.0 - 3.0 * t, t],
+    )
+}
+
+impl FarField {
+    /// The approximation of Σ `sources` over `domain` ([lo, hi]) with [`GRID`] nodes along its
+    /// longer side. Costs one value of every source at every node (in parallel).
+    pub fn build(sources: &[Source], domain: [[f64; 2]; 2]) -> Arc<FarField> {
+        Self::build_with(sources, domain, GRID)
+    }
+
+    /// [`Self::build`] with `grid` nodes along the longer side.
+    pub fn build_with(sources: &[Source], domain: [[f64; 2]; 2], grid: usize) -> Arc<FarField> {
+        let [lo, hi] = domain;
+        let side = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+        let h = side / (grid.max(8) - 1) as f64;
+        // Valid spline points need coefficients j−1..j+2, each from nodes j−1..j+1: two nodes
+        // before the band and three after.
+        let pad = BAND_CELLS * h + 2.0 * h;
+        let origin = [lo[0] - pad, lo[1] - pad];
+        let nodes = |w: f64| ((w + 2.0 * BAND_CELLS * h) / h).ceil() as usize + 6;
+        let (nx, ny) = (nodes(hi[0] - lo[0]), nodes(hi[1] - lo[1]));
+        let radius = NEAR_CELLS * h;
+        let narrow: Vec<bool> = sources.iter().map(|s| width(s) < WIDE_CELLS * h).collect();
+        let mut values = vec![0.0; nx * ny];
+        values.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
+            let y = origin[1] + j as f64 * h;
+            for (i, v) in row.iter_mut().enumerate() {
+                let p = [origin[0] + i as f64 * h, y];
+                *v = sources
+                    .iter()
+                    .zip(&narrow)
+                    .map(|(s, &n)| {
+                        if n {
+                            s.value(p) * (1.0 - bump(s.center, radius, p).f)
+                        } else {
+                            s.value(p)
+                        }
+                    })
+                    .sum();
+            }
+        });
+        // Quasi-interpolation in x, then in y (the two commute).
+        let mut cx = vec![0.0; nx * ny];
+        for j in 0..ny {
+            for i in 1..nx - 1 {
+                let k = j * nx + i;
+                cx[k] = (8.0 * values[k] - values[k - 1] - values[k + 1]) / 6.0;
+            }
+        }
+        let mut coef = vec![0.0; nx * ny];
+        for j in 1..ny - 1 {
+            for i in 0..nx {
+                let k = j * nx + i;
+                coef[k] = (8.0 * cx[k] - cx[k - nx] - cx[k + nx]) / 6.0;
+            }
+        }
+        let near: Vec<Source> = sources
+            .iter()
+            .zip(&narrow)
+            .filter(|(_, &n)| n)
+            .map(|(s, _)| s.clone())
+            .collect();
+        // Only a narrow source whose exact part reaches the spline's box needs a bucket.
+        let bucket_origin = [origin[0] - radius, origin[1] - radius];
+        let span = |n: usize| ((n as f64 * h + 2.0 * radius) / radius).ceil() as usize + 1;
+        let (bnx, bny) = (span(nx), span(ny));
+        let mut buckets = vec![Vec::new(); bnx * bny];
+        for (k, s) in near.iter().enumerate() {
+            let bi = ((s.center[0] - bucket_origin[0]) / radius).floor();
+            let bj = ((s.center[1] - bucket_origin[1]) / radius).floor();
+            if bi >= 0.0 && bj >= 0.0 && (bi as usize) < bnx && (bj as usize) < bny {
+                buckets[bj as usize * bnx + bi as usize].push(k as u32);
+            }
+        }
+        Arc::new(FarField {
+            domain,
+            h,
+            origin,
+            nx,
+            ny,
+            coef,
+            near,
+            radius,
+            buckets,
+            bucket_origin,
+            bnx,
+            bny,
+            narrow,
+        })
+    }
+
+    /// The grid spacing h.
+    pub fn spacing(&self) -> f64 {
+        self.h
+    }
+
+    /// How many sources are split (narrow) rather than wholly in the spline.
+    pub fn narrow_count(&self) -> usize {
+        self.near.len()
+    }
+
+    /// The blend weight β (1 in the domain, 0 beyond the band, C² between) and its jet.
+    fn blend(&self, p: [f64; 2]) -> Jet {
+        let band = BAND_CELLS * self.h;
+        let side = |x: f64, lo: f64, hi: f64| {
+            // 1 on [lo, hi], falling to 0 across a band on either side.
+            if x < lo {
+                let (s, s1, s2) = smootherstep(1.0 - (lo - x) / band);
+                (s, s1 / band, s2 / (band * band))
+            } else if x > hi {
+                let (s, s1, s2) = smootherstep(1.0 - (x - hi) / band);
+                (s, -s1 / band, s2 / (band * band))
+            } else {
+                (1.0, 0.0, 0.0)
+            }
+        };
+        let [lo, hi] = self.domain;
+        let (a, a1, a2) = side(p[0], lo[0], hi[0]);
+        let (b, b1, b2) = side(p[1], lo[1], hi[1]);
+        Jet {
+            f: a * b,
+            grad: [a1 * b, a * b1],
+            hess: [a2 * b, a1 * b1, a * b2],
+        }
+    }
+
+    /// The spline's jet at p (p within the grid's valid box).
+    fn spline(&self, p: [f64; 2]) -> Jet {
+        let u = (p[0] - self.origin[0]) / self.h;
+        let v = (p[1] - self.origin[1]) / self.h;
+        let (i, j) = (u.floor(), v.floor());
+        let (bx, dbx, ddbx) = basis(u - i);
+        let (by, dby, ddby) = basis(v - j);
+        let (i, j) = (i as usize - 1, j as usize - 1);
+        let mut out = [0.0; 6];
+        for (b, row) in (j..j + 4).enumerate() {
+            let c = &self.coef[row * self.nx + i..row * self.nx + i + 4];
+            let mut r = [0.0; 3];
+            for a in 0..4 {
+                r[0] += c[a] * bx[a];
+                r[1] += c[a] * dbx[a];
+                r[2] += c[a] * ddbx[a];
+            }
+            out[0] += r[0] * by[b];
+            out[1] += r[1] * by[b];
+            out[2] += r[0] * dby[b];
+            out[3] += r[2] * by[b];
+            out[4] += r[1] * dby[b];
+            out[5] += r[0] * ddby[b];
+        }
+        let (g, g2) = (1.0 / self.h, 1.0 / (self.h * self.h));
+        Jet {
+            f: out[0],
+            grad: [out[1] * g, out[2] * g],
+            hess: [out[3] * g2, out[4] * g2, out[5] * g2],
+        }
+    }
+
+    /// Σ of the narrow sources' exact parts fᵢ wᵢ at p.
+    fn near_jet(&self, p: [f64; 2]) -> Jet {
+        let mut j = Jet::default();
+        let bi = ((p[0] - self.bucket_origin[0]) / self.radius).floor() as isize;
+        let bj = ((p[1] - self.bucket_origin[1]) / self.radius).floor() as isize;
+        for cj in bj - 1..=bj + 1 {
+            for ci in bi - 1..=bi + 1 {
+                if ci < 0 || cj < 0 || ci as usize >= self.bnx || cj as usize >= self.bny {
+                    continue;
+                }
+                for &k in &self.buckets[cj as usize * self.bnx + ci as usize] {
+                    let s = &self.near[k as usize];
+                    let w = bump(s.center, self.radius, p);
+                    if w.f == 0.0 {
+                        continue;
+                    }
+                    add(&mut j, &product(&s.jet(p), &w));
+                }
+            }
+        }
+        j
+    }
+
+    /// Where p stands: inside the band-widened domain (blend weight > 0) or not.
+    fn covers(&self, p: [f64; 2]) -> bool {
+        let band = BAND_CELLS * self.h;
+        let [lo, hi] = self.domain;
+        p[0] > lo[0] - band && p[0] < hi[0] + band && p[1] > lo[1] - band && p[1] < hi[1] + band
+    }
+
+    /// The approximate jet of Σ `sources` (the ones it was built from) at p.
+    pub fn jet(&self, sources: &[Source], p: [f64; 2]) -> Jet {
+        if !self.covers(p) {
+            return exact_jet(sources, p);
+        }
+        let mut a = self.spline(p);
+        add(&mut a, &self.near_jet(p));
+        let beta = self.blend(p);
+        if beta.f == 1.0 {
+            return a;
+        }
+        // β A + (1 − β) E = E + β (A − E).
+        let e = exact_jet(sources, p);
+        let mut d = a;
+        sub(&mut d, &e);
+        let mut out = e;
+        add(&mut out, &product(&d, &beta));
+        out
+    }
+
+    /// The approximate value of Σ `sources` at p.
+    pub fn value(&self, sources: &[Source], p: [f64; 2]) -> f64 {
+        // The jet's spline pass is little more than the value's; one code path keeps them equal.
+        self.jet(sources, p).f
+    }
+
+    /// An a-priori bound of |f_approx − f| at p within the domain, for the wide sources (the
+    /// narrow ones' far parts are not covered: their error is measured, docs/math.md):
+    /// (1 + 5/3) K h⁴ Σᵢ Dᵢ, Dᵢ a bound of |∂⁴fᵢ/∂x⁴| and |∂⁴fᵢ/∂y⁴| over the square p ± 3h
+    /// that the spline's value at p depends on.
+    pub fn error_bound(&self, sources: &[Source], p: [f64; 2]) -> f64 {
+        let reach = 3.0 * self.h;
+        let d4: f64 = sources
+            .iter()
+            .zip(&self.narrow)
+            .filter(|(_, &n)| !n)
+            .map(|(s, _)| {
+                // Least q over the square: q ≥ min(c, d) |p − centre|².
+                let dx = ((p[0] - s.center[0]).abs() - reach).max(0.0);
+                let dy = ((p[1] - s.center[1]).abs() - reach).max(0.0);
+                fourth_derivative_bound(s, s.c.min(s.d) * (dx * dx + dy * dy))
+            })
+            .sum();
+        (1.0 + 5.0 / 3.0) * PEANO_K0 * self.h.powi(4) * d4
+    }
+}
+
+/// A bound of every directional fourth derivative of a source where its q ≥ `q_min`: along a
+/// unit direction f(t) is g(α s² + β) with α ≤ max(c, d) and α s² + β = q. Rational:
+/// (a/B) φ(σ), φ = 1/(1 + σ²), |φ⁗| ≤ 120/(1 + σ²)³, so |f⁗| ≤ 120 a α² / (b + q)³. Gaussian:
+/// a α² e^{−q/2} |He₄(σ)| with |He₄(σ)| ≤ (σ² + 3)² ≤ (q + 3)², whose product with e^{−q/2}
+/// falls for q ≥ 1.
+pub fn fourth_derivative_bound(s: &Source, q_min: f64) -> f64 {
+    let k = s.c.max(s.d);
+    match s.shape {
+        Shape::Rational => 120.0 * s.a.abs() * k * k / (s.b + q_min).powi(3),
+        Shape::Gaussian => {
+            let q = q_min.max(1.0);
+            s.a.abs() * k * k * (q + 3.0).powi(2) * (-0.5 * q).exp()
+        }
+    }
+}
+
+/// Σ of every source's jet at p.
+pub(super) fn exact_jet(sources: &[Source], p: [f64; 2]) -> Jet {
+    let mut j = Jet::default();
+    for s in sources {
+        add(&mut j, &s.jet(p));
+    }
+    j
+}
+
+fn add(j: &mut Jet, k: &Jet) {
+    j.f += k.f;
+    j.grad[0] += k.grad[0];
+    j.grad[1] += k.grad[1];
+    j.hess[0] += k.hess[0];
+    j.hess[1] += k.hess[1];
+    j.hess[2] += k.hess[2];
+}
+
+fn sub(j: &mut Jet, k: &Jet) {
+    j.f -= k.f;
+    j.grad[0] -= k.grad[0];
+    j.grad[1] -= k.grad[1];
+    j.hess[0] -= k.hess[0];
+    j.hess[1] -= k.hess[1];
+    j.hess[2] -= k.hess[2];
+}
+
+#[cfg(test)]
+mod tests;
