@@ -29,6 +29,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use mavplan::formats::{qgc, wpl};
+use mavplan::risk::FarFieldMode;
 use mavplan::spec::MissionSpec;
 use mavplan::terrain::{self, Terrain, TerrainSpec};
 use mavplan_testkit::mock::{Mock, Transport};
@@ -136,10 +137,7 @@ fn memory_case(case: &str) {
     match parts.as_slice() {
         ["plan", kind, n] => {
             let n: usize = n.parse().expect("a hazard count");
-            let spec = match *kind {
-                "random" => scale::hazard_mission(n, SEED, SWEEP),
-                _ => scale::split_hazard_mission(10, n / 10, SEED, SWEEP),
-            };
+            let spec = planner_case(kind, n);
             report_memory(|| plan_once(&spec));
         }
         ["terrain", route, step] => {
@@ -208,23 +206,70 @@ fn sweep_summary(plan: &mavplan::plan::Plan2d) -> String {
     )
 }
 
+/// The mission of a planner case: `random` (exact field), `approx` (the same fields through
+/// the far-field approximation) or `split` (exact).
+fn planner_case(kind: &str, n: usize) -> MissionSpec {
+    let (mut spec, mode) = match kind {
+        "random" => (scale::hazard_mission(n, SEED, SWEEP), FarFieldMode::Exact),
+        "approx" => (
+            scale::hazard_mission(n, SEED, SWEEP),
+            FarFieldMode::Approximate,
+        ),
+        _ => (
+            scale::split_hazard_mission(10, n / 10, SEED, SWEEP),
+            FarFieldMode::Exact,
+        ),
+    };
+    spec.plan.solver.far_field = mode;
+    spec
+}
+
+/// The planner cases to run: `MAVPLAN_SCALE_PLAN=kind:n,kind:n` picks some (for a quick look),
+/// else all. 10,000 exact sources would take about a minute per plan: measured once by hand
+/// (docs/benchmarks.md), not here.
+fn planner_cases() -> Vec<(&'static str, usize)> {
+    let all = [
+        ("random", 10),
+        ("random", 100),
+        ("random", 1000),
+        ("approx", 10),
+        ("approx", 100),
+        ("approx", 1000),
+        ("approx", 10_000),
+        ("split", 10),
+        ("split", 100),
+        ("split", 1000),
+    ];
+    match std::env::var("MAVPLAN_SCALE_PLAN") {
+        Ok(pick) => pick
+            .split(',')
+            .map(|c| {
+                let (k, n) = c.split_once(':').expect("kind:n");
+                let kind = all
+                    .iter()
+                    .find(|(a, _)| *a == k)
+                    .expect("random, approx or split")
+                    .0;
+                (kind, n.parse().expect("a hazard count"))
+            })
+            .collect(),
+        Err(_) => all.to_vec(),
+    }
+}
+
 fn bench_planner(c: &mut Criterion) {
-    let cases: Vec<(&str, usize, MissionSpec)> = [10, 100, 1000]
+    let cases: Vec<(&str, usize, MissionSpec)> = planner_cases()
         .into_iter()
-        .map(|n| ("random", n, scale::hazard_mission(n, SEED, SWEEP)))
-        .chain([1, 10, 100].into_iter().map(|copies| {
-            (
-                "split",
-                10 * copies,
-                scale::split_hazard_mission(10, copies, SEED, SWEEP),
-            )
-        }))
+        .map(|(kind, n)| (kind, n, planner_case(kind, n)))
         .collect();
     let mut report = Vec::new();
+    let mut risks = Vec::new();
     for (kind, n, spec) in &cases {
         let t = Instant::now();
-        let summary = sweep_summary(&plan_once(spec));
+        let plan = plan_once(spec);
         let once = t.elapsed();
+        let summary = sweep_summary(&plan);
+        risks.push((*kind, *n, plan.best.risk_integral()));
         let mut g = slow_group(c, &format!("scale/plan/{kind}"));
         g.measurement_time(once.mul_f64(13.0));
         let samples = Samples::new();
@@ -246,7 +291,8 @@ fn bench_planner(c: &mut Criterion) {
     }
     println!(
         "\nplanner, {SWEEP} V̄ over [{}, {}], A = (−3, −4), B = (3, 3), seed {SEED} \
-         (split: the random 10-hazard field written as N sources):",
+         (random: exact field; approx: the same fields through the far-field approximation; \
+         split: the random 10-hazard field written as N sources, exact):",
         PATH_LENGTH[0], PATH_LENGTH[1]
     );
     for (kind, n, med, mem, summary) in &report {
@@ -256,6 +302,15 @@ fn bench_planner(c: &mut Criterion) {
             ms(*med) / *n as f64,
             mem.show()
         );
+    }
+    // The approximation's answer, evaluated with the exact field, against the exact planner's.
+    for &(_, n, approx) in risks.iter().filter(|r| r.0 == "approx") {
+        if let Some(&(_, _, exact)) = risks.iter().find(|r| r.0 == "random" && r.1 == n) {
+            println!(
+                "  {n:>5} hazards: ∫f dℓ approx {approx:.6} vs exact {exact:.6}: {:+.4} %",
+                100.0 * (approx - exact) / exact
+            );
+        }
     }
 }
 

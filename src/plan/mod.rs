@@ -272,7 +272,11 @@ fn usable(e: &Extremal, exact: bool) -> Result<(), String> {
 /// then integrated again with the exact field, so that the reported ∫ f dℓ is exact.
 pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanError> {
     let approximated;
-    let work = if input.solver.far_field.approximates(input.field.sources.len()) {
+    let work = if input
+        .solver
+        .far_field
+        .approximates(input.field.sources.len())
+    {
         approximated = PlanInput {
             field: input.field.approximated(input.domain()),
             ..input.clone()
@@ -285,9 +289,11 @@ pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanEr
     let chosen = choose(&extremals, &sweep)?;
     let mut best = refine(work, chosen)?;
     if work.field.far_field().is_some() {
+        // N values at each of the steps + 1 states: in parallel (10,000 sources, 2001 states).
+        use rayon::prelude::*;
         let fs: Vec<f64> = best
             .states
-            .iter()
+            .par_iter()
             .map(|z| input.field.exact_value([z[0], z[1]]))
             .collect();
         best.j_aux = pmp::simpson_j_aux(&fs);

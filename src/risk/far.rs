@@ -68,19 +68,28 @@ const BAND_CELLS: f64 = 3.0;
 /// (35/1152: sup over x of ∫ |Peano kernel|, computed on a fine grid; docs/math.md).
 pub const PEANO_K0: f64 = 35.0 / 1152.0;
 
-/// The far-field approximation of one field over one domain box.
+/// One level of the spline: a grid of spacing h whose interpolant is used in `domain` and
+/// blended out across a band around it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FarField {
-    /// The box where the spline alone (with the exact near parts) is used: [lo, hi].
+struct Level {
+    /// The box where this level alone is used: [lo, hi].
     domain: [[f64; 2]; 2],
     /// Grid spacing h.
     h: f64,
     /// First node.
     origin: [f64; 2],
     nx: usize,
-    ny: usize,
     /// B-spline coefficients, row-major (y outer); only indices 1..n−2 are meaningful.
     coef: Vec<f64>,
+}
+
+/// The far-field approximation of one field over one domain box: a fine level over the box
+/// and a coarse one ([`COARSE_SPACING`] times wider spacing, [`COARSE_SPAN`] times the box)
+/// around it for the trial paths of Newton that leave the box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FarField {
+    fine: Level,
+    coarse: Level,
     /// The narrow sources (their exact peaks) and the radius of their exact part.
     near: Vec<Source>,
     radius: f64,
@@ -92,6 +101,12 @@ pub struct FarField {
     /// Per source: whether it is narrow (split), for [`Self::error_bound`].
     narrow: Vec<bool>,
 }
+
+/// The coarse level's spacing, in fine spacings.
+pub const COARSE_SPACING: f64 = 4.0;
+
+/// The coarse level's box, in half-widths of the fine one (same centre).
+pub const COARSE_SPAN: f64 = 3.0;
 
 /// A source's width: the distance over which it changes by O(1) along its narrow axis.
 fn width(s: &Source) -> f64 {
@@ -179,49 +194,34 @@ fn basis(t: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
             (-3.0 * t2 * t + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
             t2 * t / 6.0,
         ],
-        [-0.5 * u * u, 1.5 * t2 - 2.0 * t, -1.5 * t2 + t + 0.5, 0.5 * t2],
+        [
+            -0.5 * u * u,
+            1.5 * t2 - 2.0 * t,
+            -1.5 * t2 + t + 0.5,
+            0.5 * t2,
+        ],
         [u, 3.0 * t - 2.0, 1.0 - 3.0 * t, t],
     )
 }
 
-impl FarField {
-    /// The approximation of Σ `sources` over `domain` ([lo, hi]) with [`GRID`] nodes along its
-    /// longer side. Costs one value of every source at every node (in parallel).
-    pub fn build(sources: &[Source], domain: [[f64; 2]; 2]) -> Arc<FarField> {
-        Self::build_with(sources, domain, GRID)
-    }
-
-    /// [`Self::build`] with `grid` nodes along the longer side.
-    pub fn build_with(sources: &[Source], domain: [[f64; 2]; 2], grid: usize) -> Arc<FarField> {
+impl Level {
+    /// The grid over `domain` (with its band and the stencil's nodes) of spacing `h`, its
+    /// coefficients from the far part of `sources` at the nodes.
+    fn new(
+        sources: &[Source],
+        narrow: &[bool],
+        radius: f64,
+        domain: [[f64; 2]; 2],
+        h: f64,
+    ) -> Level {
         let [lo, hi] = domain;
-        let side = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
-        let h = side / (grid.max(8) - 1) as f64;
         // Valid spline points need coefficients j−1..j+2, each from nodes j−1..j+1: two nodes
         // before the band and three after.
         let pad = BAND_CELLS * h + 2.0 * h;
         let origin = [lo[0] - pad, lo[1] - pad];
         let nodes = |w: f64| ((w + 2.0 * BAND_CELLS * h) / h).ceil() as usize + 6;
         let (nx, ny) = (nodes(hi[0] - lo[0]), nodes(hi[1] - lo[1]));
-        let radius = NEAR_CELLS * h;
-        let narrow: Vec<bool> = sources.iter().map(|s| width(s) < WIDE_CELLS * h).collect();
-        let mut values = vec![0.0; nx * ny];
-        values.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
-            let y = origin[1] + j as f64 * h;
-            for (i, v) in row.iter_mut().enumerate() {
-                let p = [origin[0] + i as f64 * h, y];
-                *v = sources
-                    .iter()
-                    .zip(&narrow)
-                    .map(|(s, &n)| {
-                        if n {
-                            s.value(p) * (1.0 - bump(s.center, radius, p).f)
-                        } else {
-                            s.value(p)
-                        }
-                    })
-                    .sum();
-            }
-        });
+        let values = node_values(sources, narrow, radius, origin, h, nx, ny);
         // Quasi-interpolation in x, then in y (the two commute).
         let mut cx = vec![0.0; nx * ny];
         for j in 0..ny {
@@ -237,49 +237,20 @@ impl FarField {
                 coef[k] = (8.0 * cx[k] - cx[k - nx] - cx[k + nx]) / 6.0;
             }
         }
-        let near: Vec<Source> = sources
-            .iter()
-            .zip(&narrow)
-            .filter(|(_, &n)| n)
-            .map(|(s, _)| s.clone())
-            .collect();
-        // Only a narrow source whose exact part reaches the spline's box needs a bucket.
-        let bucket_origin = [origin[0] - radius, origin[1] - radius];
-        let span = |n: usize| ((n as f64 * h + 2.0 * radius) / radius).ceil() as usize + 1;
-        let (bnx, bny) = (span(nx), span(ny));
-        let mut buckets = vec![Vec::new(); bnx * bny];
-        for (k, s) in near.iter().enumerate() {
-            let bi = ((s.center[0] - bucket_origin[0]) / radius).floor();
-            let bj = ((s.center[1] - bucket_origin[1]) / radius).floor();
-            if bi >= 0.0 && bj >= 0.0 && (bi as usize) < bnx && (bj as usize) < bny {
-                buckets[bj as usize * bnx + bi as usize].push(k as u32);
-            }
-        }
-        Arc::new(FarField {
+        Level {
             domain,
             h,
             origin,
             nx,
-            ny,
             coef,
-            near,
-            radius,
-            buckets,
-            bucket_origin,
-            bnx,
-            bny,
-            narrow,
-        })
+        }
     }
 
-    /// The grid spacing h.
-    pub fn spacing(&self) -> f64 {
-        self.h
-    }
-
-    /// How many sources are split (narrow) rather than wholly in the spline.
-    pub fn narrow_count(&self) -> usize {
-        self.near.len()
+    /// Whether p lies where this level's blend weight is > 0.
+    fn covers(&self, p: [f64; 2]) -> bool {
+        let band = BAND_CELLS * self.h;
+        let [lo, hi] = self.domain;
+        p[0] > lo[0] - band && p[0] < hi[0] + band && p[1] > lo[1] - band && p[1] < hi[1] + band
     }
 
     /// The blend weight β (1 in the domain, 0 beyond the band, C² between) and its jet.
@@ -307,14 +278,20 @@ impl FarField {
         }
     }
 
-    /// The spline's jet at p (p within the grid's valid box).
-    fn spline(&self, p: [f64; 2]) -> Jet {
+    /// The cell of p and its offsets in it.
+    #[inline]
+    fn cell(&self, p: [f64; 2]) -> (usize, usize, f64, f64) {
         let u = (p[0] - self.origin[0]) / self.h;
         let v = (p[1] - self.origin[1]) / self.h;
         let (i, j) = (u.floor(), v.floor());
-        let (bx, dbx, ddbx) = basis(u - i);
-        let (by, dby, ddby) = basis(v - j);
-        let (i, j) = (i as usize - 1, j as usize - 1);
+        (i as usize - 1, j as usize - 1, u - i, v - j)
+    }
+
+    /// The spline's jet at p (p within `covers`).
+    fn jet(&self, p: [f64; 2]) -> Jet {
+        let (i, j, tx, ty) = self.cell(p);
+        let (bx, dbx, ddbx) = basis(tx);
+        let (by, dby, ddby) = basis(ty);
         let mut out = [0.0; 6];
         for (b, row) in (j..j + 4).enumerate() {
             let c = &self.coef[row * self.nx + i..row * self.nx + i + 4];
@@ -339,9 +316,131 @@ impl FarField {
         }
     }
 
-    /// Σ of the narrow sources' exact parts fᵢ wᵢ at p.
-    fn near_jet(&self, p: [f64; 2]) -> Jet {
-        let mut j = Jet::default();
+    /// The spline's value at p (p within `covers`): [`Self::jet`]'s `f`, by the same sums.
+    fn value(&self, p: [f64; 2]) -> f64 {
+        let (i, j, tx, ty) = self.cell(p);
+        let (bx, by) = (basis(tx).0, basis(ty).0);
+        let mut f = 0.0;
+        for (b, row) in (j..j + 4).enumerate() {
+            let c = &self.coef[row * self.nx + i..row * self.nx + i + 4];
+            let mut r = 0.0;
+            for a in 0..4 {
+                r += c[a] * bx[a];
+            }
+            f += r * by[b];
+        }
+        f
+    }
+}
+
+/// The far part Σ fᵢ (1 − wᵢ) (wᵢ = 0 for a wide source) at the nodes of an nx × ny grid,
+/// row-major, rows in parallel. The wide rational sources, the bulk, go through a loop along
+/// the row that the compiler vectorises (q is a quadratic in x along a row).
+fn node_values(
+    sources: &[Source],
+    narrow: &[bool],
+    radius: f64,
+    origin: [f64; 2],
+    h: f64,
+    nx: usize,
+    ny: usize,
+) -> Vec<f64> {
+    let xs: Vec<f64> = (0..nx).map(|i| origin[0] + i as f64 * h).collect();
+    let mut values = vec![0.0; nx * ny];
+    values.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
+        let y = origin[1] + j as f64 * h;
+        for (s, &n) in sources.iter().zip(narrow) {
+            if !n && s.shape == Shape::Rational {
+                // q = ½ dᵀ M d = k2 dx² + k1 dx + k0 along the row.
+                let dy = y - s.center[1];
+                let (k2, k1, k0) = (0.5 * s.m[0], s.m[1] * dy, s.b + 0.5 * s.m[2] * dy * dy);
+                let (a, cx) = (s.a, s.center[0]);
+                for (v, &x) in row.iter_mut().zip(&xs) {
+                    let dx = x - cx;
+                    *v += a / (k0 + dx * (k1 + k2 * dx));
+                }
+            } else {
+                for (v, &x) in row.iter_mut().zip(&xs) {
+                    let p = [x, y];
+                    let w = if n { bump(s.center, radius, p).f } else { 0.0 };
+                    *v += s.value(p) * (1.0 - w);
+                }
+            }
+        }
+    });
+    values
+}
+
+impl FarField {
+    /// The approximation of Σ `sources` over `domain` ([lo, hi]) with [`GRID`] nodes along its
+    /// longer side. Costs one value of every source at every node (in parallel).
+    pub fn build(sources: &[Source], domain: [[f64; 2]; 2]) -> Arc<FarField> {
+        Self::build_with(sources, domain, GRID)
+    }
+
+    /// [`Self::build`] with `grid` nodes along the longer side.
+    pub fn build_with(sources: &[Source], domain: [[f64; 2]; 2], grid: usize) -> Arc<FarField> {
+        let [lo, hi] = domain;
+        let side = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+        let h = side / (grid.max(8) - 1) as f64;
+        let radius = NEAR_CELLS * h;
+        let narrow: Vec<bool> = sources.iter().map(|s| width(s) < WIDE_CELLS * h).collect();
+        let fine = Level::new(sources, &narrow, radius, domain, h);
+        let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let half = [
+            COARSE_SPAN * 0.5 * (hi[0] - lo[0]),
+            COARSE_SPAN * 0.5 * (hi[1] - lo[1]),
+        ];
+        let outer = [
+            [c[0] - half[0], c[1] - half[1]],
+            [c[0] + half[0], c[1] + half[1]],
+        ];
+        let coarse = Level::new(sources, &narrow, radius, outer, COARSE_SPACING * h);
+        let near: Vec<Source> = sources
+            .iter()
+            .zip(&narrow)
+            .filter(|(_, &n)| n)
+            .map(|(s, _)| s.clone())
+            .collect();
+        // Only a narrow source whose exact part reaches the coarse level's box needs a bucket.
+        let reach = BAND_CELLS * COARSE_SPACING * h + radius;
+        let bucket_origin = [outer[0][0] - reach, outer[0][1] - reach];
+        let span = |w: f64| ((w + 2.0 * reach) / radius).ceil() as usize + 1;
+        let (bnx, bny) = (span(2.0 * half[0]), span(2.0 * half[1]));
+        let mut buckets = vec![Vec::new(); bnx * bny];
+        for (k, s) in near.iter().enumerate() {
+            let bi = ((s.center[0] - bucket_origin[0]) / radius).floor();
+            let bj = ((s.center[1] - bucket_origin[1]) / radius).floor();
+            if bi >= 0.0 && bj >= 0.0 && (bi as usize) < bnx && (bj as usize) < bny {
+                buckets[bj as usize * bnx + bi as usize].push(k as u32);
+            }
+        }
+        Arc::new(FarField {
+            fine,
+            coarse,
+            near,
+            radius,
+            buckets,
+            bucket_origin,
+            bnx,
+            bny,
+            narrow,
+        })
+    }
+
+    /// The fine grid's spacing h.
+    pub fn spacing(&self) -> f64 {
+        self.fine.h
+    }
+
+    /// How many sources are split (narrow) rather than wholly in the spline.
+    pub fn narrow_count(&self) -> usize {
+        self.near.len()
+    }
+
+    /// Calls `f` with every narrow source in the 3 × 3 buckets around p.
+    #[inline]
+    fn each_near(&self, p: [f64; 2], mut f: impl FnMut(&Source)) {
         let bi = ((p[0] - self.bucket_origin[0]) / self.radius).floor() as isize;
         let bj = ((p[1] - self.bucket_origin[1]) / self.radius).floor() as isize;
         for cj in bj - 1..=bj + 1 {
@@ -350,48 +449,77 @@ impl FarField {
                     continue;
                 }
                 for &k in &self.buckets[cj as usize * self.bnx + ci as usize] {
-                    let s = &self.near[k as usize];
-                    let w = bump(s.center, self.radius, p);
-                    if w.f == 0.0 {
-                        continue;
-                    }
-                    add(&mut j, &product(&s.jet(p), &w));
+                    f(&self.near[k as usize]);
                 }
             }
         }
+    }
+
+    /// Σ of the narrow sources' exact parts fᵢ wᵢ at p.
+    fn near_jet(&self, p: [f64; 2]) -> Jet {
+        let mut j = Jet::default();
+        if self.near.is_empty() {
+            return j;
+        }
+        self.each_near(p, |s| {
+            let w = bump(s.center, self.radius, p);
+            if w.f != 0.0 {
+                add(&mut j, &product(&s.jet(p), &w));
+            }
+        });
         j
     }
 
-    /// Where p stands: inside the band-widened domain (blend weight > 0) or not.
-    fn covers(&self, p: [f64; 2]) -> bool {
-        let band = BAND_CELLS * self.h;
-        let [lo, hi] = self.domain;
-        p[0] > lo[0] - band && p[0] < hi[0] + band && p[1] > lo[1] - band && p[1] < hi[1] + band
+    /// Σ of the narrow sources' exact parts fᵢ wᵢ at p (the value only).
+    fn near_value(&self, p: [f64; 2]) -> f64 {
+        if self.near.is_empty() {
+            return 0.0;
+        }
+        let mut f = 0.0;
+        self.each_near(p, |s| {
+            let w = bump(s.center, self.radius, p).f;
+            if w != 0.0 {
+                f += s.value(p) * w;
+            }
+        });
+        f
     }
 
-    /// The approximate jet of Σ `sources` (the ones it was built from) at p.
+    /// The approximate jet of Σ `sources` (the ones it was built from) at p: the fine level
+    /// blended into the coarse one, the coarse one into the exact field.
     pub fn jet(&self, sources: &[Source], p: [f64; 2]) -> Jet {
-        if !self.covers(p) {
+        if !self.coarse.covers(p) {
             return exact_jet(sources, p);
         }
-        let mut a = self.spline(p);
-        add(&mut a, &self.near_jet(p));
-        let beta = self.blend(p);
-        if beta.f == 1.0 {
-            return a;
+        let near = self.near_jet(p);
+        let with_near = |mut a: Jet| {
+            add(&mut a, &near);
+            a
+        };
+        let fine = self.fine.covers(p).then(|| self.fine.blend(p));
+        if fine.is_some_and(|b| b.f == 1.0) {
+            return with_near(self.fine.jet(p));
         }
-        // β A + (1 − β) E = E + β (A − E).
-        let e = exact_jet(sources, p);
-        let mut d = a;
-        sub(&mut d, &e);
-        let mut out = e;
-        add(&mut out, &product(&d, &beta));
+        let mut out = with_near(self.coarse.jet(p));
+        let beta = self.coarse.blend(p);
+        if beta.f != 1.0 {
+            out = blend(&exact_jet(sources, p), &out, &beta);
+        }
+        if let Some(beta) = fine {
+            out = blend(&out, &with_near(self.fine.jet(p)), &beta);
+        }
         out
     }
 
-    /// The approximate value of Σ `sources` at p.
+    /// The approximate value of Σ `sources` at p ([`Self::jet`]'s `f`).
     pub fn value(&self, sources: &[Source], p: [f64; 2]) -> f64 {
-        // The jet's spline pass is little more than the value's; one code path keeps them equal.
+        if !self.coarse.covers(p) {
+            return sources.iter().map(|s| s.value(p)).sum();
+        }
+        if self.fine.covers(p) && self.fine.blend(p).f == 1.0 {
+            return self.fine.value(p) + self.near_value(p);
+        }
+        // The bands: rare (trial paths of Newton); the jet's code path keeps them equal.
         self.jet(sources, p).f
     }
 
@@ -400,7 +528,7 @@ impl FarField {
     /// (1 + 5/3) K h⁴ Σᵢ Dᵢ, Dᵢ a bound of |∂⁴fᵢ/∂x⁴| and |∂⁴fᵢ/∂y⁴| over the square p ± 3h
     /// that the spline's value at p depends on.
     pub fn error_bound(&self, sources: &[Source], p: [f64; 2]) -> f64 {
-        let reach = 3.0 * self.h;
+        let reach = 3.0 * self.fine.h;
         let d4: f64 = sources
             .iter()
             .zip(&self.narrow)
@@ -412,7 +540,7 @@ impl FarField {
                 fourth_derivative_bound(s, s.c.min(s.d) * (dx * dx + dy * dy))
             })
             .sum();
-        (1.0 + 5.0 / 3.0) * PEANO_K0 * self.h.powi(4) * d4
+        (1.0 + 5.0 / 3.0) * PEANO_K0 * self.fine.h.powi(4) * d4
     }
 }
 
@@ -448,6 +576,15 @@ fn add(j: &mut Jet, k: &Jet) {
     j.hess[0] += k.hess[0];
     j.hess[1] += k.hess[1];
     j.hess[2] += k.hess[2];
+}
+
+/// β A + (1 − β) E = E + β (A − E), as jets.
+fn blend(e: &Jet, a: &Jet, beta: &Jet) -> Jet {
+    let mut d = *a;
+    sub(&mut d, e);
+    let mut out = *e;
+    add(&mut out, &product(&d, beta));
+    out
 }
 
 fn sub(j: &mut Jet, k: &Jet) {

@@ -23,7 +23,11 @@ fn scale_like(n: usize, seed: u64, gaussians: bool) -> Vec<Source> {
     (0..n)
         .map(|i| {
             let center = [r.uniform(-5.0, 5.0), r.uniform(-5.0, 5.0)];
-            let (b, c, d) = (r.uniform(0.5, 1.5), r.uniform(0.5, 2.0), r.uniform(0.5, 2.0));
+            let (b, c, d) = (
+                r.uniform(0.5, 1.5),
+                r.uniform(0.5, 2.0),
+                r.uniform(0.5, 2.0),
+            );
             let rot = r.uniform(0.0, 180.0);
             let shape = if gaussians && i % 3 == 0 {
                 Shape::Gaussian
@@ -38,9 +42,33 @@ fn scale_like(n: usize, seed: u64, gaussians: bool) -> Vec<Source> {
 /// A few narrow sources (far narrower than the grid's spacing) among wide ones.
 fn mixed(seed: u64) -> Vec<Source> {
     let mut s = scale_like(40, seed, true);
-    s.push(Source::new([0.3, -0.2], 0.5, 0.02, 4.0, 9.0, 20.0, Shape::Rational));
-    s.push(Source::new([-2.0, 1.5], 0.4, 1.0, 60.0, 25.0, -35.0, Shape::Gaussian));
-    s.push(Source::new([2.2, 2.0], 0.3, 0.05, 3.0, 3.0, 0.0, Shape::Rational));
+    s.push(Source::new(
+        [0.3, -0.2],
+        0.5,
+        0.02,
+        4.0,
+        9.0,
+        20.0,
+        Shape::Rational,
+    ));
+    s.push(Source::new(
+        [-2.0, 1.5],
+        0.4,
+        1.0,
+        60.0,
+        25.0,
+        -35.0,
+        Shape::Gaussian,
+    ));
+    s.push(Source::new(
+        [2.2, 2.0],
+        0.3,
+        0.05,
+        3.0,
+        3.0,
+        0.0,
+        Shape::Rational,
+    ));
     s
 }
 
@@ -51,10 +79,15 @@ fn jet_matches_central_differences_inside_the_domain_and_across_the_band() {
     let field = Field::new(mixed(11)).approximated(DOMAIN);
     let h = 1e-5;
     let mut r = Rng(5);
-    // Inside, in the blend band and just outside it.
-    let pts: Vec<[f64; 2]> = (0..60)
+    // Inside, in the fine level's band, in the coarse level and in its band, and beyond.
+    let mut pts: Vec<[f64; 2]> = (0..60)
         .map(|_| [r.uniform(-6.5, 7.0), r.uniform(-7.0, 6.5)])
+        .collect();
+    pts.extend((0..30).map(|_| [r.uniform(-20.0, 20.0), r.uniform(-20.0, 20.0)]));
+    let pts: Vec<[f64; 2]> = pts
+        .into_iter()
         .chain([[0.3, -0.2], [0.3 + 0.9, -0.2], [-6.1, 0.0], [6.6, 6.1]])
+        .chain([[19.0, 0.0], [19.5, 3.0], [-19.3, -18.9]])
         .collect();
     for p in pts {
         let j = field.jet(p);
@@ -100,7 +133,7 @@ fn value_gradient_and_hessian_are_continuous_across_cells_bumps_and_band() {
     // edge and the band's outer edge.
     let mut pts: Vec<([f64; 2], [f64; 2])> = (0..40)
         .map(|k| {
-            let x = far.origin[0] + (8 + 3 * k) as f64 * h;
+            let x = far.fine.origin[0] + (8 + 3 * k) as f64 * h;
             ([x, r.uniform(-5.0, 5.0)], [1.0, 0.0])
         })
         .collect();
@@ -111,6 +144,11 @@ fn value_gradient_and_hessian_are_continuous_across_cells_bumps_and_band() {
     pts.push(([DOMAIN[1][0], 1.0], [1.0, 0.0]));
     pts.push(([DOMAIN[1][0] + BAND_CELLS * h, 1.0], [1.0, 0.0]));
     pts.push(([0.7, DOMAIN[0][1]], [0.0, 1.0]));
+    // The coarse level's cell edges, its edge and its band's outer edge.
+    let (hc, co) = (far.coarse.h, far.coarse.origin);
+    pts.extend((0..10).map(|k| ([co[0] + (4 + k) as f64 * hc, -9.0], [1.0, 0.0])));
+    pts.push(([far.coarse.domain[1][0], 2.0], [1.0, 0.0]));
+    pts.push(([far.coarse.domain[1][0] + BAND_CELLS * hc, 2.0], [1.0, 0.0]));
     for (p, e) in pts {
         let a = far.jet(&sources, [p[0] - eps * e[0], p[1] - eps * e[1]]);
         let b = far.jet(&sources, [p[0] + eps * e[0], p[1] + eps * e[1]]);
@@ -168,7 +206,10 @@ fn measured_error_stays_within_the_a_priori_bound_on_random_fields() {
              bound up to {worst_bound:.2e}",
             ef / fmax
         );
-        assert!(within, "{n} sources: the measured error exceeds the bound somewhere");
+        assert!(
+            within,
+            "{n} sources: the measured error exceeds the bound somewhere"
+        );
         assert!(ef < 5e-4 * fmax, "{n} sources: {ef:e} of {fmax}");
     }
 }
@@ -201,11 +242,11 @@ fn one_narrow_source_is_exact_in_its_core() {
 }
 
 #[test]
-fn outside_the_band_the_field_is_exact_and_integrals_always_are() {
+fn beyond_the_coarse_level_the_field_is_exact_and_integrals_always_are() {
     let sources = mixed(14);
     let exact = Field::new(sources.clone());
     let field = exact.approximated(DOMAIN);
-    for p in [[9.0, 0.0], [0.0, -8.0], [-7.5, 7.5]] {
+    for p in [[25.0, 0.0], [0.0, -22.0], [-21.0, 21.0]] {
         assert_eq!(field.value(p), exact.value(p));
         assert_eq!(field.jet(p), exact.jet(p));
     }
@@ -220,4 +261,59 @@ fn modes_choose_as_documented() {
     assert!(!FarFieldMode::Exact.approximates(100_000));
     assert!(FarFieldMode::Approximate.approximates(1));
     assert!(!FarFieldMode::Approximate.approximates(0));
+}
+
+#[test]
+fn a_plan_through_the_approximation_is_as_good_as_the_exact_one() {
+    use crate::plan::{self, Limits, PlanInput, SolverOptions};
+    // A seed whose field the exact planner solves at every V̄.
+    const SEED: u64 = 7;
+    let input = |mode| PlanInput {
+        field: Field::new(scale_like(200, SEED, false)),
+        start: [-3.0, -4.0],
+        goal: [3.0, 3.0],
+        limits: Limits {
+            path_length: [9.22, 14.56],
+            speed_mps: None,
+            time_s: None,
+        },
+        unit_m: 100.0,
+        solver: SolverOptions {
+            sweep: 16,
+            far_field: mode,
+            ..SolverOptions::default()
+        },
+    };
+    let silent = &crate::progress::Silent;
+    let exact = plan::plan(&input(FarFieldMode::Exact), silent).expect("exact plan");
+    let approx = plan::plan(&input(FarFieldMode::Approximate), silent).expect("approximate plan");
+    let converged = |p: &plan::Plan2d| p.sweep.iter().map(|r| r.converged).collect::<Vec<_>>();
+    println!(
+        "converged: exact {:?}, approximate {:?}",
+        converged(&exact),
+        converged(&approx)
+    );
+    assert!(exact.sweep.iter().all(|r| r.converged), "{:?}", exact.sweep);
+    assert!(
+        approx.sweep.iter().all(|r| r.converged),
+        "{:?}",
+        approx.sweep
+    );
+    // The reported figure is the exact field's integral along the approximate plan's path.
+    let field = Field::new(scale_like(200, SEED, false));
+    let along = plan::pmp::simpson_j_aux(
+        &approx
+            .best
+            .states
+            .iter()
+            .map(|z| field.value([z[0], z[1]]))
+            .collect::<Vec<_>>(),
+    ) * approx.best.vbar;
+    assert_eq!(approx.best.risk_integral(), along);
+    let (a, e) = (approx.best.risk_integral(), exact.best.risk_integral());
+    println!(
+        "∫ f dℓ: approximate {a:.8}, exact {e:.8}, {:+.2e}",
+        (a - e) / e
+    );
+    assert!((a - e).abs() <= 1e-3 * e, "{a} vs {e}");
 }
