@@ -307,8 +307,8 @@ fn bench_planner(c: &mut Criterion) {
     for &(_, n, approx) in risks.iter().filter(|r| r.0 == "approx") {
         if let Some(&(_, _, exact)) = risks.iter().find(|r| r.0 == "random" && r.1 == n) {
             println!(
-                "  {n:>5} hazards: ∫f dℓ approx {approx:.6} vs exact {exact:.6}: {:+.4} %",
-                100.0 * (approx - exact) / exact
+                "  {n:>5} hazards: ∫f dℓ approx {approx:.9} vs exact {exact:.9}: {:+.2e} relative",
+                (approx - exact) / exact
             );
         }
     }

@@ -165,3 +165,45 @@ fn plain(message: &str) -> String {
         .replace("expected f64", "expected a number")
         .replace("expected usize", "expected a whole number")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::FarFieldMode;
+
+    const ROUTE: &str = "[frame]\norigin = { lat = 47.4, lon = 8.5, alt_m = 488.0 }\n\
+        unit_m = 100.0\n[route]\nstart = [-3.0, -4.0]\ngoal = [3.0, 3.0]\n\
+        [limits]\npath_length = [9.22, 14.56]\n";
+
+    fn far_field(solver: &str) -> Result<FarFieldMode, SpecError> {
+        let text = format!("{ROUTE}{solver}");
+        parse(&text, Path::new("m.toml")).map(|s| s.plan.solver.far_field)
+    }
+
+    #[test]
+    fn solver_far_field_is_read_and_a_bad_value_refused_with_its_key_and_line() {
+        assert_eq!(far_field("").unwrap(), FarFieldMode::Auto);
+        assert_eq!(
+            far_field("[solver]\nsweep = 8\n").unwrap(),
+            FarFieldMode::Auto
+        );
+        for (word, mode) in [
+            ("auto", FarFieldMode::Auto),
+            ("exact", FarFieldMode::Exact),
+            ("approximate", FarFieldMode::Approximate),
+        ] {
+            let solver = format!("[solver]\nfar_field = \"{word}\"\n");
+            assert_eq!(far_field(&solver).unwrap(), mode);
+        }
+        let e = far_field("[solver]\nfar_field = \"spline\"\n").unwrap_err();
+        assert_eq!(e.key, "solver.far_field");
+        assert_eq!(e.at.map(|a| a.line), Some(10), "{e:?}");
+        assert!(
+            e.message.contains("spline") && e.message.contains("approximate"),
+            "{}",
+            e.message
+        );
+        let e = far_field("[solver]\nfar_field = 1\n").unwrap_err();
+        assert_eq!(e.key, "solver.far_field");
+    }
+}
