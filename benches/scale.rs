@@ -8,6 +8,10 @@
 //!   Newton and the continuation do different amounts of work; to see the cost of the hazards
 //!   alone, the same 10-hazard field is also planned written as 100 and 1,000 sources (each
 //!   hazard split into identical copies: the same field, the same work, N times the terms).
+//!   These are planned with the exact field (`solver.far_field = "exact"`); the same random
+//!   fields of 10 to 10,000 hazards are planned again through the far-field approximation
+//!   (`approx`), and the end of the group prints each approximate plan's ∫ f dℓ (exact field)
+//!   against the exact planner's. `MAVPLAN_SCALE_PLAN=approx:1000,random:1000` picks cases.
 //! - **Upload vs items**: 500, 1,000 and 5,000 items to the pymavlink mock over clean loopback
 //!   UDP, without `--store` (the store rewrites its whole JSON file per item), timed from
 //!   MISSION_COUNT to MISSION_ACK.
