@@ -11,6 +11,9 @@ pub mod seed;
 pub mod shooting;
 pub mod sweep;
 
+#[cfg(test)]
+mod far_tests;
+
 use crate::progress::Progress;
 use crate::risk::{FarFieldMode, Field};
 use pmp::{Extremal, Terminal};

@@ -396,4 +396,4 @@ fn sub(j: &mut Jet, k: &Jet) {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -2,23 +2,23 @@ use super::*;
 use crate::risk::Field;
 
 /// A small deterministic generator (SplitMix64), so that the fields are the same every run.
-struct Rng(u64);
+pub(crate) struct Rng(pub(crate) u64);
 impl Rng {
-    fn next(&mut self) -> f64 {
+    pub(crate) fn next(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next()
     }
 }
 
 /// `n` sources like the scale bench's (rational, a = 8 / n, b ∈ [0.5, 1.5), c, d ∈ [0.5, 2)
 /// over the 10 × 10 box), every third Gaussian when `gaussians`.
-fn scale_like(n: usize, seed: u64, gaussians: bool) -> Vec<Source> {
+pub(crate) fn scale_like(n: usize, seed: u64, gaussians: bool) -> Vec<Source> {
     let mut r = Rng(seed);
     (0..n)
         .map(|i| {
@@ -261,59 +261,4 @@ fn modes_choose_as_documented() {
     assert!(!FarFieldMode::Exact.approximates(100_000));
     assert!(FarFieldMode::Approximate.approximates(1));
     assert!(!FarFieldMode::Approximate.approximates(0));
-}
-
-#[test]
-fn a_plan_through_the_approximation_is_as_good_as_the_exact_one() {
-    use crate::plan::{self, Limits, PlanInput, SolverOptions};
-    // A seed whose field the exact planner solves at every V̄.
-    const SEED: u64 = 7;
-    let input = |mode| PlanInput {
-        field: Field::new(scale_like(200, SEED, false)),
-        start: [-3.0, -4.0],
-        goal: [3.0, 3.0],
-        limits: Limits {
-            path_length: [9.22, 14.56],
-            speed_mps: None,
-            time_s: None,
-        },
-        unit_m: 100.0,
-        solver: SolverOptions {
-            sweep: 16,
-            far_field: mode,
-            ..SolverOptions::default()
-        },
-    };
-    let silent = &crate::progress::Silent;
-    let exact = plan::plan(&input(FarFieldMode::Exact), silent).expect("exact plan");
-    let approx = plan::plan(&input(FarFieldMode::Approximate), silent).expect("approximate plan");
-    let converged = |p: &plan::Plan2d| p.sweep.iter().map(|r| r.converged).collect::<Vec<_>>();
-    println!(
-        "converged: exact {:?}, approximate {:?}",
-        converged(&exact),
-        converged(&approx)
-    );
-    assert!(exact.sweep.iter().all(|r| r.converged), "{:?}", exact.sweep);
-    assert!(
-        approx.sweep.iter().all(|r| r.converged),
-        "{:?}",
-        approx.sweep
-    );
-    // The reported figure is the exact field's integral along the approximate plan's path.
-    let field = Field::new(scale_like(200, SEED, false));
-    let along = plan::pmp::simpson_j_aux(
-        &approx
-            .best
-            .states
-            .iter()
-            .map(|z| field.value([z[0], z[1]]))
-            .collect::<Vec<_>>(),
-    ) * approx.best.vbar;
-    assert_eq!(approx.best.risk_integral(), along);
-    let (a, e) = (approx.best.risk_integral(), exact.best.risk_integral());
-    println!(
-        "∫ f dℓ: approximate {a:.8}, exact {e:.8}, {:+.2e}",
-        (a - e) / e
-    );
-    assert!((a - e).abs() <= 1e-3 * e, "{a} vs {e}");
 }
