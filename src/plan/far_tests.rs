@@ -50,6 +50,16 @@ fn a_plan_through_the_approximation_is_as_good_as_the_exact_one() {
             .collect::<Vec<_>>(),
     ) * approx.best.vbar;
     assert_eq!(approx.best.risk_integral(), along);
+    // So are the sweep's, row by row.
+    for (r, e) in approx.sweep.iter().zip(&approx.extremals) {
+        let fs: Vec<f64> = e.states.iter().map(|z| field.value([z[0], z[1]])).collect();
+        assert_eq!(
+            r.vbar_j_aux,
+            plan::pmp::simpson_j_aux(&fs) * e.vbar,
+            "V̄ {}",
+            r.vbar
+        );
+    }
     let (a, e) = (approx.best.risk_integral(), exact.best.risk_integral());
     println!(
         "∫ f dℓ: approximate {a:.8}, exact {e:.8}, {:+.2e}",

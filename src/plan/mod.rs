@@ -271,35 +271,38 @@ fn usable(e: &Extremal, exact: bool) -> Result<(), String> {
 /// `progress` follows the sweep ([`sweep::SWEEP_TASK`]).
 ///
 /// With `solver.far_field` approximating (many sources), the sweep and the refinement solve
-/// with the far-field approximation over [`PlanInput::domain`]; the chosen extremal's J_aux is
-/// then integrated again with the exact field, so that the reported ∫ f dℓ is exact.
+/// with the far-field approximation over [`PlanInput::domain`]; every converged extremal's
+/// J_aux (its sweep row's too) and the chosen one's are then integrated again with the exact
+/// field, so that every reported ∫ f dℓ is exact.
 pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanError> {
-    let approximated;
+    let with_far;
     let work = if input
         .solver
         .far_field
         .approximates(input.field.sources.len())
     {
-        approximated = PlanInput {
+        with_far = PlanInput {
             field: input.field.approximated(input.domain()),
             ..input.clone()
         };
-        &approximated
+        &with_far
     } else {
         input
     };
-    let (sweep, extremals) = sweep_rows(work, progress);
+    let approximated = work.field.far_field().is_some();
+    let (mut sweep, mut extremals) = sweep_rows(work, progress);
+    if approximated {
+        exact_j_aux(&input.field, &mut extremals);
+        // The rows of the converged V̄ are the extremals', in order.
+        for (r, e) in sweep.iter_mut().filter(|r| r.converged).zip(&extremals) {
+            r.j_aux = e.j_aux;
+            r.vbar_j_aux = e.risk_integral();
+        }
+    }
     let chosen = choose(&extremals, &sweep)?;
     let mut best = refine(work, chosen)?;
-    if work.field.far_field().is_some() {
-        // N values at each of the steps + 1 states: in parallel (10,000 sources, 2001 states).
-        use rayon::prelude::*;
-        let fs: Vec<f64> = best
-            .states
-            .par_iter()
-            .map(|z| input.field.exact_value([z[0], z[1]]))
-            .collect();
-        best.j_aux = pmp::simpson_j_aux(&fs);
+    if approximated {
+        exact_j_aux(&input.field, std::slice::from_mut(&mut best));
     }
     let timing = timing(&input.limits, best.vbar * input.unit_m, best.j_aux);
     if ![
@@ -322,6 +325,20 @@ pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanEr
         extremals,
         timing,
     })
+}
+
+/// J_aux of each extremal integrated again with the exact field (Simpson on its states): N
+/// values at each state, so in parallel.
+fn exact_j_aux(field: &Field, extremals: &mut [Extremal]) {
+    use rayon::prelude::*;
+    for e in extremals.iter_mut() {
+        let fs: Vec<f64> = e
+            .states
+            .par_iter()
+            .map(|z| field.exact_value([z[0], z[1]]))
+            .collect();
+        e.j_aux = pmp::simpson_j_aux(&fs);
+    }
 }
 
 /// The sweep's rows and its usable extremals. An extremal whose risk or miss is not a number (a
