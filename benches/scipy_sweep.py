@@ -9,6 +9,7 @@ SciPy (not in the test environment):
 
     python3 -m venv /tmp/scipy && /tmp/scipy/bin/pip install scipy
     /tmp/scipy/bin/python benches/scipy_sweep.py --mavplan target/release/mavplan [--runs 10]
+        [--baseline OLD/mavplan]
 
 Runs alternate (mavplan, SciPy, mavplan, …) so that both meet the same machine; prints the
 medians, the ratio, and each one's least ∫ f dℓ over the sweep.
@@ -92,14 +93,25 @@ def mavplan_once(binary, out):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--mavplan", default=os.path.join(REPO, "target/release/mavplan"))
+    ap.add_argument("--baseline", help="another mavplan binary (an earlier build) timed alike")
     ap.add_argument("--runs", type=int, default=10)
     args = ap.parse_args()
-    ours, theirs = [], []
+    ours, theirs, base = [], [], []
     with tempfile.TemporaryDirectory() as out:
         mavplan_once(args.mavplan, out)  # warm the page cache
-        for _ in range(args.runs):
-            dt, j_ours = mavplan_once(args.mavplan, out)
-            ours.append(dt)
+        for run in range(args.runs):
+            # Which binary goes first alternates: the first process after SciPy's run starts
+            # on a colder machine.
+            order = [(args.mavplan, ours), (args.baseline, base)] if args.baseline else [
+                (args.mavplan, ours)]
+            for binary, times in order if run % 2 == 0 else order[::-1]:
+                mavplan_once(binary, out)  # warm
+                dt, j = mavplan_once(binary, out)
+                times.append(dt)
+                if times is ours:
+                    j_ours = j
+                else:
+                    j_base = j
             t0 = time.perf_counter()
             j_theirs, converged = sweep(os.path.join(out, "paper-fig2-control.csv"))
             theirs.append(time.perf_counter() - t0)
@@ -108,9 +120,14 @@ def main():
     print("|---|---|---|---|")
     print("| mavplan plan paper-fig2 --json (whole process, %d runs) | %.1f ms | %.1f ms | %.6f |"
           % (args.runs, m_ours * 1e3, min(ours) * 1e3, j_ours))
+    if base:
+        print("| baseline %s (whole process) | %.1f ms | %.1f ms | %.6f |"
+              % (args.baseline, statistics.median(base) * 1e3, min(base) * 1e3, j_base))
     print("| SciPy solve_bvp, 64 V̄ by continuation from mavplan's extremal at V̄ max (%d of 64 converged) | %.0f ms | %.0f ms | %.6f |"
           % (converged, m_theirs * 1e3, min(theirs) * 1e3, j_theirs))
     print("\nratio of medians: %.1f×" % (m_theirs / m_ours))
+    if base:
+        print("baseline: %.1f×" % (m_theirs / statistics.median(base)))
 
 
 main()

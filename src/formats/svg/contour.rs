@@ -130,14 +130,25 @@ pub(super) fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
     let h = |i: usize, j: usize| 2 * (j * px + i);
     let v = |i: usize, j: usize| 2 * (j * px + i) + 1;
 
+    // Which padded nodes lie in {f ≥ level}, once, so the cell loop reads four flags.
+    let mut above = vec![false; px * py];
+    for j in 1..py - 1 {
+        let row = &grid.v[(j - 1) * grid.nx..j * grid.nx];
+        for (a, &f) in above[j * px + 1..j * px + 1 + grid.nx].iter_mut().zip(row) {
+            *a = f >= level;
+        }
+    }
     let mut segments: Vec<[usize; 2]> = Vec::new();
     for j in 0..py - 1 {
         for i in 0..px - 1 {
-            let up = |a: usize, b: usize| value(a, b) >= level;
+            let up = |a: usize, b: usize| above[b * px + a];
             let case = usize::from(up(i, j))
                 | usize::from(up(i + 1, j)) << 1
                 | usize::from(up(i + 1, j + 1)) << 2
                 | usize::from(up(i, j + 1)) << 3;
+            if case == 0 || case == 15 {
+                continue;
+            }
             let (bottom, right, top, left) = (h(i, j), v(i + 1, j), h(i, j + 1), v(i, j));
             let centre_up = || {
                 (value(i, j) + value(i + 1, j) + value(i + 1, j + 1) + value(i, j + 1)) / 4.0
@@ -243,10 +254,12 @@ pub(super) struct Patch {
 /// that contain it, lower levels first among rings at the same depth (rings along the whole
 /// edge of the map coincide).
 pub(super) fn patches(grid: &Grid, levels: &[f64]) -> Vec<Patch> {
+    use rayon::prelude::*;
+    // The levels are independent: traced in parallel, kept in order.
     let rings: Vec<(usize, Vec<[f64; 2]>)> = levels
-        .iter()
+        .par_iter()
         .enumerate()
-        .flat_map(|(k, &level)| {
+        .flat_map_iter(|(k, &level)| {
             superlevel_rings(grid, level)
                 .into_iter()
                 .map(move |r| (k, r))
