@@ -59,6 +59,18 @@ pub struct Jet {
     pub hess: [f64; 3],
 }
 
+impl std::ops::AddAssign for Jet {
+    /// The jet of a sum of fields is the sum of their jets.
+    fn add_assign(&mut self, k: Jet) {
+        self.f += k.f;
+        self.grad[0] += k.grad[0];
+        self.grad[1] += k.grad[1];
+        self.hess[0] += k.hess[0];
+        self.hess[1] += k.hess[1];
+        self.hess[2] += k.hess[2];
+    }
+}
+
 impl Source {
     /// A source with the paper's parameters; `rotation_deg` in degrees.
     pub fn new(
@@ -240,13 +252,7 @@ impl Field {
     pub fn jet(&self, p: [f64; 2]) -> Jet {
         let mut j = self.sources_jet(p);
         for m in &self.maps {
-            let k = m.jet(p);
-            j.f += k.f;
-            j.grad[0] += k.grad[0];
-            j.grad[1] += k.grad[1];
-            j.hess[0] += k.hess[0];
-            j.hess[1] += k.hess[1];
-            j.hess[2] += k.hess[2];
+            j += m.jet(p);
         }
         j
     }

@@ -2,7 +2,7 @@
 //! theorem, and a global lattice search.
 
 use mavplan::plan::pmp::{Problem, Terminal};
-use mavplan::plan::seed::{guess_from_path, Lattice};
+use mavplan::plan::seed::Lattice;
 use mavplan::plan::{shooting, Plan2d};
 use mavplan::risk::{Field, Shape, Source};
 use mavplan::spec::{self, MissionSpec};
@@ -109,24 +109,7 @@ fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
         0.0,
         Shape::Rational,
     )]);
-    let p = Problem {
-        field: &field,
-        start: [-4.0, 0.0],
-        goal: [4.0, 0.0],
-        vbar: 10.0,
-        terminal: Terminal::Exact,
-    };
-    let lat = Lattice::new(&field, p.start, p.goal, 10.0, 81);
-    let lp = lat.geodesic(0.1).unwrap();
-    let mirrored: Vec<[f64; 2]> = lp.points.iter().map(|q| [q[0], -q[1]]).collect();
-    let one =
-        shooting::solve(&p, &guess_from_path(&field, &lp.points, 0.1, 10.0, 8), 2000).unwrap();
-    let two = shooting::solve(&p, &guess_from_path(&field, &mirrored, 0.1, 10.0, 8), 2000).unwrap();
-    let bulge = one
-        .states
-        .iter()
-        .map(|z| z[1])
-        .fold(0.0f64, |m, y| if y.abs() > m.abs() { y } else { m });
+    let (one, two, bulge) = mavplan_testkit::mirror::mirror_extremals(&field);
     assert!(
         bulge.abs() > 1.0,
         "the extremal goes round the hazard (bulge {bulge})"

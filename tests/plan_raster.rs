@@ -3,7 +3,7 @@
 //! a raster with point sources; the bundled population mission plans with every V̄.
 
 use mavplan::plan::pmp::{Problem, Terminal};
-use mavplan::plan::seed::{guess_from_path, Lattice};
+use mavplan::plan::seed::Lattice;
 use mavplan::plan::shooting;
 use mavplan::plan::sweep::lattice_family;
 use mavplan::risk::{Field, Outside, Shape, Source};
@@ -61,24 +61,7 @@ fn a_mirror_symmetric_raster_gives_mirror_extremals_of_equal_risk() {
             Outside::Edge,
         )],
     );
-    let p = Problem {
-        field: &field,
-        start: [-4.0, 0.0],
-        goal: [4.0, 0.0],
-        vbar: 10.0,
-        terminal: Terminal::Exact,
-    };
-    let lat = Lattice::new(&field, p.start, p.goal, 10.0, 81);
-    let lp = lat.geodesic(0.1).unwrap();
-    let mirrored: Vec<[f64; 2]> = lp.points.iter().map(|q| [q[0], -q[1]]).collect();
-    let one =
-        shooting::solve(&p, &guess_from_path(&field, &lp.points, 0.1, 10.0, 8), 2000).unwrap();
-    let two = shooting::solve(&p, &guess_from_path(&field, &mirrored, 0.1, 10.0, 8), 2000).unwrap();
-    let bulge = one
-        .states
-        .iter()
-        .map(|z| z[1])
-        .fold(0.0f64, |m, y| if y.abs() > m.abs() { y } else { m });
+    let (one, two, bulge) = mavplan_testkit::mirror::mirror_extremals(&field);
     assert!(bulge.abs() > 1.0, "the extremal goes round (bulge {bulge})");
     assert!((one.j_aux - two.j_aux).abs() < 1e-9 * one.j_aux);
     for (u, v) in one.states.iter().zip(&two.states) {

@@ -263,7 +263,7 @@ impl FarField {
         self.each_near(p, |s| {
             let w = bump(s.center, self.radius, p);
             if w.f != 0.0 {
-                add(&mut j, &product(&s.jet(p), &w));
+                j += product(&s.jet(p), &w);
             }
         });
         j
@@ -292,7 +292,7 @@ impl FarField {
         }
         let near = self.near_jet(p);
         let with_near = |mut a: Jet| {
-            add(&mut a, &near);
+            a += near;
             a
         };
         let fine = self.fine.covers(p).then(|| self.fine.blend(p));
@@ -363,18 +363,9 @@ pub fn fourth_derivative_bound(s: &Source, q_min: f64) -> f64 {
 pub(super) fn exact_jet(sources: &[Source], p: [f64; 2]) -> Jet {
     let mut j = Jet::default();
     for s in sources {
-        add(&mut j, &s.jet(p));
+        j += s.jet(p);
     }
     j
-}
-
-fn add(j: &mut Jet, k: &Jet) {
-    j.f += k.f;
-    j.grad[0] += k.grad[0];
-    j.grad[1] += k.grad[1];
-    j.hess[0] += k.hess[0];
-    j.hess[1] += k.hess[1];
-    j.hess[2] += k.hess[2];
 }
 
 /// β A + (1 − β) E = E + β (A − E), as jets.
@@ -382,7 +373,7 @@ fn blend(e: &Jet, a: &Jet, beta: &Jet) -> Jet {
     let mut d = *a;
     sub(&mut d, e);
     let mut out = *e;
-    add(&mut out, &product(&d, beta));
+    out += product(&d, beta);
     out
 }
 

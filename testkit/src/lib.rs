@@ -14,6 +14,7 @@ pub mod fields;
 pub mod frame;
 pub mod ground_stations;
 pub mod mavproxy;
+pub mod mirror;
 pub mod missions;
 pub mod mock;
 pub mod paper;
