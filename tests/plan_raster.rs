@@ -106,14 +106,20 @@ fn on_a_raster_the_sweep_slope_is_minus_the_hamiltonian() {
 
 #[test]
 fn the_global_lattice_finds_nothing_better_on_a_raster_with_point_sources() {
-    // The benchmark's city (districts on a raster and ten point sources), on 300 × 300 cells.
+    // The benchmark's city (districts on a raster and ten point sources), on 300 × 300 cells
+    // and on the benchmark's own 1000 × 1000.
     // Dijkstra on a lattice 4× finer than the planner's, on the exact raster field, for a
     // spread of multipliers λ, is a global search: every lattice path no longer than the
     // longest admissible V̄ is admissible, so none may have less risk than the sweep's best.
     // (The Lagrangian comparison of tests/plan.rs does not apply here: at the best's λ the
     // lattice's unconstrained optimum is a detour of 1.4 V̄_max.)
-    let input = city(300, 16);
-    let plan = mavplan::plan::plan(&input, &mavplan::progress::Silent).unwrap();
+    for n in [300, 1000] {
+        global_lattice_check(&city(n, 16));
+    }
+}
+
+fn global_lattice_check(input: &mavplan::plan::PlanInput) {
+    let plan = mavplan::plan::plan(input, &mavplan::progress::Silent).unwrap();
     assert!(plan.sweep.iter().all(|r| r.converged), "every V̄ converges");
     let field = &input.field;
     let longest = input.limits.path_length[1];
