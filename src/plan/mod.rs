@@ -375,13 +375,14 @@ fn sweep_rows(input: &PlanInput, progress: &dyn Progress) -> (Vec<SweepRow>, Vec
         let vbars = vbar_grid(input.limits.path_length, input.solver.sweep);
         // The sweep compares V̄ at an eighth of the steps, twice that for a row whose RK4
         // error estimate is above 1e-8 of its J_aux (`sweep::J_AUX_TOL`); the chosen V̄ is
-        // solved again at the full step count.
+        // solved again at the full step count. At least 256: twice the coarse stage's 128, so
+        // that the estimate, which compares the two, always has two step sizes to compare.
         let sweep_input = sweep::SweepInput {
             field: &input.field,
             start: input.start,
             goal: input.goal,
             terminal: input.solver.terminal,
-            steps: (input.solver.steps / 8).max(128),
+            steps: (input.solver.steps / 8).max(256),
             lattice: input.solver.lattice,
         };
         let results = sweep::run(&sweep_input, &vbars, progress);
