@@ -37,12 +37,7 @@ fn bench(c: &mut Criterion) {
     let source = mavplan::pipeline::mission_heights(&spec).unwrap();
     // The block around home, wholly inside the DEM.
     let block = grid_info(473_977_420, 85_455_940, 100).unwrap().block;
-    let request = MavMessage::TERRAIN_REQUEST(TERRAIN_REQUEST_DATA {
-        mask: ALL,
-        lat: block.lat_e7,
-        lon: block.lon_e7,
-        grid_spacing: block.spacing,
-    });
+    let request = request(block);
     // No pacing: the whole block in one call.
     let opts = TerrainOptions {
         rate_per_s: 1e9,

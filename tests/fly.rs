@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::mock::{flying, home_flag, Mock, Transport};
 use mavplan_testkit::repo;
 use serde_json::Value;
 
@@ -15,27 +15,6 @@ use serde_json::Value;
 fn planned(mission: &str) -> mavplan::pipeline::Planned {
     let spec = mavplan::spec::load(&repo().join(mission)).unwrap();
     mavplan::pipeline::plan_mission(spec, &mavplan::progress::Silent).unwrap()
-}
-
-/// `--home LAT,LON,ALT` of `p`'s home: the vehicle stands where the mission takes off.
-fn home_flag(p: &mavplan::pipeline::Planned) -> String {
-    format!("{},{},{}", p.home.lat_deg, p.home.lon_deg, p.home.alt_m)
-}
-
-/// The flying mock's flags: flying, standing at `home`, simulated time 50× faster, a position
-/// estimate after 2 s; then `flags` (a later flag wins: `--speedup 100` overrides).
-fn flying<'a>(home: &'a str, flags: &[&'a str]) -> Vec<&'a str> {
-    let mut all = vec![
-        "--fly",
-        "--speedup",
-        "50",
-        "--ekf-delay",
-        "2",
-        "--home",
-        home,
-    ];
-    all.extend_from_slice(flags);
-    all
 }
 
 /// Runs `mavplan fly MISSION --connect URL --out out FLAGS --json` in `dir`.

@@ -2,7 +2,7 @@
 //! AP_Terrain does (sitl/terrain.py): mavplan serves every block from the mission's own DEM,
 //! the mock checks each height against the DEM file independently, and arms once it has them.
 
-use mavplan_testkit::mock::{Mock, Transport};
+use mavplan_testkit::mock::{flying, home_flag, Mock, Transport};
 use mavplan_testkit::repo;
 use serde_json::Value;
 
@@ -23,7 +23,7 @@ fn a_terrain_frame_zurich_dem_is_served_checked_and_armed() {
     std::fs::write(&mission, &text).unwrap();
     let spec = mavplan::spec::load(&mission).unwrap();
     let p = mavplan::pipeline::plan_mission(spec, &mavplan::progress::Silent).unwrap();
-    let home = format!("{},{},{}", p.home.lat_deg, p.home.lon_deg, p.home.alt_m);
+    let home = home_flag(&p);
     let log = dir.path().join("terrain.json");
     // TERRAIN_SPACING 30 m, the DEM's own 1″: at ArduPilot's default 100 m the blocks around
     // the vehicle reach beyond this DEM and it could never arm (docs/mavlink.md).
@@ -31,21 +31,17 @@ fn a_terrain_frame_zurich_dem_is_served_checked_and_armed() {
     let dem_s = dem.display().to_string();
     let mock = Mock::start(
         Transport::UdpOut,
-        &[
-            "--fly",
-            "--speedup",
-            "50",
-            "--ekf-delay",
-            "2",
-            "--home",
+        &flying(
             &home,
-            "--terrain-spacing",
-            "30",
-            "--terrain-dem",
-            &dem_s,
-            "--terrain-log",
-            &log_s,
-        ],
+            &[
+                "--terrain-spacing",
+                "30",
+                "--terrain-dem",
+                &dem_s,
+                "--terrain-log",
+                &log_s,
+            ],
+        ),
     );
     let m = mission.display().to_string();
     let (code, stdout, stderr) = mavplan_testkit::run(

@@ -109,7 +109,7 @@ fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
         0.0,
         Shape::Rational,
     )]);
-    let (one, two, bulge) = mavplan_testkit::mirror::mirror_extremals(&field);
+    let (one, two, bulge) = mavplan_testkit::extremals::mirror_extremals(&field);
     assert!(
         bulge.abs() > 1.0,
         "the extremal goes round the hazard (bulge {bulge})"
@@ -133,18 +133,11 @@ fn hazard_symmetric_about_the_chord_gives_mirror_extremals_of_equal_risk() {
 fn sweep_slope_is_minus_the_hamiltonian() {
     // Envelope theorem: min ∫ f dℓ over paths of length L has derivative −λ, and λ = H.
     let (spec, field, plan) = paper_planned();
-    let e = plan
-        .extremals
-        .iter()
-        .min_by(|a, b| (a.vbar - 12.0).abs().total_cmp(&(b.vbar - 12.0).abs()))
-        .unwrap();
-    let at = |vbar: f64| shooting::refine(&paper_problem(&spec, &field, vbar), e, 8, 4000).unwrap();
-    let (d, mid) = (1e-3, at(e.vbar));
-    let slope = (at(e.vbar + d).risk_integral() - at(e.vbar - d).risk_integral()) / (2.0 * d);
+    let (slope, h) =
+        mavplan_testkit::extremals::envelope_slope(&field, spec.plan.start, spec.plan.goal, &plan);
     assert!(
-        (slope + mid.hamiltonian).abs() < 1e-5 * mid.hamiltonian.abs(),
-        "dR/dV̄ = {slope}, H = {}",
-        mid.hamiltonian
+        (slope + h).abs() < 1e-5 * h.abs(),
+        "dR/dV̄ = {slope}, H = {h}"
     );
 }
 

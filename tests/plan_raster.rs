@@ -2,9 +2,7 @@
 //! plans as the field itself, mirror symmetry, the envelope theorem, and the global lattice on
 //! a raster with point sources; the bundled population mission plans with every V̄.
 
-use mavplan::plan::pmp::{Problem, Terminal};
 use mavplan::plan::seed::Lattice;
-use mavplan::plan::shooting;
 use mavplan::plan::sweep::lattice_family;
 use mavplan::risk::{Field, Outside, Shape, Source};
 use mavplan_testkit::paper::spec as paper;
@@ -61,7 +59,7 @@ fn a_mirror_symmetric_raster_gives_mirror_extremals_of_equal_risk() {
             Outside::Edge,
         )],
     );
-    let (one, two, bulge) = mavplan_testkit::mirror::mirror_extremals(&field);
+    let (one, two, bulge) = mavplan_testkit::extremals::mirror_extremals(&field);
     assert!(bulge.abs() > 1.0, "the extremal goes round (bulge {bulge})");
     assert!((one.j_aux - two.j_aux).abs() < 1e-9 * one.j_aux);
     for (u, v) in one.states.iter().zip(&two.states) {
@@ -80,27 +78,11 @@ fn on_a_raster_the_sweep_slope_is_minus_the_hamiltonian() {
     input.field = field.clone();
     input.solver.sweep = 16;
     let plan = mavplan::plan::plan(&input, &mavplan::progress::Silent).unwrap();
-    let e = plan
-        .extremals
-        .iter()
-        .min_by(|a, b| (a.vbar - 12.0).abs().total_cmp(&(b.vbar - 12.0).abs()))
-        .unwrap();
-    let at = |vbar: f64| {
-        let p = Problem {
-            field: &field,
-            start: input.start,
-            goal: input.goal,
-            vbar,
-            terminal: Terminal::Exact,
-        };
-        shooting::refine(&p, e, 8, 4000).unwrap()
-    };
-    let (d, mid) = (1e-3, at(e.vbar));
-    let slope = (at(e.vbar + d).risk_integral() - at(e.vbar - d).risk_integral()) / (2.0 * d);
+    let (slope, h) =
+        mavplan_testkit::extremals::envelope_slope(&field, input.start, input.goal, &plan);
     assert!(
-        (slope + mid.hamiltonian).abs() < 1e-4 * mid.hamiltonian.abs(),
-        "dR/dV̄ = {slope}, H = {}",
-        mid.hamiltonian
+        (slope + h).abs() < 1e-4 * h.abs(),
+        "dR/dV̄ = {slope}, H = {h}"
     );
 }
 

@@ -10,11 +10,11 @@
 
 pub mod checks;
 pub mod dem;
+pub mod extremals;
 pub mod fields;
 pub mod frame;
 pub mod ground_stations;
 pub mod mavproxy;
-pub mod mirror;
 pub mod missions;
 pub mod mock;
 pub mod paper;

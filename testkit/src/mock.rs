@@ -307,3 +307,24 @@ pub fn assert_stored(stored: &[StoredItem], m: &Mission) {
         );
     }
 }
+
+/// `--home LAT,LON,ALT` of `p`'s home: the vehicle stands where the mission takes off.
+pub fn home_flag(p: &mavplan::pipeline::Planned) -> String {
+    format!("{},{},{}", p.home.lat_deg, p.home.lon_deg, p.home.alt_m)
+}
+
+/// The flying mock's flags: flying, standing at `home`, simulated time 50× faster, a position
+/// estimate after 2 s; then `flags` (a later flag wins: `--speedup 100` overrides).
+pub fn flying<'a>(home: &'a str, flags: &[&'a str]) -> Vec<&'a str> {
+    let mut all = vec![
+        "--fly",
+        "--speedup",
+        "50",
+        "--ekf-delay",
+        "2",
+        "--home",
+        home,
+    ];
+    all.extend_from_slice(flags);
+    all
+}
