@@ -2,7 +2,8 @@
 //! (Andreev, Miller, Miller, Stepanyan 2012) and delivered to autopilots over MAVLink.
 //!
 //! The data flows one way: mission file → [`spec`] → [`plan`] (over the [`risk`] field) →
-//! [`path3d`] (over the [`terrain`]) → [`waypoints`] → [`mission`] → [`formats`] | [`link`].
+//! [`path3d`] (over the [`terrain`]) → [`waypoints`] (and the [`fence`]) → [`mission`] →
+//! [`formats`] | [`link`].
 //! Each stage is a function from data to data and owns its options; [`spec`] is the one
 //! translator from the mission file's keys to them, and [`pipeline`] hands each stage's output
 //! to the next (docs/architecture.md tells the story).
@@ -20,18 +21,20 @@
 //! | `plan`      | the 2D planner (maximum principle, V̄ sweep)       | risk, progress                                                       |                |
 //! | `path3d`    | altitude profile, smooth 3D curve, constant speed | geo, risk, terrain                                                   |                |
 //! | `waypoints` | legs within tolerance, their clearance, a landing | geo, path3d, risk, terrain                                           |                |
-//! | `mission`   | MAVLink mission items, ArduPilot's conventions    | geo, waypoints                                                       |                |
+//! | `fence`     | geofence zones and rally points, the legs checked | geo, risk, terrain                                                   |                |
+//! | `mission`   | MAVLink mission items, ArduPilot's conventions    | geo, waypoints, fence                                                |                |
 //! | `flight`    | what a vehicle flew: track, events, modes         | mission                                                              |                |
 //! | `fidelity`  | how faithfully a flight followed its plan         | geo, risk, terrain, flight                                           |                |
-//! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, mission, flight                                     | files          |
-//! | `link`      | MAVLink transfers: sans-IO machines, the driver   | geo, terrain, mission, flight, progress                              | files, network |
-//! | `spec`      | the mission file, checked, into stage options     | geo, risk, terrain, plan, path3d, waypoints, mission                 | files          |
-//! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, mission, formats, spec, progress, flight, fidelity, link |   |
-//! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, mission, pipeline, flight, fidelity         |                |
+//! | `formats`   | the files: .waypoints, .plan, GeoJSON, SVG, CSV   | geo, risk, plan, fence, mission, flight                              | files          |
+//! | `link`      | MAVLink transfers: sans-IO machines, the driver   | geo, terrain, fence, mission, flight, progress                       | files, network |
+//! | `spec`      | the mission file, checked, into stage options     | geo, risk, terrain, plan, path3d, waypoints, fence, mission          | files          |
+//! | `pipeline`  | runs the stages in order, renders the outputs     | geo, risk, terrain, plan, path3d, waypoints, fence, mission, formats, spec, progress, flight, fidelity, link |   |
+//! | `summary`   | the JSON summary and the table a person reads     | plan, path3d, waypoints, fence, mission, pipeline, flight, fidelity  |                |
 //!
 //! I/O: `files` reads or writes files (the mission file, DEMs, the outputs, a signing key);
 //! `network` opens connections. The binary (`src/main.rs`) may use everything.
 
+pub mod fence;
 pub mod fidelity;
 pub mod flight;
 pub mod formats;

@@ -18,6 +18,18 @@ pub mod cmd {
     pub const DO_CHANGE_SPEED: u16 = 178;
     /// MAV_CMD_DO_LAND_START: marks where a landing sequence begins (ArduPlane's RTL_AUTOLAND).
     pub const DO_LAND_START: u16 = 189;
+    /// MAV_CMD_NAV_FENCE_RETURN_POINT: where ArduPlane flies on a fence breach.
+    pub const NAV_FENCE_RETURN_POINT: u16 = 5000;
+    /// MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION: p1 the polygon's vertex count.
+    pub const NAV_FENCE_POLYGON_VERTEX_INCLUSION: u16 = 5001;
+    /// MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION: p1 the polygon's vertex count.
+    pub const NAV_FENCE_POLYGON_VERTEX_EXCLUSION: u16 = 5002;
+    /// MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION: p1 the radius in metres.
+    pub const NAV_FENCE_CIRCLE_INCLUSION: u16 = 5003;
+    /// MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION: p1 the radius in metres.
+    pub const NAV_FENCE_CIRCLE_EXCLUSION: u16 = 5004;
+    /// MAV_CMD_NAV_RALLY_POINT: a rally point (altitude in the item's frame).
+    pub const NAV_RALLY_POINT: u16 = 5100;
 }
 
 /// MAV_FRAME numbers used by mavplan.
@@ -128,14 +140,78 @@ pub fn deg_to_e7(deg: f64) -> i32 {
     (deg * 1e7).round() as i32
 }
 
-/// A whole mission: `items[0]` is home.
+/// A whole mission: `items[0]` is home; the fence and rally points travel with it (each is its
+/// own list on the vehicle, transferred with its own `mission_type`: [`MissionKind`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mission {
     /// What flies it.
     pub vehicle: Vehicle,
     /// Home first, then the items the vehicle flies.
     pub items: Vec<MissionItem>,
+    /// The geofence (empty: none).
+    pub fence: Geofence,
+    /// The rally points (empty: none).
+    pub rally: Vec<RallyPoint>,
 }
+
+impl Mission {
+    /// A mission of `items` without fence or rally points.
+    pub fn new(vehicle: Vehicle, items: Vec<MissionItem>) -> Mission {
+        Mission {
+            vehicle,
+            items,
+            fence: Geofence::default(),
+            rally: Vec::new(),
+        }
+    }
+
+    /// The list of `kind` as MAVLink items, in upload order: the mission's items (home first),
+    /// or the fence or rally points encoded by [`fence_items`] and [`rally_items`].
+    pub fn items_of(&self, kind: MissionKind) -> Vec<MissionItem> {
+        match kind {
+            MissionKind::Mission => self.items.clone(),
+            MissionKind::Fence => fence_items(&self.fence),
+            MissionKind::Rally => rally_items(&self.rally),
+        }
+    }
+}
+
+/// The three lists a vehicle keeps, each transferred on its own with `mission_type` set: the
+/// flight plan, the geofence, the rally points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MissionKind {
+    /// MAV_MISSION_TYPE_MISSION: the flight plan (item 0 is home).
+    Mission,
+    /// MAV_MISSION_TYPE_FENCE: the geofence (no home item).
+    Fence,
+    /// MAV_MISSION_TYPE_RALLY: the rally points (no home item).
+    Rally,
+}
+
+impl MissionKind {
+    /// All three, in the order mavplan uploads them.
+    pub const ALL: [MissionKind; 3] =
+        [MissionKind::Mission, MissionKind::Fence, MissionKind::Rally];
+
+    /// "mission", "fence" or "rally", as the command line and messages name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MissionKind::Mission => "mission",
+            MissionKind::Fence => "fence",
+            MissionKind::Rally => "rally",
+        }
+    }
+
+    /// The kind named `name` ("mission", "fence", "rally").
+    pub fn from_name(name: &str) -> Option<MissionKind> {
+        MissionKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+pub mod fence;
+pub use fence::{fence_from_items, fence_items, rally_from_items, rally_items};
+
+use crate::fence::{Geofence, RallyPoint};
 
 use crate::geo::Geodetic;
 use crate::waypoints::landing::Touchdown;
@@ -386,10 +462,7 @@ pub fn build(
         }
         Finish::None => {}
     }
-    Mission {
-        vehicle: options.vehicle,
-        items,
-    }
+    Mission::new(options.vehicle, items)
 }
 
 #[cfg(test)]

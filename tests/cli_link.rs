@@ -58,10 +58,7 @@ fn upload_a_toml_then_download_and_clear() {
         assert_eq!(code, 0, "{stderr}");
         assert!(stdout.contains("downloaded 20 items"), "{stdout}");
         let got = mavplan::formats::read_mission(&dir.path().join(name)).unwrap();
-        let sent = mavplan::mission::Mission {
-            vehicle: got.vehicle,
-            items: planned.clone(),
-        };
+        let sent = mavplan::mission::Mission::new(got.vehicle, planned.clone());
         mavplan::link::verify(&sent, &got).unwrap_or_else(|m| panic!("{name}: {m:?}"));
     }
     // A downloaded .waypoints uploads again as it is.

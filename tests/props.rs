@@ -392,7 +392,7 @@ proptest! {
         let mut all = vec![home_item(home.0, home.1, home.2)];
         all.extend(items);
         let vehicle = if plane { Vehicle::Plane } else { Vehicle::Copter };
-        checks::plan::check_round_trip(&Mission { vehicle, items: all });
+        checks::plan::check_round_trip(&Mission::new(vehicle, all));
     }
 }
 

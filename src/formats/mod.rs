@@ -95,10 +95,7 @@ pub enum FormatError {
 pub fn read_mission(path: &Path) -> Result<Mission, FormatError> {
     match path.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("waypoints") || e.eq_ignore_ascii_case("txt") => {
-            Ok(Mission {
-                vehicle: Default::default(),
-                items: wpl::read(path)?,
-            })
+            Ok(Mission::new(Default::default(), wpl::read(path)?))
         }
         Some(e) if e.eq_ignore_ascii_case("plan") => qgc::read(path),
         _ => Err(FormatError::UnknownExtension {

@@ -194,10 +194,7 @@ impl Download {
 
     /// Every item is in: acknowledge, and hand over the mission.
     fn complete(&mut self) -> Vec<Action<Mission>> {
-        let mission = Mission {
-            vehicle: self.vehicle,
-            items: std::mem::take(&mut self.items),
-        };
+        let mission = Mission::new(self.vehicle, std::mem::take(&mut self.items));
         self.exchange
             .finish_with_ack(MavMissionResult::MAV_MISSION_ACCEPTED, Ok(mission))
     }

@@ -85,10 +85,7 @@ pub fn mission(n: usize) -> Mission {
         lon_e7: 0,
         alt_m: 0.0,
     });
-    Mission {
-        vehicle: Vehicle::Copter,
-        items,
-    }
+    Mission::new(Vehicle::Copter, items)
 }
 
 /// `machine`, started at 0 ms on a new fake clock.

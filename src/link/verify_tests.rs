@@ -113,6 +113,8 @@ fn plane_mission() -> Mission {
     let (lat, lon) = (473_977_419, 85_455_939);
     Mission {
         vehicle: Vehicle::Plane,
+        fence: Default::default(),
+        rally: Vec::new(),
         items: vec![
             MissionItem {
                 current: true,

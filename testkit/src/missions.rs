@@ -24,6 +24,8 @@ pub fn e7(deg: f64) -> i32 {
 pub fn awkward(vehicle: Vehicle) -> Mission {
     Mission {
         vehicle,
+        fence: Default::default(),
+        rally: Vec::new(),
         items: vec![
             home_item(e7(ZURICH.lat_deg), e7(ZURICH.lon_deg), ZURICH.alt_m as f32),
             MissionItem::new(22, 3, [0.0, 0.0, 0.0, NAN], 0, 0, 30.0),
@@ -78,10 +80,7 @@ pub fn numbered(n: usize, shift: i32) -> Mission {
     ];
     items.extend((3..n - 1).map(|i| wp(i, cmd::NAV_WAYPOINT, frame::GLOBAL_RELATIVE_ALT_INT)));
     items.push(positionless(cmd::NAV_RETURN_TO_LAUNCH, [0.0; 4]));
-    Mission {
-        vehicle: Vehicle::Copter,
-        items,
-    }
+    Mission::new(Vehicle::Copter, items)
 }
 
 /// Panics unless `a` and `b` hold the same items field by field, bit for bit, NaN equal to NaN

@@ -235,6 +235,8 @@ pub fn plane_mission_with_landing() -> Mission {
     let yaw = [0.0, 0.0, 0.0, NAN];
     Mission {
         vehicle: Vehicle::Plane,
+        fence: Default::default(),
+        rally: Vec::new(),
         items: vec![
             MissionItem {
                 current: true,

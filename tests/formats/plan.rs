@@ -329,10 +329,7 @@ fn bad_plans_are_refused_naming_the_json_path() {
 
 #[test]
 fn a_plan_needs_a_home_and_finite_numbers() {
-    let empty = Mission {
-        vehicle: Vehicle::Copter,
-        items: vec![],
-    };
+    let empty = Mission::new(Vehicle::Copter, vec![]);
     assert_eq!(
         qgc::to_string(&empty).unwrap_err().json_path,
         "mission.plannedHomePosition"

@@ -123,6 +123,8 @@ fn plans(dir: &Path) {
     home.current = true;
     let mission = Mission {
         vehicle: Vehicle::Copter,
+        fence: Default::default(),
+        rally: Vec::new(),
         items: vec![
             home,
             item(22, 3, [0.0, 0.0, 0.0, f32::NAN], 0.0, 0.0, 30.0),
@@ -145,10 +147,10 @@ fn plans(dir: &Path) {
         "copter.plan",
         qgc::to_string(&mission).unwrap().as_bytes(),
     );
-    let plane = Mission {
-        vehicle: Vehicle::Plane,
-        items: vec![home, item(21, 5, [0.0; 4], 47.4, 8.5, 0.0)],
-    };
+    let plane = Mission::new(
+        Vehicle::Plane,
+        vec![home, item(21, 5, [0.0; 4], 47.4, 8.5, 0.0)],
+    );
     put(
         dir,
         "plane.plan",

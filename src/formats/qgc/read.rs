@@ -61,10 +61,7 @@ pub fn parse(text: &str) -> Result<Mission, QgcError> {
     if let Some(Object(rally)) = rally_points {
         no_entries("rallyPoints.points", &rally.points)?;
     }
-    Ok(Mission {
-        vehicle: mission.vehicle_type,
-        items,
-    })
+    Ok(Mission::new(mission.vehicle_type, items))
 }
 
 /// What says which file this is: read first, so that a file of another kind or version is

@@ -72,10 +72,7 @@ fn mission(n: usize) -> Mission {
         lon_e7: e7(ZURICH.lon_deg) - k as i32 * 100,
         alt_m: 30.0 + k as f32,
     };
-    Mission {
-        vehicle: Vehicle::Copter,
-        items: (0..n).map(wp).collect(),
-    }
+    Mission::new(Vehicle::Copter, (0..n).map(wp).collect())
 }
 
 fn mission_type(b: u8) -> MavMissionType {

@@ -38,10 +38,7 @@ fn mission() -> Mission {
     let mut items = vec![item(0, cmd::NAV_WAYPOINT), item(1, cmd::NAV_TAKEOFF)];
     items.extend((2..8).map(|k| item(k, cmd::NAV_WAYPOINT)));
     items.push(item(8, cmd::NAV_RETURN_TO_LAUNCH));
-    Mission {
-        vehicle: Vehicle::Copter,
-        items,
-    }
+    Mission::new(Vehicle::Copter, items)
 }
 
 // Events are made and consumed one at a time: boxing the message would only add an allocation.
