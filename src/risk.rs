@@ -9,6 +9,7 @@ use std::sync::Arc;
 use serde::Deserialize;
 
 pub mod far;
+pub mod level_set;
 pub mod raster;
 
 pub use far::{FarField, FarFieldMode};

@@ -1,9 +1,5 @@
-//! Contours of the hazard field: f sampled on a grid, contour levels that show the structure of
-//! long-tailed rational hazards, and the regions {f ≥ level} traced by marching squares.
-//!
-//! The grid is padded with one ring of nodes that sit on the boundary nodes' positions and lie
-//! below every level, so every contour closes: a region that reaches the edge of the map is
-//! closed along the edge.
+//! Contours of the hazard field: contour levels that show the structure of long-tailed rational
+//! hazards, and the rings of {f ≥ level} ([`crate::risk::level_set`]) in the order to paint them.
 //!
 //! plotters fills plain polygons, without holes; a region {f ≥ Lₖ} can have holes (a local
 //! minimum of f ringed by higher values). So the rings of all levels are painted one by one,
@@ -11,58 +7,8 @@
 //! ([`patches`]): a point then takes the colour of the innermost ring round it, and no contour
 //! lies between the two, so the colour is the point's own band.
 
-use crate::risk::Field;
-
-/// f sampled at `nx` × `ny` nodes spanning `[x0, x1] × [y0, y1]` (map units), row by row from
-/// the south.
-#[derive(Debug, Clone)]
-pub(super) struct Grid {
-    pub nx: usize,
-    pub ny: usize,
-    pub x0: f64,
-    pub y0: f64,
-    pub dx: f64,
-    pub dy: f64,
-    pub v: Vec<f64>,
-}
-
-impl Grid {
-    /// f at the nodes of the box; `Err((x, y, f))` at the first node where f is not finite.
-    pub(super) fn sample(
-        field: &Field,
-        x: [f64; 2],
-        y: [f64; 2],
-        nx: usize,
-        ny: usize,
-    ) -> Result<Grid, (f64, f64, f64)> {
-        let dx = (x[1] - x[0]) / (nx - 1) as f64;
-        let dy = (y[1] - y[0]) / (ny - 1) as f64;
-        let mut v = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
-                let p = [x[0] + i as f64 * dx, y[0] + j as f64 * dy];
-                let f = field.value(p);
-                if !f.is_finite() {
-                    return Err((p[0], p[1], f));
-                }
-                v.push(f);
-            }
-        }
-        Ok(Grid {
-            nx,
-            ny,
-            x0: x[0],
-            y0: y[0],
-            dx,
-            dy,
-            v,
-        })
-    }
-
-    fn at(&self, i: usize, j: usize) -> f64 {
-        self.v[j * self.nx + i]
-    }
-}
+pub(super) use crate::risk::level_set::Grid;
+use crate::risk::level_set::{inside, superlevel_rings};
 
 /// About `n` contour levels, evenly spaced in log f between the 5th percentile of the grid and
 /// its maximum, each rounded to two significant digits.
@@ -94,151 +40,6 @@ pub(super) fn levels(grid: &Grid, n: usize) -> Vec<f64> {
 /// prints as 0.47, not 0.47000000000000003).
 fn round2(v: f64) -> f64 {
     format!("{v:.1e}").parse().unwrap_or(v)
-}
-
-/// The closed rings bounding {f ≥ level}, in map units.
-pub(super) fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
-    // Padded grid: node (i, j), 0 ≤ i < nx + 2, sits on the original node (i − 1, j − 1)
-    // clamped into the grid; the ring of padding has value −∞ (below every level).
-    let (px, py) = (grid.nx + 2, grid.ny + 2);
-    let value = |i: usize, j: usize| -> f64 {
-        if i == 0 || j == 0 || i == px - 1 || j == py - 1 {
-            f64::NEG_INFINITY
-        } else {
-            grid.at(i - 1, j - 1)
-        }
-    };
-    let position = |i: usize, j: usize| -> [f64; 2] {
-        let gi = i.saturating_sub(1).min(grid.nx - 1);
-        let gj = j.saturating_sub(1).min(grid.ny - 1);
-        [grid.x0 + gi as f64 * grid.dx, grid.y0 + gj as f64 * grid.dy]
-    };
-    // Where the level crosses the edge between nodes a and b (one above, one below).
-    let cross = |a: (usize, usize), b: (usize, usize)| -> [f64; 2] {
-        let (va, vb) = (value(a.0, a.1), value(b.0, b.1));
-        let (pa, pb) = (position(a.0, a.1), position(b.0, b.1));
-        let t = if va == f64::NEG_INFINITY {
-            1.0
-        } else if vb == f64::NEG_INFINITY {
-            0.0
-        } else {
-            ((level - va) / (vb - va)).clamp(0.0, 1.0)
-        };
-        [pa[0] + t * (pb[0] - pa[0]), pa[1] + t * (pb[1] - pa[1])]
-    };
-    // Edge ids: horizontal edge from node (i, j) east = 2 (j px + i); vertical edge north = +1.
-    let h = |i: usize, j: usize| 2 * (j * px + i);
-    let v = |i: usize, j: usize| 2 * (j * px + i) + 1;
-
-    // Which padded nodes lie in {f ≥ level}, once, so the cell loop reads four flags.
-    let mut above = vec![false; px * py];
-    for j in 1..py - 1 {
-        let row = &grid.v[(j - 1) * grid.nx..j * grid.nx];
-        for (a, &f) in above[j * px + 1..j * px + 1 + grid.nx].iter_mut().zip(row) {
-            *a = f >= level;
-        }
-    }
-    let mut segments: Vec<[usize; 2]> = Vec::new();
-    for j in 0..py - 1 {
-        for i in 0..px - 1 {
-            let up = |a: usize, b: usize| above[b * px + a];
-            let case = usize::from(up(i, j))
-                | usize::from(up(i + 1, j)) << 1
-                | usize::from(up(i + 1, j + 1)) << 2
-                | usize::from(up(i, j + 1)) << 3;
-            if case == 0 || case == 15 {
-                continue;
-            }
-            let (bottom, right, top, left) = (h(i, j), v(i + 1, j), h(i, j + 1), v(i, j));
-            let centre_up = || {
-                (value(i, j) + value(i + 1, j) + value(i + 1, j + 1) + value(i, j + 1)) / 4.0
-                    >= level
-            };
-            match case {
-                0 | 15 => {}
-                1 | 14 => segments.push([left, bottom]),
-                2 | 13 => segments.push([bottom, right]),
-                3 | 12 => segments.push([left, right]),
-                4 | 11 => segments.push([right, top]),
-                6 | 9 => segments.push([bottom, top]),
-                7 | 8 => segments.push([left, top]),
-                // Saddles: the cell's mean decides whether the high corners connect.
-                5 => {
-                    if centre_up() {
-                        segments.push([bottom, right]);
-                        segments.push([left, top]);
-                    } else {
-                        segments.push([left, bottom]);
-                        segments.push([right, top]);
-                    }
-                }
-                10 => {
-                    if centre_up() {
-                        segments.push([left, bottom]);
-                        segments.push([right, top]);
-                    } else {
-                        segments.push([bottom, right]);
-                        segments.push([left, top]);
-                    }
-                }
-                _ => unreachable!("a four-bit case"),
-            }
-        }
-    }
-
-    // Every crossed edge is shared by exactly two cells of the padded grid: chain into rings.
-    // The segments at each edge, by edge id (a table over all edges is cheaper than hashing
-    // the few crossed ones).
-    let mut by_edge = vec![[usize::MAX; 2]; 2 * px * py];
-    for (k, s) in segments.iter().enumerate() {
-        for &e in s {
-            let pair = &mut by_edge[e];
-            if pair[0] == usize::MAX {
-                pair[0] = k;
-            } else {
-                pair[1] = k;
-            }
-        }
-    }
-    let point_of = |e: usize| -> [f64; 2] {
-        let (node, vertical) = (e / 2, e % 2 == 1);
-        let (i, j) = (node % px, node / px);
-        if vertical {
-            cross((i, j), (i, j + 1))
-        } else {
-            cross((i, j), (i + 1, j))
-        }
-    };
-    let mut used = vec![false; segments.len()];
-    let mut rings = Vec::new();
-    for start in 0..segments.len() {
-        if used[start] {
-            continue;
-        }
-        used[start] = true;
-        let first_edge = segments[start][0];
-        let mut ring = vec![point_of(first_edge)];
-        let (mut seg, mut edge) = (start, segments[start][1]);
-        while edge != first_edge {
-            ring.push(point_of(edge));
-            let pair = by_edge[edge];
-            let next = if pair[0] == seg { pair[1] } else { pair[0] };
-            if next == usize::MAX || used[next] {
-                break;
-            }
-            used[next] = true;
-            seg = next;
-            edge = if segments[next][0] == edge {
-                segments[next][1]
-            } else {
-                segments[next][0]
-            };
-        }
-        if ring.len() >= 3 {
-            rings.push(ring);
-        }
-    }
-    rings
 }
 
 /// One ring to paint: a closed contour in map units, and the band of f just inside it
@@ -308,22 +109,6 @@ pub(super) fn patches(grid: &Grid, levels: &[f64]) -> Vec<Patch> {
     out.into_iter().map(|(_, p)| p).collect()
 }
 
-/// Whether `p` is inside the closed ring (even-odd rule).
-fn inside(p: [f64; 2], ring: &[[f64; 2]]) -> bool {
-    let mut odd = false;
-    let n = ring.len();
-    for k in 0..n {
-        let (a, b) = (ring[k], ring[(k + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if x > p[0] {
-                odd = !odd;
-            }
-        }
-    }
-    odd
-}
-
 /// `points` with those closer than `tolerance` to the line through their kept neighbours
 /// dropped (Ramer–Douglas–Peucker), distances measured after scaling x by `scale[0]` and y by
 /// `scale[1]` (pixels per unit); the first and last points are always kept. Pictures stay
@@ -372,7 +157,7 @@ pub(super) fn simplify(points: &[[f64; 2]], scale: [f64; 2], tolerance: f64) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::risk::{Shape, Source};
+    use crate::risk::{Field, Shape, Source};
 
     fn shoelace(r: &[[f64; 2]]) -> f64 {
         let n = r.len();
