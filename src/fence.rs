@@ -11,7 +11,15 @@
 //! superlevel sets of f (or one circle per hazard) and simplifies them outward to a vertex
 //! budget; [`check`] proves that every leg of the mission, widened by the tolerance, stays out
 //! of every exclusion zone and inside every inclusion zone; [`rally`] picks low-risk points near
-//! the route.
+//! the route and checks every rally point against the terrain and the fence.
+
+pub mod check;
+pub mod geometry;
+pub mod rally;
+pub mod zones;
+
+use crate::geo::MapFrame;
+use crate::risk::Field;
 
 /// A position as the wire carries it: latitude and longitude in degrees × 10⁷.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,4 +119,130 @@ pub struct RallyPoint {
     pub position: LatLonE7,
     /// Its altitude above home in metres (ArduPilot stores whole metres).
     pub alt_m: f32,
+}
+
+/// A fence refused, or one that cannot be made: the mission-file key it concerns and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key}: {message}")]
+pub struct FenceError {
+    /// The mission-file key ("fence.level", "rally[2]"), or "fence" for the whole.
+    pub key: String,
+    /// What is wrong and what to do.
+    pub message: String,
+}
+
+impl FenceError {
+    /// An error about `key`.
+    pub fn new(key: &str, message: impl Into<String>) -> FenceError {
+        FenceError {
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+/// How the exclusion zones round the hazards are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ZoneShape {
+    /// The superlevel set {f ≥ level} as polygons (every hazard and risk map together).
+    #[default]
+    Polygons,
+    /// One circle per hazard, at the radius where that hazard alone reaches the level.
+    Circles,
+}
+
+/// `[fence]`: which zones to make, and the user's own (docs/mission-file.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FenceOptions {
+    /// Exclusion zones where f ≥ this level; `None`: none from the field.
+    pub level: Option<f64>,
+    /// Polygons of the superlevel set, or one circle per hazard.
+    pub shape: ZoneShape,
+    /// How far outside the level the zones' edges stand, metres.
+    pub margin_m: f64,
+    /// The most vertices of one polygon.
+    pub max_vertices: usize,
+    /// An inclusion polygon this far round the route (home, the legs, home again); `None`:
+    /// none.
+    pub inclusion_buffer_m: Option<f64>,
+    /// The user's own zones, uploaded after the planned ones.
+    pub zones: Vec<Zone>,
+    /// Where ArduPlane flies on a breach.
+    pub return_point: Option<LatLonE7>,
+}
+
+/// Rally points: the user's, and how many to pick near the route.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RallyOptions {
+    /// `[[rally]]` entries.
+    pub points: Vec<RallyPoint>,
+    /// How many low-risk points to pick near the route (0: none).
+    pub pick: usize,
+    /// How far from the route a picked point may be, metres.
+    pub reach_m: f64,
+}
+
+/// A fence as made, with a label for each zone (what it stands for).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Fenced {
+    /// The fence.
+    pub fence: Geofence,
+    /// One label per zone, in the fence's order.
+    pub labels: Vec<String>,
+}
+
+/// The fence of `opts`: the inclusion polygon round `route_m` (metres east and north of the
+/// frame's origin), then the exclusion zones from `field`, then the user's zones.
+pub fn build(
+    opts: &FenceOptions,
+    field: &Field,
+    frame: &MapFrame,
+    hazard_names: &[String],
+    route_m: &[[f64; 2]],
+) -> Result<Fenced, FenceError> {
+    let mut made: Vec<zones::Labelled> = Vec::new();
+    if let Some(width) = opts.inclusion_buffer_m {
+        made.push(zones::route_buffer(frame, route_m, width, opts.max_vertices)?);
+    }
+    if let Some(level) = opts.level {
+        match opts.shape {
+            ZoneShape::Polygons => made.extend(zones::superlevel_zones(
+                field,
+                frame,
+                hazard_names,
+                route_m,
+                level,
+                opts.margin_m,
+                opts.max_vertices,
+            )?),
+            ZoneShape::Circles => {
+                if !field.maps.is_empty() {
+                    return Err(FenceError::new(
+                        "fence.zones",
+                        "\"circles\" draws one circle per hazard, and a risk map is no \
+                         hazard; use zones = \"polygons\"",
+                    ));
+                }
+                made.extend(zones::hazard_circles(
+                    field,
+                    frame,
+                    hazard_names,
+                    level,
+                    opts.margin_m,
+                ))
+            }
+        }
+    }
+    made.extend(opts.zones.iter().enumerate().map(|(i, z)| zones::Labelled {
+        zone: z.clone(),
+        label: format!("fence.zone[{i}]"),
+    }));
+    Ok(Fenced {
+        labels: made.iter().map(|z| z.label.clone()).collect(),
+        fence: Geofence {
+            zones: made.into_iter().map(|z| z.zone).collect(),
+            return_point: opts.return_point,
+        },
+    })
 }

@@ -5,20 +5,24 @@
 //! equal item by item: fence items in frame GLOBAL with z = 0 and params 2–4 = 0; a polygon is
 //! one item per vertex, each with the polygon's vertex count in param1; a circle is one item
 //! with its radius in param1; rally points in frame GLOBAL_RELATIVE_ALT with the altitude in
-//! whole metres (ArduPilot keeps an int16).
+//! whole metres (ArduPilot keeps an int16). Both read back with autocontinue 0 (ArduPilot fills
+//! a zeroed packet), so mavplan sends them so.
 
 use super::{cmd, frame, MissionItem};
 use crate::fence::{Geofence, LatLonE7, RallyPoint, Zone};
 
 fn fence_item(command: u16, p1: f32, at: LatLonE7) -> MissionItem {
-    MissionItem::new(
-        command,
-        frame::GLOBAL,
-        [p1, 0.0, 0.0, 0.0],
-        at.lat_e7,
-        at.lon_e7,
-        0.0,
-    )
+    MissionItem {
+        autocontinue: false,
+        ..MissionItem::new(
+            command,
+            frame::GLOBAL,
+            [p1, 0.0, 0.0, 0.0],
+            at.lat_e7,
+            at.lon_e7,
+            0.0,
+        )
+    }
 }
 
 /// The fence as FENCE-type items, in upload order: the zones as listed, then the return point.
@@ -148,8 +152,9 @@ pub fn fence_from_items(items: &[MissionItem]) -> Result<Geofence, String> {
 pub fn rally_items(rally: &[RallyPoint]) -> Vec<MissionItem> {
     rally
         .iter()
-        .map(|r| {
-            MissionItem::new(
+        .map(|r| MissionItem {
+            autocontinue: false,
+            ..MissionItem::new(
                 cmd::NAV_RALLY_POINT,
                 frame::GLOBAL_RELATIVE_ALT,
                 [0.0; 4],
@@ -237,7 +242,9 @@ mod tests {
         assert_eq!((items[4].command, items[4].params[0]), (5004, 12.5));
         assert_eq!((items[5].command, items[5].params[0]), (5002, 3.0));
         assert_eq!(items[8].command, 5000);
-        assert!(items.iter().all(|i| i.frame == 0 && i.alt_m == 0.0));
+        assert!(items
+            .iter()
+            .all(|i| i.frame == 0 && i.alt_m == 0.0 && !i.autocontinue));
         assert_eq!(fence_from_items(&items).unwrap(), fence());
     }
 

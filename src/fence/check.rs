@@ -1,0 +1,189 @@
+//! The mission against its fence: how far every leg stays from every zone's boundary, on the
+//! side the zone asks, and the refusal of a fence the mission itself would breach.
+//!
+//! A leg is the straight line between two positions the vehicle flies through in order (home,
+//! the waypoints, home again after RTL). Its clearance from an exclusion zone is its least
+//! distance to the zone (negative: how deep it goes in); from an inclusion zone, its least
+//! distance to the boundary while inside (negative: how far it leaves). A leg keeps to the
+//! fence when every clearance is at least the tolerance: the vehicle may stray that far from
+//! the line and still not breach.
+
+use super::geometry::{inside, point_segment, segment_to_boundary, P};
+use super::{FenceError, Geofence, LatLonE7, Zone};
+use crate::geo::MapFrame;
+
+/// A zone in metres east and north of the frame's origin.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A polygon's ring.
+    Polygon(Vec<P>),
+    /// A circle: centre and radius.
+    Circle(P, f64),
+}
+
+/// The position in metres east and north of the frame's origin.
+pub fn metres(frame: &MapFrame, p: LatLonE7) -> P {
+    let (e, n) = frame.local.latlon_to_map(p.lat_deg(), p.lon_deg());
+    [e, n]
+}
+
+/// The zone's shape in metres.
+pub fn shape(frame: &MapFrame, zone: &Zone) -> Shape {
+    match zone {
+        Zone::Polygon { vertices, .. } => {
+            Shape::Polygon(vertices.iter().map(|v| metres(frame, *v)).collect())
+        }
+        Zone::Circle {
+            center, radius_m, ..
+        } => Shape::Circle(metres(frame, *center), f64::from(*radius_m)),
+    }
+}
+
+/// Clearance of the segment `a`–`b` from the zone, on the side it asks (see the module).
+pub fn clearance(a: P, b: P, inclusion: bool, shape: &Shape) -> f64 {
+    match shape {
+        Shape::Circle(c, r) => {
+            if inclusion {
+                // The farthest point of a segment from a point is an end.
+                let far = (a[0] - c[0]).hypot(a[1] - c[1]).max((b[0] - c[0]).hypot(b[1] - c[1]));
+                r - far
+            } else {
+                point_segment(*c, a, b) - r
+            }
+        }
+        Shape::Polygon(ring) => {
+            let d = segment_to_boundary(a, b, ring);
+            let crosses = d == 0.0;
+            let (ia, ib) = (inside(a, ring), inside(b, ring));
+            let in_zone_side = if inclusion { ia && ib } else { !ia && !ib };
+            if in_zone_side && !crosses {
+                d
+            } else {
+                -depth(a, b, inclusion, ring)
+            }
+        }
+    }
+}
+
+/// How far the segment goes to the wrong side of the polygon's boundary: the largest distance
+/// to the boundary among its points on that side, sampled every metre (and at its ends).
+fn depth(a: P, b: P, inclusion: bool, ring: &[P]) -> f64 {
+    let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+    let n = (len.ceil() as usize).max(1);
+    (0..=n)
+        .map(|k| {
+            let t = k as f64 / n as f64;
+            [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+        })
+        .filter(|p| inside(*p, ring) != inclusion)
+        .map(|p| super::zones::distance_to_boundary(p, ring))
+        .fold(0.0, f64::max)
+}
+
+/// How close the route comes to one zone's boundary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZoneClearance {
+    /// The zone's index in the fence.
+    pub zone: usize,
+    /// "exclusion polygon 2 (f ≥ 0.5 round radar A)".
+    pub name: String,
+    /// The least clearance of any leg, metres (negative: a breach).
+    pub least_m: f64,
+    /// The leg where it is least: its index and its name.
+    pub leg: (usize, String),
+}
+
+/// The named positions of a route, flown in order; leg k joins position k and k + 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    /// Each position and its name ("home", "item 4").
+    pub points: Vec<(LatLonE7, String)>,
+}
+
+impl Route {
+    /// The name of leg `k`: "item 3 → item 4".
+    pub fn leg_name(&self, k: usize) -> String {
+        format!("{} → {}", self.points[k].1, self.points[k + 1].1)
+    }
+}
+
+/// The name of zone `i` for messages: its kind and number, and its label if it has one.
+pub fn zone_name(fence: &Geofence, i: usize, labels: &[String]) -> String {
+    let kind = fence.zones[i].kind();
+    match labels.get(i) {
+        Some(l) if !l.is_empty() => format!("{kind} {} ({l})", i + 1),
+        _ => format!("{kind} {}", i + 1),
+    }
+}
+
+/// Every zone's least clearance along `route`; fails on the first zone a leg comes closer to
+/// than `tolerance_m` (or breaches), naming the leg and the zone.
+pub fn check(
+    fence: &Geofence,
+    labels: &[String],
+    route: &Route,
+    frame: &MapFrame,
+    tolerance_m: f64,
+) -> Result<Vec<ZoneClearance>, FenceError> {
+    let pts: Vec<P> = route.points.iter().map(|(p, _)| metres(frame, *p)).collect();
+    let mut out = Vec::with_capacity(fence.zones.len());
+    for (i, zone) in fence.zones.iter().enumerate() {
+        let s = shape(frame, zone);
+        let (leg, least) = pts
+            .windows(2)
+            .enumerate()
+            .map(|(k, w)| (k, clearance(w[0], w[1], zone.inclusion(), &s)))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap_or((0, f64::INFINITY));
+        let name = zone_name(fence, i, labels);
+        if least < tolerance_m && pts.len() >= 2 {
+            let how = if least < 0.0 {
+                format!(
+                    "goes {:.1} m {}",
+                    -least,
+                    if zone.inclusion() { "outside" } else { "into" }
+                )
+            } else {
+                format!("comes within {least:.1} m of its edge")
+            };
+            return Err(FenceError::new(
+                "fence",
+                format!(
+                    "leg {} ({}) {how} {name}, closer than the tolerance of {tolerance_m} m: \
+                     the vehicle would breach the fence flying its own mission; raise \
+                     fence.level, lower fence.margin_m, or widen the inclusion buffer",
+                    leg + 1,
+                    route.leg_name(leg)
+                ),
+            ));
+        }
+        out.push(ZoneClearance {
+            zone: i,
+            name,
+            least_m: least,
+            leg: (leg, route.leg_name(leg.min(pts.len().saturating_sub(2)))),
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clearance_of_a_leg_from_each_kind_of_zone() {
+        let sq = Shape::Polygon(vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]);
+        // Beside the square, 3 m off its east edge.
+        assert_eq!(clearance([13.0, -5.0], [13.0, 15.0], false, &sq), 3.0);
+        // Through it: 5 m deep at the centre line.
+        assert_eq!(clearance([-5.0, 5.0], [15.0, 5.0], false, &sq), -5.0);
+        // Inside it as an inclusion zone: 2 m from the west edge.
+        assert_eq!(clearance([2.0, 5.0], [8.0, 5.0], true, &sq), 2.0);
+        // Leaving it: 4 m out.
+        assert_eq!(clearance([5.0, 5.0], [14.0, 5.0], true, &sq), -4.0);
+        let c = Shape::Circle([0.0, 0.0], 5.0);
+        assert_eq!(clearance([-10.0, 8.0], [10.0, 8.0], false, &c), 3.0);
+        assert_eq!(clearance([-1.0, 0.0], [3.0, 0.0], true, &c), 2.0);
+    }
+}

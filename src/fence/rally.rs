@@ -1,0 +1,196 @@
+//! Rally points: the user's, and low-risk points near the route picked by the planner, each
+//! checked against the terrain (at least the clearance above it) and the fence (out of every
+//! exclusion zone and inside every inclusion zone by at least the tolerance).
+
+use super::check::{metres, shape, Shape};
+use super::geometry::{inside, point_segment, P};
+use super::zones::distance_to_boundary;
+use super::{FenceError, Geofence, LatLonE7, RallyPoint};
+use crate::geo::MapFrame;
+use crate::risk::Field;
+use crate::terrain::Terrain;
+
+/// What a rally point has below and around it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RallyCheck {
+    /// Height above the terrain under it, metres.
+    pub clearance_m: f64,
+    /// Least distance to a zone's boundary on the side the zone asks, metres (∞: no zones).
+    pub fence_m: f64,
+    /// The hazard rate f there.
+    pub f: f64,
+}
+
+/// Where a rally point stands against the fence: its least clearance, on the side each zone
+/// asks (negative: on the wrong side).
+fn fence_clearance(p: P, zones: &[(bool, Shape)]) -> f64 {
+    zones
+        .iter()
+        .map(|(inclusion, s)| {
+            let (d, is_in) = match s {
+                Shape::Circle(c, r) => {
+                    let d = (p[0] - c[0]).hypot(p[1] - c[1]) - r;
+                    (d.abs(), d < 0.0)
+                }
+                Shape::Polygon(ring) => (distance_to_boundary(p, ring), inside(p, ring)),
+            };
+            if is_in == *inclusion {
+                d
+            } else {
+                -d
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The rally points' terrain and fence figures; fails, naming the point (`rally[i]`), on one
+/// lower than `clearance_m − tolerance_m` above the terrain, or nearer a zone's edge than
+/// `tolerance_m` (or on its wrong side).
+#[allow(clippy::too_many_arguments)]
+pub fn check(
+    rally: &[RallyPoint],
+    fence: &Geofence,
+    field: &Field,
+    terrain: &dyn Terrain,
+    frame: &MapFrame,
+    home_alt_m: f64,
+    clearance_m: f64,
+    tolerance_m: f64,
+) -> Result<Vec<RallyCheck>, FenceError> {
+    let zones: Vec<(bool, Shape)> = fence
+        .zones
+        .iter()
+        .map(|z| (z.inclusion(), shape(frame, z)))
+        .collect();
+    rally
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let key = format!("rally[{i}]");
+            let p = metres(frame, r.position);
+            let ground = terrain
+                .height_m(p[0], p[1])
+                .map_err(|e| FenceError::new(&key, e.to_string()))?;
+            let above = home_alt_m + f64::from(r.alt_m) - ground;
+            if above < clearance_m - tolerance_m {
+                return Err(FenceError::new(
+                    &key,
+                    format!(
+                        "the rally point at {:.7}, {:.7} is {above:.1} m above the terrain \
+                         ({ground:.1} m), less than the clearance of {clearance_m} m; raise its \
+                         alt_m",
+                        r.position.lat_deg(),
+                        r.position.lon_deg()
+                    ),
+                ));
+            }
+            let fence_m = fence_clearance(p, &zones);
+            if fence_m < tolerance_m {
+                return Err(FenceError::new(
+                    &key,
+                    format!(
+                        "the rally point at {:.7}, {:.7} is {} a fence zone's edge ({fence_m:.1} \
+                         m, the tolerance is {tolerance_m} m): the vehicle would breach the \
+                         fence returning there",
+                        r.position.lat_deg(),
+                        r.position.lon_deg(),
+                        if fence_m < 0.0 { "on the wrong side of" } else { "too near" }
+                    ),
+                ));
+            }
+            let u = frame.unit_m;
+            Ok(RallyCheck {
+                clearance_m: above,
+                fence_m,
+                f: field.exact_value([p[0] / u, p[1] / u]),
+            })
+        })
+        .collect()
+}
+
+/// `count` rally points near the route (metres), one in each of `count` equal stretches of it:
+/// the point of least f among candidates within `reach_m` of that stretch, at least
+/// `2 × tolerance_m` inside the fence, at `clearance_m` above the terrain under it (whole
+/// metres above home, rounded up, as ArduPilot stores them). A stretch with no such candidate
+/// gets none.
+#[allow(clippy::too_many_arguments)]
+pub fn pick(
+    count: usize,
+    route_m: &[P],
+    reach_m: f64,
+    fence: &Geofence,
+    field: &Field,
+    terrain: &dyn Terrain,
+    frame: &MapFrame,
+    home_alt_m: f64,
+    clearance_m: f64,
+    tolerance_m: f64,
+) -> Vec<RallyPoint> {
+    if count == 0 || route_m.len() < 2 {
+        return Vec::new();
+    }
+    let zones: Vec<(bool, Shape)> = fence
+        .zones
+        .iter()
+        .map(|z| (z.inclusion(), shape(frame, z)))
+        .collect();
+    // Arc length at each route vertex.
+    let mut s = vec![0.0];
+    for w in route_m.windows(2) {
+        let last = *s.last().unwrap_or(&0.0);
+        s.push(last + (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]));
+    }
+    let total = *s.last().unwrap_or(&0.0);
+    let step = (reach_m / 6.0).max(1.0);
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for p in route_m {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k] - reach_m);
+            hi[k] = hi[k].max(p[k] + reach_m);
+        }
+    }
+    // best[k]: (f, point) of stretch k.
+    let mut best: Vec<Option<(f64, P)>> = vec![None; count];
+    let (nx, ny) = (
+        ((hi[0] - lo[0]) / step) as usize + 1,
+        ((hi[1] - lo[1]) / step) as usize + 1,
+    );
+    for j in 0..ny {
+        for i in 0..nx {
+            let p = [lo[0] + i as f64 * step, lo[1] + j as f64 * step];
+            // The nearest route point and its arc length.
+            let (d, at) = route_m
+                .windows(2)
+                .zip(&s)
+                .map(|(w, s0)| {
+                    let d = point_segment(p, w[0], w[1]);
+                    let (ab, ap) = ([w[1][0] - w[0][0], w[1][1] - w[0][1]], [p[0] - w[0][0], p[1] - w[0][1]]);
+                    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+                    let t = if len2 > 0.0 { ((ab[0] * ap[0] + ab[1] * ap[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                    (d, s0 + t * len2.sqrt())
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .unwrap_or((f64::INFINITY, 0.0));
+            if d > reach_m || fence_clearance(p, &zones) < 2.0 * tolerance_m {
+                continue;
+            }
+            let k = (((at / total.max(1e-9)) * count as f64) as usize).min(count - 1);
+            let u = frame.unit_m;
+            let f = field.exact_value([p[0] / u, p[1] / u]);
+            if best[k].is_none_or(|(bf, _)| f < bf) && terrain.height_m(p[0], p[1]).is_ok() {
+                best[k] = Some((f, p));
+            }
+        }
+    }
+    best.into_iter()
+        .flatten()
+        .filter_map(|(_, p)| {
+            let ground = terrain.height_m(p[0], p[1]).ok()?;
+            let (lat, lon) = frame.local.map_to_latlon(p[0], p[1]);
+            Some(RallyPoint {
+                position: LatLonE7::from_deg(lat, lon),
+                alt_m: (ground + clearance_m - home_alt_m).ceil() as f32,
+            })
+        })
+        .collect()
+}
