@@ -58,9 +58,11 @@ class Flight:
     """The vehicle's flight state and its mission execution; see the module text."""
 
     def __init__(self, mav, store, configured_home, out, options, log, on_silent=None,
-                 on_state_change=None, mission_ready=None):
+                 on_state_change=None, mission_ready=None, fence=None, rally=None):
         self.mav = mav
         self.store = store
+        self.fence = fence  # fence_store.FenceStore (None: no fence)
+        self.rally = rally  # fence_store.RallyStore (None: no rally points)
         self.configured_home = configured_home
         self.out = out
         self.opt = options

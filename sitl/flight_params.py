@@ -42,6 +42,19 @@ PLANE_PARAMS = {
     "NAVL1_DAMPING": 0.75,     # the L1 controller's damping
 }
 
+# AC_Fence::var_info and AP_Rally::var_info defaults (ArduCopter / ArduPlane builds).
+FENCE_PARAMS = {
+    "copter": {"FENCE_ENABLE": 0.0, "FENCE_TYPE": 7.0, "FENCE_ACTION": 1.0,
+               "FENCE_ALT_MAX": 100.0, "FENCE_RADIUS": 300.0, "FENCE_MARGIN": 2.0,
+               "RALLY_LIMIT_KM": 0.3, "RALLY_INCL_HOME": 1.0},
+    "plane": {"FENCE_ENABLE": 0.0, "FENCE_TYPE": 4.0, "FENCE_ACTION": 1.0,
+              "FENCE_ALT_MAX": 100.0, "FENCE_RADIUS": 300.0, "FENCE_MARGIN": 2.0,
+              "RALLY_LIMIT_KM": 5.0, "RALLY_INCL_HOME": 0.0},
+}
+# Parameters kept as integers (AP_Int8): PARAM_VALUE says MAV_PARAM_TYPE_INT8 for them; every
+# other parameter of the model is reported as a float (MAV_PARAM_TYPE_REAL32).
+INT8_PARAMS = ("FENCE_ENABLE", "FENCE_TYPE", "FENCE_ACTION", "RALLY_INCL_HOME", "RALLY_TOTAL")
+
 # Older (or newer) names and how they convert to the name the model reads.
 ALIASES = {
     "plane": {"TRIM_ARSPD_CM": ("AIRSPEED_CRUISE", 0.01), "LIM_ROLL_CD": ("ROLL_LIMIT_DEG", 0.01),
@@ -52,7 +65,9 @@ ALIASES = {
 
 def defaults(vehicle):
     """A fresh dict of the vehicle's parameters at ArduPilot's defaults."""
-    return dict(COPTER_PARAMS if vehicle == "copter" else PLANE_PARAMS)
+    params = dict(COPTER_PARAMS if vehicle == "copter" else PLANE_PARAMS)
+    params.update(FENCE_PARAMS[vehicle])
+    return params
 
 
 def parse_params(vehicle, assignments):

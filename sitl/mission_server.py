@@ -99,7 +99,8 @@ class MissionServer:
 
     def __init__(self, mav, store, out, options, log, on_silent=None):
         self.mav = mav  # pymavlink MAVLink object, used only to build messages
-        self.store = store
+        self.store = store  # mission_store.MissionStore, fence_store.FenceStore or RallyStore
+        self.mtype = store.mission_type
         self.out = out
         self.opt = options
         self.log = log
@@ -149,7 +150,7 @@ class MissionServer:
             self.receiving = False
             self.log("upload timed out waiting for item %d: MISSION_ACK OPERATION_CANCELLED"
                      % self.request_i)
-            self._statustext(SEVERITY_WARNING, "Mission upload timeout")
+            self._statustext(SEVERITY_WARNING, self.store.timeout_text)
             self._ack_to(self.dest, OPERATION_CANCELLED)
         elif now - self.last_request > self.opt.request_timeout_s:
             self.log("no item %d yet: asking again" % self.request_i)
@@ -168,9 +169,6 @@ class MissionServer:
 
     def _on_count(self, msg, now):
         sender = self._sender(msg)
-        if msg.mission_type != MISSION_TYPE_MISSION:
-            self._ack(msg, UNSUPPORTED, msg.mission_type)
-            return
         if self.receiving and sender != self.dest:
             self.log("MISSION_COUNT from %d/%d during an upload by %d/%d: DENIED"
                      % (sender + self.dest))
@@ -182,16 +180,20 @@ class MissionServer:
             self._ack(msg, ERROR)
             return
         self.receiving = False
-        if self.opt.capacity is not None and msg.count > self.opt.capacity:
-            self.log("MISSION_COUNT %d > capacity %d: NO_SPACE" % (msg.count, self.opt.capacity))
-            self._statustext(SEVERITY_WARNING, "Only %u items are supported" % self.opt.capacity)
+        limit = self.opt.capacity if self.mtype == MISSION_TYPE_MISSION else self.store.max_items
+        if limit is not None and msg.count > limit:
+            self.log("MISSION_COUNT %d > capacity %d: NO_SPACE" % (msg.count, limit))
+            self._statustext(SEVERITY_WARNING, "Only %u items are supported" % limit)
             self._ack(msg, NO_SPACE)
             return
         self.store.truncate(msg.count)
         self.last_upload = None
         if msg.count == 0:
-            self.log("MISSION_COUNT 0: mission emptied")
-            self._ack(msg, ACCEPTED)
+            result = ACCEPTED
+            if self.mtype != MISSION_TYPE_MISSION:  # transfer_is_complete: the fence is written
+                result = self._complete(quiet=True)
+            self.log("MISSION_COUNT 0: type %d emptied, MISSION_ACK %d" % (self.mtype, result))
+            self._ack(msg, result)
             return
         self.log("MISSION_COUNT %d from %d/%d: store truncated to %d items"
                  % (msg.count, sender[0], sender[1], len(self.store)))
@@ -210,9 +212,6 @@ class MissionServer:
         if self.opt.silent_after is not None and self.items_received >= self.opt.silent_after:
             if self.on_silent is not None:
                 self.on_silent()
-        if msg.mission_type != MISSION_TYPE_MISSION:
-            self._ack(msg, UNSUPPORTED, msg.mission_type)
-            return
         item = self._item_fields(msg)
         if item is None:
             return
@@ -244,7 +243,7 @@ class MissionServer:
         if result is not None:
             self.log("item %d: injected MISSION_ACK %d, upload ends" % (msg.seq, result))
         else:
-            result = ms.check_item(item)
+            result = self.store.check(item)
             if result == ACCEPTED:
                 result = self.store.put(item)
             if result != ACCEPTED:
@@ -258,11 +257,20 @@ class MissionServer:
         if self.request_i > self.request_last:
             self.receiving = False
             self.last_upload = (sender, msg.seq)
-            self.log("upload complete: %d items, MISSION_ACK ACCEPTED" % len(self.store))
-            self._statustext(SEVERITY_INFO, "Flight plan received")
-            self._ack(msg, ACCEPTED)
+            result = self._complete()
+            self.log("upload complete: %d items, MISSION_ACK %d" % (len(self.store), result))
+            self._ack(msg, result)
             return
         self._send_request(now)
+
+    def _complete(self, quiet=False):
+        """MissionItemProtocol::complete: the store's verdict on the whole list and its texts
+        (``quiet``: a count of 0, where the mission sends none)."""
+        result, texts = self.store.complete()
+        for severity, text in texts:
+            if not quiet or result != ACCEPTED:
+                self._statustext(severity, text)
+        return result
 
     def _item_fields(self, msg):
         """MISSION_ITEM_INT fields of an item; converts a float MISSION_ITEM as ArduPilot does."""
@@ -284,18 +292,15 @@ class MissionServer:
         self.last_request = now
         seq, (sysid, compid) = self.request_i, self.dest
         if self.opt.legacy_requests:
-            msg = self.mav.mission_request_encode(sysid, compid, seq, MISSION_TYPE_MISSION)
+            msg = self.mav.mission_request_encode(sysid, compid, seq, self.mtype)
         else:
-            msg = self.mav.mission_request_int_encode(sysid, compid, seq, MISSION_TYPE_MISSION)
+            msg = self.mav.mission_request_int_encode(sysid, compid, seq, self.mtype)
         self._impostor_request()
         self.out.send(msg)
 
     # -- download and clear -------------------------------------------------------------------
 
     def _on_request_list(self, msg, now):
-        if msg.mission_type != MISSION_TYPE_MISSION:
-            self._ack(msg, UNSUPPORTED, msg.mission_type)
-            return
         if self.receiving and not self.px4:
             self._ack(msg, DENIED)
             return
@@ -305,16 +310,13 @@ class MissionServer:
                 (sysid, compid), count, now, self.receiving):
             return
         self.log("MISSION_REQUEST_LIST: MISSION_COUNT %d" % count)
-        reply = self.mav.mission_count_encode(sysid, compid, count, MISSION_TYPE_MISSION)
+        reply = self.mav.mission_count_encode(sysid, compid, count, self.mtype)
         if self.opt.other_sysid:
             self.out.send(self.mav.mission_count_encode(sysid, compid, count + 3, 0), "other")
         self.out.send(reply)
 
     def _on_request(self, msg, now):
         legacy = msg.get_type() == "MISSION_REQUEST"
-        if msg.mission_type != MISSION_TYPE_MISSION:
-            self._ack(msg, UNSUPPORTED, msg.mission_type)
-            return
         if self.download is not None:
             verdict = self.download.request(self._sender(msg), msg.seq, now, self.receiving)
             if verdict == ds.IGNORE:
@@ -328,7 +330,15 @@ class MissionServer:
             self._ack(msg, DENIED)
             return
         seq = msg.seq
-        if seq != 0 and seq >= len(self.store):
+        if self.mtype != MISSION_TYPE_MISSION:
+            item = self.store.readback(seq)
+            if item is None:  # get_item: INVALID_SEQUENCE, with a count to educate the GCS
+                sysid, compid = self._sender(msg)
+                self.out.send(self.mav.mission_count_encode(sysid, compid, len(self.store),
+                                                            self.mtype))
+                self._ack(msg, INVALID_SEQUENCE)
+                return
+        elif seq != 0 and seq >= len(self.store):
             if self.opt.hostile_count is not None and seq < self.opt.hostile_count:
                 item = self._fabricated_item(seq)
             else:
@@ -377,9 +387,6 @@ class MissionServer:
                     y=base["y"] + 1000 * seq, z=ms.f32(20.0 + seq % 100))
 
     def _on_clear(self, msg, now):
-        if msg.mission_type != MISSION_TYPE_MISSION:
-            self._ack(msg, UNSUPPORTED, msg.mission_type)
-            return
         if self.receiving:
             self._ack(msg, ERROR)
             return
@@ -389,7 +396,7 @@ class MissionServer:
             return
         self.store.clear()
         self.last_upload = None
-        self.log("MISSION_CLEAR_ALL: mission emptied")
+        self.log("MISSION_CLEAR_ALL: type %d emptied" % self.mtype)
         self._ack(msg, ACCEPTED)
 
     def _on_gcs_ack(self, msg, now):
@@ -412,10 +419,11 @@ class MissionServer:
     def _sender(msg):
         return (msg.get_srcSystem(), msg.get_srcComponent())
 
-    def _ack(self, msg, result, mission_type=MISSION_TYPE_MISSION):
+    def _ack(self, msg, result, mission_type=None):
         self._ack_to(self._sender(msg), result, mission_type)
 
-    def _ack_to(self, dest, result, mission_type=MISSION_TYPE_MISSION):
+    def _ack_to(self, dest, result, mission_type=None):
+        mission_type = self.mtype if mission_type is None else mission_type
         if self.opt.other_sysid:
             fake = ERROR if result == ACCEPTED else ACCEPTED
             self.out.send(self.mav.mission_ack_encode(dest[0], dest[1], fake, mission_type),
@@ -435,3 +443,37 @@ class MissionServer:
 
     def _statustext(self, severity, text):
         self.out.send(self.mav.statustext_encode(severity, text.encode()))
+
+
+ROUTED = ("MISSION_COUNT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_REQUEST_LIST",
+          "MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_CLEAR_ALL", "MISSION_ACK")
+
+
+class Protocols:
+    """ArduPilot's three MissionItemProtocol objects, one MissionServer per mission type, each
+    with its own store and transfer state (GCS::get_prot_for_mission_type).  A message of any
+    other mission_type — MAV_MISSION_TYPE_ALL (255) included — gets MISSION_ACK(UNSUPPORTED)
+    with that type (GCS_MAVLINK::handle_mission_*)."""
+
+    def __init__(self, servers):
+        self.servers = {s.mtype: s for s in servers}
+        self.mission = self.servers[MISSION_TYPE_MISSION]
+
+    def handle(self, msg, now):
+        """Route one decoded message to its type's server."""
+        if msg.get_type() not in ROUTED or not self.mission._for_us(msg):
+            return
+        server = self.servers.get(getattr(msg, "mission_type", MISSION_TYPE_MISSION))
+        if server is not None:
+            server.handle(msg, now)
+        elif msg.get_type() != "MISSION_ACK":
+            self.mission._ack(msg, UNSUPPORTED, msg.mission_type)
+
+    def tick(self, now):
+        for server in self.servers.values():
+            server.tick(now)
+
+    def next_due(self):
+        due = [s.next_due() for s in self.servers.values()]
+        due = [d for d in due if d is not None]
+        return min(due) if due else None

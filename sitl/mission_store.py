@@ -205,12 +205,32 @@ ITEM_KEYS = ("seq", "frame", "command", "current", "autocontinue", "param1", "pa
              "param4", "x", "y", "z", "mission_type")
 
 
+def write_json_atomic(path, data):
+    """Write ``data`` as JSON to ``path`` atomically (temporary file, then rename); no path: no-op.
+
+    The rename is what readers need (they never see half a file); no fsync, as nothing
+    needs the store to survive a crash, and one per item slowed the mock's answers.
+    """
+    if not path:
+        return
+    directory = os.path.dirname(os.path.abspath(path))
+    tmp = os.path.join(directory, ".%s.%d.tmp" % (os.path.basename(path), os.getpid()))
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(data, f, indent=1)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
 class MissionStore:
     """The vehicle's stored mission: a list of items in stored form, plus its home.
 
     ``items[k]`` is what ArduPilot would read back for seq k, except item 0, which reads back as
     ``home`` (``readback(0)``).  ``path``, when given, receives the JSON after every change.
     """
+
+    mission_type = 0
+    timeout_text = "Mission upload timeout"
+    max_items = None  # the mission's limit is --capacity
 
     def __init__(self, home, path=None, plane=False, exact_params=False):
         self.home = home
@@ -233,6 +253,16 @@ class MissionStore:
         if len(self.items) > count:
             del self.items[count:]
             self.save()
+
+    @staticmethod
+    def check(item):
+        """AP_Mission's validation of an item (``check_item``)."""
+        return check_item(item)
+
+    @staticmethod
+    def complete():
+        """After the last item: (ACCEPTED, the STATUSTEXT ArduPilot sends)."""
+        return ACCEPTED, [(6, "Flight plan received")]
 
     def clear(self):
         """Empty the mission (MISSION_CLEAR_ALL)."""
@@ -257,19 +287,8 @@ class MissionStore:
         return [self.readback(k) for k in range(len(self.items))]
 
     def save(self):
-        """Write the JSON store atomically (temporary file, then rename), if a path is set.
-
-        The rename is what readers need (they never see half a file); no fsync, as nothing
-        needs the store to survive a crash, and one per item slowed the mock's answers.
-        """
-        if not self.path:
-            return
-        directory = os.path.dirname(os.path.abspath(self.path))
-        tmp = os.path.join(directory, ".%s.%d.tmp" % (os.path.basename(self.path), os.getpid()))
-        with open(tmp, "w", encoding="utf-8") as f:
-            json.dump(self.as_json_list(), f, indent=1)
-            f.write("\n")
-        os.replace(tmp, self.path)
+        """Write the JSON store atomically, if a path is set (``write_json_atomic``)."""
+        write_json_atomic(self.path, self.as_json_list())
 
     def load(self, path):
         """Start from a JSON mission (``--preload``); raises ValueError naming file and key."""

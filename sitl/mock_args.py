@@ -194,6 +194,9 @@ def parse_args(argv):
                    help="answer item SEQ with MISSION_ACK(CODE) and end the upload (repeatable)")
     f.add_argument("--capacity", type=count, metavar="N",
                    help="MISSION_COUNT above N gets MISSION_ACK(NO_SPACE)")
+    f.add_argument("--drop-param-values", type=count, default=0, metavar="N",
+                   help="lose the first N PARAM_VALUE replies (to PARAM_SET, PARAM_REQUEST_READ "
+                        "or PARAM_REQUEST_LIST)")
     f.add_argument("--silent-after", type=count, metavar="N",
                    help="send nothing at all once N mission items were received")
     f.add_argument("--require-signing", metavar="PASSPHRASE",

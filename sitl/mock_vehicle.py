@@ -28,9 +28,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 
 import faults  # noqa: E402
+import fence_store  # noqa: E402
 import flight  # noqa: E402
 import mission_server  # noqa: E402
 import mission_store  # noqa: E402
+import param_server  # noqa: E402
 import terrain  # noqa: E402
 import terrain_check  # noqa: E402
 from mock_args import parse_args  # noqa: E402
@@ -316,9 +318,26 @@ class Vehicle:
             silent_after=args.silent_after, hostile_count=args.hostile_count,
             bad_seq=args.bad_seq, wrong_mission_type=args.wrong_mission_type,
             nan_items=args.nan_items, other_sysid=args.other_sysid)
-        self.server = mission_server.MissionServer(self.link.encoders["main"], self.store,
-                                                   self.link, options, self.log,
-                                                   on_silent=self.link.go_silent)
+        mission = mission_server.MissionServer(self.link.encoders["main"], self.store,
+                                               self.link, options, self.log,
+                                               on_silent=self.link.go_silent)
+        # Fence and rally: their own stores and transfer states; the faults and hostile
+        # behaviours of the options act on the mission type only.
+        self.fence = fence_store.FenceStore(fence_store.store_path(args.store, "fence"),
+                                            args.vehicle)
+        self.rally = fence_store.RallyStore(fence_store.store_path(args.store, "rally"),
+                                            args.vehicle)
+        plain = dict(sysid=args.sysid, compid=args.compid, legacy_requests=args.legacy_requests,
+                     request_timeout_s=request_s, upload_timeout_s=upload_s,
+                     dup_last_ack=args.dup_last_ack)
+        others = [mission_server.MissionServer(self.link.encoders["main"], store, self.link,
+                                               mission_server.Options(**plain), self.log)
+                  for store in (self.fence, self.rally)]
+        for store in (self.fence, self.rally):
+            store.save()
+        self.server = mission_server.Protocols([mission] + others)
+        self.params = param_server.ParamServer(self.link.encoders["main"], self.link,
+                                               args, self.fence, self.rally, self.log)
         self.terrain_check = None
         self.flight = self._new_flight(args) if args.fly else None
         self.link.handler = self._handle
@@ -358,7 +377,8 @@ class Vehicle:
                              options, self.log, on_silent=self.link.go_silent,
                              on_state_change=self._send_heartbeats,
                              mission_ready=lambda: len(self.store) > 1
-                             and not self.server.receiving)
+                             and not self.server.mission.receiving,
+                             fence=self.fence, rally=self.rally)
 
     def _sim_now(self, now):
         """Simulated flight time: --speedup times the wall time since the start."""
@@ -371,6 +391,7 @@ class Vehicle:
             self.flight.advance(self._sim_now(now))
             self.flight.handle(msg, self.args.sysid, self.args.compid)
         self.server.handle(msg, now)
+        self.params.handle(msg)
 
     def _new_client(self):
         self.log("TCP client connected")

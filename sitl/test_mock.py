@@ -150,9 +150,9 @@ class MockVehicleTest(unittest.TestCase):
         mock = Mock(self)
         gcs = Gcs(self, mock.url)
         gcs.hello()
-        gcs.mav.mission_request_list_send(1, 1, 1)  # fence
+        gcs.mav.mission_request_list_send(1, 1, 255)  # MAV_MISSION_TYPE_ALL: no protocol
         ack = gcs.recv("MISSION_ACK")
-        self.assertEqual((ack.type, ack.mission_type), (UNSUPPORTED, 1))
+        self.assertEqual((ack.type, ack.mission_type), (UNSUPPORTED, 255))
         gcs.mav.mission_request_list_send(7, 1, 0)  # another vehicle
         gcs.mav.mission_request_list_send(1, 9, 0)  # another component
         self.assertIsNone(gcs.recv(["MISSION_COUNT", "MISSION_ACK"], 0.4))
