@@ -10,6 +10,7 @@ Every rule it follows and where ArduPilot has it are listed in sitl/README.md, "
 
 import math
 
+import fence_geo
 import flight_params as fp
 from flight_nav import Nav
 
@@ -18,6 +19,11 @@ CURRENT_PERIOD_S = 1.0  # MISSION_CURRENT at 1 Hz
 TERRAIN_UPDATE_S = 0.1  # AP_Terrain::update at 10 Hz (the vehicles' scheduler tables)
 TERRAIN_STREAM_S = 1.0  # SRn_EXTRA3, which carries TERRAIN_REPORT and TERRAIN_REQUEST
 MAX_STEP_S = 0.05  # physics sub-step
+FENCE_PERIOD_S = 0.04  # Copter::fence_checks_async at 25 Hz
+FENCE_GIVE_UP_M = 100.0  # AC_FENCE_GIVE_UP_DISTANCE: farther out, LAND instead of RTL
+FENCE_ALT_MAX, FENCE_CIRCLE, FENCE_POLYGON = 1, 2, 4  # FENCE_TYPE bits (AC_FENCE_TYPE_*)
+FENCE_NAMES = ("Max Alt", "Circle", "Polygon")  # AC_Fence::get_fence_names
+SEVERITY_NOTICE = 5
 
 MAV_CMD_NAV_TAKEOFF = 22
 MAV_CMD_DO_SET_MODE = 176
@@ -88,6 +94,8 @@ class Flight:
         self.terrain = options.terrain
         self.next_terrain_update = 0.0
         self.next_terrain_stream = 0.0
+        self.next_fence = 0.0
+        self.breaches = 0  # AC_Fence::_breached_fences
 
     # -- frames -------------------------------------------------------------------------------
 
@@ -148,8 +156,11 @@ class Flight:
                 self.next_current += CURRENT_PERIOD_S
             if self.terrain is not None:
                 self._terrain_tick()
+            if self.t >= self.next_fence - 1e-9:
+                self._fence_tick()
+                self.next_fence += FENCE_PERIOD_S
             dt = min(MAX_STEP_S, t_target - self.t, self.next_position - self.t,
-                     self.next_current - self.t)
+                     self.next_current - self.t, self.next_fence - self.t)
             if self.terrain is not None and self.terrain.active:  # else steps as without it
                 dt = min(dt, self.next_terrain_update - self.t, self.next_terrain_stream - self.t)
             if self.timers:
@@ -158,6 +169,73 @@ class Flight:
             self.nav.step(dt)
             self.t += dt
             self.nav.check()
+
+    # -- fence and rally points ----------------------------------------------------------------
+
+    def _fence_breaches(self):
+        """(bitmask of breached FENCE_TYPE fences, metres past the worst) (AC_Fence::check)."""
+        p = self.opt.params
+        types = int(p["FENCE_TYPE"])
+        n, e, u = self.nav.pos
+        home = self.nav.home
+        hit, past = 0, 0.0
+        if types & FENCE_ALT_MAX and u - home[2] >= p["FENCE_ALT_MAX"]:
+            hit, past = hit | FENCE_ALT_MAX, max(past, u - home[2] - p["FENCE_ALT_MAX"])
+        from_home = math.hypot(n - home[0], e - home[1])
+        if types & FENCE_CIRCLE and from_home >= p["FENCE_RADIUS"]:
+            hit, past = hit | FENCE_CIRCLE, max(past, from_home - p["FENCE_RADIUS"])
+        if types & FENCE_POLYGON and self.fence is not None and len(self.fence):
+            zones = fence_geo.zones(self.fence.items, lambda la, lo: self.to_neu(la, lo, 0)[:2])
+            worst = fence_geo.breach((n, e), zones)
+            if worst is not None:
+                hit, past = hit | FENCE_POLYGON, max(past, worst)
+        return hit, past
+
+    def _fence_tick(self):
+        """Copter::fence_check / Plane::fence_check with FENCE_ACTION 0 (report) or 1 (RTL or
+        LAND): a new breach is announced and flown home; its end is announced too."""
+        if not self.opt.params["FENCE_ENABLE"] or not self.armed:
+            self.breaches = 0
+            return
+        hit, past = self._fence_breaches()
+        new = hit & ~self.breaches
+        if self.breaches and not hit and not self.nav.landed:
+            self.text(SEVERITY_NOTICE, "Fence breach cleared")
+        self.breaches = hit
+        if not new:
+            return
+        if self.nav.landed:
+            self.disarm(checks=False)  # ap.land_complete: disarm at once
+            return
+        self.text(SEVERITY_NOTICE, "%s breached" % fence_names(new))
+        self.log("fence breached (%d), %.1f m past" % (new, past))
+        if self.opt.params["FENCE_ACTION"] == 0:
+            return
+        if self.copter and past > FENCE_GIVE_UP_M:
+            self.set_mode(self.modes["LAND"], "fence")
+        elif not self.set_mode(self.modes["RTL"], "fence") and self.copter:
+            self.set_mode(self.modes["LAND"], "fence")
+
+    def rtl_destination(self):
+        """Where RTL goes, north/east m: AP_Rally::calc_best_rally_or_home_location — the
+        nearest rally point (none at 0, 0) unless all are beyond RALLY_LIMIT_KM, taken over
+        home when home is not included (RALLY_INCL_HOME 0) or farther."""
+        home = (self.nav.home[0], self.nav.home[1])
+        here = (self.nav.pos[0], self.nav.pos[1])
+        best = None
+        for it in (self.rally.items if self.rally is not None else []):
+            if it["x"] == 0 and it["y"] == 0:
+                continue
+            point = self.to_neu(it["x"] / 1e7, it["y"] / 1e7, 0)[:2]
+            d = math.hypot(point[0] - here[0], point[1] - here[1])
+            if best is None or d < best[0]:
+                best = (d, point)
+        p = self.opt.params
+        if best is None or (p["RALLY_LIMIT_KM"] > 0 and best[0] > p["RALLY_LIMIT_KM"] * 1000):
+            return home
+        if not p["RALLY_INCL_HOME"] or best[0] < math.hypot(home[0] - here[0], home[1] - here[1]):
+            return best[1]
+        return home
 
     # -- terrain ------------------------------------------------------------------------------
 
@@ -404,3 +482,10 @@ class Flight:
             self.auto_armed = True  # the pilot raises the throttle
             if self.nav.mission_state != "running":
                 self.nav.start_or_resume()
+
+
+def fence_names(fences):
+    """AC_Fence::get_fence_names: "Polygon fence", "Max Alt and Circle fences", ..."""
+    names = [name for bit, name in enumerate(FENCE_NAMES) if fences & (1 << bit)]
+    text = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    return text + (" fences" if len(names) > 1 else " fence")

@@ -210,14 +210,15 @@ class Nav:
     def _rtl_activity(self):
         """Copter ModeRTL: climb to RTL_ALT (or stay higher), return, loiter, land.
         Plane: fly home at ALT_HOLD_RTL and loiter there."""
+        dest = self.f.rtl_destination()  # home, or the best rally point
         if self.f.copter:
             u = max(self.home[2] + self.p["RTL_ALT"] / 100.0, self.pos[2])
-            return {"kind": "rtl", "stage": "climb", "u": u,
+            return {"kind": "rtl", "stage": "climb", "u": u, "dest": dest,
                     "target": (self.pos[0], self.pos[1], u), "since": None}
         u = self.home[2] + self.p["ALT_HOLD_RTL"] / 100.0
         if self.p["ALT_HOLD_RTL"] < 0:
             u = self.pos[2]
-        return {"kind": "loiter", "center": (self.home[0], self.home[1]), "u": u}
+        return {"kind": "loiter", "center": dest, "u": u}
 
     def _hold_here(self):
         if self.f.copter:
@@ -331,7 +332,7 @@ class Nav:
     def _check_rtl(self, a):
         if a["stage"] == "climb" and self.pos[2] >= a["u"] - 1e-3:
             a["stage"] = "return"
-            a["target"] = (self.home[0], self.home[1], a["u"])
+            a["target"] = (a["dest"][0], a["dest"][1], a["u"])
         elif a["stage"] == "return" and self._dist(a["target"]) < 0.05:
             a["stage"] = "loiter"
             a["since"] = self.f.t

@@ -170,14 +170,15 @@ class Gcs:
                 said = True
         return found
 
-    def upload(self, items, float_items=False, patient=False):
+    def upload(self, items, float_items=False, patient=False, mission_type=0):
         """Upload ``items``; returns (ack result, [(request type, seq)]).
 
         MISSION_ACK(INVALID_SEQUENCE) keeps the transfer going, as ArduPilot means it to.
         ``patient`` also resends MISSION_COUNT until the first request arrives and the last item
         sent when the vehicle falls quiet, as a robust client must on a faulty link.
         """
-        self.mav.mission_count_send(1, 1, len(items), 0)
+        self.mission_type = mission_type
+        self.mav.mission_count_send(1, 1, len(items), mission_type)
         requests = []
         deadline = time.time() + 20.0
         while time.time() < deadline:
@@ -187,7 +188,7 @@ class Gcs:
                 if not patient:
                     raise AssertionError("upload stalled after %r" % requests[-3:])
                 if not requests:
-                    self.mav.mission_count_send(1, 1, len(items), 0)
+                    self.mav.mission_count_send(1, 1, len(items), mission_type)
                 else:
                     self._send_item(items, requests[-1][1], float_items)
                 continue
@@ -204,32 +205,33 @@ class Gcs:
 
     def _send_item(self, items, seq, float_items):
         it = items[seq]
+        mtype = getattr(self, "mission_type", 0)
         if float_items:
             self.mav.mission_item_send(1, 1, seq, it["frame"], it["command"], 0, 1, *it["p"],
-                                       it["x"] / 1e7, it["y"] / 1e7, it["z"], 0)
+                                       it["x"] / 1e7, it["y"] / 1e7, it["z"], mtype)
         else:
             self.mav.mission_item_int_send(1, 1, seq, it["frame"], it["command"], 0, 1, *it["p"],
-                                           it["x"], it["y"], it["z"], 0)
+                                           it["x"], it["y"], it["z"], mtype)
 
-    def download(self, legacy=False):
-        """Download the mission; returns the item messages in seq order."""
-        self.mav.mission_request_list_send(1, 1, 0)
+    def download(self, legacy=False, mission_type=0):
+        """Download a list (the mission unless told); returns the item messages in seq order."""
+        self.mav.mission_request_list_send(1, 1, mission_type)
         count = self.recv("MISSION_COUNT")
         if count is None:
             raise AssertionError("no MISSION_COUNT")
         items = []
         for seq in range(count.count):
             if legacy:
-                self.mav.mission_request_send(1, 1, seq, 0)
+                self.mav.mission_request_send(1, 1, seq, mission_type)
             else:
-                self.mav.mission_request_int_send(1, 1, seq, 0)
+                self.mav.mission_request_int_send(1, 1, seq, mission_type)
             m = self.recv(["MISSION_ITEM", "MISSION_ITEM_INT"])
             if m is None:
                 raise AssertionError("no item %d" % seq)
             items.append(m)
-        self.mav.mission_ack_send(1, 1, ACCEPTED, 0)
+        self.mav.mission_ack_send(1, 1, ACCEPTED, mission_type)
         return items
 
-    def clear(self):
-        self.mav.mission_clear_all_send(1, 1, 0)
+    def clear(self, mission_type=0):
+        self.mav.mission_clear_all_send(1, 1, mission_type)
         return self.recv("MISSION_ACK")
