@@ -16,6 +16,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mock_gcs import HOME, MOCK, Gcs, Mock  # noqa: E402
+from test_fence import FenceFlightTest  # noqa: E402,F401  (run with these tests)
 
 ARM, SET_MODE, START = 400, 176, 300
 ACCEPTED, FAILED = 0, 4

@@ -25,6 +25,7 @@ from mock_gcs import (ACCEPTED, ERROR, HOME, INF, INVALID_PARAM1, INVALID_PARAM3
                       INVALID_PARAM4, INVALID_PARAM7, INVALID_SEQUENCE, MOCK, NAN, NO_SPACE,
                       OPERATION_CANCELLED, UNSUPPORTED, Gcs, Mock, expected_readback, f32,
                       mavutil, plan)
+from test_fence import FenceRallyTest  # noqa: E402,F401  (run with these tests)
 
 
 class MockVehicleTest(unittest.TestCase):
