@@ -158,9 +158,11 @@ class Flight:
                 self._terrain_tick()
             if self.t >= self.next_fence - 1e-9:
                 self._fence_tick()
-                self.next_fence += FENCE_PERIOD_S
+                self.next_fence = max(self.next_fence + FENCE_PERIOD_S, self.t)
             dt = min(MAX_STEP_S, t_target - self.t, self.next_position - self.t,
-                     self.next_current - self.t, self.next_fence - self.t)
+                     self.next_current - self.t)
+            if self.opt.params["FENCE_ENABLE"]:  # else steps as without a fence
+                dt = min(dt, self.next_fence - self.t)
             if self.terrain is not None and self.terrain.active:  # else steps as without it
                 dt = min(dt, self.next_terrain_update - self.t, self.next_terrain_stream - self.t)
             if self.timers:
