@@ -25,6 +25,7 @@ from mock_gcs import (ACCEPTED, ERROR, HOME, INF, INVALID_PARAM1, INVALID_PARAM3
                       INVALID_PARAM4, INVALID_PARAM7, INVALID_SEQUENCE, MOCK, NAN, NO_SPACE,
                       OPERATION_CANCELLED, UNSUPPORTED, Gcs, Mock, expected_readback, f32,
                       mavutil, plan)
+from test_fence import FenceRallyTest  # noqa: E402,F401  (run with these tests)
 
 
 class MockVehicleTest(unittest.TestCase):
@@ -150,9 +151,9 @@ class MockVehicleTest(unittest.TestCase):
         mock = Mock(self)
         gcs = Gcs(self, mock.url)
         gcs.hello()
-        gcs.mav.mission_request_list_send(1, 1, 1)  # fence
+        gcs.mav.mission_request_list_send(1, 1, 255)  # MAV_MISSION_TYPE_ALL: no protocol
         ack = gcs.recv("MISSION_ACK")
-        self.assertEqual((ack.type, ack.mission_type), (UNSUPPORTED, 1))
+        self.assertEqual((ack.type, ack.mission_type), (UNSUPPORTED, 255))
         gcs.mav.mission_request_list_send(7, 1, 0)  # another vehicle
         gcs.mav.mission_request_list_send(1, 9, 0)  # another component
         self.assertIsNone(gcs.recv(["MISSION_COUNT", "MISSION_ACK"], 0.4))
