@@ -172,17 +172,6 @@ pub struct FenceOptions {
     pub return_point: Option<LatLonE7>,
 }
 
-/// Rally points: the user's, and how many to pick near the route.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RallyOptions {
-    /// `[[rally]]` entries.
-    pub points: Vec<RallyPoint>,
-    /// How many low-risk points to pick near the route (0: none).
-    pub pick: usize,
-    /// How far from the route a picked point may be, metres.
-    pub reach_m: f64,
-}
-
 /// A fence as made, with a label for each zone (what it stands for).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Fenced {
@@ -192,8 +181,9 @@ pub struct Fenced {
     pub labels: Vec<String>,
 }
 
-/// The fence of `opts`: the inclusion polygon round `route_m` (metres east and north of the
-/// frame's origin), then the exclusion zones from `field`, then the user's zones.
+/// The exclusion zones of `opts` (from `field`, in a box round `route_m` and the hazards,
+/// metres east and north of the frame's origin), then the user's zones; no inclusion buffer
+/// ([`buffer`] makes it, once the route's end is known).
 pub fn build(
     opts: &FenceOptions,
     field: &Field,
@@ -202,9 +192,6 @@ pub fn build(
     route_m: &[[f64; 2]],
 ) -> Result<Fenced, FenceError> {
     let mut made: Vec<zones::Labelled> = Vec::new();
-    if let Some(width) = opts.inclusion_buffer_m {
-        made.push(zones::route_buffer(frame, route_m, width, opts.max_vertices)?);
-    }
     if let Some(level) = opts.level {
         match opts.shape {
             ZoneShape::Polygons => made.extend(zones::superlevel_zones(
@@ -236,7 +223,10 @@ pub fn build(
     }
     made.extend(opts.zones.iter().enumerate().map(|(i, z)| zones::Labelled {
         zone: z.clone(),
-        label: format!("fence.zone[{i}]"),
+        label: match z {
+            Zone::Polygon { .. } => format!("fence.polygon[{i}]"),
+            Zone::Circle { .. } => format!("fence.circle[{}]", i - opts.polygons()),
+        },
     }));
     Ok(Fenced {
         labels: made.iter().map(|z| z.label.clone()).collect(),
@@ -245,4 +235,30 @@ pub fn build(
             return_point: opts.return_point,
         },
     })
+}
+
+/// `fenced` with the inclusion polygon of `opts.inclusion_buffer_m` round `route_m` put first
+/// (unchanged when the file asks for none).
+pub fn buffer(
+    mut fenced: Fenced,
+    opts: &FenceOptions,
+    frame: &MapFrame,
+    route_m: &[[f64; 2]],
+) -> Result<Fenced, FenceError> {
+    if let Some(width) = opts.inclusion_buffer_m {
+        let z = zones::route_buffer(frame, route_m, width, opts.max_vertices)?;
+        fenced.fence.zones.insert(0, z.zone);
+        fenced.labels.insert(0, z.label);
+    }
+    Ok(fenced)
+}
+
+impl FenceOptions {
+    /// How many of the user's zones are polygons (they come before the circles).
+    fn polygons(&self) -> usize {
+        self.zones
+            .iter()
+            .filter(|z| matches!(z, Zone::Polygon { .. }))
+            .count()
+    }
 }

@@ -5,8 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+mod fence;
 mod flown;
 mod heights;
+pub use fence::{outbound, plan_fence, rally_defaults, route, FenceReport};
 pub use flown::{reference, render_flown, render_unplanned};
 pub use heights::{dem_heights, height_source, mission_heights, DemHeights, TerrainHeights};
 
@@ -75,6 +77,14 @@ pub enum PipelineError {
         /// Why.
         source: WaypointError,
     },
+    /// The fence or rally points cannot be made, or the mission would breach its own fence.
+    #[error("{}: {source}", file.display())]
+    Fence {
+        /// The mission file.
+        file: PathBuf,
+        /// Which key, and why.
+        source: crate::fence::FenceError,
+    },
     /// An output could not be rendered or written.
     #[error("{0}")]
     Output(#[from] formats::FormatError),
@@ -86,7 +96,8 @@ impl PipelineError {
         match self {
             PipelineError::Terrain { .. }
             | PipelineError::Route { .. }
-            | PipelineError::Waypoints { .. } => true,
+            | PipelineError::Waypoints { .. }
+            | PipelineError::Fence { .. } => true,
             PipelineError::Path3d { source, .. } => !matches!(
                 source,
                 Path3dError::TooShort { .. } | Path3dError::NotFinite { .. }
@@ -123,6 +134,9 @@ pub struct Planned {
     /// For `mission.frame = "terrain"`: the legs as the vehicle flies them over the terrain
     /// it is served (at `mission.terrain_spacing_m`).
     pub terrain_frame: Option<TerrainFrameReport>,
+    /// The fence and rally points' figures (`mission.fence`, `mission.rally`), if the file asks
+    /// for either.
+    pub fence: Option<FenceReport>,
 }
 
 impl Planned {
@@ -300,7 +314,7 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         ),
         _ => None,
     };
-    let mission = mission::build(
+    let mut mission = mission::build(
         home,
         home_terrain_m,
         &waypoints,
@@ -308,6 +322,12 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         &spec.items,
         landing.as_ref().map(|l| &l.touchdown),
     );
+    let fence = plan_fence(&spec, &mut mission, terrain.as_ref()).map_err(|source| {
+        PipelineError::Fence {
+            file: file.clone(),
+            source,
+        }
+    })?;
     let transit_clearance_m =
         transit_clearance(&spec, terrain.as_ref(), home, home_map, &waypoints[0]).map_err(
             |source| PipelineError::Terrain {
@@ -343,6 +363,7 @@ pub fn plan_mission(spec: MissionSpec, progress: &dyn Progress) -> Result<Planne
         home,
         transit_clearance_m,
         terrain_frame,
+        fence,
     })
 }
 

@@ -146,14 +146,21 @@ pub fn check(
             } else {
                 format!("comes within {least:.1} m of its edge")
             };
+            let leg_name = route.leg_name(leg);
+            let hint = if leg_name.ends_with("(RTL)") {
+                "; RTL flies straight to home or the nearest rally point: put a [[rally]] point \
+                 near the goal, or end with mission.finish = \"land\""
+            } else {
+                ""
+            };
             return Err(FenceError::new(
                 "fence",
                 format!(
-                    "leg {} ({}) {how} {name}, closer than the tolerance of {tolerance_m} m: \
-                     the vehicle would breach the fence flying its own mission; raise \
-                     fence.level, lower fence.margin_m, or widen the inclusion buffer",
+                    "leg {} ({leg_name}) {how} {name}, closer than the tolerance of \
+                     {tolerance_m} m: the vehicle would breach the fence flying its own mission; \
+                     raise fence.level, lower fence.margin_m, or widen the inclusion \
+                     buffer{hint}",
                     leg + 1,
-                    route.leg_name(leg)
                 ),
             ));
         }

@@ -194,3 +194,54 @@ pub fn pick(
         })
         .collect()
 }
+
+/// Where ArduPilot's RTL flies from `from` (metres): the index of the rally point it picks, or
+/// `None` for home. `AP_Rally::calc_best_rally_or_home_location`: the nearest rally point
+/// (`find_nearest_rally_point`; none at latitude = longitude = 0), unless a limit is set
+/// (`RALLY_LIMIT_KM` > 0) and it is beyond it; taken over home when home is not included
+/// (`RALLY_INCL_HOME` 0) or farther.
+pub fn rtl_destination(
+    from: P,
+    home: P,
+    rally: &[(LatLonE7, P)],
+    limit_km: f64,
+    include_home: bool,
+) -> Option<usize> {
+    let dist = |p: P| (p[0] - from[0]).hypot(p[1] - from[1]);
+    let (k, d) = rally
+        .iter()
+        .enumerate()
+        .filter(|(_, (ll, _))| ll.lat_e7 != 0 || ll.lon_e7 != 0)
+        .map(|(k, (_, p))| (k, dist(*p)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    if limit_km > 0.0 && d > limit_km * 1000.0 {
+        return None;
+    }
+    (!include_home || d < dist(home)).then_some(k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rtl_picks_the_nearest_rally_point_as_ardupilot_does() {
+        let ll = LatLonE7 {
+            lat_e7: 1,
+            lon_e7: 1,
+        };
+        let rally = [(ll, [100.0, 0.0]), (ll, [0.0, 250.0])];
+        let (from, home) = ([0.0, 0.0], [1000.0, 1000.0]);
+        // Copter defaults: within 0.3 km and nearer than home.
+        assert_eq!(rtl_destination(from, home, &rally, 0.3, true), Some(0));
+        // Home nearer than every rally point, and home included: home.
+        assert_eq!(rtl_destination(from, [10.0, 0.0], &rally, 0.3, true), None);
+        // Plane defaults: home not included, 5 km limit.
+        assert_eq!(rtl_destination(from, [10.0, 0.0], &rally, 5.0, false), Some(0));
+        // Every rally point beyond the limit: home.
+        assert_eq!(rtl_destination(from, home, &rally, 0.05, true), None);
+        // A point at 0, 0 is no rally point.
+        let zero = [(LatLonE7 { lat_e7: 0, lon_e7: 0 }, [1.0, 0.0])];
+        assert_eq!(rtl_destination(from, home, &zero, 0.3, true), None);
+    }
+}

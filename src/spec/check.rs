@@ -62,7 +62,7 @@ pub(super) fn non_negative(key: &str, v: &Num) -> Check<f64> {
 }
 
 /// An optional number through `check`, else `default`.
-fn or_default(
+pub(super) fn or_default(
     key: &str,
     v: &Option<Num>,
     default: f64,
@@ -147,6 +147,8 @@ pub(super) fn check(raw: RawFile, path: &Path) -> Check<MissionSpec> {
         legs,
         items,
         terrain_spacing_m: check_terrain_spacing(&raw)?,
+        fence: super::fence::check_fence(raw.fence.as_ref(), &frame)?,
+        rally: super::fence::check_rally(&raw, &frame)?,
     })
 }
 
@@ -191,7 +193,7 @@ fn check_frame(raw: &RawFile) -> Check<MapFrame> {
 }
 
 /// A point in map units, from map units or from a latitude and longitude within 500 km.
-fn check_point(frame: &MapFrame, key: &str, p: &Spanned<RawPoint>) -> Check<[f64; 2]> {
+pub(super) fn check_point(frame: &MapFrame, key: &str, p: &Spanned<RawPoint>) -> Check<[f64; 2]> {
     let span = p.span();
     match p.get_ref() {
         RawPoint::Map(xy) => {
@@ -532,7 +534,7 @@ fn check_items(raw: &RawFile, climb_limit_deg: f64) -> Check<ItemOptions> {
 }
 
 /// A whole number that passes `ok` (or the default), refused with `ok`'s reason otherwise.
-fn count(
+pub(super) fn count(
     key: &str,
     v: &Option<Spanned<usize>>,
     default: usize,
@@ -548,7 +550,7 @@ fn count(
 }
 
 /// The check that a whole number lies in `lo..=hi`.
-fn within(lo: usize, hi: usize) -> impl Fn(usize) -> Result<(), String> {
+pub(super) fn within(lo: usize, hi: usize) -> impl Fn(usize) -> Result<(), String> {
     move |n| {
         if (lo..=hi).contains(&n) {
             Ok(())

@@ -9,9 +9,11 @@
 use std::path::{Path, PathBuf};
 
 mod check;
+mod fence;
 mod raw;
 mod risk_map;
 
+use crate::fence::{FenceOptions, LatLonE7};
 use crate::geo::MapFrame;
 use crate::mission::ItemOptions;
 use crate::path3d::AltitudeOptions;
@@ -89,6 +91,22 @@ pub struct MissionSpec {
     /// The vehicle's TERRAIN_SPACING, metres (`mission.terrain_spacing_m`, ArduPilot's default
     /// 100): the grid a terrain-frame mission's legs are checked on as the vehicle flies them.
     pub terrain_spacing_m: u16,
+    /// `[fence]`: the zones to make and the user's own; `None`: no fence.
+    pub fence: Option<FenceOptions>,
+    /// `[[rally]]` and `fence.rally_pick`: the rally points.
+    pub rally: RallySpec,
+}
+
+/// The rally points of a mission file: the user's (altitude `None`: the clearance over the
+/// terrain there, decided when the terrain is loaded) and how many to pick.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RallySpec {
+    /// `[[rally]]`: position and altitude above home, metres.
+    pub points: Vec<(LatLonE7, Option<f64>)>,
+    /// `fence.rally_pick`: how many low-risk points to pick near the route.
+    pub pick: usize,
+    /// `fence.rally_reach_m`: how far from the route a picked point may be.
+    pub reach_m: f64,
 }
 
 impl MissionSpec {

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::fence::ZoneShape;
 use crate::mission::{AltFrame, Finish, Home, Vehicle};
 use crate::path3d::AltitudeMode;
 use crate::risk::{FarFieldMode, Outside, Shape};
@@ -30,6 +31,54 @@ pub(super) struct RawFile {
     pub(super) waypoints: Option<Spanned<RawWaypoints>>,
     pub(super) mission: Option<Spanned<RawMission>>,
     pub(super) solver: Option<Spanned<RawSolver>>,
+    pub(super) fence: Option<Spanned<RawFence>>,
+    #[serde(default)]
+    pub(super) rally: Vec<Spanned<RawRally>>,
+}
+
+/// `[fence]`: the geofence (docs/mission-file.md).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFence {
+    pub(super) level: Option<Num>,
+    pub(super) zones: Option<ZoneShape>,
+    pub(super) margin_m: Option<Num>,
+    pub(super) max_vertices: Option<Spanned<usize>>,
+    pub(super) inclusion_buffer_m: Option<Num>,
+    pub(super) return_point: Option<Spanned<RawPoint>>,
+    #[serde(default)]
+    pub(super) polygon: Vec<Spanned<RawFencePolygon>>,
+    #[serde(default)]
+    pub(super) circle: Vec<Spanned<RawFenceCircle>>,
+    pub(super) rally_pick: Option<Spanned<usize>>,
+    pub(super) rally_reach_m: Option<Num>,
+}
+
+/// `[[fence.polygon]]`: the user's polygon.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFencePolygon {
+    #[serde(default)]
+    pub(super) inclusion: bool,
+    pub(super) points: Vec<Spanned<RawPoint>>,
+}
+
+/// `[[fence.circle]]`: the user's circle.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFenceCircle {
+    #[serde(default)]
+    pub(super) inclusion: bool,
+    pub(super) center: Spanned<RawPoint>,
+    pub(super) radius_m: Num,
+}
+
+/// `[[rally]]`: a rally point, its altitude above home (default: the clearance over the terrain).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawRally {
+    pub(super) at: Spanned<RawPoint>,
+    pub(super) alt_m: Option<Num>,
 }
 
 #[derive(Debug, Deserialize)]
