@@ -10,6 +10,7 @@ use super::error::Operation;
 use super::machine::{Action, Exchange, Tick, Timing, Transfer};
 use super::rtt::RttEstimator;
 use super::wire::{self, Address};
+use crate::mission::MissionKind;
 
 /// The clear state machine.
 #[derive(Debug)]
@@ -21,8 +22,15 @@ pub struct Clear {
 impl Clear {
     /// A clear of `target`'s mission (fence and rally points are left alone).
     pub fn new(target: Address, timing: Timing) -> Clear {
+        Clear::of_kind(MissionKind::Mission, target, timing)
+    }
+
+    /// A clear of `target`'s list `kind` alone: MISSION_CLEAR_ALL and the ACK it waits for
+    /// carry its `mission_type` (ArduPilot clears only that list).
+    pub fn of_kind(kind: MissionKind, target: Address, timing: Timing) -> Clear {
         Clear {
-            exchange: Exchange::new(Operation::Clear, target, timing),
+            exchange: Exchange::new(Operation::Clear, target, timing)
+                .of_type(wire::mission_type(kind)),
             sends: 0,
         }
     }
@@ -34,7 +42,10 @@ impl Clear {
 
     fn send(&mut self) -> Action<()> {
         self.sends += 1;
-        Action::Send(wire::clear_all(self.exchange.target()))
+        Action::Send(wire::clear_all(
+            self.exchange.target(),
+            self.exchange.mission_type(),
+        ))
     }
 }
 
@@ -54,7 +65,9 @@ impl Transfer for Clear {
         let MavMessage::MISSION_ACK(a) = msg else {
             return Vec::new();
         };
-        if self.exchange.is_over() || wire::other_mission_type(a.mission_type).is_some() {
+        if self.exchange.is_over()
+            || wire::foreign(self.exchange.mission_type(), a.mission_type).is_some()
+        {
             return Vec::new();
         }
         match a.mavtype {

@@ -33,7 +33,7 @@ use super::error::{LinkError, Operation};
 use super::machine::{Action, Exchange, Tick, Timing, Transfer};
 use super::rtt::RttEstimator;
 use super::wire::{self, Address};
-use crate::mission::{Mission, MissionItem, Vehicle};
+use crate::mission::{Mission, MissionItem, MissionKind, Vehicle};
 
 /// The default limit on the number of items a download accepts.
 pub const DEFAULT_MAX_ITEMS: usize = 10_000;
@@ -134,8 +134,22 @@ impl Download {
     /// A download from `target`, one request at a time; the mission is labelled `vehicle`; at
     /// most `max_items` items.
     pub fn new(target: Address, vehicle: Vehicle, timing: Timing, max_items: usize) -> Download {
+        Download::of_kind(MissionKind::Mission, target, vehicle, timing, max_items)
+    }
+
+    /// A download of the vehicle's list `kind` (every message carries its `mission_type`; the
+    /// other lists' messages are refused or ignored as in a mission download). The result's
+    /// `items` are that list's items as read (for FENCE and RALLY there is no home item).
+    pub fn of_kind(
+        kind: MissionKind,
+        target: Address,
+        vehicle: Vehicle,
+        timing: Timing,
+        max_items: usize,
+    ) -> Download {
         Download {
-            exchange: Exchange::new(Operation::Download, target, timing),
+            exchange: Exchange::new(Operation::Download, target, timing)
+                .of_type(wire::mission_type(kind)),
             vehicle,
             max_items,
             phase: Phase::Listing,
@@ -166,12 +180,19 @@ impl Download {
 
     fn request_list(&mut self) -> Action<Mission> {
         self.stats.list_sends += 1;
-        Action::Send(wire::request_list(self.exchange.target()))
+        Action::Send(wire::request_list(
+            self.exchange.target(),
+            self.exchange.mission_type(),
+        ))
     }
 
     fn request(&mut self, seq: u16) -> Action<Mission> {
         self.stats.request_sends += 1;
-        Action::Send(wire::request_int(self.exchange.target(), seq))
+        Action::Send(wire::request_int(
+            self.exchange.target(),
+            seq,
+            self.exchange.mission_type(),
+        ))
     }
 
     /// Requests for new items, while the window has room. The window spans from the first
@@ -205,7 +226,7 @@ impl Download {
         mission_type: MavMissionType,
         now: Instant,
     ) -> Vec<Action<Mission>> {
-        if let Some(kind) = wire::other_mission_type(mission_type) {
+        if let Some(kind) = wire::foreign(self.exchange.mission_type(), mission_type) {
             let e = self.exchange.protocol(format!(
                 "it answered MISSION_REQUEST_LIST with a count of {kind} items"
             ));
@@ -255,10 +276,14 @@ impl Download {
         let Phase::Items { count } = self.phase else {
             return Vec::new();
         };
-        if let Some(kind) = wire::other_mission_type(mission_type) {
+        let ours = self.exchange.mission_type();
+        if let Some(kind) = wire::foreign(ours, mission_type) {
             let e = LinkError::BadItem {
                 seq,
-                detail: format!("it is a {kind} item, not a MISSION item"),
+                detail: format!(
+                    "it is a {kind} item, not a {} item",
+                    wire::mission_type_name(ours)
+                ),
             };
             return self.exchange.cancel(e);
         }
@@ -356,7 +381,7 @@ impl Download {
         now: Instant,
     ) -> Vec<Action<Mission>> {
         use MavMissionResult::*;
-        if wire::other_mission_type(mission_type).is_some()
+        if wire::foreign(self.exchange.mission_type(), mission_type).is_some()
             || matches!(result, MAV_MISSION_ACCEPTED | MAV_MISSION_INVALID_SEQUENCE)
         {
             // A late answer to an earlier operation; nothing to do with this download.

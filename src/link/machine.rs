@@ -7,7 +7,7 @@
 
 use std::time::{Duration, Instant};
 
-use mavlink::dialects::common::{MavMessage, MavMissionResult};
+use mavlink::dialects::common::{MavMessage, MavMissionResult, MavMissionType};
 
 use super::error::{LinkError, Operation};
 use super::rtt::{self, RttEstimator};
@@ -167,6 +167,8 @@ pub(crate) struct Exchange {
     /// NACKs taken for stale ones since the last progress.
     nacks: u32,
     over: bool,
+    /// The list this transfer moves: its closing MISSION_ACK says so.
+    mission_type: MavMissionType,
 }
 
 impl Exchange {
@@ -184,7 +186,19 @@ impl Exchange {
             clean: false,
             nacks: 0,
             over: false,
+            mission_type: wire::MISSION,
         }
+    }
+
+    /// The same transfer for the list `mission_type` (the default is the mission).
+    pub(crate) fn of_type(mut self, mission_type: MavMissionType) -> Self {
+        self.mission_type = mission_type;
+        self
+    }
+
+    /// The list this transfer moves.
+    pub(crate) fn mission_type(&self) -> MavMissionType {
+        self.mission_type
     }
 
     /// The vehicle's address.
@@ -356,7 +370,7 @@ impl Exchange {
         ack: MavMissionResult,
         result: Result<T, LinkError>,
     ) -> Vec<Action<T>> {
-        let mut out = vec![Action::Send(wire::ack(self.target, ack))];
+        let mut out = vec![Action::Send(wire::ack(self.target, ack, self.mission_type))];
         out.extend(self.finish(result));
         out
     }

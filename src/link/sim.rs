@@ -9,10 +9,14 @@
 use std::collections::{BinaryHeap, VecDeque};
 use std::time::{Duration, Instant};
 
-use mavlink::dialects::common::{MavMessage, MavMissionResult, MISSION_ITEM_INT_DATA};
+use mavlink::dialects::common::{
+    MavFrame, MavMessage, MavMissionResult, MavMissionType, MavParamError, MavParamType,
+    MISSION_ITEM_INT_DATA, PARAM_ERROR_DATA, PARAM_SET_DATA, PARAM_VALUE_DATA,
+};
 
 use super::machine::{Action, Transfer};
-use super::wire;
+use super::{verify, wire};
+use crate::mission::{MissionItem, MissionKind, Vehicle};
 
 const GCS: (u8, u8) = (255, 190);
 const MS: fn(u64) -> Duration = Duration::from_millis;
@@ -108,14 +112,62 @@ impl Ord for Frame {
     }
 }
 
-/// The vehicle's mission server (see the module text).
-pub struct Server {
+/// One of the vehicle's lists and its upload (ArduPilot keeps a `MissionItemProtocol` per list,
+/// each with its own upload state).
+struct List {
+    kind: MissionKind,
+    /// What a download reads: the items in their stored form for FENCE and RALLY.
     stored: Vec<MISSION_ITEM_INT_DATA>,
+    /// FENCE: the upload's items, written over the fence only once the last one arrived
+    /// (`MissionItemProtocol_Fence::complete`); the MISSION and RALLY lists change item by item.
+    incoming: Vec<MISSION_ITEM_INT_DATA>,
     receiving: bool,
     request_i: u16,
     count: u16,
     last_request: Instant,
     last_receive: Instant,
+    max_items: u16,
+}
+
+impl List {
+    fn new(kind: MissionKind, t0: Instant) -> List {
+        List {
+            kind,
+            stored: Vec::new(),
+            incoming: Vec::new(),
+            receiving: false,
+            request_i: 0,
+            count: 0,
+            last_request: t0,
+            last_receive: t0,
+            max_items: u16::MAX,
+        }
+    }
+
+    fn mission_type(&self) -> MavMissionType {
+        wire::mission_type(self.kind)
+    }
+
+    fn ack(&self, result: MavMissionResult) -> MavMessage {
+        wire::ack(GCS, result, self.mission_type())
+    }
+
+    fn request(&mut self, now: Instant, out: &mut Vec<MavMessage>) {
+        self.last_request = now;
+        out.push(wire::request_int(GCS, self.request_i, self.mission_type()));
+    }
+}
+
+/// A parameter the vehicle has: its value, and whether it is an integer type.
+struct Param {
+    name: String,
+    value: f32,
+    integer: bool,
+}
+
+/// The vehicle's mission server (see the module text).
+pub struct Server {
+    lists: [List; 3],
     re_request: Duration,
     upload_timeout: Duration,
     /// Downloads have a state (PX4's SENDLIST): opened by MISSION_REQUEST_LIST, closed after
@@ -127,21 +179,22 @@ pub struct Server {
     sending: Option<u16>,
     last_download_request: Instant,
     download_timeout: Duration,
+    params: Vec<Param>,
+    /// Answer a PARAM_SET of an unknown parameter with PARAM_ERROR (newer ArduPilot) rather
+    /// than silence (older ArduPilot).
+    param_errors: bool,
     /// Upload completions and download closes, for the tests.
     pub uploads_completed: u32,
     pub downloads_abandoned: u32,
+    /// PARAM_SETs that reached the vehicle.
+    pub param_sets: u32,
 }
 
 impl Server {
     /// ArduPilot's timers: re-ask after 1 s, cancel an upload after 8 s without an item.
     pub fn ardupilot(t0: Instant) -> Server {
         Server {
-            stored: Vec::new(),
-            receiving: false,
-            request_i: 0,
-            count: 0,
-            last_request: t0,
-            last_receive: t0,
+            lists: MissionKind::ALL.map(|k| List::new(k, t0)),
             re_request: MS(1000),
             upload_timeout: MS(8000),
             stateful: false,
@@ -149,8 +202,11 @@ impl Server {
             sending: None,
             last_download_request: t0,
             download_timeout: MS(8000),
+            params: Vec::new(),
+            param_errors: false,
             uploads_completed: 0,
             downloads_abandoned: 0,
+            param_sets: 0,
         }
     }
 
@@ -172,48 +228,139 @@ impl Server {
         self
     }
 
+    /// The list `kind` holds at most `n` items: a larger MISSION_COUNT is answered NO_SPACE
+    /// (`MissionItemProtocol::handle_mission_count` against `max_items()`).
+    pub fn max_items(mut self, kind: MissionKind, n: u16) -> Server {
+        self.lists[kind as usize].max_items = n;
+        self
+    }
+
+    /// A vehicle with parameter `name` at `value` (an integer type when `integer`).
+    pub fn with_param(mut self, name: &str, value: f32, integer: bool) -> Server {
+        self.params.push(Param {
+            name: name.to_string(),
+            value,
+            integer,
+        });
+        self
+    }
+
+    /// Unknown parameters are answered PARAM_ERROR, as newer ArduPilot does.
+    pub fn param_errors(mut self) -> Server {
+        self.param_errors = true;
+        self
+    }
+
+    /// The list `kind` as a download would read it.
+    pub fn stored(&self, kind: MissionKind) -> &[MISSION_ITEM_INT_DATA] {
+        &self.lists[kind as usize].stored
+    }
+
+    /// The value the vehicle holds for `name`.
+    pub fn param(&self, name: &str) -> Option<f32> {
+        self.params.iter().find(|p| p.name == name).map(|p| p.value)
+    }
+
+    /// The list a message of `t` is for (MAV_MISSION_TYPE_ALL is none of them).
+    fn list(&mut self, t: MavMissionType) -> Option<&mut List> {
+        let kind = MissionKind::ALL
+            .into_iter()
+            .find(|&k| wire::mission_type(k) == t)?;
+        Some(&mut self.lists[kind as usize])
+    }
+
     fn on_message(&mut self, msg: &MavMessage, now: Instant, out: &mut Vec<MavMessage>) {
         use MavMissionResult::*;
         match msg {
             MavMessage::MISSION_COUNT(c) => {
-                self.stored.truncate(usize::from(c.count));
-                self.count = c.count;
-                self.receiving = c.count > 0;
-                self.request_i = 0;
-                self.last_receive = now;
-                if self.receiving {
-                    self.request(now, out);
+                let Some(list) = self.list(c.mission_type) else {
+                    return;
+                };
+                if c.count > list.max_items {
+                    out.push(list.ack(MAV_MISSION_NO_SPACE));
+                    return;
+                }
+                // The fence's `truncate` does nothing: the old fence stays until the new one is
+                // complete.
+                if list.kind != MissionKind::Fence {
+                    list.stored.truncate(usize::from(c.count));
+                }
+                list.incoming.clear();
+                list.count = c.count;
+                list.receiving = c.count > 0;
+                list.request_i = 0;
+                list.last_receive = now;
+                if list.receiving {
+                    list.request(now, out);
                 } else {
-                    out.push(wire::ack(GCS, MAV_MISSION_ACCEPTED));
+                    if list.kind == MissionKind::Fence {
+                        list.stored.clear();
+                    }
+                    out.push(list.ack(MAV_MISSION_ACCEPTED));
                 }
             }
             MavMessage::MISSION_ITEM_INT(i) => {
-                if !self.receiving {
-                    out.push(wire::ack(GCS, MAV_MISSION_ERROR));
-                } else if i.seq != self.request_i {
-                    out.push(wire::ack(GCS, MAV_MISSION_INVALID_SEQUENCE));
+                let Some(list) = self.list(i.mission_type) else {
+                    return;
+                };
+                if !list.receiving {
+                    out.push(list.ack(MAV_MISSION_ERROR));
+                } else if i.seq != list.request_i {
+                    out.push(list.ack(MAV_MISSION_INVALID_SEQUENCE));
                 } else {
+                    let stored = match list.kind {
+                        MissionKind::Mission => Ok(i.clone()),
+                        MissionKind::Fence => fence_item(i),
+                        MissionKind::Rally => rally_item(i),
+                    };
+                    let stored = match stored {
+                        Ok(s) => s,
+                        Err(result) => {
+                            list.receiving = false;
+                            out.push(list.ack(result));
+                            return;
+                        }
+                    };
                     let k = usize::from(i.seq);
-                    if k < self.stored.len() {
-                        self.stored[k] = i.clone();
+                    let target = match list.kind {
+                        MissionKind::Fence => &mut list.incoming,
+                        _ => &mut list.stored,
+                    };
+                    if k < target.len() {
+                        target[k] = stored;
                     } else {
-                        self.stored.push(i.clone());
+                        target.push(stored);
                     }
-                    self.last_receive = now;
-                    self.request_i += 1;
-                    if self.request_i == self.count {
-                        self.receiving = false;
+                    list.last_receive = now;
+                    list.request_i += 1;
+                    if list.request_i == list.count {
+                        list.receiving = false;
+                        let result = if list.kind != MissionKind::Fence {
+                            MAV_MISSION_ACCEPTED
+                        } else if fence_is_valid(&list.incoming) {
+                            list.stored = std::mem::take(&mut list.incoming);
+                            MAV_MISSION_ACCEPTED
+                        } else {
+                            MAV_MISSION_ERROR
+                        };
+                        out.push(list.ack(result));
                         self.uploads_completed += 1;
-                        out.push(wire::ack(GCS, MAV_MISSION_ACCEPTED));
                     } else {
-                        self.request(now, out);
+                        list.request(now, out);
                     }
                 }
             }
-            MavMessage::MISSION_REQUEST_LIST(_) => {
+            MavMessage::MISSION_REQUEST_LIST(r) => {
+                let Some(list) = self.list(r.mission_type) else {
+                    return;
+                };
+                if list.receiving {
+                    out.push(list.ack(MAV_MISSION_DENIED));
+                    return;
+                }
+                out.push(wire::count(GCS, list.stored.len() as u16, r.mission_type));
                 self.sending = Some(0);
                 self.last_download_request = now;
-                out.push(wire::count(GCS, self.stored.len() as u16));
             }
             MavMessage::MISSION_REQUEST_INT(r) => {
                 if self.stateful {
@@ -223,35 +370,101 @@ impl Server {
                         self.sending = Some(next + 1);
                     } else if self.in_order && r.seq + 1 != next {
                         self.sending = None;
-                        out.push(wire::ack(GCS, MAV_MISSION_ERROR));
+                        out.push(wire::ack(GCS, MAV_MISSION_ERROR, r.mission_type));
                         return;
                     }
                 }
-                match self.stored.get(usize::from(r.seq)) {
-                    Some(item) => out.push(MavMessage::MISSION_ITEM_INT(item.clone())),
-                    None => out.push(wire::ack(GCS, MAV_MISSION_ERROR)),
+                let Some(list) = self.list(r.mission_type) else {
+                    return;
+                };
+                if list.receiving {
+                    out.push(list.ack(MAV_MISSION_DENIED));
+                    return;
+                }
+                match (list.stored.get(usize::from(r.seq)), list.kind) {
+                    // `AP_Rally::get_rally_point_with_index` takes a point at 0, 0 for none.
+                    (Some(item), MissionKind::Rally) if item.x == 0 && item.y == 0 => {
+                        out.push(list.ack(MAV_MISSION_INVALID_SEQUENCE))
+                    }
+                    (Some(item), _) => out.push(MavMessage::MISSION_ITEM_INT(item.clone())),
+                    (None, MissionKind::Mission) => out.push(list.ack(MAV_MISSION_ERROR)),
+                    (None, _) => out.push(list.ack(MAV_MISSION_INVALID_SEQUENCE)),
                 }
             }
+            MavMessage::MISSION_CLEAR_ALL(c) => {
+                let Some(list) = self.list(c.mission_type) else {
+                    return;
+                };
+                // `MissionItemProtocol::handle_mission_clear_all`: refused during an upload.
+                if list.receiving {
+                    out.push(list.ack(MAV_MISSION_ERROR));
+                } else {
+                    list.stored.clear();
+                    out.push(list.ack(MAV_MISSION_ACCEPTED));
+                }
+            }
+            MavMessage::PARAM_SET(p) => self.on_param_set(p, out),
             _ => {}
         }
     }
 
-    fn request(&mut self, now: Instant, out: &mut Vec<MavMessage>) {
-        self.last_request = now;
-        out.push(wire::request_int(GCS, self.request_i));
+    /// `GCS_MAVLINK::handle_param_set`, and the PARAM_VALUE that `AP_Param::save` broadcasts.
+    fn on_param_set(&mut self, p: &PARAM_SET_DATA, out: &mut Vec<MavMessage>) {
+        self.param_sets += 1;
+        let name = wire::param_name(&p.param_id);
+        let error = |error| {
+            MavMessage::PARAM_ERROR(PARAM_ERROR_DATA {
+                param_index: -1,
+                target_system: GCS.0,
+                target_component: GCS.1,
+                param_id: p.param_id,
+                error,
+            })
+        };
+        let total = self.params.len() as u16;
+        let Some(param) = self.params.iter_mut().find(|q| q.name == name) else {
+            if self.param_errors {
+                out.push(error(MavParamError::MAV_PARAM_ERROR_DOES_NOT_EXIST));
+            }
+            return;
+        };
+        if !p.param_value.is_finite() {
+            if self.param_errors {
+                out.push(error(MavParamError::MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE));
+            }
+            return;
+        }
+        param.value = if param.integer {
+            // `AP_Param::set_float`: 0.01 away from zero, then the integer conversion.
+            let v = p.param_value + 0.01f32.copysign(p.param_value);
+            (v as i32) as f32
+        } else {
+            p.param_value
+        };
+        out.push(MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+            param_value: param.value,
+            param_count: total,
+            param_index: u16::MAX,
+            param_id: p.param_id,
+            param_type: if param.integer {
+                MavParamType::MAV_PARAM_TYPE_INT32
+            } else {
+                MavParamType::MAV_PARAM_TYPE_REAL32
+            },
+        }));
     }
 
     /// ArduPilot's `update()`: re-ask, or cancel a stalled upload; close a silent download.
     fn tick(&mut self, now: Instant, out: &mut Vec<MavMessage>) {
-        if self.receiving {
-            if now - self.last_receive > self.upload_timeout {
-                self.receiving = false;
-                out.push(wire::ack(
-                    GCS,
-                    MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
-                ));
-            } else if now - self.last_request > self.re_request {
-                self.request(now, out);
+        for list in &mut self.lists {
+            if !list.receiving {
+                continue;
+            }
+            if now - list.last_receive > self.upload_timeout {
+                list.receiving = false;
+                out.push(list.ack(MavMissionResult::MAV_MISSION_OPERATION_CANCELLED));
+            } else if now - list.last_request > self.re_request {
+                list.request(now, out);
             }
         }
         if self.stateful
@@ -262,6 +475,77 @@ impl Server {
             self.downloads_abandoned += 1;
         }
     }
+}
+
+/// A FENCE item as `MissionItemProtocol_Fence` takes it (`convert_MISSION_ITEM_INT_to_
+/// AC_PolyFenceItem`) and reads it back (`get_item_as_mission_item`), or its refusal.
+// The `_INT` frames are deprecated synonyms, but ArduPilot still lists them.
+#[allow(deprecated)]
+fn fence_item(i: &MISSION_ITEM_INT_DATA) -> Result<MISSION_ITEM_INT_DATA, MavMissionResult> {
+    use MavFrame::*;
+    use MavMissionResult::*;
+    let frames = [
+        MAV_FRAME_GLOBAL,
+        MAV_FRAME_GLOBAL_INT,
+        MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        MAV_FRAME_GLOBAL_TERRAIN_ALT,
+        MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
+    ];
+    if !frames.contains(&i.frame) {
+        return Err(MAV_MISSION_UNSUPPORTED_FRAME);
+    }
+    if !i.param1.is_finite() {
+        return Err(MAV_MISSION_INVALID_PARAM1);
+    }
+    let polygon = matches!(i.command as u16, 5001 | 5002);
+    if polygon && !(0.0..=255.0).contains(&i.param1) {
+        return Err(MAV_MISSION_INVALID_PARAM1);
+    }
+    if !(5000..=5004).contains(&(i.command as u16)) {
+        return Err(MAV_MISSION_UNSUPPORTED);
+    }
+    let item = wire::item_from_wire(i).map_err(|_| MAV_MISSION_ERROR)?;
+    let stored = verify::stored_list_form(MissionKind::Fence, Vehicle::Copter, &item);
+    Ok(wire::item_to_wire(&stored, i.seq, GCS, i.mission_type).expect("a fence command"))
+}
+
+/// `AC_PolyFence_loader::validate_fence`, as far as the items tell: polygons of at least 3
+/// vertices that agree on their count and type, positive radii, one return point at most.
+fn fence_is_valid(items: &[MISSION_ITEM_INT_DATA]) -> bool {
+    let as_items: Vec<MissionItem> = items
+        .iter()
+        .filter_map(|i| wire::item_from_wire(i).ok())
+        .collect();
+    as_items.len() == items.len() && crate::mission::fence_from_items(&as_items).is_ok()
+}
+
+/// A RALLY item as `MissionItemProtocol_Rally` takes it (`convert_MISSION_ITEM_INT_to_
+/// RallyLocation`) and reads it back (`get_item`), or its refusal.
+#[allow(deprecated)]
+fn rally_item(i: &MISSION_ITEM_INT_DATA) -> Result<MISSION_ITEM_INT_DATA, MavMissionResult> {
+    use MavMissionResult::*;
+    if i.command as u16 != 5100 {
+        return Err(MAV_MISSION_UNSUPPORTED);
+    }
+    if !matches!(
+        i.frame,
+        MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    ) {
+        return Err(MAV_MISSION_UNSUPPORTED_FRAME);
+    }
+    if i.x.unsigned_abs() > 900_000_000 {
+        return Err(MAV_MISSION_INVALID_PARAM5_X);
+    }
+    if i.y.unsigned_abs() > 1_800_000_000 {
+        return Err(MAV_MISSION_INVALID_PARAM6_Y);
+    }
+    if !(f32::from(i16::MIN)..=f32::from(i16::MAX)).contains(&i.z) {
+        return Err(MAV_MISSION_INVALID_PARAM7);
+    }
+    let item = wire::item_from_wire(i).map_err(|_| MAV_MISSION_ERROR)?;
+    let stored = verify::stored_list_form(MissionKind::Rally, Vehicle::Copter, &item);
+    Ok(wire::item_to_wire(&stored, i.seq, GCS, i.mission_type).expect("a rally command"))
 }
 
 /// The link and the vehicle, in virtual time.
@@ -299,6 +583,7 @@ impl Sim {
         let path = if to_vehicle { self.up } else { self.down };
         let size = match msg {
             MavMessage::MISSION_ITEM_INT(_) => 50,
+            MavMessage::PARAM_SET(_) | MavMessage::PARAM_VALUE(_) => 37,
             _ => 17,
         };
         // The radio sends one frame after another, lost or not.

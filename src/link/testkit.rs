@@ -150,7 +150,7 @@ pub fn count(n: u16) -> MavMessage {
 /// `mission`'s item `seq` as the vehicle sends it back (MISSION_ITEM_INT).
 pub fn item(mission: &Mission, seq: u16) -> MavMessage {
     MavMessage::MISSION_ITEM_INT(
-        wire::item_to_wire(&mission.items[usize::from(seq)], seq, (255, 190)).unwrap(),
+        wire::item_to_wire(&mission.items[usize::from(seq)], seq, (255, 190), MISSION).unwrap(),
     )
 }
 

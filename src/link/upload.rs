@@ -33,7 +33,7 @@ use super::error::{LinkError, Operation};
 use super::machine::{Action, Exchange, Tick, Timing, Transfer};
 use super::rtt::RttEstimator;
 use super::wire::{self, Address};
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionItem, MissionKind};
 
 /// Counts of what an upload took, for the report and for tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -64,6 +64,7 @@ enum Phase {
 /// The upload state machine (see the module documentation).
 #[derive(Debug)]
 pub struct Upload {
+    kind: MissionKind,
     items: Vec<MISSION_ITEM_INT_DATA>,
     exchange: Exchange,
     phase: Phase,
@@ -84,28 +85,42 @@ impl Upload {
     /// An upload of `mission` to `target`; fails if an item has no MAVLink common-dialect form
     /// or the mission has more items than MISSION_COUNT can announce.
     pub fn new(mission: &Mission, target: Address, timing: Timing) -> Result<Upload, LinkError> {
-        if mission.items.len() > usize::from(u16::MAX) {
+        Upload::of_kind(MissionKind::Mission, &mission.items, target, timing)
+    }
+
+    /// An upload of `items` as the vehicle's list `kind` (MISSION, FENCE or RALLY: every
+    /// message carries its `mission_type`, and the other lists' messages are refused as in a
+    /// mission upload); fails as [`Upload::new`] does.
+    pub fn of_kind(
+        kind: MissionKind,
+        items: &[MissionItem],
+        target: Address,
+        timing: Timing,
+    ) -> Result<Upload, LinkError> {
+        if items.len() > usize::from(u16::MAX) {
             return Err(LinkError::BadMission {
                 seq: usize::from(u16::MAX),
                 detail: format!(
-                    "the mission has {} items, more than MAVLink can number (65535)",
-                    mission.items.len()
+                    "the {} has {} items, more than MAVLink can number (65535)",
+                    kind.name(),
+                    items.len()
                 ),
             });
         }
-        let items = mission
-            .items
+        let mission_type = wire::mission_type(kind);
+        let items = items
             .iter()
             .enumerate()
             .map(|(seq, item)| {
-                wire::item_to_wire(item, seq as u16, target)
+                wire::item_to_wire(item, seq as u16, target, mission_type)
                     .map_err(|detail| LinkError::BadMission { seq, detail })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let n = items.len();
         Ok(Upload {
+            kind,
             items,
-            exchange: Exchange::new(Operation::Upload, target, timing),
+            exchange: Exchange::new(Operation::Upload, target, timing).of_type(mission_type),
             phase: Phase::Counting,
             sent: vec![false; n],
             n_sent: 0,
@@ -114,6 +129,11 @@ impl Upload {
             probed: false,
             late_nack: None,
         })
+    }
+
+    /// Which of the vehicle's lists this uploads.
+    pub fn kind(&self) -> MissionKind {
+        self.kind
     }
 
     fn count(&self) -> u16 {
@@ -141,7 +161,11 @@ impl Upload {
 
     fn send_count(&mut self) -> Action<UploadStats> {
         self.stats.count_sends += 1;
-        Action::Send(wire::count(self.exchange.target(), self.count()))
+        Action::Send(wire::count(
+            self.exchange.target(),
+            self.count(),
+            self.exchange.mission_type(),
+        ))
     }
 
     fn send_item(&mut self, seq: u16) -> Action<UploadStats> {
@@ -168,14 +192,16 @@ impl Upload {
         mission_type: MavMissionType,
         now: Instant,
     ) -> Vec<Action<UploadStats>> {
-        if let Some(kind) = wire::other_mission_type(mission_type) {
+        if let Some(other) = wire::foreign(self.exchange.mission_type(), mission_type) {
             return self.protocol(format!(
-                "it asked for a {kind} item {seq} during a mission upload"
+                "it asked for a {other} item {seq} during a {} upload",
+                self.kind.name()
             ));
         }
         if seq >= self.count() {
             return self.protocol(format!(
-                "it asked for item {seq}, but the mission has only {} items (0..={})",
+                "it asked for item {seq}, but the {} has only {} items (0..={})",
+                self.kind.name(),
                 self.count(),
                 self.count().saturating_sub(1)
             ));
@@ -207,9 +233,10 @@ impl Upload {
         mission_type: MavMissionType,
         now: Instant,
     ) -> Vec<Action<UploadStats>> {
-        if let Some(kind) = wire::other_mission_type(mission_type) {
+        if let Some(other) = wire::foreign(self.exchange.mission_type(), mission_type) {
             return self.protocol(format!(
-                "it answered a mission upload with a MISSION_ACK for {kind} items"
+                "it answered a {} upload with a MISSION_ACK for {other} items",
+                self.kind.name()
             ));
         }
         match result {
@@ -220,9 +247,10 @@ impl Upload {
                 }
                 Some(missing) => self.protocol(format!(
                     "it sent ACCEPTED after only {} of {} items were sent (item {missing} never \
-                     was), so it may hold an incomplete mission",
+                     was), so it may hold an incomplete {}",
                     self.n_sent,
-                    self.items.len()
+                    self.items.len(),
+                    self.kind.name()
                 )),
             },
             MavMissionResult::MAV_MISSION_INVALID_SEQUENCE => {

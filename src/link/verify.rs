@@ -25,7 +25,7 @@
 
 use std::fmt;
 
-use crate::mission::{cmd, frame, Mission, MissionItem, Vehicle};
+use crate::mission::{cmd, frame, Mission, MissionItem, MissionKind, Vehicle};
 
 /// Which part of a mission item differs between the mission sent and the one read back, or
 /// [`ItemField::Count`] when the number of items does.
@@ -64,6 +64,8 @@ impl fmt::Display for ItemField {
 /// One difference between the mission sent and the one read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mismatch {
+    /// Which of the vehicle's lists differs (the mission, the fence, the rally points).
+    pub list: MissionKind,
     /// The item (for [`ItemField::Count`], the first index present on one side only).
     pub seq: usize,
     /// What differs.
@@ -76,6 +78,10 @@ pub struct Mismatch {
 
 impl fmt::Display for Mismatch {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // The mission's differences read as they always did; the other lists are named.
+        if self.list != MissionKind::Mission {
+            write!(f, "{} ", self.list.name())?;
+        }
         match self.field {
             ItemField::Count => write!(
                 f,
@@ -215,6 +221,7 @@ pub fn verify_for(vehicle: Vehicle, sent: &Mission, got: &Mission) -> Result<(),
     let mut out = Vec::new();
     if sent.items.len() != got.items.len() {
         out.push(Mismatch {
+            list: MissionKind::Mission,
             seq: sent.items.len().min(got.items.len()),
             field: ItemField::Count,
             sent: sent.items.len().to_string(),
@@ -249,6 +256,7 @@ fn compare_item(
 ) {
     let mut differ = |field: ItemField, sent: String, read_back: String| {
         out.push(Mismatch {
+            list: MissionKind::Mission,
             seq,
             field,
             sent,
@@ -304,6 +312,129 @@ fn compare_item(
             format!("{:.3}", s.alt_m),
             format!("{:.3}", g.alt_m),
         );
+    }
+}
+
+/// What the vehicle reads back for `item` of its list `kind`: [`stored_form`] for the mission;
+/// for the other lists, ArduPilot's own records read back as MISSION_ITEM_INT:
+///
+/// - FENCE (`AC_PolyFenceItem`, read back by `MissionItemProtocol_Fence::
+///   get_item_as_mission_item`): frame GLOBAL (0), z 0, params 2–4 0; param1 is a polygon's
+///   vertex count as the byte it is stored in (`static_cast<uint8_t>`, truncated), a circle's
+///   radius as the float it is stored in (`AC_PolyFence_loader::write_fence`: `write_float`),
+///   and 0 for the return point.
+/// - RALLY (`RallyLocation`, read back by `MissionItemProtocol_Rally::get_item`): frame
+///   GLOBAL_RELATIVE_ALT (3), params 0, the altitude as the int16 of whole metres it is stored in
+///   (`ret.alt = cmd.z`: the C conversion truncates toward zero).
+/// - `current` and `autocontinue` read back 0 (the reply starts zeroed).
+pub fn stored_list_form(kind: MissionKind, vehicle: Vehicle, item: &MissionItem) -> MissionItem {
+    let zeroed = MissionItem {
+        current: false,
+        autocontinue: false,
+        ..*item
+    };
+    match kind {
+        MissionKind::Mission => stored_form(vehicle, item),
+        MissionKind::Fence => {
+            let p1 = match item.command {
+                cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION
+                | cmd::NAV_FENCE_POLYGON_VERTEX_EXCLUSION => f32::from(item.params[0] as u8),
+                cmd::NAV_FENCE_RETURN_POINT => 0.0,
+                _ => item.params[0],
+            };
+            MissionItem {
+                frame: frame::GLOBAL,
+                params: [p1, 0.0, 0.0, 0.0],
+                alt_m: 0.0,
+                ..zeroed
+            }
+        }
+        MissionKind::Rally => MissionItem {
+            frame: frame::GLOBAL_RELATIVE_ALT,
+            params: [0.0; 4],
+            alt_m: f32::from(item.alt_m as i16),
+            ..zeroed
+        },
+    }
+}
+
+/// Compare the list `kind` as sent with `got`, the same list read back from a vehicle of kind
+/// `vehicle`: every difference, or `Ok`. The mission is compared as [`verify_for`] does (item 0,
+/// home, skipped). A FENCE or RALLY list has no home: every item counts, and each field read back
+/// must equal the one sent or its [`stored_list_form`] (positions to 1e-7°, the altitude to 1 cm,
+/// the frame exactly).
+pub fn verify_list(
+    kind: MissionKind,
+    vehicle: Vehicle,
+    sent: &[MissionItem],
+    got: &[MissionItem],
+) -> Result<(), Vec<Mismatch>> {
+    if kind == MissionKind::Mission {
+        return verify_for(
+            vehicle,
+            &Mission::new(vehicle, sent.to_vec()),
+            &Mission::new(vehicle, got.to_vec()),
+        );
+    }
+    let mut out = Vec::new();
+    let mut differ = |seq: usize, field: ItemField, sent: String, read_back: String| {
+        out.push(Mismatch {
+            list: kind,
+            seq,
+            field,
+            sent,
+            read_back,
+        })
+    };
+    if sent.len() != got.len() {
+        differ(
+            sent.len().min(got.len()),
+            ItemField::Count,
+            sent.len().to_string(),
+            got.len().to_string(),
+        );
+    }
+    for (seq, (s, g)) in sent.iter().zip(got).enumerate() {
+        if s.command != g.command {
+            differ(
+                seq,
+                ItemField::Command,
+                s.command.to_string(),
+                g.command.to_string(),
+            );
+            continue;
+        }
+        let k = stored_list_form(kind, vehicle, s);
+        for i in 0..4 {
+            let (a, st, b) = (s.params[i], k.params[i], g.params[i]);
+            if !param_equal(a, b) && !param_equal(st, b) {
+                let text = sent_text(a, st, param_equal(a, st));
+                differ(seq, ItemField::Param(i as u8 + 1), text, b.to_string());
+            }
+        }
+        if s.frame != g.frame && k.frame != g.frame {
+            let text = sent_text(s.frame, k.frame, s.frame == k.frame);
+            differ(seq, ItemField::Frame, text, g.frame.to_string());
+        }
+        if s.lat_e7.abs_diff(g.lat_e7) > 1 {
+            let deg = |i: &MissionItem| format!("{:.7}", i.lat_deg());
+            differ(seq, ItemField::Latitude, deg(s), deg(g));
+        }
+        if s.lon_e7.abs_diff(g.lon_e7) > 1 {
+            let deg = |i: &MissionItem| format!("{:.7}", i.lon_deg());
+            differ(seq, ItemField::Longitude, deg(s), deg(g));
+        }
+        let close = |a: f32| (a - g.alt_m).abs() <= ALT_TOLERANCE_M * 1.001;
+        if !close(s.alt_m) && !close(k.alt_m) {
+            let m = |v: f32| format!("{v:.3}");
+            let text = sent_text(m(s.alt_m), m(k.alt_m), s.alt_m == k.alt_m);
+            differ(seq, ItemField::Altitude, text, m(g.alt_m));
+        }
+    }
+    if out.is_empty() {
+        Ok(())
+    } else {
+        Err(out)
     }
 }
 

@@ -4,29 +4,41 @@
 // MISSION_REQUEST and MISSION_ITEM are deprecated, but vehicles still send them (ArduPilot does).
 #![allow(deprecated)]
 
+use mavlink::dialects::common::MavParamType;
 use mavlink::dialects::common::{
     MavAutopilot, MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavModeFlag,
     MavState, MavType, HEARTBEAT_DATA, MISSION_ACK_DATA, MISSION_CLEAR_ALL_DATA,
     MISSION_COUNT_DATA, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA, MISSION_REQUEST_INT_DATA,
-    MISSION_REQUEST_LIST_DATA,
+    MISSION_REQUEST_LIST_DATA, PARAM_SET_DATA,
 };
+use mavlink::types::CharArray;
 use num_traits::FromPrimitive;
 
-use crate::mission::MissionItem;
+use crate::mission::{MissionItem, MissionKind};
 
 /// A system id and component id pair, as MAVLink addresses a node.
 pub type Address = (u8, u8);
 
-/// The mission type mavplan transfers: the flight plan (not fence, not rally points).
+/// The flight plan's mission type (the fence and the rally points have their own).
 pub const MISSION: MavMissionType = MavMissionType::MAV_MISSION_TYPE_MISSION;
 
-/// `item` as MISSION_ITEM_INT number `seq`, addressed to `target`.
+/// The `mission_type` that carries `kind`'s list.
+pub fn mission_type(kind: MissionKind) -> MavMissionType {
+    match kind {
+        MissionKind::Mission => MISSION,
+        MissionKind::Fence => MavMissionType::MAV_MISSION_TYPE_FENCE,
+        MissionKind::Rally => MavMissionType::MAV_MISSION_TYPE_RALLY,
+    }
+}
+
+/// `item` as MISSION_ITEM_INT number `seq` of the list `mission_type`, addressed to `target`.
 ///
 /// Fails when the command or frame is not in MAVLink's common dialect, which mavplan speaks.
 pub fn item_to_wire(
     item: &MissionItem,
     seq: u16,
     target: Address,
+    mission_type: MavMissionType,
 ) -> Result<MISSION_ITEM_INT_DATA, String> {
     let command = MavCmd::from_u16(item.command).ok_or_else(|| {
         format!(
@@ -58,7 +70,7 @@ pub fn item_to_wire(
         frame,
         current: u8::from(item.current),
         autocontinue: u8::from(item.autocontinue),
-        mission_type: MISSION,
+        mission_type,
     })
 }
 
@@ -124,54 +136,72 @@ pub fn item_from_legacy(m: &MISSION_ITEM_DATA) -> Result<MissionItem, String> {
     item_from_wire(&int)
 }
 
-/// MISSION_COUNT announcing `count` items.
-pub fn count(target: Address, count: u16) -> MavMessage {
+/// MISSION_COUNT announcing `count` items of the list `mission_type`.
+pub fn count(target: Address, count: u16, mission_type: MavMissionType) -> MavMessage {
     MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
         count,
         target_system: target.0,
         target_component: target.1,
-        mission_type: MISSION,
+        mission_type,
         opaque_id: 0,
     })
 }
 
-/// MISSION_REQUEST_INT for item `seq`.
-pub fn request_int(target: Address, seq: u16) -> MavMessage {
+/// MISSION_REQUEST_INT for item `seq` of the list `mission_type`.
+pub fn request_int(target: Address, seq: u16, mission_type: MavMissionType) -> MavMessage {
     MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq,
         target_system: target.0,
         target_component: target.1,
-        mission_type: MISSION,
+        mission_type,
     })
 }
 
-/// MISSION_REQUEST_LIST: start a download.
-pub fn request_list(target: Address) -> MavMessage {
+/// MISSION_REQUEST_LIST: start a download of the list `mission_type`.
+pub fn request_list(target: Address, mission_type: MavMissionType) -> MavMessage {
     MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
         target_system: target.0,
         target_component: target.1,
-        mission_type: MISSION,
+        mission_type,
     })
 }
 
-/// MISSION_CLEAR_ALL for the mission (fence and rally points stay).
-pub fn clear_all(target: Address) -> MavMessage {
+/// MISSION_CLEAR_ALL for the list `mission_type` only (the other lists stay).
+pub fn clear_all(target: Address, mission_type: MavMissionType) -> MavMessage {
     MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
         target_system: target.0,
         target_component: target.1,
-        mission_type: MISSION,
+        mission_type,
     })
 }
 
-/// MISSION_ACK with `result`: ends a download, or cancels a transfer.
-pub fn ack(target: Address, result: MavMissionResult) -> MavMessage {
+/// MISSION_ACK with `result` for the list `mission_type`: ends a download, or cancels a
+/// transfer.
+pub fn ack(target: Address, result: MavMissionResult, mission_type: MavMissionType) -> MavMessage {
     MavMessage::MISSION_ACK(MISSION_ACK_DATA {
         target_system: target.0,
         target_component: target.1,
         mavtype: result,
-        mission_type: MISSION,
+        mission_type,
         opaque_id: 0,
     })
+}
+
+/// PARAM_SET of `name` to `value`. The type sent is REAL32: ArduPilot ignores it and converts
+/// the value to the parameter's own type (`GCS_MAVLINK::handle_param_set`, `AP_Param::set_float`).
+pub fn param_set(target: Address, name: &str, value: f32) -> MavMessage {
+    MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: value,
+        target_system: target.0,
+        target_component: target.1,
+        param_id: name.into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    })
+}
+
+/// A parameter name as PARAM_VALUE and PARAM_ERROR carry it (up to 16 bytes, NUL-padded).
+pub fn param_name(id: &CharArray<16>) -> String {
+    id.to_str().unwrap_or_default().to_string()
 }
 
 /// Our HEARTBEAT: a ground control station, active.
@@ -189,7 +219,13 @@ pub fn heartbeat() -> MavMessage {
 /// The name of `t` when it is not [`MISSION`] (a fence or rally point transfer, none of ours);
 /// `None` for the mission. A mission transfer refuses or ignores the others' messages.
 pub fn other_mission_type(t: MavMissionType) -> Option<&'static str> {
-    (t != MISSION).then(|| mission_type_name(t))
+    foreign(MISSION, t)
+}
+
+/// The name of `t` when it is not `ours`, the list a transfer moves; `None` for its own. A
+/// transfer refuses or ignores the other lists' messages.
+pub fn foreign(ours: MavMissionType, t: MavMissionType) -> Option<&'static str> {
+    (t != ours).then(|| mission_type_name(t))
 }
 
 /// A short name of a mission type for messages.
@@ -223,7 +259,7 @@ mod tests {
     #[test]
     fn item_round_trips_through_mission_item_int() {
         let item = waypoint();
-        let w = item_to_wire(&item, 7, (1, 1)).unwrap();
+        let w = item_to_wire(&item, 7, (1, 1), MISSION).unwrap();
         assert_eq!((w.seq, w.target_system, w.command as u16), (7, 1, 16));
         assert_eq!(w.frame as u8, 6);
         let back = item_from_wire(&w).unwrap();
@@ -237,17 +273,17 @@ mod tests {
     fn unknown_command_and_nan_altitude_are_refused() {
         let mut item = waypoint();
         item.command = 65_000;
-        assert!(item_to_wire(&item, 0, (1, 1))
+        assert!(item_to_wire(&item, 0, (1, 1), MISSION)
             .unwrap_err()
             .contains("65000"));
         let mut item = waypoint();
         item.alt_m = f32::NAN;
-        assert!(item_to_wire(&item, 0, (1, 1)).is_err());
+        assert!(item_to_wire(&item, 0, (1, 1), MISSION).is_err());
     }
 
     #[test]
     fn legacy_item_is_rounded_to_e7() {
-        let w = item_to_wire(&waypoint(), 3, (1, 1)).unwrap();
+        let w = item_to_wire(&waypoint(), 3, (1, 1), MISSION).unwrap();
         let legacy = MISSION_ITEM_DATA {
             param1: w.param1,
             param2: w.param2,
