@@ -8,6 +8,7 @@ use mavlink::dialects::common::MavMissionResult;
 
 use super::upload::UploadStats;
 use super::verify::Mismatch;
+use crate::mission::MissionKind;
 
 /// The mission operation an error happened in; messages name it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,6 +23,8 @@ pub enum Operation {
     Flight,
     /// Serving the vehicle's terrain requests.
     Terrain,
+    /// Setting parameters (PARAM_SET … PARAM_VALUE).
+    Params,
 }
 
 impl fmt::Display for Operation {
@@ -32,6 +35,7 @@ impl fmt::Display for Operation {
             Operation::Clear => "clear",
             Operation::Flight => "flight",
             Operation::Terrain => "terrain",
+            Operation::Params => "parameter set",
         })
     }
 }
@@ -228,6 +232,26 @@ pub enum LinkError {
         text: Option<String>,
     },
 
+    /// A parameter could not be set: the vehicle does not have it, holds another value, or
+    /// refused it.
+    #[error("parameter {name} was not set: {detail}")]
+    ParamNotSet {
+        /// The parameter.
+        name: String,
+        /// What happened, and what to check.
+        detail: String,
+    },
+
+    /// A transfer of the fence or the rally points failed (a mission transfer's errors are
+    /// not wrapped).
+    #[error("{}", list_error(*.kind, .cause))]
+    List {
+        /// Which list.
+        kind: MissionKind,
+        /// Why.
+        cause: Box<LinkError>,
+    },
+
     /// The operation was interrupted (Ctrl-C) before it ended.
     #[error("{operation} interrupted")]
     Interrupted {
@@ -246,6 +270,7 @@ impl LinkError {
     pub fn cause(&self) -> &LinkError {
         match self {
             LinkError::UploadIncomplete { cause, .. } | LinkError::CountRefused { cause } => cause,
+            LinkError::List { cause, .. } => cause.cause(),
             other => other,
         }
     }
@@ -255,6 +280,7 @@ impl LinkError {
     /// mission back decides whether it is complete.
     pub fn upload_may_be_complete(&self) -> bool {
         match self {
+            LinkError::List { cause, .. } => cause.upload_may_be_complete(),
             LinkError::UploadIncomplete {
                 cause, sent, count, ..
             } => {
@@ -266,6 +292,35 @@ impl LinkError {
             }
             _ => false,
         }
+    }
+}
+
+/// A fence or rally transfer's error. A failed fence upload leaves the old fence: ArduPilot
+/// writes the fence only once the last item arrived (`MissionItemProtocol_Fence::complete`),
+/// where the mission's and the rally points' lists change as the items come.
+fn list_error(kind: MissionKind, cause: &LinkError) -> String {
+    match (kind, cause) {
+        (MissionKind::Fence, LinkError::UploadIncomplete { cause, .. }) => format!(
+            "fence upload: {cause}. The vehicle keeps its previous fence (ArduPilot writes a \
+             fence only when every item has arrived): upload again"
+        ),
+        (
+            MissionKind::Rally,
+            LinkError::UploadIncomplete {
+                cause, sent, count, ..
+            },
+        ) => format!(
+            "rally upload: {cause}. The vehicle's rally points may now be partial ({sent} of \
+             {count} were sent; ArduPilot truncates them as soon as MISSION_COUNT arrives): \
+             upload again"
+        ),
+        (kind, LinkError::VerifyFailed { mismatches }) => format!(
+            "the {} read back differs from the one uploaded in {} place(s): {}; upload again",
+            kind.name(),
+            mismatches.len(),
+            first_mismatches(mismatches)
+        ),
+        (kind, cause) => format!("{}: {cause}", kind.name()),
     }
 }
 

@@ -196,6 +196,11 @@ impl Exchange {
         self
     }
 
+    /// The timeout and retry policy.
+    pub(crate) fn timing(&self) -> Timing {
+        self.timing
+    }
+
     /// The list this transfer moves.
     pub(crate) fn mission_type(&self) -> MavMissionType {
         self.mission_type

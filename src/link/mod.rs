@@ -24,6 +24,7 @@ pub mod download;
 mod driver;
 pub mod error;
 pub mod machine;
+pub mod params;
 pub mod rtt;
 pub mod signing;
 pub mod terrain;
