@@ -30,6 +30,10 @@ use super::{LinkOptions, UploadReport};
 use crate::mission::{Mission, Vehicle};
 use crate::progress::{Progress, Silent};
 
+#[path = "lists.rs"]
+mod lists;
+pub use lists::ListReport;
+
 /// How often our HEARTBEAT goes out.
 const HEARTBEAT_PERIOD: Duration = Duration::from_secs(1);
 

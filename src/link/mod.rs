@@ -48,15 +48,17 @@ mod watch_tests;
 use std::sync::Arc;
 use std::time::Duration;
 
-pub use driver::{vehicle_of, Session};
+pub use driver::{vehicle_of, ListReport, Session};
 pub use error::{LinkError, Operation};
 pub use signing::{key_from_passphrase, load_signing_key};
 pub use terrain::{HeightSource, TerrainOptions, TerrainStats};
 pub use upload::UploadStats;
-pub use verify::{stored_form, verify, verify_for, ItemField, Mismatch};
+pub use verify::{
+    stored_form, stored_list_form, verify, verify_for, verify_list, ItemField, Mismatch,
+};
 
 use crate::flight::Flight;
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionItem, MissionKind};
 use crate::progress::Progress;
 pub use watch::WatchOptions;
 
@@ -294,6 +296,93 @@ pub async fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
     Session::connect(url, opts).await?.clear().await
 }
 
+/// What [`deliver_lists`] did: one report per list sent, in the order sent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeliveryReport {
+    /// The vehicle's (system id, component id).
+    pub target: (u8, u8),
+    /// Each list sent (mission, fence, rally, as selected and not empty).
+    pub lists: Vec<ListReport>,
+    /// What the terrain server did, if it was given a source and the vehicle asked.
+    pub terrain: Option<TerrainStats>,
+}
+
+/// Upload every list of `kinds` that `mission` has (not empty), in the order mission, fence,
+/// rally, each read back and verified with `verify` ([`Session::deliver_lists`]), answering the
+/// vehicle's terrain requests from `terrain` as [`deliver`] does. `progress` hears "upload",
+/// "read-back", "fence upload", "fence read-back", "rally upload", "rally read-back".
+pub async fn deliver_lists(
+    url: &str,
+    mission: &Mission,
+    kinds: &[MissionKind],
+    opts: &LinkOptions,
+    verify: bool,
+    terrain: Option<Arc<dyn HeightSource>>,
+    progress: &dyn Progress,
+) -> Result<DeliveryReport, LinkError> {
+    let mut session = Session::connect(url, opts).await?;
+    if let Some(source) = terrain {
+        let pacing = session.terrain_options();
+        session.serve_terrain(source, pacing);
+    }
+    let mut lists = session
+        .deliver_lists(mission, kinds, verify, progress)
+        .await?;
+    if session.terrain_asked().is_some() {
+        let linger = terrain_wait::Linger::new(terrain_wait::MAX_LINGER);
+        session.run(linger, "terrain", progress).await?;
+    }
+    let terrain = session.terrain_asked();
+    for l in &mut lists {
+        l.upload.terrain = None;
+    }
+    Ok(DeliveryReport {
+        target: session.target(),
+        lists,
+        terrain,
+    })
+}
+
+/// Read the lists `kinds` of the vehicle at `url` into one mission ([`Session::download_lists`]).
+pub async fn download_lists(
+    url: &str,
+    opts: &LinkOptions,
+    kinds: &[MissionKind],
+    progress: &dyn Progress,
+) -> Result<Mission, LinkError> {
+    Session::connect(url, opts)
+        .await?
+        .download_lists(kinds, progress)
+        .await
+}
+
+/// Read the list `kind` of the vehicle at `url` as items ([`Session::download_list`]).
+pub async fn download_list(
+    url: &str,
+    opts: &LinkOptions,
+    kind: MissionKind,
+    progress: &dyn Progress,
+) -> Result<Vec<MissionItem>, LinkError> {
+    Session::connect(url, opts)
+        .await?
+        .download_list(kind, progress)
+        .await
+}
+
+/// Erase the list `kind` of the vehicle at `url` alone.
+pub async fn clear_list(url: &str, opts: &LinkOptions, kind: MissionKind) -> Result<(), LinkError> {
+    Session::connect(url, opts).await?.clear_list(kind).await
+}
+
+/// Set `params` (name, value) on the vehicle at `url` ([`Session::set_params`]).
+pub async fn set_params(
+    url: &str,
+    opts: &LinkOptions,
+    params: &[(&str, f32)],
+) -> Result<Vec<(String, f32)>, LinkError> {
+    Session::connect(url, opts).await?.set_params(params).await
+}
+
 /// The same operations for callers without an async runtime: each builds a single-threaded
 /// tokio runtime for the call.
 pub mod blocking {
@@ -398,5 +487,58 @@ pub mod blocking {
     /// [`fn@super::clear`], blocking.
     pub fn clear(url: &str, opts: &LinkOptions) -> Result<(), LinkError> {
         run(super::clear(url, opts))
+    }
+
+    /// [`super::deliver_lists`], blocking.
+    pub fn deliver_lists(
+        url: &str,
+        mission: &Mission,
+        kinds: &[super::MissionKind],
+        opts: &LinkOptions,
+        verify: bool,
+        terrain: Option<Arc<dyn HeightSource>>,
+        progress: &dyn Progress,
+    ) -> Result<super::DeliveryReport, LinkError> {
+        run(super::deliver_lists(
+            url, mission, kinds, opts, verify, terrain, progress,
+        ))
+    }
+
+    /// [`super::download_lists`], blocking.
+    pub fn download_lists(
+        url: &str,
+        opts: &LinkOptions,
+        kinds: &[super::MissionKind],
+        progress: &dyn Progress,
+    ) -> Result<Mission, LinkError> {
+        run(super::download_lists(url, opts, kinds, progress))
+    }
+
+    /// [`super::download_list`], blocking.
+    pub fn download_list(
+        url: &str,
+        opts: &LinkOptions,
+        kind: super::MissionKind,
+        progress: &dyn Progress,
+    ) -> Result<Vec<super::MissionItem>, LinkError> {
+        run(super::download_list(url, opts, kind, progress))
+    }
+
+    /// [`super::clear_list`], blocking.
+    pub fn clear_list(
+        url: &str,
+        opts: &LinkOptions,
+        kind: super::MissionKind,
+    ) -> Result<(), LinkError> {
+        run(super::clear_list(url, opts, kind))
+    }
+
+    /// [`super::set_params`], blocking.
+    pub fn set_params(
+        url: &str,
+        opts: &LinkOptions,
+        params: &[(&str, f32)],
+    ) -> Result<Vec<(String, f32)>, LinkError> {
+        run(super::set_params(url, opts, params))
     }
 }
