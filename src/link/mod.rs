@@ -35,6 +35,8 @@ pub mod watch;
 pub mod wire;
 
 #[cfg(test)]
+mod lists_tests;
+#[cfg(test)]
 mod sim;
 #[cfg(test)]
 mod sim_tests;
