@@ -4,7 +4,9 @@
 //! them after a silence, as PX4's `MavlinkMissionManager` does). The machines run exactly as
 //! the driver runs them, at virtual times, so a 500-item transfer over a lossy satellite link
 //! takes milliseconds to test and gives the same answer every run (sitl/mock_vehicle.py is
-//! the vehicle of the wall-clock tests; this one is for the timers' arithmetic).
+//! the vehicle of the wall-clock tests; this one is for the timers' arithmetic). The vehicle keeps
+//! the mission, the fence and the rally points apart, each with ArduPilot's rules for its list
+//! (docs/mavlink.md, "Fence and rally transfers"), and answers PARAM_SET as ArduPilot does.
 
 use std::collections::{BinaryHeap, VecDeque};
 use std::time::{Duration, Instant};
