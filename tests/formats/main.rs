@@ -4,6 +4,8 @@
 mod atomic;
 mod geojson;
 mod plan;
+mod plan_fence;
+mod qgc_model;
 mod waypoints;
 
 use std::fs;

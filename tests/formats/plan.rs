@@ -288,13 +288,13 @@ fn bad_plans_are_refused_naming_the_json_path() {
                 r#""polygons": []"#,
                 r#""polygons": [{"inclusion": true, "polygon": [], "version": 1}]"#,
             ),
-            "geoFence.polygons",
-            "has 1 entries",
+            "geoFence.polygons[0].polygon",
+            "has 0 vertices: a polygon needs at least 3",
         ),
         (
-            edit(r#""points": []"#, r#""points": [[47, 8, 100]]"#),
-            "rallyPoints.points",
-            "has 1 entries",
+            edit(r#""points": []"#, r#""points": [[47, 8]]"#),
+            "rallyPoints.points[0]",
+            "has 2 values: expected 3",
         ),
         (
             edit(

@@ -3,8 +3,9 @@
 //! [`crate::plan`].)
 //!
 //! Layout: `{"fileType": "Plan", "version": 1, "groundStation": "mavplan",
-//! "mission": {...}, "geoFence": {"version": 2, "circles": [], "polygons": []},
-//! "rallyPoints": {"version": 2, "points": []}}`, the mission being
+//! "mission": {...}, "geoFence": {"version": 2, "circles": [...], "polygons": [...]},
+//! "rallyPoints": {"version": 2, "points": [...]}}` (the fence and rally points: [`fence`]),
+//! the mission being
 //! `{"version": 2, "firmwareType": 3, "vehicleType", "cruiseSpeed", "hoverSpeed",
 //! "globalPlanAltitudeMode", "plannedHomePosition": [lat, lon, amsl], "items": [...]}`.
 //! Home is not an item in a `.plan`: item 0 of a [`Mission`] becomes `plannedHomePosition`, and
@@ -47,7 +48,9 @@ use super::numbers::{e7_text, f32_json};
 use super::{write_atomic, FormatError};
 use crate::mission::{cmd, frame, Mission, MissionItem, Vehicle};
 
+mod fence;
 mod read;
+pub use fence::{GEOFENCE_VERSION, RALLY_VERSION, ZONE_VERSION};
 pub use read::{parse, read};
 
 /// The `groundStation` we write.
@@ -272,8 +275,8 @@ pub fn to_json(mission: &Mission) -> Result<Value, QgcError> {
             "plannedHomePosition": [degrees(home.lat_e7), degrees(home.lon_e7), home_alt],
             "items": items,
         },
-        "geoFence": { "version": 2, "circles": [], "polygons": [] },
-        "rallyPoints": { "version": 2, "points": [] },
+        "geoFence": fence::geofence_json(&mission.fence)?,
+        "rallyPoints": fence::rally_json(&mission.rally)?,
     }))
 }
 

@@ -7,11 +7,12 @@
 use std::marker::PhantomData;
 use std::path::Path;
 
-use serde::de::{self, value::MapAccessDeserializer, IgnoredAny, MapAccess, Visitor};
+use serde::de::{self, value::MapAccessDeserializer, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 use serde_json::Value;
 use serde_path_to_error::Segment;
 
+use super::fence::{read_geofence, read_rally};
 use super::{err, home_item, QgcError, ALT_MODE_CALC_ABOVE_TERRAIN, MAV_CMD_DO_JUMP};
 use crate::formats::{read_text, wpl::MAX_FRAME, FormatError};
 use crate::mission::{deg_to_e7, frame, Mission, MissionItem, Vehicle};
@@ -33,8 +34,10 @@ pub fn read(path: &Path) -> Result<Mission, FormatError> {
 /// a malformed item (`command`, `frame`, 7 `params`, `autoContinue`), a null or out-of-range
 /// latitude or longitude, an `AltitudeMode` or `Altitude` that contradicts the frame or
 /// `params[6]`, a DO_JUMP whose param1 (a `doJumpId` in a `.plan`) is no item's `doJumpId`, and a
-/// non-empty geofence or rally point list (mavplan uploads only the mission, so it will not
-/// silently drop them).
+/// `geoFence` or `rallyPoints` that QGroundControl would refuse or that mavplan cannot carry (a
+/// version other than 2, a polygon of fewer than 3 vertices, a radius that is not positive, a
+/// position that is null or out of range; docs/formats.md). The fence's polygons come
+/// first among its zones, then its circles.
 pub fn parse(text: &str) -> Result<Mission, QgcError> {
     // Through a `Value`, so that an item's `type` is read before the rest of the item.
     let doc: Value =
@@ -54,14 +57,14 @@ pub fn parse(text: &str) -> Result<Mission, QgcError> {
         jump_ids.push(jump_id);
     }
     resolve_jumps(&mut items[1..], &jump_ids)?;
-    if let Some(Object(fence)) = geo_fence {
-        no_entries("geoFence.circles", &fence.circles)?;
-        no_entries("geoFence.polygons", &fence.polygons)?;
+    let mut out = Mission::new(mission.vehicle_type, items);
+    if let Some(fence) = geo_fence {
+        out.fence = read_geofence(&fence)?;
     }
-    if let Some(Object(rally)) = rally_points {
-        no_entries("rallyPoints.points", &rally.points)?;
+    if let Some(rally) = rally_points {
+        out.rally = read_rally(&rally)?;
     }
-    Ok(Mission::new(mission.vehicle_type, items))
+    Ok(out)
 }
 
 /// What says which file this is: read first, so that a file of another kind or version is
@@ -88,9 +91,10 @@ struct MissionHeader {
 struct Document {
     mission: Object<MissionDoc>,
     #[serde(default, deserialize_with = "present")]
-    geo_fence: Option<Object<GeoFence>>,
+    /// Read by [`read_geofence`], which names the place of what is wrong.
+    geo_fence: Option<Value>,
     #[serde(default, deserialize_with = "present")]
-    rally_points: Option<Object<RallyPoints>>,
+    rally_points: Option<Value>,
 }
 
 #[derive(Deserialize)]
@@ -104,21 +108,6 @@ struct MissionDoc {
     planned_home_position: Vec<Num>,
     /// Each read by [`item`], which looks at its `type` first.
     items: Vec<Value>,
-}
-
-/// Only counted: mavplan uploads only the mission, so these lists must be empty.
-#[derive(Deserialize)]
-struct GeoFence {
-    #[serde(default)]
-    circles: Vec<IgnoredAny>,
-    #[serde(default)]
-    polygons: Vec<IgnoredAny>,
-}
-
-#[derive(Deserialize)]
-struct RallyPoints {
-    #[serde(default)]
-    points: Vec<IgnoredAny>,
 }
 
 /// What every item has: its kind, and for a `ComplexItem` which pattern it is.
@@ -307,7 +296,7 @@ fn typed<'a, T: Deserialize<'a>>(v: &'a Value, prefix: &str) -> Result<T, QgcErr
 }
 
 /// A latitude or longitude (NaN: null) within ±`limit`, as degrees × 10⁷.
-fn position(deg: f64, path: String, limit: f64) -> Result<i32, QgcError> {
+pub(super) fn position(deg: f64, path: String, limit: f64) -> Result<i32, QgcError> {
     if deg.is_nan() {
         return Err(err(
             path,
@@ -325,7 +314,7 @@ fn position(deg: f64, path: String, limit: f64) -> Result<i32, QgcError> {
 
 /// A MAVLink parameter or altitude (NaN: null) within the range of an `f32`. A larger number
 /// would silently become an infinity, which no .plan can carry.
-fn single(x: f64, path: String) -> Result<f32, QgcError> {
+pub(super) fn single(x: f64, path: String) -> Result<f32, QgcError> {
     let single = x as f32;
     if single.is_infinite() {
         return Err(err(
@@ -493,12 +482,4 @@ fn check_altitude_keys(
         }
     }
     Ok(())
-}
-
-/// A geofence or rally point list must be empty: mavplan uploads only the mission.
-fn no_entries(path: &str, list: &[IgnoredAny]) -> Result<(), QgcError> {
-    match list.len() {
-        0 => Ok(()),
-        n => Err(err(path, format!("has {n} entries: mavplan uploads only the mission and would drop them; remove them, or upload this plan from QGroundControl"))),
-    }
 }
