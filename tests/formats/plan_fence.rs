@@ -161,6 +161,9 @@ fn qgroundcontrols_loaders_accept_what_we_write_and_load_the_same_fence() {
     assert_eq!(qgc_load(&plain).unwrap(), Default::default());
 }
 
+/// A change to a `.plan` document.
+type Edit = Box<dyn Fn(&mut Value)>;
+
 /// Our `.plan` of [`fenced`] with `edit` applied.
 fn edited(edit: impl FnOnce(&mut Value)) -> (Value, String) {
     let mut doc: Value =
@@ -172,7 +175,6 @@ fn edited(edit: impl FnOnce(&mut Value)) -> (Value, String) {
 
 #[test]
 fn what_qgroundcontrol_refuses_we_refuse_naming_the_json_path() {
-    type Edit = Box<dyn Fn(&mut Value)>;
     let cases: Vec<(Edit, &str, &str)> = vec![
         (
             Box::new(|d| d["geoFence"]["version"] = json!(3)),
@@ -298,7 +300,7 @@ fn what_qgroundcontrol_refuses_we_refuse_naming_the_json_path() {
 
 #[test]
 fn what_qgroundcontrol_loads_but_mavplan_cannot_carry_is_refused() {
-    let cases: Vec<(Box<dyn Fn(&mut Value)>, &str, &str)> = vec![
+    let cases: Vec<(Edit, &str, &str)> = vec![
         (
             Box::new(|d| {
                 d["geoFence"]["polygons"][1]["polygon"]
