@@ -569,6 +569,8 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
             .collect(),
         start: frame.to_latlon(p.spec.plan.start),
         goal: frame.to_latlon(p.spec.plan.goal),
+        fence: p.mission.fence.clone(),
+        rally: p.mission.rally.clone(),
     }
 }
 

@@ -1,10 +1,12 @@
 //! GeoJSON (RFC 7946) of a planned mission, for any GIS: the 2D path, the waypoints, the hazard
-//! centres, start and goal, in one `FeatureCollection`.
+//! centres, start and goal, and the geofence and rally points ([`fence`]), in one
+//! `FeatureCollection`.
 //!
 //! Positions are `[longitude, latitude]` in WGS-84 degrees (RFC 7946 order), rounded to 8
 //! decimals (about 1 mm). Altitudes are properties, not a third coordinate, because RFC 7946's
 //! third coordinate is height above the ellipsoid and ours are above mean sea level (and above
-//! home). Every feature has a `kind` property (`path`, `waypoint`, `hazard`, `start`, `goal`) so
+//! home). Every feature has a `kind` property (`path`, `waypoint`, `hazard`, `start`, `goal`,
+//! `fence`, `fence_return`, `rally`) so
 //! that a GIS can style or filter them; the collection carries the mission's `name` as a foreign
 //! member, which GDAL/OGR uses as the layer name.
 
@@ -13,7 +15,11 @@ use std::path::Path;
 use serde_json::{json, Map, Value};
 
 use super::{write_atomic, FormatError};
+use crate::fence::{Geofence, RallyPoint};
 use crate::risk::Shape;
+
+mod fence;
+pub use fence::CIRCLE_SIDES;
 
 /// Everything the GeoJSON shows, in plain numbers (filled by the caller from the plan).
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +36,10 @@ pub struct GeoJsonInput {
     pub start: (f64, f64),
     /// Goal, (latitude, longitude) in degrees.
     pub goal: (f64, f64),
+    /// The mission's geofence (empty: no fence features).
+    pub fence: Geofence,
+    /// The mission's rally points (empty: none).
+    pub rally: Vec<RallyPoint>,
 }
 
 /// One waypoint, as a Point feature.
@@ -86,7 +96,8 @@ pub struct GeoJsonError {
 /// The GeoJSON `FeatureCollection` of `input`, as text (two-space indented).
 ///
 /// Fails for a path with fewer than 2 points (a LineString needs 2), a latitude outside ±90° or
-/// longitude outside ±180°, and any non-finite number (JSON has no NaN or infinity).
+/// longitude outside ±180°, any non-finite number (JSON has no NaN or infinity), a fence polygon
+/// of fewer than 3 vertices and a circle whose radius is not positive.
 pub fn to_string(input: &GeoJsonInput) -> Result<String, GeoJsonError> {
     let value = to_json(input)?;
     let mut text = serde_json::to_string_pretty(&value).map_err(|e| GeoJsonError {
@@ -171,6 +182,7 @@ pub fn to_json(input: &GeoJsonInput) -> Result<Value, GeoJsonError> {
             props([("kind", json!(kind))]),
         ));
     }
+    features.extend(fence::features(&input.fence, &input.rally)?);
 
     Ok(json!({
         "type": "FeatureCollection",

@@ -6,7 +6,7 @@ use serde_json::Value;
 
 use super::*;
 
-fn geo_input() -> GeoJsonInput {
+pub(crate) fn geo_input() -> GeoJsonInput {
     GeoJsonInput {
         name: "paper-fig2".into(),
         path: vec![(47.3950, 8.5420), (47.3961, 8.5433), (47.3980, 8.5460)],
@@ -41,6 +41,8 @@ fn geo_input() -> GeoJsonInput {
         }],
         start: (47.3950, 8.5420),
         goal: (47.3980, 8.5460),
+        fence: Default::default(),
+        rally: Vec::new(),
     }
 }
 

@@ -3,6 +3,7 @@
 
 mod atomic;
 mod geojson;
+mod geojson_fence;
 mod plan;
 mod plan_fence;
 mod qgc_model;
