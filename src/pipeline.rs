@@ -469,6 +469,7 @@ fn map_input(p: &Planned) -> svg::MapInput<'_> {
         start: p.spec.plan.start,
         goal: p.spec.plan.goal,
         flown: None,
+        fence: svg::MapFence::new(&p.mission.fence, &p.mission.rally, &p.spec.frame),
     }
 }
 

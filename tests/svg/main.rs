@@ -10,6 +10,7 @@
 //!
 //! Set `MAVPLAN_SVG_DIR` to a folder to keep the pictures drawn here for a look.
 
+mod fence;
 mod map;
 mod plots;
 mod refusals;
@@ -79,6 +80,7 @@ fn paper_map<'a>(field: &'a Field) -> MapInput<'a> {
         start: A,
         goal: B,
         flown: None,
+        fence: Default::default(),
     }
 }
 

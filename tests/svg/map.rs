@@ -296,6 +296,7 @@ fn round_contours(field: &Field, file: &str) {
         start: [-3.0, -3.0],
         goal: [3.0, 2.0],
         flown: None,
+        fence: Default::default(),
     };
     let svg = map_svg(&input).unwrap();
     keep(file, &svg);
@@ -357,6 +358,7 @@ fn map_of_a_long_narrow_mission_is_in_kilometres_at_one_scale() {
         start: path[0],
         goal: path[400],
         flown: None,
+        fence: Default::default(),
     };
     let svg = map_svg(&input).unwrap();
     keep("valley-map.svg", &svg);
@@ -396,6 +398,7 @@ fn map_without_hazards_has_no_contours_and_says_so() {
         start: [0.0, 0.0],
         goal: [300.0, 400.0],
         flown: None,
+        fence: Default::default(),
     };
     let svg = map_svg(&input).unwrap();
     keep("empty-map.svg", &svg);
@@ -440,6 +443,7 @@ fn map_of_the_planned_paper_mission() {
         start: spec.plan.start,
         goal: spec.plan.goal,
         flown: None,
+        fence: Default::default(),
     };
     let svg = map_svg(&input).unwrap();
     keep("planned-map.svg", &svg);

@@ -1,5 +1,5 @@
 //! The map's key and styles: the band colours, the markers shared by the map and its legend,
-//! the legend entries, the colour bar of the contour levels and the scale bar.
+//! the legend entries (the geofence's among them), the colour bar of the contour levels and the scale bar.
 
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -9,6 +9,7 @@ use super::chart::{
     anchored, bold, drawn, fill, legend_entry, stroke, text, Area, BackendCoord, Chart, BLUE,
     BORDER, INK, NOTE, SMALL_PX, SWATCH, TICK_PX,
 };
+use super::fence;
 use super::map::MapInput;
 use super::place::{text_width, Placer};
 use super::{metres, pretty, SvgError};
@@ -163,6 +164,10 @@ pub(super) enum Glyph {
     Hazard,
     Start,
     Goal,
+    /// A filled swatch with its outline (an exclusion zone).
+    Area(ShapeStyle, ShapeStyle),
+    Rally,
+    FenceReturn,
 }
 
 /// The legend of `input`: the lines, each with its glyph, most important first. Fails if
@@ -220,6 +225,29 @@ pub(super) fn legend(input: &MapInput) -> Result<Vec<(String, Glyph)>, SvgError>
     if !input.hazards.is_empty() {
         lines.push(("hazard centre".to_string(), Glyph::Hazard));
     }
+    let zones = &input.fence.zones;
+    let count = |inclusion: bool| zones.iter().filter(|z| z.inclusion() == inclusion).count();
+    if count(false) > 0 {
+        lines.push((
+            format!("geofence: keep out ({})", count(false)),
+            Glyph::Area(fence::exclusion_fill(), fence::exclusion_line()),
+        ));
+    }
+    if count(true) > 0 {
+        lines.push((
+            format!("geofence: stay inside ({})", count(true)),
+            Glyph::Dashed(fence::inclusion_line()),
+        ));
+    }
+    if input.fence.return_point.is_some() {
+        lines.push(("fence return point".to_string(), Glyph::FenceReturn));
+    }
+    if !input.fence.rally.is_empty() {
+        lines.push((
+            format!("rally points ({})", input.fence.rally.len()),
+            Glyph::Rally,
+        ));
+    }
     lines.push(("start A".to_string(), Glyph::Start));
     lines.push(("goal B".to_string(), Glyph::Goal));
     Ok(lines)
@@ -245,6 +273,16 @@ pub(super) fn draw_legend_entries<'a, 'b: 'a>(
             Glyph::Hazard => legend_entry(chart, label, move |c| marker::hazard(mid(c)))?,
             Glyph::Start => legend_entry(chart, label, move |c| marker::start(mid(c)))?,
             Glyph::Goal => legend_entry(chart, label, move |c| marker::goal(mid(c)))?,
+            Glyph::Area(inside, outline) => legend_entry(chart, label, move |(x, y)| {
+                let corners = [(x, y - 7), (x + SWATCH, y + 7)];
+                EmptyElement::at((0, 0))
+                    + Rectangle::new(corners, inside)
+                    + Rectangle::new(corners, outline)
+            })?,
+            Glyph::Rally => legend_entry(chart, label, move |c| fence::marker::rally(mid(c)))?,
+            Glyph::FenceReturn => {
+                legend_entry(chart, label, move |c| fence::marker::fence_return(mid(c)))?
+            }
         }
     }
     Ok(())

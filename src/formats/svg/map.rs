@@ -1,6 +1,7 @@
 //! The risk contour map (paper Figs. 1 and 2): filled contour bands of f, the hazard centres,
 //! the chosen path bold over the other V̄ extremals, waypoints, start and goal, axes in metres at
-//! one scale on both axes, a scale bar, a colour bar and a legend.
+//! one scale on both axes, a scale bar, a colour bar and a legend; the geofence and rally points
+//! when the mission has them.
 
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -11,6 +12,7 @@ use super::chart::{
     SIMPLIFY_PX, TICK_PX, TITLE_PX,
 };
 use super::contour::{self, Grid};
+use super::fence::{self, MapFence};
 use super::key::{self, marker, END_R, HAZARD_R, WAYPOINT_R};
 use super::place::{Placer, Rect};
 use super::{finite, finite_points, tick_label, SvgError};
@@ -39,6 +41,8 @@ pub struct MapInput<'a> {
     pub goal: [f64; 2],
     /// What the vehicle flew, drawn over the plan; `None` for the plan alone.
     pub flown: Option<FlownMap>,
+    /// The geofence and rally points ([`MapFence::new`] from the mission; default: none).
+    pub fence: MapFence,
 }
 
 /// A flown track for the map.
@@ -89,6 +93,7 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
     all.extend(input.family.iter().flatten());
     all.extend(&input.waypoints);
     all.extend(input.flown.iter().flat_map(|f| &f.track));
+    all.extend(input.fence.extent());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in &all {
         x0 = x0.min(p[0] * u);
@@ -187,7 +192,9 @@ pub fn map_svg(input: &MapInput) -> Result<String, SvgError> {
             &fx,
         )?;
         let mut placer = Placer::new(area);
+        fence::draw_zones(&mut chart, &input.fence, u, m_per_px)?;
         draw_paths(&mut chart, input, m_per_px, &mut placer)?;
+        fence::draw_points(&mut chart, &input.fence, u, &mut placer)?;
         draw_marks(&mut chart, input, &mut placer)?;
         key::draw_scale_bar(&root, m_per_px, &placer)?;
         draw_frame(&root, &chart)?;
@@ -249,6 +256,7 @@ fn check(input: &MapInput) -> Result<(), SvgError> {
             finite("map.flown.risk", r)?;
         }
     }
+    fence::check(&input.fence)?;
     finite_points("map.start", &[input.start])?;
     finite_points("map.goal", &[input.goal])?;
     for (k, (name, c)) in input.hazards.iter().enumerate() {

@@ -13,12 +13,14 @@
 
 mod chart;
 mod contour;
+mod fence;
 mod key;
 mod map;
 mod place;
 mod profile;
 mod sweep;
 
+pub use fence::{MapFence, MapZone};
 pub use map::{map_svg, FlownMap, MapInput};
 pub use profile::{profile_svg, FlownProfile, ProfileInput};
 pub use sweep::{sweep_svg, SweepInput};
