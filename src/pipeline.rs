@@ -490,6 +490,7 @@ fn map_input(p: &Planned) -> svg::MapInput<'_> {
         start: p.spec.plan.start,
         goal: p.spec.plan.goal,
         flown: None,
+        fence: svg::MapFence::new(&p.mission.fence, &p.mission.rally, &p.spec.frame),
     }
 }
 
@@ -590,6 +591,8 @@ fn geojson_input(p: &Planned) -> geojson::GeoJsonInput {
             .collect(),
         start: frame.to_latlon(p.spec.plan.start),
         goal: frame.to_latlon(p.spec.plan.goal),
+        fence: p.mission.fence.clone(),
+        rally: p.mission.rally.clone(),
     }
 }
 

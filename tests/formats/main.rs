@@ -3,7 +3,10 @@
 
 mod atomic;
 mod geojson;
+mod geojson_fence;
 mod plan;
+mod plan_fence;
+mod qgc_model;
 mod waypoints;
 
 use std::fs;
