@@ -12,8 +12,11 @@ mod bars;
 mod fly;
 #[path = "main/terrain.rs"]
 mod terrain;
+#[path = "main/transfer.rs"]
+mod transfer;
 
 use bars::Bars;
+use mavplan::mission::MissionKind;
 
 /// Plans risk-minimal, terrain-following UAV missions and delivers them over MAVLink.
 #[derive(Parser)]
@@ -48,6 +51,14 @@ enum Command {
         /// Where a planned TOML mission's files go.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Send only these lists (mission, fence, rally; repeat or separate by commas);
+        /// default: every list the mission has.
+        #[arg(long, value_delimiter = ',', value_parser = transfer::parse_kind)]
+        only: Vec<MissionKind>,
+        /// Turn the vehicle's fence on after the upload (PARAM_SET FENCE_TYPE = 4, polygons, and
+        /// FENCE_ENABLE = 1, each acknowledged by PARAM_VALUE).
+        #[arg(long)]
+        enable_fence: bool,
     },
     /// Uploads and verifies a mission, watches it fly, and reports how the flight kept to the
     /// plan (risk, cross-track error, height above the terrain, arrival times).
@@ -100,18 +111,27 @@ enum Command {
         #[arg(long, default_value_t = 5.0)]
         link_timeout_s: f64,
     },
-    /// Reads the vehicle's mission into a .waypoints or .plan file.
+    /// Reads the vehicle's mission (and with --type its fence or rally points) into a
+    /// .waypoints or .plan file.
     Download {
         #[command(flatten)]
         link: LinkArgs,
-        /// The file to write (.waypoints or .plan).
+        /// The file to write (.waypoints or .plan; fence and rally points need a .plan).
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
+        /// The lists to read: mission, fence, rally (repeat or separate by commas; default
+        /// mission).
+        #[arg(long = "type", value_delimiter = ',', value_parser = transfer::parse_kind)]
+        types: Vec<MissionKind>,
     },
-    /// Erases the vehicle's mission.
+    /// Erases the vehicle's mission (and with --type its fence or rally points).
     Clear {
         #[command(flatten)]
         link: LinkArgs,
+        /// The lists to erase: mission, fence, rally (repeat or separate by commas; default
+        /// mission).
+        #[arg(long = "type", value_delimiter = ',', value_parser = transfer::parse_kind)]
+        types: Vec<MissionKind>,
     },
 }
 
@@ -301,97 +321,6 @@ fn pipeline_failure(e: mavplan::pipeline::PipelineError) -> Failure {
     }
 }
 
-fn upload(
-    mission: &std::path::Path,
-    link: &LinkArgs,
-    no_verify: bool,
-    out: &std::path::Path,
-) -> Result<(), Failure> {
-    let opts = link.options()?;
-    let is_toml = is_mission_file(mission);
-    // A planned mission's terrain answers the vehicle's terrain requests.
-    let (mission, terrain) = if is_toml {
-        let (planned, paths) = plan_and_write(mission, out)?;
-        for p in &paths {
-            eprintln!("mavplan: wrote {}", p.display());
-        }
-        let terrain = mavplan::pipeline::height_source(&planned);
-        (planned.mission, Some(terrain))
-    } else {
-        let mission = mavplan::formats::read_mission(mission).map_err(Failure::input)?;
-        (mission, None)
-    };
-    let bars = Bars::new();
-    let report = mavplan::link::blocking::deliver(
-        &link.connect,
-        &mission,
-        &opts,
-        !no_verify,
-        terrain,
-        &bars,
-    )
-    .map_err(link_failure)?;
-    let s = &report.stats;
-    say(&format!(
-        "uploaded {} items to vehicle {}:{} in {:.2} s ({} item sends, {} timeouts, {} fast \
-         recoveries{}){}\n",
-        report.items,
-        report.target.0,
-        report.target.1,
-        report.elapsed.as_secs_f64(),
-        s.item_sends,
-        s.timeouts,
-        s.fast_recoveries,
-        match report.round_trip {
-            Some(rtt) => format!(", round trip {:.1} ms", rtt.as_secs_f64() * 1e3),
-            None => String::new(),
-        },
-        match (report.verified, report.confirmed) {
-            (true, true) => "; read back and verified",
-            (true, false) => "; the final ACK was lost, but the read-back matches",
-            (false, _) => "; not read back (--no-verify)",
-        }
-    ))?;
-    if let Some(t) = &report.terrain {
-        say(&format!("{}\n", t.summary()))?;
-    }
-    Ok(())
-}
-
-fn download(link: &LinkArgs, output: &std::path::Path) -> Result<(), Failure> {
-    let opts = link.options()?;
-    let ext = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !matches!(ext.as_deref(), Some("waypoints" | "txt" | "plan")) {
-        return Err(Failure::input(format!(
-            "{}: write the mission as .waypoints or .plan",
-            output.display()
-        )));
-    }
-    let mission = mavplan::link::blocking::download(&link.connect, &opts, &Bars::new())
-        .map_err(link_failure)?;
-    if ext.as_deref() == Some("plan") {
-        mavplan::formats::qgc::write(output, &mission)
-    } else {
-        mavplan::formats::wpl::write(output, &mission.items)
-    }
-    .map_err(Failure::other)?;
-    say(&format!(
-        "downloaded {} items into {}\n",
-        mission.items.len(),
-        output.display()
-    ))?;
-    Ok(())
-}
-
-fn clear(link: &LinkArgs) -> Result<(), Failure> {
-    mavplan::link::blocking::clear(&link.connect, &link.options()?).map_err(link_failure)?;
-    say("cleared the vehicle's mission\n")?;
-    Ok(())
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -401,7 +330,18 @@ fn main() -> ExitCode {
             link,
             no_verify,
             out,
-        } => upload(mission, link, *no_verify, out),
+            only,
+            enable_fence,
+        } => transfer::upload(
+            &transfer::UploadArgs {
+                mission,
+                no_verify: *no_verify,
+                out,
+                only,
+                enable_fence: *enable_fence,
+            },
+            link,
+        ),
         Command::Fly {
             mission,
             link,
@@ -438,8 +378,12 @@ fn main() -> ExitCode {
             link,
             *link_timeout_s,
         ),
-        Command::Download { link, output } => download(link, output),
-        Command::Clear { link } => clear(link),
+        Command::Download {
+            link,
+            output,
+            types,
+        } => transfer::download(link, output, types),
+        Command::Clear { link, types } => transfer::clear(link, types),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

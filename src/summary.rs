@@ -6,7 +6,8 @@ use serde::Serialize;
 
 use crate::fidelity::Fidelity;
 use crate::flight::Ending;
-use crate::mission::{AltFrame, Vehicle};
+use crate::fence::Zone;
+use crate::mission::{AltFrame, MissionKind, Vehicle};
 use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;
 use crate::plan::{SweepRow, Timing};
@@ -122,6 +123,101 @@ pub struct MissionSummary {
     pub landing: Option<Touchdown>,
 }
 
+/// `fence`: the geofence and rally points uploaded with the mission.
+#[derive(Debug, Clone, Serialize)]
+pub struct FenceSummary {
+    /// FENCE-type items (one per polygon vertex, one per circle, the return point).
+    pub items: usize,
+    /// Each zone, in upload order.
+    pub zones: Vec<ZoneSummary>,
+    /// The rally points, the user's then the picked ones.
+    pub rally: Vec<RallySummary>,
+    /// Where the route ends: "home (RTL)", "rally point 2 (RTL)", or the last item.
+    pub route_end: String,
+}
+
+/// One zone and how near the route comes to its edge.
+#[derive(Debug, Clone, Serialize)]
+pub struct ZoneSummary {
+    /// "exclusion polygon", "inclusion circle", ...
+    pub kind: String,
+    /// What it stands for ("f ≥ 1.5 round radar A, radar B").
+    pub label: String,
+    /// Vertices of a polygon (0 for a circle).
+    pub vertices: usize,
+    /// The least clearance of any leg from its edge, on the side it asks, metres.
+    pub least_clearance_m: f64,
+    /// The leg where that is least ("item 3 → item 4").
+    pub leg: String,
+}
+
+/// One rally point.
+#[derive(Debug, Clone, Serialize)]
+pub struct RallySummary {
+    /// Latitude, degrees.
+    pub lat: f64,
+    /// Longitude, degrees.
+    pub lon: f64,
+    /// Altitude above home, metres.
+    pub alt_m: f32,
+    /// Height above the terrain, metres.
+    pub clearance_m: f64,
+    /// Least distance to a zone's edge on the side it asks, metres (null: no zones).
+    pub fence_m: Option<f64>,
+    /// The hazard rate there.
+    pub f: f64,
+    /// Whether mavplan picked it (else the file gave it).
+    pub picked: bool,
+}
+
+impl FenceSummary {
+    fn of(planned: &Planned) -> Option<FenceSummary> {
+        let r = planned.fence.as_ref()?;
+        let m = &planned.mission;
+        let user = m.rally.len() - r.picked;
+        Some(FenceSummary {
+            items: m.items_of(MissionKind::Fence).len(),
+            zones: m
+                .fence
+                .zones
+                .iter()
+                .zip(&r.zones)
+                .map(|(z, c)| ZoneSummary {
+                    kind: z.kind().to_string(),
+                    label: r.labels.get(c.zone).cloned().unwrap_or_default(),
+                    vertices: match z {
+                        Zone::Polygon { vertices, .. } => vertices.len(),
+                        Zone::Circle { .. } => 0,
+                    },
+                    least_clearance_m: c.least_m,
+                    leg: c.leg.1.clone(),
+                })
+                .collect(),
+            rally: m
+                .rally
+                .iter()
+                .zip(&r.rally)
+                .enumerate()
+                .map(|(i, (p, c))| RallySummary {
+                    lat: p.position.lat_deg(),
+                    lon: p.position.lon_deg(),
+                    alt_m: p.alt_m,
+                    clearance_m: c.clearance_m,
+                    fence_m: c.fence_m.is_finite().then_some(c.fence_m),
+                    f: c.f,
+                    picked: i >= user,
+                })
+                .collect(),
+            route_end: r
+                .route
+                .points
+                .last()
+                .map(|p| p.1.clone())
+                .unwrap_or_default(),
+        })
+    }
+}
+
 /// The whole summary.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -137,6 +233,9 @@ pub struct Summary {
     pub altitude: AltitudeSummary,
     /// The mission items.
     pub mission: MissionSummary,
+    /// The geofence and rally points, if the mission file asks for either (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fence: Option<FenceSummary>,
     /// The files written, by kind (`waypoints`, `plan`, `geojson`, `map_svg`, ...).
     pub outputs: BTreeMap<String, String>,
     /// How faithfully a flight followed the plan, when one was flown (absent otherwise).
@@ -185,6 +284,7 @@ impl Summary {
                 vehicle: spec.items.vehicle,
                 landing: planned.landing.as_ref().map(|l| l.touchdown),
             },
+            fence: FenceSummary::of(planned),
             outputs: outputs
                 .iter()
                 .map(|p| (output_kind(&spec.name, p), p.display().to_string()))
@@ -282,6 +382,32 @@ impl Summary {
                 "  landing: a {:.1}° glide from the goal to a touchdown {:.0} m beyond it, on the ground at {:.1} m AMSL\n",
                 l.glide_deg, l.glide_m, l.ground_m
             );
+        }
+        if let Some(f) = &self.fence {
+            out += &format!(
+                "  fence: {} zones in {} items; the route ends at {}\n",
+                f.zones.len(),
+                f.items,
+                f.route_end
+            );
+            for z in &f.zones {
+                out += &format!(
+                    "    {} ({}): the legs keep {:.1} m from its edge (least at {})\n",
+                    z.kind, z.label, z.least_clearance_m, z.leg
+                );
+            }
+            for (i, r) in f.rally.iter().enumerate() {
+                out += &format!(
+                    "    rally point {}{}: {:.7}, {:.7}, {:.0} m above home, {:.1} m above the terrain, f = {:.3}\n",
+                    i + 1,
+                    if r.picked { " (picked)" } else { "" },
+                    r.lat,
+                    r.lon,
+                    r.alt_m,
+                    r.clearance_m,
+                    r.f
+                );
+            }
         }
         if let Some(f) = &self.fidelity {
             out += &fidelity_report(&self.name, f);

@@ -24,9 +24,16 @@ pub struct RallyCheck {
 /// Where a rally point stands against the fence: its least clearance, on the side each zone
 /// asks (negative: on the wrong side).
 fn fence_clearance(p: P, zones: &[(bool, Shape)]) -> f64 {
+    nearest_zone(p, zones).map_or(f64::INFINITY, |(_, d)| d)
+}
+
+/// The zone whose edge `p` is nearest on the side it asks (or farthest on the wrong side), and
+/// that clearance.
+fn nearest_zone(p: P, zones: &[(bool, Shape)]) -> Option<(usize, f64)> {
     zones
         .iter()
-        .map(|(inclusion, s)| {
+        .enumerate()
+        .map(|(k, (inclusion, s))| {
             let (d, is_in) = match s {
                 Shape::Circle(c, r) => {
                     let d = (p[0] - c[0]).hypot(p[1] - c[1]) - r;
@@ -34,13 +41,9 @@ fn fence_clearance(p: P, zones: &[(bool, Shape)]) -> f64 {
                 }
                 Shape::Polygon(ring) => (distance_to_boundary(p, ring), inside(p, ring)),
             };
-            if is_in == *inclusion {
-                d
-            } else {
-                -d
-            }
+            (k, if is_in == *inclusion { d } else { -d })
         })
-        .fold(f64::INFINITY, f64::min)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The rally points' terrain and fence figures; fails, naming the point (`rally[i]`), on one
@@ -50,6 +53,7 @@ fn fence_clearance(p: P, zones: &[(bool, Shape)]) -> f64 {
 pub fn check(
     rally: &[RallyPoint],
     fence: &Geofence,
+    labels: &[String],
     field: &Field,
     terrain: &dyn Terrain,
     frame: &MapFrame,
@@ -84,17 +88,18 @@ pub fn check(
                     ),
                 ));
             }
-            let fence_m = fence_clearance(p, &zones);
+            let (zone, fence_m) = nearest_zone(p, &zones).unwrap_or((0, f64::INFINITY));
             if fence_m < tolerance_m {
                 return Err(FenceError::new(
                     &key,
                     format!(
-                        "the rally point at {:.7}, {:.7} is {} a fence zone's edge ({fence_m:.1} \
-                         m, the tolerance is {tolerance_m} m): the vehicle would breach the \
-                         fence returning there",
+                        "the rally point at {:.7}, {:.7} is {} the edge of {} ({fence_m:.1} m, \
+                         the tolerance is {tolerance_m} m): the vehicle would breach the fence \
+                         returning there",
                         r.position.lat_deg(),
                         r.position.lon_deg(),
-                        if fence_m < 0.0 { "on the wrong side of" } else { "too near" }
+                        if fence_m < 0.0 { "on the wrong side of" } else { "too near" },
+                        super::check::zone_name(fence, zone, labels),
                     ),
                 ));
             }

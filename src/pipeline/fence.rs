@@ -139,18 +139,43 @@ pub fn plan_fence(
         clearance_m,
         tolerance_m,
     );
-    let n_picked = picked.len();
-    points.extend(picked);
-    mission.rally = points;
-    let route = route(mission, spec.items.finish);
-    let fenced = match &spec.fence {
-        Some(opts) => fence::buffer(fenced, opts, frame, &metres(&route))?,
-        None => fenced,
+    // A picked point the final fence (with the buffer round the return to it) would not hold
+    // is dropped, and the return and the buffer made again.
+    let user = points;
+    let mut picked = picked;
+    let (route, fenced) = loop {
+        mission.rally = user.iter().chain(&picked).copied().collect();
+        let route = route(mission, spec.items.finish);
+        let full = match &spec.fence {
+            Some(opts) => fence::buffer(fenced.clone(), opts, frame, &metres(&route))?,
+            None => fenced.clone(),
+        };
+        let fits = |p: &RallyPoint| {
+            rally::check(
+                std::slice::from_ref(p),
+                &full.fence,
+                &full.labels,
+                &spec.plan.field,
+                terrain,
+                frame,
+                home_alt_m,
+                clearance_m,
+                tolerance_m,
+            )
+            .is_ok()
+        };
+        let before = picked.len();
+        picked.retain(fits);
+        if picked.len() == before {
+            break (route, full);
+        }
     };
+    let n_picked = picked.len();
     let zones = fence_check::check(&fenced.fence, &fenced.labels, &route, frame, tolerance_m)?;
     let rally = rally::check(
         &mission.rally,
         &fenced.fence,
+        &fenced.labels,
         &spec.plan.field,
         terrain,
         frame,
