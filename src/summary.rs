@@ -4,9 +4,9 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use crate::fence::Zone;
 use crate::fidelity::Fidelity;
 use crate::flight::Ending;
-use crate::fence::Zone;
 use crate::mission::{AltFrame, MissionKind, Vehicle};
 use crate::path3d::AltitudeMode;
 use crate::pipeline::Planned;

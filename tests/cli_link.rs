@@ -34,7 +34,8 @@ fn upload_a_toml_then_download_and_clear() {
     let (code, stdout, stderr) = upload_fig2(&mock.url, &["--timeout-ms", "300"], dir.path());
     assert_eq!(code, 0, "{stderr}");
     assert!(
-        stdout.contains("uploaded 20 items") && stdout.contains("read back and verified"),
+        stdout.contains("uploaded the mission (20 items)")
+            && stdout.contains("read back and verified"),
         "{stdout}"
     );
     // The planned files were written too, and the vehicle holds the planned mission.
@@ -56,7 +57,7 @@ fn upload_a_toml_then_download_and_clear() {
             dir.path(),
         );
         assert_eq!(code, 0, "{stderr}");
-        assert!(stdout.contains("downloaded 20 items"), "{stdout}");
+        assert!(stdout.contains("downloaded mission (20 items)"), "{stdout}");
         let got = mavplan::formats::read_mission(&dir.path().join(name)).unwrap();
         let sent = mavplan::mission::Mission::new(got.vehicle, planned.clone());
         mavplan::link::verify(&sent, &got).unwrap_or_else(|m| panic!("{name}: {m:?}"));
@@ -218,7 +219,8 @@ fn a_plane_mission_file_with_a_landing_uploads_to_a_plane_and_a_nan_it_refuses_i
     );
     assert_eq!(code, 0, "{stderr}");
     assert!(
-        stdout.contains("uploaded 9 items") && stdout.contains("read back and verified"),
+        stdout.contains("uploaded the mission (9 items)")
+            && stdout.contains("read back and verified"),
         "{stdout}"
     );
     assert_eq!(mock.stored()[mock::PLANE_LAND].param4, 1.0);

@@ -50,7 +50,7 @@ fn upload_and_download_through_mavproxy_are_verified() {
     let (code, stdout, stderr) = mavplan(&proxy.url, &["upload", &file], dir.path());
     assert_eq!(code, 0, "{stderr}\nMAVProxy:\n{}", proxy.output());
     assert!(
-        stdout.contains("uploaded 80 items to vehicle 1:1")
+        stdout.contains("uploaded the mission (80 items) to vehicle 1:1")
             && stdout.contains("read back and verified"),
         "{stdout}"
     );
@@ -62,7 +62,7 @@ fn upload_and_download_through_mavproxy_are_verified() {
         dir.path(),
     );
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("downloaded 80 items"), "{stdout}");
+    assert!(stdout.contains("downloaded mission (80 items)"), "{stdout}");
     let back = mavplan::formats::read_mission(&dir.path().join("back.waypoints")).unwrap();
     mavplan::link::verify(&mission, &back).unwrap_or_else(|m| panic!("{m:?}"));
 }

@@ -45,7 +45,9 @@ pub fn clearance(a: P, b: P, inclusion: bool, shape: &Shape) -> f64 {
         Shape::Circle(c, r) => {
             if inclusion {
                 // The farthest point of a segment from a point is an end.
-                let far = (a[0] - c[0]).hypot(a[1] - c[1]).max((b[0] - c[0]).hypot(b[1] - c[1]));
+                let far = (a[0] - c[0])
+                    .hypot(a[1] - c[1])
+                    .max((b[0] - c[0]).hypot(b[1] - c[1]));
                 r - far
             } else {
                 point_segment(*c, a, b) - r
@@ -125,7 +127,11 @@ pub fn check(
     frame: &MapFrame,
     tolerance_m: f64,
 ) -> Result<Vec<ZoneClearance>, FenceError> {
-    let pts: Vec<P> = route.points.iter().map(|(p, _)| metres(frame, *p)).collect();
+    let pts: Vec<P> = route
+        .points
+        .iter()
+        .map(|(p, _)| metres(frame, *p))
+        .collect();
     let mut out = Vec::with_capacity(fence.zones.len());
     for (i, zone) in fence.zones.iter().enumerate() {
         let s = shape(frame, zone);

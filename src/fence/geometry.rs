@@ -226,8 +226,18 @@ mod tests {
     fn distances_and_crossings_of_segments() {
         assert_eq!(point_segment([0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]), 1.0);
         assert_eq!(point_segment([3.0, 4.0], [0.0, 0.0], [0.0, 0.0]), 5.0);
-        assert!(segments_meet([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]));
-        assert!(!segments_meet([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]));
+        assert!(segments_meet(
+            [0.0, 0.0],
+            [2.0, 2.0],
+            [0.0, 2.0],
+            [2.0, 0.0]
+        ));
+        assert!(!segments_meet(
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.0, 1.0],
+            [1.0, 1.0]
+        ));
         assert_eq!(
             segment_segment([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]),
             1.0
@@ -241,10 +251,18 @@ mod tests {
         let big = offset_outward(&sq, 0.5).unwrap();
         let want = [[-0.5, -0.5], [1.5, -0.5], [1.5, 1.5], [-0.5, 1.5]];
         for (p, q) in big.iter().zip(want) {
-            assert!((p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12, "{p:?}");
+            assert!(
+                (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12,
+                "{p:?}"
+            );
         }
         assert!(is_simple(&big));
-        assert!(!is_simple(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]));
+        assert!(!is_simple(&[
+            [0.0, 0.0],
+            [1.0, 1.0],
+            [1.0, 0.0],
+            [0.0, 1.0]
+        ]));
     }
 
     #[test]

@@ -98,7 +98,11 @@ pub fn check(
                          returning there",
                         r.position.lat_deg(),
                         r.position.lon_deg(),
-                        if fence_m < 0.0 { "on the wrong side of" } else { "too near" },
+                        if fence_m < 0.0 {
+                            "on the wrong side of"
+                        } else {
+                            "too near"
+                        },
                         super::check::zone_name(fence, zone, labels),
                     ),
                 ));
@@ -169,9 +173,16 @@ pub fn pick(
                 .zip(&s)
                 .map(|(w, s0)| {
                     let d = point_segment(p, w[0], w[1]);
-                    let (ab, ap) = ([w[1][0] - w[0][0], w[1][1] - w[0][1]], [p[0] - w[0][0], p[1] - w[0][1]]);
+                    let (ab, ap) = (
+                        [w[1][0] - w[0][0], w[1][1] - w[0][1]],
+                        [p[0] - w[0][0], p[1] - w[0][1]],
+                    );
                     let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-                    let t = if len2 > 0.0 { ((ab[0] * ap[0] + ab[1] * ap[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                    let t = if len2 > 0.0 {
+                        ((ab[0] * ap[0] + ab[1] * ap[1]) / len2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
                     (d, s0 + t * len2.sqrt())
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0))
@@ -242,11 +253,20 @@ mod tests {
         // Home nearer than every rally point, and home included: home.
         assert_eq!(rtl_destination(from, [10.0, 0.0], &rally, 0.3, true), None);
         // Plane defaults: home not included, 5 km limit.
-        assert_eq!(rtl_destination(from, [10.0, 0.0], &rally, 5.0, false), Some(0));
+        assert_eq!(
+            rtl_destination(from, [10.0, 0.0], &rally, 5.0, false),
+            Some(0)
+        );
         // Every rally point beyond the limit: home.
         assert_eq!(rtl_destination(from, home, &rally, 0.05, true), None);
         // A point at 0, 0 is no rally point.
-        let zero = [(LatLonE7 { lat_e7: 0, lon_e7: 0 }, [1.0, 0.0])];
+        let zero = [(
+            LatLonE7 {
+                lat_e7: 0,
+                lon_e7: 0,
+            },
+            [1.0, 0.0],
+        )];
         assert_eq!(rtl_destination(from, home, &zero, 0.3, true), None);
     }
 }

@@ -11,8 +11,7 @@
 //! zone must lie within the buffer, so its simplification moves inward.
 
 use super::geometry::{
-    convex_hull, inside, is_simple, offset_outward, point_segment, signed_area2,
-    simplify_ring, P,
+    convex_hull, inside, is_simple, offset_outward, point_segment, signed_area2, simplify_ring, P,
 };
 use super::{FenceError, LatLonE7, Zone};
 use crate::geo::MapFrame;

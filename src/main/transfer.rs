@@ -165,14 +165,15 @@ fn types_or_mission(types: &[MissionKind]) -> Vec<MissionKind> {
 }
 
 /// Reads the vehicle's lists of `types` (default: the mission) into a .waypoints (mission only)
-/// or .plan file.
+/// or .plan file (which always holds the mission too: QGroundControl takes its planned home
+/// from the mission's item 0).
 pub fn download(link: &LinkArgs, output: &Path, types: &[MissionKind]) -> Result<(), Failure> {
     let opts = link.options()?;
     let ext = output
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let kinds = types_or_mission(types);
+    let mut kinds = types_or_mission(types);
     let plan = match ext.as_deref() {
         Some("plan") => true,
         Some("waypoints" | "txt") => false,
@@ -190,8 +191,13 @@ pub fn download(link: &LinkArgs, output: &Path, types: &[MissionKind]) -> Result
             output.display()
         )));
     }
-    let mission = mavplan::link::blocking::download_lists(&link.connect, &opts, &kinds, &Bars::new())
-        .map_err(link_failure)?;
+    // A .plan's planned home is the mission's item 0: it always holds the mission.
+    if plan && !kinds.contains(&MissionKind::Mission) {
+        kinds.insert(0, MissionKind::Mission);
+    }
+    let mission =
+        mavplan::link::blocking::download_lists(&link.connect, &opts, &kinds, &Bars::new())
+            .map_err(link_failure)?;
     if plan {
         mavplan::formats::qgc::write(output, &mission)
     } else {

@@ -66,8 +66,11 @@ pub fn route(mission: &Mission, finish: Finish) -> Route {
     let mut r = outbound(mission);
     if finish == Finish::Rtl {
         let m = |p| fence_check::metres(&frame, p);
-        let rally: Vec<(LatLonE7, [f64; 2])> =
-            mission.rally.iter().map(|p| (p.position, m(p.position))).collect();
+        let rally: Vec<(LatLonE7, [f64; 2])> = mission
+            .rally
+            .iter()
+            .map(|p| (p.position, m(p.position)))
+            .collect();
         let last = m(r.points.last().map_or(at(&mission.items[0]), |p| p.0));
         let (limit_km, incl_home) = rally_defaults(mission.vehicle);
         let home = at(&mission.items[0]);

@@ -61,7 +61,12 @@ pub(super) fn check_fence(
             .points
             .iter()
             .enumerate()
-            .map(|(k, q)| Ok(latlon(frame, check_point(frame, &format!("{key}.points[{k}]"), q)?)))
+            .map(|(k, q)| {
+                Ok(latlon(
+                    frame,
+                    check_point(frame, &format!("{key}.points[{k}]"), q)?,
+                ))
+            })
             .collect::<Check<Vec<_>>>()?;
         zones.push(Zone::Polygon {
             inclusion: p.inclusion,
@@ -73,7 +78,10 @@ pub(super) fn check_fence(
         let c = circle.get_ref();
         zones.push(Zone::Circle {
             inclusion: c.inclusion,
-            center: latlon(frame, check_point(frame, &format!("{key}.center"), &c.center)?),
+            center: latlon(
+                frame,
+                check_point(frame, &format!("{key}.center"), &c.center)?,
+            ),
             radius_m: positive(&format!("{key}.radius_m"), &c.radius_m)? as f32,
         });
     }

@@ -198,6 +198,16 @@ impl Mock {
     }
 }
 
+impl Mock {
+    /// The fence (`"fence"`) or rally points (`"rally"`) the mock holds now, as it stored them
+    /// (`store.fence.json`, `store.rally.json` beside the mission's store).
+    pub fn stored_list(&self, list: &str) -> Vec<StoredItem> {
+        let path = self.dir.path().join(format!("store.{list}.json"));
+        let text = std::fs::read_to_string(&path).expect("the mock's store of that list");
+        serde_json::from_str(&text).expect("the mock's store is a JSON list of items")
+    }
+}
+
 impl Drop for Mock {
     fn drop(&mut self) {
         // Killed at once; `--exit-on-stdin-eof` is for when the test process dies instead and
