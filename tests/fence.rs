@@ -7,32 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use mavplan::mission::{fence_items, rally_items};
+use mavplan_testkit::missions::fence_for;
 use mavplan_testkit::mock::{Mock, StoredItem, Transport};
 use mavplan_testkit::{python_json, repo, run};
 use serde_json::Value;
-
-/// The fence appended to paper-fig2: a level its path keeps 70 m from, a 150 m inclusion
-/// buffer, three picked rally points and one near the goal, where the RTL then goes.
-const FIG2_FENCE: &str = "
-[fence]
-level = 1.5
-inclusion_buffer_m = 150.0
-rally_pick = 3
-
-[[rally]]
-at = [3.4, 2.6]
-";
-
-/// The fence appended to zurich-dem: its five hazards' level 1.5 and a 600 m buffer.
-const ZURICH_FENCE: &str = "
-[fence]
-level = 1.5
-inclusion_buffer_m = 600.0
-rally_pick = 3
-
-[[rally]]
-at = [2200.0, 2700.0]
-";
 
 /// The bundled mission `name` with `extra` appended, written into `dir` (its DEM path made
 /// absolute).
@@ -81,7 +59,8 @@ fn assert_list(stored: &[StoredItem], sent: &[mavplan::mission::MissionItem], wh
 
 #[test]
 fn both_bundled_missions_upload_their_fence_and_rally_points_through_loss() {
-    for (name, fence) in [("paper-fig2", FIG2_FENCE), ("zurich-dem", ZURICH_FENCE)] {
+    for name in ["paper-fig2", "zurich-dem"] {
+        let fence = fence_for(name);
         let dir = tempfile::tempdir().unwrap();
         let mission = mission_with(dir.path(), name, fence);
         let mock = Mock::start(Transport::UdpOut, &["--drop", "0.2", "--seed", "7"]);
@@ -164,7 +143,8 @@ fn both_bundled_missions_upload_their_fence_and_rally_points_through_loss() {
 
 #[test]
 fn the_plan_file_with_a_fence_round_trips_byte_for_byte() {
-    for (name, fence) in [("paper-fig2", FIG2_FENCE), ("zurich-dem", ZURICH_FENCE)] {
+    for name in ["paper-fig2", "zurich-dem"] {
+        let fence = fence_for(name);
         let dir = tempfile::tempdir().unwrap();
         plan_json(&mission_with(dir.path(), name, fence), dir.path());
         let path = dir.path().join(format!("out/{name}.plan"));
@@ -177,7 +157,8 @@ fn the_plan_file_with_a_fence_round_trips_byte_for_byte() {
 
 #[test]
 fn the_legs_clearance_from_every_zone_agrees_with_an_independent_computation() {
-    for (name, fence) in [("paper-fig2", FIG2_FENCE), ("zurich-dem", ZURICH_FENCE)] {
+    for name in ["paper-fig2", "zurich-dem"] {
+        let fence = fence_for(name);
         let dir = tempfile::tempdir().unwrap();
         let summary = plan_json(&mission_with(dir.path(), name, fence), dir.path());
         let plan = dir.path().join(format!("out/{name}.plan"));
@@ -225,7 +206,7 @@ fn a_fence_the_mission_would_breach_is_refused_naming_the_leg_and_the_zone() {
     // A square the user drew over a stretch of the planned route: the independent computation
     // on the mission items planned without it names the same first leg.
     let clean = plan_json(
-        &mission_with(dir.path(), "paper-fig2", FIG2_FENCE),
+        &mission_with(dir.path(), "paper-fig2", fence_for("paper-fig2")),
         dir.path(),
     );
     let items = clean["mission"]["items"].as_u64().unwrap();
@@ -245,7 +226,7 @@ fn a_fence_the_mission_would_breach_is_refused_naming_the_leg_and_the_zone() {
     let drawn = mission_with(
         dir.path(),
         "paper-fig2",
-        &(FIG2_FENCE.to_string() + &square),
+        &(fence_for("paper-fig2").to_string() + &square),
     );
     let (code, _, stderr) = mavplan(
         &["plan", drawn.to_str().unwrap(), "--out", "out2"],

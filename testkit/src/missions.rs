@@ -149,3 +149,28 @@ pub fn plan_text(text: &str, path: &Path) -> Mission {
         .unwrap_or_else(|e| panic!("{} does not plan: {e}", path.display()))
         .mission
 }
+
+/// The fence appended to a bundled mission for the fence tests: for paper-fig2 a level its
+/// path keeps 70 m from, a 150 m inclusion buffer, three picked rally points and one near the
+/// goal (where RTL then goes); for zurich-dem its hazards' level 1.5 and a 600 m buffer.
+pub fn fence_for(name: &str) -> &'static str {
+    match name {
+        "paper-fig2" => {
+            "\n[fence]\nlevel = 1.5\ninclusion_buffer_m = 150.0\nrally_pick = 3\n\n\
+             [[rally]]\nat = [3.4, 2.6]\n"
+        }
+        "zurich-dem" => {
+            "\n[fence]\nlevel = 1.5\ninclusion_buffer_m = 600.0\nrally_pick = 3\n\n\
+             [[rally]]\nat = [2200.0, 2700.0]\n"
+        }
+        other => panic!("no test fence for {other}"),
+    }
+}
+
+/// The bundled mission `name` (`missions/NAME.toml`) with `fence_for(name)` appended, as though
+/// it were the file in `missions/`: (text, path) for [`plan_text`].
+pub fn fenced(name: &str) -> (String, PathBuf) {
+    let path = crate::repo().join(format!("missions/{name}.toml"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    (text + fence_for(name), path)
+}

@@ -418,3 +418,34 @@ fn a_fence_written_by_qgroundcontrol_reads() {
         }]
     );
 }
+
+#[test]
+fn qgroundcontrol_accepts_the_bundled_missions_planned_fences() {
+    for name in ["paper-fig2", "zurich-dem"] {
+        let (text, path) = mavplan_testkit::missions::fenced(name);
+        let m = mavplan_testkit::missions::plan_text(&text, &path);
+        assert!(m.fence.zones.len() >= 2 && m.rally.len() >= 2, "{name}");
+        let doc: Value = serde_json::from_str(&qgc::to_string(&m).unwrap()).unwrap();
+        let loaded = qgc_load(&doc).unwrap_or_else(|e| panic!("{name}: QGC would refuse: {e}"));
+        assert_eq!(loaded.polygons.len(), m.fence.zones.len(), "{name}");
+        for ((inclusion, ring), zone) in loaded.polygons.iter().zip(&m.fence.zones) {
+            let Zone::Polygon {
+                inclusion: want,
+                vertices,
+            } = zone
+            else {
+                panic!("{name}: the planned zones are polygons");
+            };
+            assert_eq!(inclusion, want);
+            assert_eq!(ring.len(), vertices.len());
+            for (q, v) in ring.iter().zip(vertices) {
+                assert_eq!(LatLonE7::from_deg(q[0], q[1]), *v, "{name}");
+            }
+        }
+        assert_eq!(loaded.rally.len(), m.rally.len());
+        for (q, r) in loaded.rally.iter().zip(&m.rally) {
+            assert_eq!(LatLonE7::from_deg(q[0], q[1]), r.position);
+            assert_eq!(q[2], f64::from(r.alt_m));
+        }
+    }
+}
