@@ -191,12 +191,16 @@ fn the_legs_clearance_from_every_zone_agrees_with_an_independent_computation() {
 #[test]
 fn a_fence_the_mission_would_breach_is_refused_naming_the_leg_and_the_zone() {
     let dir = tempfile::tempdir().unwrap();
-    // A level the paper's path goes through.
-    let low = mission_with(dir.path(), "paper-fig2", "\n[fence]\nlevel = 0.5\n");
+    // A level the paper's path goes through (the rally point near the goal keeps RTL short).
+    let low = mission_with(
+        dir.path(),
+        "paper-fig2",
+        "\n[fence]\nlevel = 0.5\n\n[[rally]]\nat = [3.4, 2.6]\n",
+    );
     let (code, _, stderr) = mavplan(&["plan", low.to_str().unwrap(), "--out", "out"], dir.path());
     assert_eq!(code, 2, "{stderr}");
     assert!(
-        stderr.contains("fence: leg ")
+        stderr.contains("fence: leg 1 (home → item 2) goes ")
             && stderr.contains("into exclusion polygon")
             && stderr.contains("f ≥ 0.5 round"),
         "{stderr}"
@@ -253,7 +257,7 @@ fn a_fence_the_mission_would_breach_is_refused_naming_the_leg_and_the_zone() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    let leg = zone["leg"].as_u64().unwrap() as usize;
+    let leg = zone["first"].as_u64().unwrap() as usize;
     let named = format!("leg {leg} ({} → {})", route[leg - 1], route[leg]);
     assert!(
         stderr.contains(&named) && stderr.contains("exclusion polygon 3 (fence.polygon[0])"),

@@ -118,8 +118,9 @@ pub fn zone_name(fence: &Geofence, i: usize, labels: &[String]) -> String {
     }
 }
 
-/// Every zone's least clearance along `route`; fails on the first zone a leg comes closer to
-/// than `tolerance_m` (or breaches), naming the leg and the zone.
+/// Every zone's least clearance along `route`; fails on the first zone (in upload order) a leg
+/// comes closer to than `tolerance_m` (or breaches), naming the first such leg in flight order
+/// and the zone.
 pub fn check(
     fence: &Geofence,
     labels: &[String],
@@ -135,14 +136,24 @@ pub fn check(
     let mut out = Vec::with_capacity(fence.zones.len());
     for (i, zone) in fence.zones.iter().enumerate() {
         let s = shape(frame, zone);
-        let (leg, least) = pts
+        let legs: Vec<f64> = pts
             .windows(2)
+            .map(|w| clearance(w[0], w[1], zone.inclusion(), &s))
+            .collect();
+        let (leg, least) = legs
+            .iter()
+            .copied()
             .enumerate()
-            .map(|(k, w)| (k, clearance(w[0], w[1], zone.inclusion(), &s)))
             .min_by(|x, y| x.1.total_cmp(&y.1))
             .unwrap_or((0, f64::INFINITY));
         let name = zone_name(fence, i, labels);
-        if least < tolerance_m && pts.len() >= 2 {
+        // The first leg in flight order that comes too near: where the vehicle would breach.
+        if let Some((leg, least)) = legs
+            .iter()
+            .copied()
+            .enumerate()
+            .find(|(_, c)| *c < tolerance_m)
+        {
             let how = if least < 0.0 {
                 format!(
                     "goes {:.1} m {}",

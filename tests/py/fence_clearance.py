@@ -3,7 +3,7 @@ from the .plan file it wrote: its own WGS-84 tangent plane at home, its own poin
 distance code, and each leg sampled every SPACING metres (so a clearance is found to within
 SPACING / 2).
 
-Usage: fence_clearance.py MISSION.plan [SPACING]
+Usage: fence_clearance.py MISSION.plan [SPACING [TOLERANCE]]
 
 The route is home, every positioned item (MAV_CMD < 100, not at 0, 0), and, when the mission
 ends in RTL, where ArduCopter's RTL goes at its defaults (AP_Rally: the nearest rally point if it
@@ -12,7 +12,8 @@ is within RALLY_LIMIT_KM = 0.3 km and nearer than home, RALLY_INCL_HOME = 1; els
 Prints JSON: {"zones": [{"kind", "least_m", "leg"}], "route": [names]}; "least_m" is the
 least distance of any leg to the zone's edge on the side it asks, negative when a leg crosses
 to the wrong side (then minus the deepest sample's distance), "leg" the first leg (1-based)
-where the least is found.
+where the least is found, "first" the first leg (1-based, null if none) whose least is below
+TOLERANCE (default 3 m): where the vehicle would first breach.
 """
 import json
 import math
@@ -77,6 +78,7 @@ def side_distance(p, zone):
 def main():
     plan = json.load(open(sys.argv[1]))
     spacing = float(sys.argv[2]) if len(sys.argv) > 2 else 0.5
+    tolerance = float(sys.argv[3]) if len(sys.argv) > 3 else 3.0
     home = plan["mission"]["plannedHomePosition"]
     to_m = Plane(home[0], home[1])
     route = [(to_m(home[0], home[1]), "home")]
@@ -102,7 +104,7 @@ def main():
                       "center": to_m(*c["circle"]["center"]), "radius": c["circle"]["radius"]})
     out = []
     for z in zones:
-        best = (math.inf, 0)
+        best, first = (math.inf, 0), None
         for leg in range(len(route) - 1):
             a, b = route[leg][0], route[leg + 1][0]
             n = max(1, math.ceil(math.hypot(b[0] - a[0], b[1] - a[1]) / spacing))
@@ -110,10 +112,13 @@ def main():
                        for k in range(n + 1)]
             wrong = [s for s in samples if s < 0]
             least = min(wrong) if wrong else min(samples)
+            if least < tolerance and first is None:
+                first = leg + 1
             if least < best[0]:
                 best = (least, leg + 1)
         out.append({"kind": ("inclusion " if z["inclusion"] else "exclusion ")
-                    + ("circle" if z["circle"] else "polygon"), "least_m": best[0], "leg": best[1]})
+                    + ("circle" if z["circle"] else "polygon"), "least_m": best[0], "leg": best[1],
+                    "first": first})
     print(json.dumps({"zones": out, "route": [name for _, name in route]}))
 
 
