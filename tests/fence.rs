@@ -264,3 +264,65 @@ fn a_fence_the_mission_would_breach_is_refused_naming_the_leg_and_the_zone() {
         "{named}: {stderr}"
     );
 }
+
+#[test]
+fn list_options_that_cannot_work_are_refused_before_connecting() {
+    let dir = tempfile::tempdir().unwrap();
+    // A .waypoints mission has no fence to enable.
+    let plain = mission_with(dir.path(), "paper-fig2", "");
+    let (code, _, stderr) = mavplan(&["plan", plain.to_str().unwrap(), "--out", "out"], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    let unreachable = "udpout:127.0.0.1:9";
+    let (code, _, stderr) = mavplan(
+        &[
+            "upload",
+            "out/paper-fig2.waypoints",
+            "--connect",
+            unreachable,
+            "--enable-fence",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("--enable-fence: out/paper-fig2.waypoints has no fence zones to enable"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = mavplan(
+        &[
+            "upload",
+            "out/paper-fig2.waypoints",
+            "--connect",
+            unreachable,
+            "--only",
+            "rally",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--only rally: the mission has no rally"), "{stderr}");
+    let (code, _, stderr) = mavplan(
+        &[
+            "download",
+            "--connect",
+            unreachable,
+            "-o",
+            "x.waypoints",
+            "--type",
+            "fence",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("x.waypoints: a .waypoints file holds only the mission"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("x.waypoints").exists());
+    let (code, _, stderr) = mavplan(
+        &["clear", "--connect", unreachable, "--type", "geofence"],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("`geofence` is none of mission, fence, rally"), "{stderr}");
+}
