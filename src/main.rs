@@ -94,6 +94,9 @@ enum Command {
         /// Print the JSON summary (with `fidelity`) instead of the table.
         #[arg(long)]
         json: bool,
+        /// Turn the vehicle's fence on after the upload, as `upload --enable-fence` does.
+        #[arg(long)]
+        enable_fence: bool,
     },
     /// Answers the vehicle's terrain requests (TERRAIN_REQUEST) from the mission's terrain
     /// model until Ctrl-C, for a vehicle flying a terrain-frame mission.
@@ -353,6 +356,7 @@ fn main() -> ExitCode {
             arm_wait_s,
             out,
             json,
+            enable_fence,
         } => fly::fly(
             &fly::FlyArgs {
                 mission,
@@ -364,6 +368,7 @@ fn main() -> ExitCode {
                 arm_wait_s: *arm_wait_s,
                 out,
                 json: *json,
+                enable_fence: *enable_fence,
             },
             link,
         ),

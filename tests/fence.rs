@@ -270,7 +270,10 @@ fn list_options_that_cannot_work_are_refused_before_connecting() {
     let dir = tempfile::tempdir().unwrap();
     // A .waypoints mission has no fence to enable.
     let plain = mission_with(dir.path(), "paper-fig2", "");
-    let (code, _, stderr) = mavplan(&["plan", plain.to_str().unwrap(), "--out", "out"], dir.path());
+    let (code, _, stderr) = mavplan(
+        &["plan", plain.to_str().unwrap(), "--out", "out"],
+        dir.path(),
+    );
     assert_eq!(code, 0, "{stderr}");
     let unreachable = "udpout:127.0.0.1:9";
     let (code, _, stderr) = mavplan(
@@ -300,7 +303,10 @@ fn list_options_that_cannot_work_are_refused_before_connecting() {
         dir.path(),
     );
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("--only rally: the mission has no rally"), "{stderr}");
+    assert!(
+        stderr.contains("--only rally: the mission has no rally"),
+        "{stderr}"
+    );
     let (code, _, stderr) = mavplan(
         &[
             "download",
@@ -324,5 +330,8 @@ fn list_options_that_cannot_work_are_refused_before_connecting() {
         dir.path(),
     );
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("`geofence` is none of mission, fence, rally"), "{stderr}");
+    assert!(
+        stderr.contains("`geofence` is none of mission, fence, rally"),
+        "{stderr}"
+    );
 }

@@ -224,6 +224,10 @@ pub async fn serve_terrain(
 pub struct FlyReport {
     /// The upload, unless the mission was only checked against the vehicle's.
     pub upload: Option<UploadReport>,
+    /// The fence and rally points uploaded and verified with it (those the mission has).
+    pub lists: Vec<ListReport>,
+    /// The parameters set after the upload, as the vehicle echoed them.
+    pub params: Vec<(String, f32)>,
     /// The vehicle's (system id, component id).
     pub target: (u8, u8),
     /// What was recorded.
@@ -234,9 +238,10 @@ pub struct FlyReport {
 
 /// Deliver `mission` to the vehicle at `url` and watch it fly ([`watch::Watch`]), reporting
 /// to `progress` as "upload", "read-back", then "flight". With `upload` the mission is
-/// uploaded and verified ([`upload_and_verify`]); without, the vehicle's mission is read and
-/// must match it before mavplan arms anything (without `watch.arm` a difference is a note).
-/// The watch ends when `stop` completes, keeping what it recorded. With `terrain` the
+/// uploaded and verified ([`upload_and_verify`]), then its fence and rally points if it has
+/// them, then `params` are set ([`Session::set_params`]); without, the vehicle's mission is
+/// read and must match it before mavplan arms anything (without `watch.arm` a difference is a
+/// note). The watch ends when `stop` completes, keeping what it recorded. With `terrain` the
 /// vehicle's terrain requests are answered from it throughout.
 #[allow(clippy::too_many_arguments)]
 pub async fn fly(
@@ -245,6 +250,7 @@ pub async fn fly(
     opts: &LinkOptions,
     watch: WatchOptions,
     upload: bool,
+    params: &[(&str, f32)],
     terrain: Option<Arc<dyn HeightSource>>,
     progress: &dyn Progress,
     stop: impl std::future::Future<Output = ()>,
@@ -254,8 +260,21 @@ pub async fn fly(
         let pacing = session.terrain_options();
         session.serve_terrain(source, pacing);
     }
+    let (mut lists, mut set) = (Vec::new(), Vec::new());
     let upload = if upload {
-        Some(session.upload_and_verify(mission, progress).await?)
+        let report = session.upload_and_verify(mission, progress).await?;
+        for kind in [MissionKind::Fence, MissionKind::Rally] {
+            if !mission.items_of(kind).is_empty() {
+                let upload = session
+                    .upload_and_verify_list(kind, mission, progress)
+                    .await?;
+                lists.push(ListReport { kind, upload });
+            }
+        }
+        if !params.is_empty() {
+            set = session.set_params(params).await?;
+        }
+        Some(report)
     } else {
         let got = session.read_back(progress).await?;
         let rules = session.vehicle().unwrap_or(mission.vehicle);
@@ -278,6 +297,8 @@ pub async fn fly(
     let flight = session.run_until(machine, "flight", progress, stop).await?;
     Ok(FlyReport {
         upload,
+        lists,
+        params: set,
         target,
         flight,
         terrain: session.terrain_asked(),
@@ -434,13 +455,17 @@ pub mod blocking {
         opts: &LinkOptions,
         watch: super::WatchOptions,
         upload: bool,
+        params: &[(&str, f32)],
         terrain: Option<Arc<dyn HeightSource>>,
         progress: &dyn Progress,
         ctrl_c: bool,
     ) -> Result<super::FlyReport, LinkError> {
         run(async {
             let stop = interrupted(ctrl_c);
-            super::fly(url, mission, opts, watch, upload, terrain, progress, stop).await
+            super::fly(
+                url, mission, opts, watch, upload, params, terrain, progress, stop,
+            )
+            .await
         })
     }
 

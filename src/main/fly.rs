@@ -17,6 +17,7 @@ pub struct FlyArgs<'a> {
     pub arm_wait_s: f64,
     pub out: &'a std::path::Path,
     pub json: bool,
+    pub enable_fence: bool,
 }
 
 /// A duration given in seconds on the command line: finite and positive.
@@ -80,6 +81,17 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
     let terrain = planned
         .as_ref()
         .map(|(p, _)| mavplan::pipeline::height_source(p));
+    if args.enable_fence && (args.no_upload || mission.fence.zones.is_empty()) {
+        return Err(Failure::input(
+            "--enable-fence turns on the fence fly uploads: the mission must have fence zones, \
+             and --no-upload sends none",
+        ));
+    }
+    let params: &[(&str, f32)] = if args.enable_fence {
+        &super::transfer::FENCE_PARAMS
+    } else {
+        &[]
+    };
     let bars = Bars::new();
     let report = mavplan::link::blocking::fly(
         &link.connect,
@@ -87,6 +99,7 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
         &opts,
         watch,
         !args.no_upload,
+        params,
         terrain,
         &bars,
         true,
@@ -100,6 +113,21 @@ pub fn fly(args: &FlyArgs, link: &LinkArgs) -> Result<(), Failure> {
             "mavplan: uploaded {} items to vehicle {}:{} and verified them",
             up.items, up.target.0, up.target.1
         );
+    }
+    for list in &report.lists {
+        eprintln!(
+            "mavplan: uploaded the {} ({} items) and verified them",
+            super::transfer::list_name(list.kind),
+            list.upload.items
+        );
+    }
+    if !report.params.is_empty() {
+        let said: Vec<String> = report
+            .params
+            .iter()
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        eprintln!("mavplan: fence enabled: {}", said.join(", "));
     }
     let flight = &report.flight;
     let written = match &planned {

@@ -13,6 +13,10 @@ use super::{is_mission_file, link_failure, plan_and_write, say, Bars, Failure, L
 /// the plan, and a longer route would trip them.
 const FENCE_TYPE_POLYGON: f32 = 4.0;
 
+/// What `--enable-fence` sets, in order: the fence's type, then the fence on.
+pub const FENCE_PARAMS: [(&str, f32); 2] =
+    [("FENCE_TYPE", FENCE_TYPE_POLYGON), ("FENCE_ENABLE", 1.0)];
+
 /// The clap value parser of a list name.
 pub fn parse_kind(s: &str) -> Result<MissionKind, String> {
     MissionKind::from_name(s).ok_or_else(|| format!("`{s}` is none of mission, fence, rally"))
@@ -105,12 +109,8 @@ pub fn upload(args: &UploadArgs, link: &LinkArgs) -> Result<(), Failure> {
         say(&format!("{}\n", t.summary()))?;
     }
     if args.enable_fence {
-        let set = mavplan::link::blocking::set_params(
-            &link.connect,
-            &opts,
-            &[("FENCE_TYPE", FENCE_TYPE_POLYGON), ("FENCE_ENABLE", 1.0)],
-        )
-        .map_err(link_failure)?;
+        let set = mavplan::link::blocking::set_params(&link.connect, &opts, &FENCE_PARAMS)
+            .map_err(link_failure)?;
         let said: Vec<String> = set.iter().map(|(n, v)| format!("{n} = {v}")).collect();
         say(&format!("fence enabled: {}\n", said.join(", ")))?;
     }
@@ -118,7 +118,7 @@ pub fn upload(args: &UploadArgs, link: &LinkArgs) -> Result<(), Failure> {
 }
 
 /// What a list is called in a sentence.
-fn list_name(kind: MissionKind) -> &'static str {
+pub fn list_name(kind: MissionKind) -> &'static str {
     match kind {
         MissionKind::Mission => "mission",
         MissionKind::Fence => "fence",
