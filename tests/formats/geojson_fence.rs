@@ -7,6 +7,7 @@ use mavplan::formats::geojson;
 use serde_json::{json, Value};
 
 use super::geojson::geo_input;
+use super::{python, tmp};
 
 fn e7(lat: f64, lon: f64) -> LatLonE7 {
     LatLonE7::from_deg(lat, lon)
@@ -164,4 +165,32 @@ fn a_bad_zone_is_refused_naming_it() {
         geojson::to_string(&input).unwrap_err().what,
         "rally[0].alt_rel_m"
     );
+}
+
+#[test]
+fn the_bundled_missions_fences_are_strict_geojson_polygons() {
+    for name in ["paper-fig2", "zurich-dem"] {
+        let (text, path) = mavplan_testkit::missions::fenced(name);
+        let spec = mavplan::spec::parse(&text, &path).unwrap();
+        let planned = mavplan::pipeline::plan_mission(spec, &mavplan::progress::Silent).unwrap();
+        let dir = tmp();
+        let files = mavplan::pipeline::render(&planned, dir.path()).unwrap();
+        let (file, bytes) = files
+            .iter()
+            .find(|(p, _)| p.extension().is_some_and(|e| e == "geojson"))
+            .unwrap();
+        std::fs::write(file, bytes).unwrap();
+        let py = python("json_check.py", &["geojson", file.to_str().unwrap()]);
+        let kinds = &py["kinds"];
+        assert_eq!(
+            kinds["fence"].as_u64(),
+            Some(planned.mission.fence.zones.len() as u64),
+            "{name}: {kinds}"
+        );
+        assert_eq!(
+            kinds["rally"].as_u64(),
+            Some(planned.mission.rally.len() as u64),
+            "{name}: {kinds}"
+        );
+    }
 }

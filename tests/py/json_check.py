@@ -45,6 +45,18 @@ def geojson(doc):
                 check_position(p, "%s.coordinates[%d]" % (where, j))
         elif g["type"] == "Point":
             check_position(g["coordinates"], where)
+        elif g["type"] == "Polygon":
+            # RFC 7946 3.1.6: linear rings of >= 4 positions, closed; the exterior ring
+            # counter-clockwise.
+            for r, ring in enumerate(g["coordinates"]):
+                w = "%s.coordinates[%d]" % (where, r)
+                if len(ring) < 4 or ring[0] != ring[-1]:
+                    fail(w + ": not a closed ring of >= 4 positions")
+                for j, q in enumerate(ring):
+                    check_position(q, "%s[%d]" % (w, j))
+                area = sum(a[0] * b[1] - b[0] * a[1] for a, b in zip(ring, ring[1:]))
+                if r == 0 and area <= 0:
+                    fail(w + ": the exterior ring is not counter-clockwise")
         else:
             fail(where + ": unexpected geometry " + g["type"])
     first_path = next(f for f in doc["features"] if f["properties"]["kind"] == "path")
