@@ -155,3 +155,67 @@ fn five_hundred_items_through_mavproxy_and_twenty_percent_loss_are_verified() {
     assert!(stdout.contains("read back and verified"), "{stdout}");
     assert_stored(&mock.stored(), &mission);
 }
+
+/// MAVProxy as a second ground station reads back what mavplan uploaded: its `fence` and
+/// `rally` modules (MissionItemProtocol over mission types 1 and 2) download the vehicle's
+/// lists, every second, and save them as QGC WPL 110 files (`fence save`, `rally save`).
+#[test]
+fn mavproxy_reads_the_fence_and_rally_points_mavplan_uploaded() {
+    let dir = tempfile::tempdir().unwrap();
+    let (text, _) = mavplan_testkit::missions::fenced("paper-fig2");
+    let toml = dir.path().join("paper-fig2.toml");
+    std::fs::write(&toml, &text).unwrap();
+    let planned = mavplan::pipeline::plan_mission(
+        mavplan::spec::parse(&text, &toml).unwrap(),
+        &mavplan::progress::Silent,
+    )
+    .unwrap();
+    let (fence, rally) = (
+        mavplan::mission::fence_items(&planned.mission.fence),
+        mavplan::mission::rally_items(&planned.mission.rally),
+    );
+    let mock = Mock::start(Transport::UdpOut, &[]);
+    let (f, r) = (dir.path().join("f.txt"), dir.path().join("r.txt"));
+    let saves = format!(
+        "repeat add 1 fence save {}; repeat add 1 rally save {}",
+        f.display(),
+        r.display()
+    );
+    let proxy = MavProxy::start(&mock.url, &["--cmd", &saves]);
+    let (code, stdout, stderr) = mavplan(
+        &proxy.url,
+        &["upload", toml.to_str().unwrap(), "--out", "out"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}\nMAVProxy:\n{}", proxy.output());
+    assert!(stdout.contains("uploaded the fence"), "{stdout}");
+    proxy.wait_for(
+        &format!("Saved {} fence items", fence.len()),
+        Duration::from_secs(30),
+    );
+    proxy.wait_for(
+        &format!("Saved {} rally items", rally.len()),
+        Duration::from_secs(30),
+    );
+    for (file, sent) in [(&f, &fence), (&r, &rally)] {
+        let saved = std::fs::read_to_string(file).unwrap();
+        let rows: Vec<Vec<f64>> = saved
+            .lines()
+            .skip(1)
+            .map(|l| l.split('\t').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), sent.len(), "{saved}");
+        for (row, item) in rows.iter().zip(sent) {
+            // seq, current, frame, command, p1..p4, lat, lon, alt, autocontinue
+            assert_eq!(
+                (row[2] as u8, row[3] as u16, row[4] as f32),
+                (item.frame, item.command, item.params[0]),
+                "{saved}"
+            );
+            // MAVProxy writes 6 decimals.
+            assert!((row[8] - item.lat_deg()).abs() < 6e-7, "{saved}");
+            assert!((row[9] - item.lon_deg()).abs() < 6e-7, "{saved}");
+            assert_eq!(row[10] as f32, item.alt_m);
+        }
+    }
+}
