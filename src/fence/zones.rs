@@ -258,10 +258,12 @@ pub fn superlevel_zones(
                 .filter(|(s, _)| inside(frame.to_metres(s.center), &ring))
                 .map(|(_, n)| n.as_str())
                 .collect();
-            let round = if held.is_empty() {
-                "the risk map".to_string()
-            } else {
-                held.join(", ")
+            // A risk map has no centre: it may be in any zone, so say so beside the hazards.
+            let round = match (held.is_empty(), field.maps.is_empty()) {
+                (true, true) => "no hazard's centre (where hazards add up)".to_string(),
+                (true, false) => "the risk map".to_string(),
+                (false, true) => held.join(", "),
+                (false, false) => format!("{} and the risk map", held.join(", ")),
             };
             Labelled {
                 zone: Zone::Polygon {
