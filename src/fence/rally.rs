@@ -10,6 +10,32 @@ use crate::geo::MapFrame;
 use crate::risk::Field;
 use crate::terrain::Terrain;
 
+/// Where rally points stand: the field and terrain, the map, home's altitude (AMSL, metres),
+/// the least height above the terrain (`altitude.clearance_m`) and the legs' tolerance.
+pub struct Ground<'a> {
+    /// The hazard field.
+    pub field: &'a Field,
+    /// The height model.
+    pub terrain: &'a dyn Terrain,
+    /// The map.
+    pub frame: &'a MapFrame,
+    /// Home's altitude AMSL, metres: rally altitudes are above it.
+    pub home_alt_m: f64,
+    /// The least height above the terrain, metres.
+    pub clearance_m: f64,
+    /// How far the vehicle may stray, metres.
+    pub tolerance_m: f64,
+}
+
+/// The zones of `fence` in metres, each with whether it is an inclusion zone.
+fn zones_m(fence: &Geofence, frame: &MapFrame) -> Vec<(bool, Shape)> {
+    fence
+        .zones
+        .iter()
+        .map(|z| (z.inclusion(), shape(frame, z)))
+        .collect()
+}
+
 /// What a rally point has below and around it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RallyCheck {
@@ -49,23 +75,21 @@ fn nearest_zone(p: P, zones: &[(bool, Shape)]) -> Option<(usize, f64)> {
 /// The rally points' terrain and fence figures; fails, naming the point (`rally[i]`), on one
 /// lower than `clearance_m − tolerance_m` above the terrain, or nearer a zone's edge than
 /// `tolerance_m` (or on its wrong side).
-#[allow(clippy::too_many_arguments)]
 pub fn check(
     rally: &[RallyPoint],
     fence: &Geofence,
     labels: &[String],
-    field: &Field,
-    terrain: &dyn Terrain,
-    frame: &MapFrame,
-    home_alt_m: f64,
-    clearance_m: f64,
-    tolerance_m: f64,
+    ground: &Ground,
 ) -> Result<Vec<RallyCheck>, FenceError> {
-    let zones: Vec<(bool, Shape)> = fence
-        .zones
-        .iter()
-        .map(|z| (z.inclusion(), shape(frame, z)))
-        .collect();
+    let Ground {
+        field,
+        terrain,
+        frame,
+        home_alt_m,
+        clearance_m,
+        tolerance_m,
+    } = *ground;
+    let zones = zones_m(fence, frame);
     rally
         .iter()
         .enumerate()
@@ -122,27 +146,25 @@ pub fn check(
 /// `2 × tolerance_m` inside the fence, at `clearance_m` above the terrain under it (whole
 /// metres above home, rounded up, as ArduPilot stores them). A stretch with no such candidate
 /// gets none.
-#[allow(clippy::too_many_arguments)]
 pub fn pick(
     count: usize,
     route_m: &[P],
     reach_m: f64,
     fence: &Geofence,
-    field: &Field,
-    terrain: &dyn Terrain,
-    frame: &MapFrame,
-    home_alt_m: f64,
-    clearance_m: f64,
-    tolerance_m: f64,
+    ground: &Ground,
 ) -> Vec<RallyPoint> {
+    let Ground {
+        field,
+        terrain,
+        frame,
+        home_alt_m,
+        clearance_m,
+        tolerance_m,
+    } = *ground;
     if count == 0 || route_m.len() < 2 {
         return Vec::new();
     }
-    let zones: Vec<(bool, Shape)> = fence
-        .zones
-        .iter()
-        .map(|z| (z.inclusion(), shape(frame, z)))
-        .collect();
+    let zones = zones_m(fence, frame);
     // Arc length at each route vertex.
     let mut s = vec![0.0];
     for w in route_m.windows(2) {

@@ -213,16 +213,7 @@ impl Session {
         let machine = Upload::new(mission, self.target, self.timing())?;
         let started = std::time::Instant::now();
         let stats = self.run(machine, "upload", progress).await?;
-        Ok(UploadReport {
-            items: mission.items.len(),
-            target: self.target,
-            elapsed: started.elapsed(),
-            stats,
-            confirmed: true,
-            verified: false,
-            round_trip: self.round_trip(),
-            terrain: None,
-        })
+        Ok(self.upload_report(mission.items.len(), started.elapsed(), stats, true))
     }
 
     /// Upload `mission`, read it back and verify it ([`super::verify_for`]) by the storage
@@ -242,16 +233,7 @@ impl Session {
                 let elapsed = started.elapsed();
                 match self.read_back(progress).await {
                     Ok(got) if verify_for(rules(self), mission, &got).is_ok() => {
-                        return Ok(UploadReport {
-                            items: mission.items.len(),
-                            target: self.target(),
-                            elapsed,
-                            stats,
-                            confirmed: false,
-                            verified: true,
-                            round_trip: self.round_trip(),
-                            terrain: None,
-                        })
+                        return Ok(self.upload_report(mission.items.len(), elapsed, stats, false))
                     }
                     _ => return Err(e),
                 }

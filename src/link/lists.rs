@@ -43,6 +43,27 @@ fn in_list(kind: MissionKind, e: LinkError) -> LinkError {
 }
 
 impl Session {
+    /// The report of an upload of `items` items to this session's vehicle that took
+    /// `elapsed`, its final ACK heard (`confirmed`) or not (then a read-back matched).
+    pub(super) fn upload_report(
+        &self,
+        items: usize,
+        elapsed: std::time::Duration,
+        stats: crate::link::UploadStats,
+        confirmed: bool,
+    ) -> UploadReport {
+        UploadReport {
+            items,
+            target: self.target,
+            elapsed,
+            stats,
+            confirmed,
+            verified: !confirmed,
+            round_trip: self.round_trip(),
+            terrain: None,
+        }
+    }
+
     /// Upload the list `kind` of `mission` ([`Mission::items_of`]), reporting to `progress`
     /// ("upload", "fence upload", "rally upload").
     pub async fn upload_list(
@@ -62,16 +83,7 @@ impl Session {
             .run(machine, &task(kind, "upload"), progress)
             .await
             .map_err(|e| in_list(kind, e))?;
-        Ok(UploadReport {
-            items: items.len(),
-            target: self.target,
-            elapsed: started.elapsed(),
-            stats,
-            confirmed: true,
-            verified: false,
-            round_trip: self.round_trip(),
-            terrain: None,
-        })
+        Ok(self.upload_report(items.len(), started.elapsed(), stats, true))
     }
 
     /// Read the vehicle's list `kind` as items, reporting to `progress` as `what` of that list.
@@ -172,16 +184,7 @@ impl Session {
                     },
                     _ => UploadStats::default(),
                 };
-                return Ok(UploadReport {
-                    items: mission.items_of(kind).len(),
-                    target: self.target,
-                    elapsed,
-                    stats,
-                    confirmed: false,
-                    verified: true,
-                    round_trip: self.round_trip(),
-                    terrain: None,
-                });
+                return Ok(self.upload_report(mission.items_of(kind).len(), elapsed, stats, false));
             }
             Err(e) => return Err(e),
         };

@@ -130,18 +130,15 @@ pub fn plan_fence(
     // Picked points must also fit inside the inclusion buffer, made after them.
     let buffer = spec.fence.as_ref().and_then(|f| f.inclusion_buffer_m);
     let reach_m = buffer.map_or(spec.rally.reach_m, |b| spec.rally.reach_m.min(0.8 * b));
-    let picked = rally::pick(
-        spec.rally.pick,
-        &out_m,
-        reach_m,
-        &fenced.fence,
-        &spec.plan.field,
+    let ground = rally::Ground {
+        field: &spec.plan.field,
         terrain,
         frame,
         home_alt_m,
         clearance_m,
         tolerance_m,
-    );
+    };
+    let picked = rally::pick(spec.rally.pick, &out_m, reach_m, &fenced.fence, &ground);
     // A picked point the final fence (with the buffer round the return to it) would not hold
     // is dropped, and the return and the buffer made again.
     let user = points;
@@ -154,18 +151,7 @@ pub fn plan_fence(
             None => fenced.clone(),
         };
         let fits = |p: &RallyPoint| {
-            rally::check(
-                std::slice::from_ref(p),
-                &full.fence,
-                &full.labels,
-                &spec.plan.field,
-                terrain,
-                frame,
-                home_alt_m,
-                clearance_m,
-                tolerance_m,
-            )
-            .is_ok()
+            rally::check(std::slice::from_ref(p), &full.fence, &full.labels, &ground).is_ok()
         };
         let before = picked.len();
         picked.retain(fits);
@@ -175,17 +161,7 @@ pub fn plan_fence(
     };
     let n_picked = picked.len();
     let zones = fence_check::check(&fenced.fence, &fenced.labels, &route, frame, tolerance_m)?;
-    let rally = rally::check(
-        &mission.rally,
-        &fenced.fence,
-        &fenced.labels,
-        &spec.plan.field,
-        terrain,
-        frame,
-        home_alt_m,
-        clearance_m,
-        tolerance_m,
-    )?;
+    let rally = rally::check(&mission.rally, &fenced.fence, &fenced.labels, &ground)?;
     mission.fence = fenced.fence;
     Ok(Some(FenceReport {
         labels: fenced.labels,
