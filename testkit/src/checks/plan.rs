@@ -46,6 +46,17 @@ pub fn check_round_trip(mission: &Mission) {
         Err(e) => panic!("the written plan does not read back: {e}\n{text}"),
     };
     assert_eq!(mission.vehicle, again.vehicle, "vehicle changed");
+    // The .plan lists polygons before circles: a fence read from one is already in that order.
+    assert_eq!(
+        plan_order(&mission.fence.zones),
+        again.fence.zones,
+        "fence changed"
+    );
+    assert_eq!(
+        mission.fence.return_point, again.fence.return_point,
+        "return point changed"
+    );
+    assert_eq!(mission.rally, again.rally, "rally points changed");
     assert_same_items(
         &mission.items,
         &again.items,
@@ -57,4 +68,14 @@ pub fn check_round_trip(mission: &Mission) {
         Some(text.as_str()),
         "writing is not a fixed point"
     );
+}
+
+/// `zones` in the order a `.plan` holds them: polygons, then circles.
+fn plan_order(zones: &[mavplan::fence::Zone]) -> Vec<mavplan::fence::Zone> {
+    let (mut polygons, circles): (Vec<_>, Vec<_>) = zones
+        .iter()
+        .cloned()
+        .partition(|z| matches!(z, mavplan::fence::Zone::Polygon { .. }));
+    polygons.extend(circles);
+    polygons
 }

@@ -41,8 +41,57 @@ fn finite_all(what: &str, vs: &[f64]) {
     }
 }
 
+/// The fence and rally points of a mission that parsed: every number finite and in the range
+/// the fence stage and ArduPilot take.
+fn check_fence(m: &MissionSpec) {
+    use mavplan::fence::Zone;
+    if let Some(f) = &m.fence {
+        if let Some(level) = f.level {
+            assert!(level.is_finite() && level > 0.0, "fence.level {level}");
+        }
+        assert!(
+            f.margin_m.is_finite() && f.margin_m >= 0.0,
+            "margin {}",
+            f.margin_m
+        );
+        assert!(
+            (3..=255).contains(&f.max_vertices),
+            "max_vertices {}",
+            f.max_vertices
+        );
+        if let Some(w) = f.inclusion_buffer_m {
+            assert!(w.is_finite() && w > 0.0, "inclusion buffer {w}");
+        }
+        assert!(
+            f.level.is_some() || f.inclusion_buffer_m.is_some() || !f.zones.is_empty(),
+            "a fence that makes no zone"
+        );
+        for z in &f.zones {
+            match z {
+                Zone::Polygon { vertices, .. } => {
+                    assert!((3..=255).contains(&vertices.len()), "{z:?}")
+                }
+                Zone::Circle { radius_m, .. } => {
+                    assert!(radius_m.is_finite() && *radius_m > 0.0, "{z:?}")
+                }
+            }
+        }
+    }
+    for (at, alt) in &m.rally.points {
+        assert!(at.lat_e7.unsigned_abs() <= 900_000_000, "{at:?}");
+        if let Some(a) = alt {
+            assert!(
+                a.is_finite() && a.abs() <= f64::from(i16::MAX),
+                "rally alt {a}"
+            );
+        }
+    }
+    assert!(m.rally.pick <= 46 && m.rally.reach_m.is_finite() && m.rally.reach_m > 0.0);
+}
+
 /// The properties of a mission that parsed.
 pub fn check_mission(m: &MissionSpec) {
+    check_fence(m);
     assert!(!m.name.trim().is_empty(), "empty mission name");
     assert!(!m.name.contains(['/', '\\', '\0']), "name {:?}", m.name);
 
