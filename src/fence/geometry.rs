@@ -39,6 +39,18 @@ pub fn inside(p: P, ring: &[P]) -> bool {
 
 /// Distance from `p` to the segment `a`–`b`.
 pub fn point_segment(p: P, a: P, b: P) -> f64 {
+    point_segment2(p, a, b).sqrt()
+}
+
+/// The square of [`point_segment`]: what a search for the nearest segment compares (one square
+/// root at the end; metres never come near overflow, so no `hypot`).
+pub fn point_segment2(p: P, a: P, b: P) -> f64 {
+    project(p, a, b).1
+}
+
+/// The point of the segment `a`–`b` nearest `p`, as its fraction t ∈ [0, 1] along the segment,
+/// and the squared distance to it.
+pub fn project(p: P, a: P, b: P) -> (f64, f64) {
     let ab = sub(b, a);
     let len2 = dot(ab, ab);
     let t = if len2 == 0.0 {
@@ -46,8 +58,8 @@ pub fn point_segment(p: P, a: P, b: P) -> f64 {
     } else {
         (dot(sub(p, a), ab) / len2).clamp(0.0, 1.0)
     };
-    let q = [a[0] + t * ab[0], a[1] + t * ab[1]];
-    (p[0] - q[0]).hypot(p[1] - q[1])
+    let d = [p[0] - a[0] - t * ab[0], p[1] - a[1] - t * ab[1]];
+    (t, dot(d, d))
 }
 
 /// Whether the segments `a`–`b` and `c`–`d` share a point.

@@ -3,7 +3,7 @@
 //! exclusion zone and inside every inclusion zone by at least the tolerance).
 
 use super::check::{metres, shape, Shape};
-use super::geometry::{inside, point_segment, P};
+use super::geometry::{inside, project, P};
 use super::zones::distance_to_boundary;
 use super::{FenceError, Geofence, LatLonE7, RallyPoint};
 use crate::geo::MapFrame;
@@ -190,25 +190,16 @@ pub fn pick(
         for i in 0..nx {
             let p = [lo[0] + i as f64 * step, lo[1] + j as f64 * step];
             // The nearest route point and its arc length.
-            let (d, at) = route_m
+            let (d2, k, t) = route_m
                 .windows(2)
-                .zip(&s)
-                .map(|(w, s0)| {
-                    let d = point_segment(p, w[0], w[1]);
-                    let (ab, ap) = (
-                        [w[1][0] - w[0][0], w[1][1] - w[0][1]],
-                        [p[0] - w[0][0], p[1] - w[0][1]],
-                    );
-                    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-                    let t = if len2 > 0.0 {
-                        ((ab[0] * ap[0] + ab[1] * ap[1]) / len2).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    (d, s0 + t * len2.sqrt())
+                .enumerate()
+                .map(|(k, w)| {
+                    let (t, d2) = project(p, w[0], w[1]);
+                    (d2, k, t)
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0))
-                .unwrap_or((f64::INFINITY, 0.0));
+                .unwrap_or((f64::INFINITY, 0, 0.0));
+            let (d, at) = (d2.sqrt(), s[k] + t * (s[k + 1] - s[k]));
             if d > reach_m || fence_clearance(p, &zones) < 2.0 * tolerance_m {
                 continue;
             }

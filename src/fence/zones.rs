@@ -11,7 +11,8 @@
 //! zone must lie within the buffer, so its simplification moves inward.
 
 use super::geometry::{
-    convex_hull, inside, is_simple, offset_outward, point_segment, signed_area2, simplify_ring, P,
+    convex_hull, inside, is_simple, offset_outward, point_segment, point_segment2, signed_area2,
+    simplify_ring, P,
 };
 use super::{FenceError, LatLonE7, Zone};
 use crate::geo::MapFrame;
@@ -60,7 +61,7 @@ fn domain(field: &Field, frame: &MapFrame, route_m: &[P], pad_m: f64) -> [[f64; 
 /// an odd number of others bounds a hole, which a zone fills), counter-clockwise, in metres;
 /// and the grid step.
 fn outer_rings(
-    g: &dyn Fn(P) -> f64,
+    g: &(dyn Fn(P) -> f64 + Sync),
     bounds: [[f64; 2]; 2],
     level: f64,
 ) -> Result<(Vec<Vec<P>>, f64), FenceError> {
@@ -68,23 +69,28 @@ fn outer_rings(
     let h = span / (GRID_N - 1) as f64;
     let nx = ((bounds[0][1] - bounds[0][0]) / h).ceil() as usize + 1;
     let ny = ((bounds[1][1] - bounds[1][0]) / h).ceil() as usize + 1;
-    let mut v = Vec::with_capacity(nx * ny);
-    for j in 0..ny {
-        for i in 0..nx {
-            let p = [bounds[0][0] + i as f64 * h, bounds[1][0] + j as f64 * h];
-            let f = g(p);
-            if !f.is_finite() {
-                return Err(FenceError::new(
-                    "fence.level",
-                    format!(
-                        "f is {f} at {:.1} m east, {:.1} m north: the field must be finite \
-                         where the zones are traced",
-                        p[0], p[1]
-                    ),
-                ));
-            }
-            v.push(f);
-        }
+    // The rows are independent: sampled in parallel (the buffer's distance field is most of
+    // the fence stage's time).
+    use rayon::prelude::*;
+    let v: Vec<f64> = (0..ny)
+        .into_par_iter()
+        .flat_map_iter(|j| {
+            (0..nx).map(move |i| g([bounds[0][0] + i as f64 * h, bounds[1][0] + j as f64 * h]))
+        })
+        .collect();
+    if let Some(k) = v.iter().position(|f| !f.is_finite()) {
+        let p = [
+            bounds[0][0] + (k % nx) as f64 * h,
+            bounds[1][0] + (k / nx) as f64 * h,
+        ];
+        return Err(FenceError::new(
+            "fence.level",
+            format!(
+                "f is {} at {:.1} m east, {:.1} m north: the field must be finite where the \
+                 zones are traced",
+                v[k], p[0], p[1]
+            ),
+        ));
     }
     let grid = Grid {
         nx,
@@ -285,11 +291,11 @@ pub fn route_buffer(
     max_vertices: usize,
 ) -> Result<Labelled, FenceError> {
     let near = |p: P| {
-        let d = route_m
+        let d2 = route_m
             .windows(2)
-            .map(|w| point_segment(p, w[0], w[1]))
+            .map(|w| point_segment2(p, w[0], w[1]))
             .fold(f64::INFINITY, f64::min);
-        width_m - d
+        width_m - d2.sqrt()
     };
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     for p in route_m {
