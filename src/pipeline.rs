@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+mod copter;
 mod fence;
 mod flown;
 mod heights;
@@ -156,56 +157,19 @@ impl Planned {
         if self.spec.items.vehicle == Vehicle::Copter {
             out.extend(self.copter_vertical_speeds());
             if let Some(c) = self.copter_return_clearance_m().filter(|&c| c < floor) {
-                out.push(format!(
-                    "the return home (RTL: ArduCopter flies straight home at the goal's altitude or {RTL_ALT_M:.0} m above home, RTL_ALT's default, whichever is higher) passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): raise RTL_ALT on the vehicle, or finish with \"land\""
-                ));
+                let warning = match self.copter_return_rally() {
+                    None => format!(
+                        "the return home (RTL: ArduCopter flies straight home at the goal's altitude or {RTL_ALT_M:.0} m above home, RTL_ALT's default, whichever is higher) passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): raise RTL_ALT on the vehicle, or finish with \"land\""
+                    ),
+                    Some(k) => format!(
+                        "the return to rally point {} (RTL: ArduCopter flies straight to the nearest rally point at the highest of the goal's altitude, the rally point's and {RTL_ALT_M:.0} m above home, RTL_ALT's default) passes only {c:.1} m above the terrain (the legs keep {floor:.1} m): raise the rally point's alt_m or RTL_ALT on the vehicle",
+                        k + 1
+                    ),
+                };
+                out.push(warning);
             }
         }
         out
-    }
-
-    /// Least height above the terrain of the way ArduCopter returns from the goal after a
-    /// finishing RTL (`ArduCopter/mode_rtl.cpp`: the return altitude is the current one or
-    /// RTL_ALT above home, whichever is higher, flown straight home; the RTL cone and a
-    /// changed RTL_ALT left out), metres; `None` without an RTL or off the terrain model.
-    pub fn copter_return_clearance_m(&self) -> Option<f64> {
-        let goal = self.waypoints.last()?;
-        if self.spec.items.finish != Finish::Rtl {
-            return None;
-        }
-        let home = self
-            .spec
-            .frame
-            .local
-            .latlon_to_map(self.home.lat_deg, self.home.lon_deg);
-        let alt = goal.alt_amsl_m.max(self.home.alt_m + RTL_ALT_M);
-        let (from, to) = ([goal.east_m, goal.north_m, alt], [home.0, home.1, alt]);
-        waypoints::line_clearance(self.terrain.as_ref(), from, to, 0).ok()
-    }
-
-    /// ArduCopter flies a leg at the commanded horizontal speed but climbs at most at
-    /// WPNAV_SPEED_UP (default 2.5 m/s) and sinks at most at WPNAV_SPEED_DN (1.5 m/s)
-    /// (`AC_WPNav`: the S-curve's kinematic limits), so a steeper leg is flown slower than
-    /// planned: say what the legs need.
-    fn copter_vertical_speeds(&self) -> Option<String> {
-        let v = self.plan.timing.speed_mps;
-        let (mut up, mut down) = (0.0f64, 0.0f64);
-        for w in self.waypoints.windows(2) {
-            let h = (w[1].east_m - w[0].east_m).hypot(w[1].north_m - w[0].north_m);
-            if h > 0.0 {
-                let rate = v * (w[1].alt_amsl_m - w[0].alt_amsl_m) / h;
-                up = up.max(rate);
-                down = down.max(-rate);
-            }
-        }
-        let cms = |r: f64| (r * 100.0 / 50.0).ceil() * 50.0; // the parameters' 50 cm/s steps
-        (up > WPNAV_SPEED_UP_MPS || down > WPNAV_SPEED_DN_MPS).then(|| {
-            format!(
-                "at {v:.1} m/s the legs climb at up to {up:.1} m/s and sink at up to {down:.1} m/s; ArduCopter's defaults (WPNAV_SPEED_UP 250, WPNAV_SPEED_DN 150 cm/s) would fly them slower than planned: set WPNAV_SPEED_UP to at least {:.0} and WPNAV_SPEED_DN to at least {:.0} cm/s",
-                cms(up).max(250.0),
-                cms(down).max(150.0)
-            )
-        })
     }
 
     /// The mission item number of each waypoint, in order (home, item 0, is none of them).

@@ -335,3 +335,23 @@ fn list_options_that_cannot_work_are_refused_before_connecting() {
         "{stderr}"
     );
 }
+
+#[test]
+fn the_return_is_judged_where_rtl_goes_to_the_rally_point_not_home() {
+    let dir = tempfile::tempdir().unwrap();
+    // Plain, zurich-dem's RTL flies home low over the hills, and mavplan warns.
+    let plain = mission_with(dir.path(), "zurich-dem", "");
+    let (code, _, stderr) = mavplan(&["plan", plain.to_str().unwrap(), "--out", "a"], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("the return home"), "{stderr}");
+    // With a rally point near the goal, RTL goes there, over no hill: no warning.
+    let fenced = mission_with(dir.path(), "zurich-dem", fence_for("zurich-dem"));
+    let (code, stdout, stderr) = mavplan(
+        &["plan", fenced.to_str().unwrap(), "--out", "b", "--json"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stderr.contains("the return"), "{stderr}");
+    let summary: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["fence"]["route_end"], "rally point 1 (RTL)");
+}
