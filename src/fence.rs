@@ -262,3 +262,55 @@ impl FenceOptions {
             .count()
     }
 }
+
+/// The bytes the fence takes in ArduPilot's fence storage
+/// (`AC_PolyFence_loader::fence_storage_space_required`): a 4-byte header, then per polygon a
+/// type byte, a count byte and 8 bytes a vertex, per circle a type byte and 12 bytes, and the
+/// return point a type byte and 8 bytes.
+pub fn storage_bytes(fence: &Geofence) -> usize {
+    let zones: usize = fence
+        .zones
+        .iter()
+        .map(|z| match z {
+            Zone::Polygon { vertices, .. } => 2 + 8 * vertices.len(),
+            Zone::Circle { .. } => 13,
+        })
+        .sum();
+    4 + zones + if fence.return_point.is_some() { 9 } else { 0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn storage_is_counted_as_ardupilots_loader_counts_it() {
+        let p = LatLonE7 {
+            lat_e7: 1,
+            lon_e7: 2,
+        };
+        let polygon = |n| Zone::Polygon {
+            inclusion: false,
+            vertices: vec![p; n],
+        };
+        // One polygon of 70 vertices: 4 + 2 + 560 = 566 bytes, beyond a copter's 560.
+        let one = Geofence {
+            zones: vec![polygon(70)],
+            return_point: None,
+        };
+        assert_eq!(storage_bytes(&one), 566);
+        let mixed = Geofence {
+            zones: vec![
+                polygon(3),
+                Zone::Circle {
+                    inclusion: true,
+                    center: p,
+                    radius_m: 5.0,
+                },
+            ],
+            return_point: Some(p),
+        };
+        assert_eq!(storage_bytes(&mixed), 4 + 26 + 13 + 9);
+        assert_eq!(storage_bytes(&Geofence::default()), 4);
+    }
+}

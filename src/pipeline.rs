@@ -154,6 +154,7 @@ impl Planned {
         if let Some(t) = &self.terrain_frame {
             out.extend(t.warnings(floor));
         }
+        out.extend(self.fence_storage());
         if self.spec.items.vehicle == Vehicle::Copter {
             out.extend(self.copter_vertical_speeds());
             if let Some(c) = self.copter_return_clearance_m().filter(|&c| c < floor) {

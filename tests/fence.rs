@@ -17,7 +17,11 @@ use serde_json::Value;
 fn mission_with(dir: &Path, name: &str, extra: &str) -> PathBuf {
     let text = std::fs::read_to_string(repo().join(format!("missions/{name}.toml"))).unwrap();
     let dem = repo().join("missions/terrain/zurich-hills-1s.asc");
-    let text = text.replace("terrain/zurich-hills-1s.asc", dem.to_str().unwrap()) + extra;
+    let risk = repo().join("missions/risk/zurich-population.asc");
+    let text = text
+        .replace("terrain/zurich-hills-1s.asc", dem.to_str().unwrap())
+        .replace("risk/zurich-population.asc", risk.to_str().unwrap())
+        + extra;
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     path
@@ -354,4 +358,40 @@ fn the_return_is_judged_where_rtl_goes_to_the_rally_point_not_home() {
     assert!(!stderr.contains("the return"), "{stderr}");
     let summary: Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(summary["fence"]["route_end"], "rally point 1 (RTL)");
+}
+
+#[test]
+fn a_fence_beyond_the_vehicles_storage_is_warned_of_and_the_vehicle_refuses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // zurich-population's raster makes four zones of up to 20 vertices at f = 3: 644 bytes.
+    let mission = mission_with(
+        dir.path(),
+        "zurich-population",
+        "\n[fence]\nlevel = 3.0\ninclusion_buffer_m = 600.0\n\n[[rally]]\nat = [2200.0, 2700.0]\n",
+    );
+    let mock = Mock::start(Transport::UdpOut, &[]);
+    let (code, stdout, stderr) = mavplan(
+        &[
+            "upload",
+            mission.to_str().unwrap(),
+            "--connect",
+            &mock.url,
+            "--out",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert!(
+        stderr.contains("warning: the fence takes 644 bytes of fence storage in 79 items"),
+        "{stderr}"
+    );
+    // As warned: the mission goes in, the fence does not, and the vehicle says why.
+    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("fence upload: the vehicle refused the upload: MAV_MISSION_NO_SPACE")
+            && stderr.contains("The vehicle's fence is unchanged")
+            && stderr.contains("(already uploaded and verified: mission)"),
+        "{stderr}"
+    );
+    assert!(mock.stored_list("fence").is_empty());
 }

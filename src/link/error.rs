@@ -252,6 +252,18 @@ pub enum LinkError {
         cause: Box<LinkError>,
     },
 
+    /// A delivery of several lists stopped at one after others were uploaded (and verified):
+    /// those stay on the vehicle.
+    #[error("{cause} (already uploaded{}: {})", if *.verified { " and verified" } else { "" }, .delivered.join(", "))]
+    Delivered {
+        /// The lists uploaded before the failure, in order ("mission", "fence").
+        delivered: Vec<String>,
+        /// Whether they were read back and verified.
+        verified: bool,
+        /// The failure.
+        cause: Box<LinkError>,
+    },
+
     /// The operation was interrupted (Ctrl-C) before it ended.
     #[error("{operation} interrupted")]
     Interrupted {
@@ -270,7 +282,7 @@ impl LinkError {
     pub fn cause(&self) -> &LinkError {
         match self {
             LinkError::UploadIncomplete { cause, .. } | LinkError::CountRefused { cause } => cause,
-            LinkError::List { cause, .. } => cause.cause(),
+            LinkError::List { cause, .. } | LinkError::Delivered { cause, .. } => cause.cause(),
             other => other,
         }
     }
@@ -280,7 +292,9 @@ impl LinkError {
     /// mission back decides whether it is complete.
     pub fn upload_may_be_complete(&self) -> bool {
         match self {
-            LinkError::List { cause, .. } => cause.upload_may_be_complete(),
+            LinkError::List { cause, .. } | LinkError::Delivered { cause, .. } => {
+                cause.upload_may_be_complete()
+            }
             LinkError::UploadIncomplete {
                 cause, sent, count, ..
             } => {
@@ -313,6 +327,12 @@ fn list_error(kind: MissionKind, cause: &LinkError) -> String {
             "rally upload: {cause}. The vehicle's rally points may now be partial ({sent} of \
              {count} were sent; ArduPilot truncates them as soon as MISSION_COUNT arrives): \
              upload again"
+        ),
+        (kind, LinkError::CountRefused { cause }) => format!(
+            "{} upload: {cause}. The vehicle's {} is unchanged (ArduPilot refuses a \
+             MISSION_COUNT before it touches the stored list)",
+            kind.name(),
+            kind.name()
         ),
         (kind, LinkError::VerifyFailed { mismatches }) => format!(
             "the {} read back differs from the one uploaded in {} place(s): {}; upload again",

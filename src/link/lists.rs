@@ -197,7 +197,8 @@ impl Session {
     /// Upload (and with `verify`, read back and verify) each list of `kinds` that `mission`
     /// has, in the order mission, fence, rally: one report per list sent. A list that is empty
     /// is not sent (the vehicle's stays as it is; [`Session::clear_list`] erases it). The first
-    /// failure ends the delivery.
+    /// failure ends the delivery; after a list went in it is [`LinkError::Delivered`], which
+    /// names those.
     pub async fn deliver_lists(
         &mut self,
         mission: &Mission,
@@ -211,11 +212,21 @@ impl Session {
                 continue;
             }
             let upload = if verify {
-                self.upload_and_verify_list(kind, mission, progress).await?
+                self.upload_and_verify_list(kind, mission, progress).await
             } else {
-                self.upload_list(kind, mission, progress).await?
+                self.upload_list(kind, mission, progress).await
             };
-            out.push(ListReport { kind, upload });
+            match upload {
+                Ok(upload) => out.push(ListReport { kind, upload }),
+                Err(cause) if out.is_empty() => return Err(cause),
+                Err(cause) => {
+                    return Err(LinkError::Delivered {
+                        delivered: out.iter().map(|l| l.kind.name().to_string()).collect(),
+                        verified: verify,
+                        cause: Box::new(cause),
+                    })
+                }
+            }
         }
         Ok(out)
     }

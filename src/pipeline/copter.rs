@@ -1,6 +1,6 @@
-//! How ArduCopter flies what the mission says, where it differs from the items' names: the
-//! return of a finishing RTL (to home or the rally point it picks) and the vertical speeds of
-//! steep legs; the planned mission's warnings come from these.
+//! How ArduPilot takes what the mission says, where it differs from the items' names: the
+//! return of a finishing RTL (to home or the rally point it picks), the vertical speeds of
+//! steep legs, the room its fence storage has; the planned mission's warnings come from these.
 
 use super::{route, Planned, RTL_ALT_M, WPNAV_SPEED_DN_MPS, WPNAV_SPEED_UP_MPS};
 use crate::mission::Finish;
@@ -68,6 +68,33 @@ impl Planned {
                 "at {v:.1} m/s the legs climb at up to {up:.1} m/s and sink at up to {down:.1} m/s; ArduCopter's defaults (WPNAV_SPEED_UP 250, WPNAV_SPEED_DN 150 cm/s) would fly them slower than planned: set WPNAV_SPEED_UP to at least {:.0} and WPNAV_SPEED_DN to at least {:.0} cm/s",
                 cms(up).max(250.0),
                 cms(down).max(150.0)
+            )
+        })
+    }
+
+    /// When the fence would not fit ArduPilot's fence storage, what to do: the layout of boards
+    /// of 16 kB and more and SITL (`libraries/StorageManager/StorageManager.cpp`: 560 bytes
+    /// for a copter, 672 for a plane; `AC_PolyFence_loader::max_items` is that over 8, the
+    /// bytes of a point), which the mock vehicle keeps too.
+    pub(super) fn fence_storage(&self) -> Option<String> {
+        let fence = &self.mission.fence;
+        if fence.is_empty() {
+            return None;
+        }
+        let (vehicle, room) = match self.mission.vehicle {
+            crate::mission::Vehicle::Copter => ("ArduCopter", 560),
+            crate::mission::Vehicle::Plane => ("ArduPlane", 672),
+        };
+        let (bytes, items) = (
+            crate::fence::storage_bytes(fence),
+            self.mission
+                .items_of(crate::mission::MissionKind::Fence)
+                .len(),
+        );
+        (bytes > room || items > room / 8).then(|| {
+            format!(
+                "the fence takes {bytes} bytes of fence storage in {items} items; {vehicle} keeps {room} bytes ({} items) on boards of 16 kB and more and in SITL, so its upload would fail (\"Fence exceeds storage size\"): lower fence.max_vertices or make fewer zones",
+                room / 8
             )
         })
     }
