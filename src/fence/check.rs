@@ -8,7 +8,7 @@
 //! fence when every clearance is at least the tolerance: the vehicle may stray that far from
 //! the line and still not breach.
 
-use super::geometry::{inside, point_segment, segment_to_boundary, P};
+use super::geometry::{distance_to_boundary, inside, point_segment, segment_to_boundary, P};
 use super::{FenceError, Geofence, LatLonE7, Zone};
 use crate::geo::MapFrame;
 
@@ -78,7 +78,7 @@ fn depth(a: P, b: P, inclusion: bool, ring: &[P]) -> f64 {
             [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
         })
         .filter(|p| inside(*p, ring) != inclusion)
-        .map(|p| super::zones::distance_to_boundary(p, ring))
+        .map(|p| distance_to_boundary(p, ring))
         .fold(0.0, f64::max)
 }
 

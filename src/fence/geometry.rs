@@ -22,20 +22,8 @@ pub fn signed_area2(ring: &[P]) -> f64 {
         .sum()
 }
 
-/// Whether `p` is inside the closed `ring` (even-odd rule; a point on an edge may go either way).
-pub fn inside(p: P, ring: &[P]) -> bool {
-    let mut odd = false;
-    for k in 0..ring.len() {
-        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if x > p[0] {
-                odd = !odd;
-            }
-        }
-    }
-    odd
-}
+/// Whether `p` is inside the closed `ring` (even-odd rule), as the map's contours decide it.
+pub use crate::risk::level_set::inside;
 
 /// Distance from `p` to the segment `a`–`b`.
 pub fn point_segment(p: P, a: P, b: P) -> f64 {
@@ -88,6 +76,13 @@ pub fn segment_segment(a: P, b: P, c: P, d: P) -> f64 {
         .min(point_segment(b, c, d))
         .min(point_segment(c, a, b))
         .min(point_segment(d, a, b))
+}
+
+/// Distance from `p` to the boundary of `ring`.
+pub fn distance_to_boundary(p: P, ring: &[P]) -> f64 {
+    (0..ring.len())
+        .map(|k| point_segment(p, ring[k], ring[(k + 1) % ring.len()]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Distance from the segment `a`–`b` to the boundary of `ring`.
@@ -216,16 +211,6 @@ pub fn offset_outward(ring: &[P], d: f64) -> Option<Vec<P>> {
                 let p = ring[k];
                 [p[0] + d * s[0] / c, p[1] + d * s[1] / c]
             })
-        })
-        .collect()
-}
-
-/// The ring of the circle round `center` of `radius`, `n` vertices.
-pub fn circle_ring(center: P, radius: f64, n: usize) -> Vec<P> {
-    (0..n)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / n as f64;
-            [center[0] + radius * t.cos(), center[1] + radius * t.sin()]
         })
         .collect()
 }

@@ -3,8 +3,7 @@
 //! exclusion zone and inside every inclusion zone by at least the tolerance).
 
 use super::check::{metres, shape, Shape};
-use super::geometry::{inside, project, P};
-use super::zones::distance_to_boundary;
+use super::geometry::{distance_to_boundary, inside, project, P};
 use super::{FenceError, Geofence, LatLonE7, RallyPoint};
 use crate::geo::MapFrame;
 use crate::risk::Field;

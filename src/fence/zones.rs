@@ -11,8 +11,8 @@
 //! zone must lie within the buffer, so its simplification moves inward.
 
 use super::geometry::{
-    convex_hull, inside, is_simple, offset_outward, point_segment, point_segment2, signed_area2,
-    simplify_ring, P,
+    convex_hull, distance_to_boundary, inside, is_simple, offset_outward, point_segment2,
+    signed_area2, simplify_ring, P,
 };
 use super::{FenceError, LatLonE7, Zone};
 use crate::geo::MapFrame;
@@ -147,13 +147,6 @@ fn outside_by(ring: &[P], s: &[P]) -> f64 {
         .filter(|p| !inside(**p, s))
         .map(|p| distance_to_boundary(*p, s))
         .fold(0.0, f64::max)
-}
-
-/// Distance from `p` to the boundary of `ring`.
-pub(super) fn distance_to_boundary(p: P, ring: &[P]) -> f64 {
-    (0..ring.len())
-        .map(|k| point_segment(p, ring[k], ring[(k + 1) % ring.len()]))
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// A simple polygon of at most `max_vertices` vertices that contains every vertex of `ring`
