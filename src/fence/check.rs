@@ -82,6 +82,59 @@ fn depth(a: P, b: P, inclusion: bool, ring: &[P]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The zone whose edge `p` is nearest on the side it asks (or farthest on the wrong side), and
+/// that clearance.
+pub fn nearest_zone(p: P, zones: &[(bool, Shape)]) -> Option<(usize, f64)> {
+    zones
+        .iter()
+        .enumerate()
+        .map(|(k, (inclusion, s))| {
+            let (d, is_in) = match s {
+                Shape::Circle(c, r) => {
+                    let d = (p[0] - c[0]).hypot(p[1] - c[1]) - r;
+                    (d.abs(), d < 0.0)
+                }
+                Shape::Polygon(ring) => (distance_to_boundary(p, ring), inside(p, ring)),
+            };
+            (k, if is_in == *inclusion { d } else { -d })
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Refuses a return point that is not at least `tolerance_m` on the right side of every zone:
+/// ArduPlane flies there on a breach, so it must lie where the fence lets the vehicle be.
+pub fn check_return_point(
+    fence: &Geofence,
+    labels: &[String],
+    frame: &MapFrame,
+    tolerance_m: f64,
+) -> Result<(), FenceError> {
+    let Some(at) = fence.return_point else {
+        return Ok(());
+    };
+    let zones: Vec<(bool, Shape)> = fence
+        .zones
+        .iter()
+        .map(|z| (z.inclusion(), shape(frame, z)))
+        .collect();
+    match nearest_zone(metres(frame, at), &zones) {
+        Some((k, d)) if d < tolerance_m => {
+            Err(FenceError::new(
+                "fence.return_point",
+                format!(
+                "{:.7}, {:.7} is {} the edge of {} ({d:.1} m, the tolerance is {tolerance_m} m): \
+                 a vehicle returning there would breach the fence; move it inside the fence",
+                at.lat_deg(),
+                at.lon_deg(),
+                if d < 0.0 { "on the wrong side of" } else { "too near" },
+                zone_name(fence, k, labels)
+            ),
+            ))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// How close the route comes to one zone's boundary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZoneClearance {
@@ -194,6 +247,47 @@ pub fn check(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_return_point_inside_an_exclusion_zone_or_outside_the_inclusion_is_refused() {
+        let frame = MapFrame {
+            local: crate::geo::LocalFrame::new(crate::geo::Geodetic {
+                lat_deg: 47.0,
+                lon_deg: 8.0,
+                alt_m: 0.0,
+            }),
+            unit_m: 1.0,
+        };
+        let at = |e: f64, n: f64| {
+            let (lat, lon) = frame.local.map_to_latlon(e, n);
+            LatLonE7::from_deg(lat, lon)
+        };
+        let square = |inclusion, h: f64| Zone::Polygon {
+            inclusion,
+            vertices: vec![at(-h, -h), at(h, -h), at(h, h), at(-h, h)],
+        };
+        let fence = |p| Geofence {
+            zones: vec![square(true, 1000.0), square(false, 100.0)],
+            return_point: Some(p),
+        };
+        let labels = ["buffer".to_string(), "radar".to_string()];
+        assert!(check_return_point(&fence(at(500.0, 0.0)), &labels, &frame, 3.0).is_ok());
+        let inside = check_return_point(&fence(at(50.0, 0.0)), &labels, &frame, 3.0);
+        let e = inside.unwrap_err();
+        assert_eq!(e.key, "fence.return_point");
+        assert!(
+            e.message
+                .contains("wrong side of the edge of exclusion polygon 2 (radar)"),
+            "{e}"
+        );
+        let out = check_return_point(&fence(at(1500.0, 0.0)), &labels, &frame, 3.0);
+        assert!(out
+            .unwrap_err()
+            .message
+            .contains("inclusion polygon 1 (buffer)"));
+        let near = check_return_point(&fence(at(998.5, 0.0)), &labels, &frame, 3.0);
+        assert!(near.unwrap_err().message.contains("too near"));
+    }
 
     #[test]
     fn clearance_of_a_leg_from_each_kind_of_zone() {

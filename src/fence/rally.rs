@@ -2,8 +2,8 @@
 //! checked against the terrain (at least the clearance above it) and the fence (out of every
 //! exclusion zone and inside every inclusion zone by at least the tolerance).
 
-use super::check::{metres, shape, Shape};
-use super::geometry::{distance_to_boundary, inside, project, P};
+use super::check::{metres, nearest_zone, shape, Shape};
+use super::geometry::{project, P};
 use super::{FenceError, Geofence, LatLonE7, RallyPoint};
 use crate::geo::MapFrame;
 use crate::risk::Field;
@@ -50,25 +50,6 @@ pub struct RallyCheck {
 /// asks (negative: on the wrong side).
 fn fence_clearance(p: P, zones: &[(bool, Shape)]) -> f64 {
     nearest_zone(p, zones).map_or(f64::INFINITY, |(_, d)| d)
-}
-
-/// The zone whose edge `p` is nearest on the side it asks (or farthest on the wrong side), and
-/// that clearance.
-fn nearest_zone(p: P, zones: &[(bool, Shape)]) -> Option<(usize, f64)> {
-    zones
-        .iter()
-        .enumerate()
-        .map(|(k, (inclusion, s))| {
-            let (d, is_in) = match s {
-                Shape::Circle(c, r) => {
-                    let d = (p[0] - c[0]).hypot(p[1] - c[1]) - r;
-                    (d.abs(), d < 0.0)
-                }
-                Shape::Polygon(ring) => (distance_to_boundary(p, ring), inside(p, ring)),
-            };
-            (k, if is_in == *inclusion { d } else { -d })
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The rally points' terrain and fence figures; fails, naming the point (`rally[i]`), on one

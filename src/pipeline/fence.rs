@@ -161,6 +161,7 @@ pub fn plan_fence(
     };
     let n_picked = picked.len();
     let zones = fence_check::check(&fenced.fence, &fenced.labels, &route, frame, tolerance_m)?;
+    fence_check::check_return_point(&fenced.fence, &fenced.labels, frame, tolerance_m)?;
     let rally = rally::check(&mission.rally, &fenced.fence, &fenced.labels, &ground)?;
     mission.fence = fenced.fence;
     Ok(Some(FenceReport {
