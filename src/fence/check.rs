@@ -39,6 +39,15 @@ pub fn shape(frame: &MapFrame, zone: &Zone) -> Shape {
     }
 }
 
+/// The zones of `fence` in metres, each with whether it is an inclusion zone.
+pub fn zones_m(fence: &Geofence, frame: &MapFrame) -> Vec<(bool, Shape)> {
+    fence
+        .zones
+        .iter()
+        .map(|z| (z.inclusion(), shape(frame, z)))
+        .collect()
+}
+
 /// Clearance of the segment `a`–`b` from the zone, on the side it asks (see the module).
 pub fn clearance(a: P, b: P, inclusion: bool, shape: &Shape) -> f64 {
     match shape {
@@ -112,12 +121,7 @@ pub fn check_return_point(
     let Some(at) = fence.return_point else {
         return Ok(());
     };
-    let zones: Vec<(bool, Shape)> = fence
-        .zones
-        .iter()
-        .map(|z| (z.inclusion(), shape(frame, z)))
-        .collect();
-    match nearest_zone(metres(frame, at), &zones) {
+    match nearest_zone(metres(frame, at), &zones_m(fence, frame)) {
         Some((k, d)) if d < tolerance_m => {
             Err(FenceError::new(
                 "fence.return_point",

@@ -2,7 +2,7 @@
 //! checked against the terrain (at least the clearance above it) and the fence (out of every
 //! exclusion zone and inside every inclusion zone by at least the tolerance).
 
-use super::check::{metres, nearest_zone, shape, Shape};
+use super::check::{metres, nearest_zone, zones_m, Shape};
 use super::geometry::{project, P};
 use super::{FenceError, Geofence, LatLonE7, RallyPoint};
 use crate::geo::MapFrame;
@@ -24,15 +24,6 @@ pub struct Ground<'a> {
     pub clearance_m: f64,
     /// How far the vehicle may stray, metres.
     pub tolerance_m: f64,
-}
-
-/// The zones of `fence` in metres, each with whether it is an inclusion zone.
-fn zones_m(fence: &Geofence, frame: &MapFrame) -> Vec<(bool, Shape)> {
-    fence
-        .zones
-        .iter()
-        .map(|z| (z.inclusion(), shape(frame, z)))
-        .collect()
 }
 
 /// What a rally point has below and around it.
