@@ -48,6 +48,8 @@ pub struct Lattice {
     /// Extra edges from A (node `nx*ny`) and into B (node `nx*ny + 1`): (node, ∫f, length).
     start_edges: Vec<(usize, f64, f64)>,
     goal_edges: Vec<(usize, f64, f64)>,
+    /// Each node's entry in `goal_edges` (usize::MAX where it has none).
+    goal_slot: Vec<usize>,
     start: [f64; 2],
     goal: [f64; 2],
     /// Each node's straight distance to B, for the A* bound.
@@ -94,9 +96,24 @@ fn simpson_edge(field: &Field, p: [f64; 2], q: [f64; 2]) -> (f64, f64) {
     )
 }
 
+/// The stencil's edge pointing the other way: entries come in ± pairs.
+fn reverse(e: usize) -> usize {
+    let (di, dj) = STENCIL[e];
+    STENCIL
+        .iter()
+        .position(|&(a, b)| a == -di && b == -dj)
+        .expect("the stencil is symmetric")
+}
+
 impl Lattice {
     /// A lattice of about `n` nodes along the longer side of the ellipse |p − A| + |p − B| ≤ L.
+    ///
+    /// Each edge's Simpson integral needs f at its ends and its midpoint: f is sampled once per
+    /// node and once per undirected edge (an edge and its reverse share the midpoint), rows in
+    /// parallel, and the sums are taken in a fixed order, so the lattice does not depend on the
+    /// number of threads.
     pub fn new(field: &Field, start: [f64; 2], goal: [f64; 2], longest: f64, n: usize) -> Self {
+        use rayon::prelude::*;
         let chord = (goal[0] - start[0]).hypot(goal[1] - start[1]);
         let a = 0.5 * longest.max(chord * 1.0001) * 1.02;
         let b = (a * a - 0.25 * chord * chord).max(0.0).sqrt();
@@ -115,42 +132,75 @@ impl Lattice {
             (p[0] - start[0]).hypot(p[1] - start[1]) + (p[0] - goal[0]).hypot(p[1] - goal[1])
                 <= 2.0 * a
         };
-        let mut active = vec![false; nx * ny];
-        let (mut f_min, mut f_sum, mut count) = (f64::INFINITY, 0.0, 0usize);
-        for j in 0..ny {
-            for i in 0..nx {
-                let p = pos(i, j);
+        // f at every node inside the ellipse (NaN outside: not a node).
+        let node_f: Vec<f64> = (0..nx * ny)
+            .into_par_iter()
+            .map(|k| {
+                let p = pos(k % nx, k / nx);
                 if inside(p) {
-                    active[j * nx + i] = true;
-                    let f = field.value(p);
-                    f_min = f_min.min(f);
-                    f_sum += f;
-                    count += 1;
+                    field.value(p)
+                } else {
+                    f64::NAN
                 }
-            }
+            })
+            .collect();
+        let active: Vec<bool> = node_f.iter().map(|f| !f.is_nan()).collect();
+        let (mut f_min, mut f_sum, mut count) = (f64::INFINITY, 0.0, 0usize);
+        for &f in node_f.iter().filter(|f| !f.is_nan()) {
+            f_min = f_min.min(f);
+            f_sum += f;
+            count += 1;
         }
         let edge_len = STENCIL.map(|(di, dj)| h * ((di * di + dj * dj) as f64).sqrt());
-        let mut edge_f = vec![[f64::NAN; 16]; nx * ny];
-        for j in 0..ny {
-            for i in 0..nx {
-                if !active[j * nx + i] {
-                    continue;
-                }
-                for (d, &(di, dj)) in STENCIL.iter().enumerate() {
-                    let (ti, tj) = (i as i32 + di, j as i32 + dj);
-                    if ti < 0
-                        || tj < 0
-                        || ti >= nx as i32
-                        || tj >= ny as i32
-                        || !active[tj as usize * nx + ti as usize]
-                    {
-                        continue;
+        // The far end of edge e from node (i, j), when both are nodes.
+        let target = |i: usize, j: usize, e: usize| {
+            let (di, dj) = STENCIL[e];
+            let (ti, tj) = (i as i32 + di, j as i32 + dj);
+            let inside = ti >= 0 && tj >= 0 && ti < nx as i32 && tj < ny as i32;
+            let t = (tj.max(0) as usize) * nx + ti.max(0) as usize;
+            (inside && active[t]).then_some((ti as usize, tj as usize, t))
+        };
+        // f at the midpoint of each undirected edge, held by the end whose stencil entry is the
+        // first of its ± pair.
+        let forward: Vec<bool> = (0..16).map(|e| e < reverse(e)).collect();
+        let mid_f: Vec<[f64; 16]> = (0..nx * ny)
+            .into_par_iter()
+            .map(|k| {
+                let mut row = [f64::NAN; 16];
+                let (i, j) = (k % nx, k / nx);
+                if active[k] {
+                    for e in (0..16).filter(|&e| forward[e]) {
+                        if let Some((ti, tj, _)) = target(i, j, e) {
+                            let (p, q) = (pos(i, j), pos(ti, tj));
+                            row[e] = field.value([0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]);
+                        }
                     }
-                    edge_f[j * nx + i][d] =
-                        simpson_edge(field, pos(i, j), pos(ti as usize, tj as usize)).0;
                 }
-            }
-        }
+                row
+            })
+            .collect();
+        let edge_f: Vec<[f64; 16]> = (0..nx * ny)
+            .into_par_iter()
+            .map(|k| {
+                let mut row = [f64::NAN; 16];
+                let (i, j) = (k % nx, k / nx);
+                if active[k] {
+                    for (e, slot) in row.iter_mut().enumerate() {
+                        if let Some((ti, tj, t)) = target(i, j, e) {
+                            let (p, q) = (pos(i, j), pos(ti, tj));
+                            let len = (q[0] - p[0]).hypot(q[1] - p[1]);
+                            let fm = if forward[e] {
+                                mid_f[k][e]
+                            } else {
+                                mid_f[t][reverse(e)]
+                            };
+                            *slot = len * (node_f[k] + 4.0 * fm + node_f[t]) / 6.0;
+                        }
+                    }
+                }
+                row
+            })
+            .collect();
         // A and B join the lattice through every active node within 2.5 h.
         let near = |p: [f64; 2]| {
             let mut out = Vec::new();
@@ -176,6 +226,10 @@ impl Lattice {
         };
         let start_edges = near(start);
         let goal_edges = near(goal);
+        let mut goal_slot = vec![usize::MAX; nx * ny];
+        for (g, &(k, _, _)) in goal_edges.iter().enumerate() {
+            goal_slot[k] = g;
+        }
         // An edge's mean f can lie below every node's (a raster's low cell between nodes, a
         // narrow valley): with λ between the two some edge costs would be negative, and
         // Dijkstra would then relax a negative cycle without end. The bound covers the edges.
@@ -210,6 +264,7 @@ impl Lattice {
             edge_len,
             start_edges,
             goal_edges,
+            goal_slot,
             start,
             goal,
             to_goal,
@@ -244,10 +299,8 @@ impl Lattice {
         let (src, dst) = (n, n + 1);
         let mut dist = vec![f64::INFINITY; n + 2];
         let mut prev = vec![usize::MAX; n + 2];
-        let mut goal_in = vec![None; n];
-        for &(k, fi, len) in &self.goal_edges {
-            goal_in[k] = Some(fi + lambda * len);
-        }
+        // Node index steps of the stencil's edges (an edge is only followed when it exists).
+        let step = STENCIL.map(|(di, dj)| dj as isize * self.nx as isize + di as isize);
         let mut heap = BinaryHeap::new();
         dist[src] = 0.0;
         // A straight A → B edge when the two are close enough to be joined directly.
@@ -269,20 +322,19 @@ impl Lattice {
                 continue;
             }
             let d = dist[k];
-            if let Some(c) = goal_in[k] {
-                if d + c < dist[dst] {
-                    dist[dst] = d + c;
+            if let Some(&(_, fi, len)) = self.goal_edges.get(self.goal_slot[k]) {
+                let c = d + (fi + lambda * len);
+                if c < dist[dst] {
+                    dist[dst] = c;
                     prev[dst] = k;
-                    heap.push(Entry(d + c, dst));
+                    heap.push(Entry(c, dst));
                 }
             }
-            let (i, j) = ((k % self.nx) as i32, (k / self.nx) as i32);
-            for (e, &(di, dj)) in STENCIL.iter().enumerate() {
-                let fi = self.edge_f[k][e];
+            for (e, &fi) in self.edge_f[k].iter().enumerate() {
                 if fi.is_nan() {
                     continue;
                 }
-                let t = ((j + dj) as usize) * self.nx + (i + di) as usize;
+                let t = (k as isize + step[e]) as usize;
                 let c = d + fi + lambda * self.edge_len[e];
                 if c < dist[t] {
                     dist[t] = c;
