@@ -143,10 +143,23 @@ impl Source {
     }
 
     /// f, ∇f and the Hessian at p.
-    #[inline]
+    #[inline(always)]
     pub fn jet(&self, p: [f64; 2]) -> Jet {
         let (q, gq) = self.quad(p);
         let (g, g1, g2) = self.profile(q);
+        if g1 != 0.0 && g2 != 0.0 && gq[0].is_finite() && gq[1].is_finite() {
+            // The usual case, products as they are (the guarded form below gives the same).
+            let (h0, h1) = (g2 * gq[0], g2 * gq[1]);
+            return Jet {
+                f: g,
+                grad: [g1 * gq[0], g1 * gq[1]],
+                hess: [
+                    h0 * gq[0] + g1 * self.m[0],
+                    h0 * gq[1] + g1 * self.m[1],
+                    h1 * gq[1] + g1 * self.m[2],
+                ],
+            };
+        }
         // Far from a narrow source g' and g'' underflow to 0 while ∇q (or q) overflows; the
         // products vanish there, where 0 · ∞ would make them NaN.
         let times = |g: f64, x: f64| if g == 0.0 { 0.0 } else { g * x };
