@@ -17,13 +17,17 @@ use crate::risk::level_set::{inside, superlevel_rings};
 /// every line in a small disc round each centre, while geometric ones space them evenly in
 /// distance. Empty when f is flat (no hazards, or all zero).
 pub(super) fn levels(grid: &Grid, n: usize) -> Vec<f64> {
-    let mut sorted: Vec<f64> = grid.v.clone();
-    sorted.sort_by(f64::total_cmp);
-    let hi = *sorted.last().unwrap_or(&0.0);
+    // Only the maximum and one order statistic are needed: a selection, not a sort.
+    let Some(hi) = grid.v.iter().copied().max_by(f64::total_cmp) else {
+        return Vec::new();
+    };
     if hi <= 0.0 {
         return Vec::new();
     }
-    let lo = sorted[sorted.len() / 20].max(hi * 1e-3);
+    let mut values: Vec<f64> = grid.v.clone();
+    let k = values.len() / 20;
+    let (_, &mut fifth, _) = values.select_nth_unstable_by(k, f64::total_cmp);
+    let lo = fifth.max(hi * 1e-3);
     if hi <= lo * 1.05 {
         return Vec::new();
     }
