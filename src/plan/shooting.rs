@@ -111,26 +111,53 @@ const STALL_WINDOW: usize = 6;
 /// Damping increases tried per Levenberg–Marquardt step (μ grows 4× each: 4⁸ ≈ 6.6e4).
 const LM_TRIALS: usize = 8;
 
+/// When a Newton trial is integrated with the variational equations. They double the cost of
+/// an integration and serve only the next step, so a trial that Newton's quadratic rate says
+/// will land on the solution is integrated without them: the next residual is predicted as
+/// the current one times the last step's ratio (conservative in the quadratic regime, where the
+/// ratios shrink). A trial predicted so but accepted short of the tolerance has its Jacobian
+/// integrated afterwards. `last_ratio` starts at 1 (nothing known), or at 0 when the start is a
+/// converged solution at another step (the polish).
+#[derive(Debug, Clone, Copy)]
+struct JacobianReuse {
+    last_ratio: f64,
+}
+
+impl JacobianReuse {
+    /// Whether a trial from residual `norm` is integrated with the variational equations.
+    fn trial_needs_jacobian(self, norm: f64, tol: f64) -> bool {
+        norm * self.last_ratio >= tol
+    }
+
+    /// Records an accepted step from residual `before` to `after`.
+    fn accepted(&mut self, before: f64, after: f64) {
+        self.last_ratio = after / before;
+    }
+}
+
 /// Newton on the multiple-shooting system, damped by a line search, with Levenberg–Marquardt
 /// steps where the Newton direction leads nowhere (a seed far from the extremal, a costate
-/// about to flip); returns the converged nodes and the iterations spent.
+/// about to flip), the variational equations integrated as [`JacobianReuse`] asks; returns
+/// the converged nodes, the iterations spent and J_aux along them.
 pub fn multiple_shooting(
     p: &Problem,
     guess: &Guess,
     steps_per_seg: usize,
     tol: f64,
     max_iter: usize,
-) -> Result<(Vec<State>, usize), PmpError> {
+) -> Result<(Vec<State>, usize, f64), PmpError> {
     let mut nodes = guess.nodes.clone();
     nodes[0][0] = p.start[0];
     nodes[0][1] = p.start[1];
-    let (mut r, jm, _) = ms_residual(p, &nodes, steps_per_seg, true)?;
+    let (mut r, jm, mut j_aux) = ms_residual(p, &nodes, steps_per_seg, true)?;
     let mut jm = jm.expect("asked for the Jacobian");
     let mut norm = r.norm();
     let mut mu = 1e-3;
-    // Trials carry their Jacobian, so an accepted trial is not integrated twice.
-    let trial_eval = |trial: &[State]| match ms_residual(p, trial, steps_per_seg, true) {
-        Ok((tr, Some(tj), _)) if tr.norm().is_finite() => Some((tr, tj)),
+    let mut reuse = JacobianReuse { last_ratio: 1.0 };
+    // Trials carry their Jacobian when integrated with it, so an accepted trial is not
+    // integrated twice.
+    let trial_eval = |trial: &[State], jac: bool| match ms_residual(p, trial, steps_per_seg, jac) {
+        Ok((tr, tj, ta)) if tr.norm().is_finite() => Some((tr, tj, ta)),
         _ => None,
     };
     // A solve whose residual stays flat (under 1 % progress in three iterations) or has not
@@ -139,20 +166,21 @@ pub fn multiple_shooting(
     let mut history = vec![norm];
     for it in 0..max_iter {
         if norm < tol {
-            return Ok((nodes, it));
+            return Ok((nodes, it, j_aux));
         }
         let flat = it >= 3 && norm > 0.99 * history[it - 3];
         if flat || (it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW]) {
             return Err(PmpError::Stalled(norm));
         }
+        let jac = reuse.trial_needs_jacobian(norm, tol);
         let mut accepted = None;
         if let Some(delta) = jm.clone().lu().solve(&r) {
             let mut alpha = 1.0;
             while alpha >= 0.25 {
                 let trial = apply(&nodes, &delta, alpha);
-                if let Some((tr, tj)) = trial_eval(&trial) {
+                if let Some((tr, tj, ta)) = trial_eval(&trial, jac) {
                     if tr.norm() < (1.0 - 0.25 * alpha) * norm {
-                        accepted = Some((trial, tr, tj));
+                        accepted = Some((trial, tr, tj, ta));
                         break;
                     }
                 }
@@ -170,10 +198,10 @@ pub fn multiple_shooting(
                 }
                 if let Some(delta) = a.lu().solve(&jtr) {
                     let trial = apply(&nodes, &delta, 1.0);
-                    if let Some((tr, tj)) = trial_eval(&trial) {
+                    if let Some((tr, tj, ta)) = trial_eval(&trial, true) {
                         if tr.norm() < norm {
                             mu = (mu / 3.0).max(1e-9);
-                            accepted = Some((trial, tr, tj));
+                            accepted = Some((trial, tr, tj, ta));
                             break;
                         }
                     }
@@ -181,17 +209,27 @@ pub fn multiple_shooting(
                 mu *= 4.0;
             }
         }
-        let Some((next, nr, nj)) = accepted else {
+        let Some((next, nr, nj, na)) = accepted else {
             return Err(PmpError::Stalled(norm));
         };
+        let next_norm = nr.norm();
+        reuse.accepted(norm, next_norm);
+        match nj {
+            Some(nj) => jm = nj,
+            None if next_norm >= tol => {
+                let (_, fresh, _) = ms_residual(p, &next, steps_per_seg, true)?;
+                jm = fresh.expect("asked for the Jacobian");
+            }
+            None => {}
+        }
         nodes = next;
         r = nr;
-        jm = nj;
-        norm = r.norm();
+        j_aux = na;
+        norm = next_norm;
         history.push(norm);
     }
     if norm < tol {
-        Ok((nodes, max_iter))
+        Ok((nodes, max_iter, j_aux))
     } else {
         Err(PmpError::Stalled(norm))
     }
@@ -199,16 +237,18 @@ pub fn multiple_shooting(
 
 /// Single shooting on ψ(0): Newton on x(1) = B (or the penalty condition) with the 2 × 2
 /// Jacobian from the variational equations; `steps` RK4 steps over [0, 1]. Returns ψ(0), the
-/// iterations and the states of the final integration. Every trial integrates the variational
-/// equations too, so an accepted trial is never integrated twice.
+/// iterations and the states of the final integration. `converged_elsewhere` says that ψ(0)
+/// solves the problem at another step (the polish), so that Newton's first step is expected to
+/// be its last ([`JacobianReuse`]).
 pub fn single_shooting(
     p: &Problem,
     psi0: [f64; 2],
     steps: usize,
     tol: f64,
     max_iter: usize,
+    converged_elsewhere: bool,
 ) -> Result<([f64; 2], usize, Vec<State>), PmpError> {
-    let eval = |psi: [f64; 2]| -> Result<([f64; 2], Mat4, Vec<State>), PmpError> {
+    let eval = |psi: [f64; 2], jac: bool| -> Result<([f64; 2], Mat4, Vec<State>), PmpError> {
         let mut states = Vec::with_capacity(steps + 1);
         let seg = integrate(
             p.field,
@@ -216,14 +256,20 @@ pub fn single_shooting(
             [p.start[0], p.start[1], psi[0], psi[1]],
             (0.0, 1.0),
             steps,
-            true,
+            jac,
             Some(&mut states),
         )?;
         Ok((terminal_residual(p, &seg.end), seg.phi, states))
     };
+    // The 2 × 2 Jacobian of the residual with respect to ψ(0).
+    let jacobian = |phi: &Mat4| terminal_rows(p, phi).fixed_columns::<2>(2).into_owned();
     let norm = |r: &[f64; 2]| r[0].hypot(r[1]);
+    let mut reuse = JacobianReuse {
+        last_ratio: if converged_elsewhere { 0.0 } else { 1.0 },
+    };
     let mut psi = psi0;
-    let (mut r, mut phi, mut states) = eval(psi)?;
+    let (mut r, phi, mut states) = eval(psi, true)?;
+    let mut jac = jacobian(&phi);
     for it in 0..=max_iter {
         if norm(&r) < tol {
             return Ok((psi, it, states));
@@ -231,33 +277,41 @@ pub fn single_shooting(
         if it == max_iter {
             break;
         }
-        // The 2 × 2 Jacobian of the residual with respect to ψ(0).
-        let jac = terminal_rows(p, &phi).fixed_columns::<2>(2).into_owned();
         let det = jac.determinant();
         let inverse = jac.try_inverse().filter(|_| det.is_finite());
         let Some(inverse) = inverse else {
             return Err(PmpError::Stalled(norm(&r)));
         };
         let step = inverse * Vector2::from(r);
+        let with_jacobian = reuse.trial_needs_jacobian(norm(&r), tol);
         let mut alpha = 1.0;
-        loop {
+        let accepted = loop {
             let trial = [psi[0] - alpha * step[0], psi[1] - alpha * step[1]];
-            if let Ok((tr, tphi, tstates)) = eval(trial) {
+            if let Ok((tr, tphi, tstates)) = eval(trial, with_jacobian) {
                 if norm(&tr) < (1.0 - 0.25 * alpha) * norm(&r) {
-                    (psi, r, phi, states) = (trial, tr, tphi, tstates);
-                    break;
+                    break Some((trial, tr, tphi, tstates));
                 }
             }
             alpha *= 0.5;
             if alpha < 1.0 / 64.0 {
-                // Rounding sets a floor under the residual; a floor this low is convergence.
-                return if norm(&r) < 1e3 * tol {
-                    Ok((psi, it, states))
-                } else {
-                    Err(PmpError::Stalled(norm(&r)))
-                };
+                break None;
             }
+        };
+        let Some((trial, tr, tphi, tstates)) = accepted else {
+            // Rounding sets a floor under the residual; a floor this low is convergence.
+            return if norm(&r) < 1e3 * tol {
+                Ok((psi, it, states))
+            } else {
+                Err(PmpError::Stalled(norm(&r)))
+            };
+        };
+        reuse.accepted(norm(&r), norm(&tr));
+        if with_jacobian {
+            jac = jacobian(&tphi);
+        } else if norm(&tr) >= tol {
+            jac = jacobian(&eval(trial, true)?.1);
         }
+        (psi, r, states) = (trial, tr, tstates);
     }
     Err(PmpError::Stalled(norm(&r)))
 }
@@ -282,8 +336,7 @@ pub fn coarse_steps(steps: usize, segments: usize) -> usize {
 /// Multiple shooting at the coarse step from a guess.
 pub fn solve_coarse(p: &Problem, guess: &Guess, steps: usize) -> Result<Coarse, PmpError> {
     let per = coarse_steps(steps, guess.nodes.len());
-    let (nodes, iterations) = multiple_shooting(p, guess, per, 1e-9, 40)?;
-    let (_, _, j_aux) = ms_residual(p, &nodes, per, false)?;
+    let (nodes, iterations, j_aux) = multiple_shooting(p, guess, per, 1e-9, 40)?;
     Ok(Coarse {
         nodes,
         j_aux,
@@ -298,11 +351,12 @@ pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, Pm
     let nodes = &coarse.nodes;
     let m = nodes.len();
     let fine_tol = 1e-11;
-    let (states, it) = match single_shooting(p, [nodes[0][2], nodes[0][3]], steps, fine_tol, 12) {
+    let psi0 = [nodes[0][2], nodes[0][3]];
+    let (states, it) = match single_shooting(p, psi0, steps, fine_tol, 12, true) {
         Ok((_, it, states)) => (states, it),
         Err(_) => {
             let per = steps.div_ceil(m);
-            let (nodes, it) = multiple_shooting(
+            let (nodes, it, _) = multiple_shooting(
                 p,
                 &Guess {
                     nodes: nodes.clone(),
