@@ -54,9 +54,12 @@ pub struct Lattice {
     goal: [f64; 2],
     /// Each node's straight distance to B, for the A* bound.
     to_goal: Vec<f64>,
+    /// Each node's least ∫ (f − f_min) dℓ on to B over the lattice (infinite where B cannot be
+    /// reached), for the A* bound.
+    excess_to_goal: Vec<f64>,
     /// Least f over the active nodes and the mean f along each edge: λ must stay above
-    /// −f_min for Dijkstra (every edge cost positive), and no path of length ℓ costs less
-    /// than (f_min + λ)·ℓ, which makes A*'s bound.
+    /// −f_min for Dijkstra (every edge cost positive), and every path costs at least
+    /// ∫ (f − f_min) dℓ plus (f_min + λ) times its length, which makes A*'s bound.
     pub f_min: f64,
     /// Mean f over the active nodes: the scale of λ.
     pub f_mean: f64,
@@ -254,6 +257,8 @@ impl Lattice {
                 (p[0] - goal[0]).hypot(p[1] - goal[1])
             })
             .collect();
+        let f_min = if count > 0 { f_min } else { 0.0 };
+        let excess_to_goal = excess_to_goal(&edge_f, &edge_len, &goal_edges, f_min, nx);
         Lattice {
             nx,
             ny,
@@ -268,7 +273,8 @@ impl Lattice {
             start,
             goal,
             to_goal,
-            f_min: if count > 0 { f_min } else { 0.0 },
+            excess_to_goal,
+            f_min,
             f_mean: if count > 0 { f_sum / count as f64 } else { 0.0 },
         }
     }
@@ -281,16 +287,18 @@ impl Lattice {
     }
 
     /// The lattice geodesic of ∫ (f + λ) dℓ from A to B (λ > −f_min), by A*: Dijkstra
-    /// ordered by the cost so far plus (f_min + λ)·|p − B|, a bound no way on to B beats
-    /// (every edge costs at least that rate times its length, and its length is at least the
-    /// drop in distance to B), so the first time B comes off the heap its path is the least,
-    /// as Dijkstra's would be, with fewer nodes expanded the larger λ is.
+    /// ordered by the cost so far plus a bound that no way on to B beats. With
+    /// f + λ = (f − f_min) + (f_min + λ), a way on from p costs at least the least
+    /// ∫ (f − f_min) dℓ from p to B (one backward Dijkstra, made with the lattice, whatever λ)
+    /// plus (f_min + λ)·|p − B| (its length is at least the distance); the bound drops by no
+    /// more than an edge's cost along it, so the first time B comes off the heap its path is
+    /// the least, as Dijkstra's would be, with few nodes expanded off it.
     pub fn geodesic(&self, lambda: f64) -> Option<LatticePath> {
         let rate = (self.f_min + lambda).max(0.0);
         let rate = if rate.is_finite() { rate } else { 0.0 };
         let bound = |k: usize| {
             if k < self.to_goal.len() {
-                rate * self.to_goal[k]
+                self.excess_to_goal[k] + rate * self.to_goal[k]
             } else {
                 0.0
             }
@@ -374,6 +382,51 @@ impl Lattice {
     pub fn spacing(&self) -> f64 {
         self.h
     }
+}
+
+/// Each node's least ∫ (f − f_min) dℓ on to B over the lattice: Dijkstra backwards from B,
+/// every edge at its own cost less f_min times its length (not below 0: f_min bounds every
+/// edge's mean f), relaxed along the same edges the forward search takes.
+fn excess_to_goal(
+    edge_f: &[[f64; 16]],
+    edge_len: &[f64; 16],
+    goal_edges: &[(usize, f64, f64)],
+    f_min: f64,
+    nx: usize,
+) -> Vec<f64> {
+    let step = STENCIL.map(|(di, dj)| dj as isize * nx as isize + di as isize);
+    let mut dist = vec![f64::INFINITY; edge_f.len()];
+    let mut heap = BinaryHeap::new();
+    for &(k, fi, len) in goal_edges {
+        let c = (fi - f_min * len).max(0.0);
+        if c < dist[k] {
+            dist[k] = c;
+            heap.push(Entry(c, k));
+        }
+    }
+    while let Some(Entry(d, t)) = heap.pop() {
+        if d > dist[t] {
+            continue;
+        }
+        // Every node k with an edge e into t: t = k + step[e].
+        for (e, &s) in step.iter().enumerate() {
+            let k = t as isize - s;
+            if k < 0 || k as usize >= edge_f.len() {
+                continue;
+            }
+            let k = k as usize;
+            let fi = edge_f[k][e];
+            if fi.is_nan() {
+                continue;
+            }
+            let c = d + (fi - f_min * edge_len[e]).max(0.0);
+            if c < dist[k] {
+                dist[k] = c;
+                heap.push(Entry(c, k));
+            }
+        }
+    }
+    dist
 }
 
 /// The point at arc length `l` along a polyline with cumulative lengths `cum`.
