@@ -182,28 +182,31 @@ impl Lattice {
                 row
             })
             .collect();
-        let edge_f: Vec<[f64; 16]> = (0..nx * ny)
+        // Each edge's Simpson integral at the stencil's length, and the least mean f along an
+        // edge of each node (the bound below must cover edges as well as nodes).
+        let reversed: [usize; 16] = std::array::from_fn(reverse);
+        let (edge_f, edge_mins): (Vec<[f64; 16]>, Vec<f64>) = (0..nx * ny)
             .into_par_iter()
             .map(|k| {
                 let mut row = [f64::NAN; 16];
+                let mut least = f64::INFINITY;
                 let (i, j) = (k % nx, k / nx);
                 if active[k] {
                     for (e, slot) in row.iter_mut().enumerate() {
-                        if let Some((ti, tj, t)) = target(i, j, e) {
-                            let (p, q) = (pos(i, j), pos(ti, tj));
-                            let len = (q[0] - p[0]).hypot(q[1] - p[1]);
+                        if let Some((_, _, t)) = target(i, j, e) {
                             let fm = if forward[e] {
                                 mid_f[k][e]
                             } else {
-                                mid_f[t][reverse(e)]
+                                mid_f[t][reversed[e]]
                             };
-                            *slot = len * (node_f[k] + 4.0 * fm + node_f[t]) / 6.0;
+                            *slot = edge_len[e] * (node_f[k] + 4.0 * fm + node_f[t]) / 6.0;
+                            least = least.min(*slot / edge_len[e]);
                         }
                     }
                 }
-                row
+                (row, least)
             })
-            .collect();
+            .unzip();
         // A and B join the lattice through every active node within 2.5 h.
         let near = |p: [f64; 2]| {
             let mut out = Vec::new();
@@ -236,13 +239,7 @@ impl Lattice {
         // An edge's mean f can lie below every node's (a raster's low cell between nodes, a
         // narrow valley): with λ between the two some edge costs would be negative, and
         // Dijkstra would then relax a negative cycle without end. The bound covers the edges.
-        for (k, row) in edge_f.iter().enumerate() {
-            for (e, fi) in row.iter().enumerate() {
-                if !fi.is_nan() && active[k] {
-                    f_min = f_min.min(fi / edge_len[e]);
-                }
-            }
-        }
+        f_min = edge_mins.iter().copied().fold(f_min, f64::min);
         for &(_, fi, len) in start_edges.iter().chain(&goal_edges) {
             if len > 0.0 {
                 f_min = f_min.min(fi / len);

@@ -157,19 +157,22 @@ pub fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
     }
 
     // Every crossed edge is shared by exactly two cells of the padded grid: chain into rings.
-    // The segments at each edge, by edge id (a table over all edges is cheaper than hashing
-    // the few crossed ones).
-    let mut by_edge = vec![[usize::MAX; 2]; 2 * px * py];
-    for (k, s) in segments.iter().enumerate() {
-        for &e in s {
-            let pair = &mut by_edge[e];
-            if pair[0] == usize::MAX {
-                pair[0] = k;
-            } else {
-                pair[1] = k;
-            }
-        }
-    }
+    // The segments at each crossed edge, found by sorting (edge, segment) pairs: a table over
+    // all the grid's edges would be a megabyte to fault in for a few hundred crossings.
+    let mut ends: Vec<(usize, usize)> = segments
+        .iter()
+        .enumerate()
+        .flat_map(|(k, s)| [(s[0], k), (s[1], k)])
+        .collect();
+    ends.sort_unstable();
+    let pair_at = |edge: usize| -> [usize; 2] {
+        let i = ends.partition_point(|&(e, _)| e < edge);
+        let at = |i: usize| match ends.get(i) {
+            Some(&(e, k)) if e == edge => k,
+            _ => usize::MAX,
+        };
+        [at(i), at(i + 1)]
+    };
     let point_of = |e: usize| -> [f64; 2] {
         let (node, vertical) = (e / 2, e % 2 == 1);
         let (i, j) = (node % px, node / px);
@@ -191,7 +194,7 @@ pub fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
         let (mut seg, mut edge) = (start, segments[start][1]);
         while edge != first_edge {
             ring.push(point_of(edge));
-            let pair = by_edge[edge];
+            let pair = pair_at(edge);
             let next = if pair[0] == seg { pair[1] } else { pair[0] };
             if next == usize::MAX || used[next] {
                 break;
