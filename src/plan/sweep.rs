@@ -175,7 +175,7 @@ impl<'a> Sweep<'a> {
         };
         let tol = (0.5 * spacing).max(0.01 * longest);
         let family: Vec<(LatticePath, Vec<[f64; 2]>)> = lattice_family(&lat, vbars, tol)
-            .into_iter()
+            .into_par_iter()
             .map(|p| {
                 let s = smooth(&p.points, 400, 1.5 * lat.spacing());
                 (p, s)
