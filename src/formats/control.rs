@@ -3,6 +3,8 @@
 
 use std::fmt::Write;
 
+use super::numbers::push_fixed;
+
 /// One sample of the optimal control.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlRow {
@@ -39,20 +41,21 @@ pub fn to_string(rows: &[ControlRow]) -> String {
     let mut out =
         String::from("t_s,s,east_m,north_m,lat_deg,lon_deg,gamma_deg,course_deg,psi_x,psi_y\n");
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{:.4},{:.6},{:.3},{:.3},{:.8},{:.8},{:.4},{:.4},{:e},{:e}",
-            r.t_s,
-            r.s,
-            r.east_m,
-            r.north_m,
-            r.lat_deg,
-            r.lon_deg,
-            r.gamma_deg(),
-            r.course_deg(),
-            r.psi[0],
-            r.psi[1]
-        );
+        let fixed = [
+            (r.t_s, 4),
+            (r.s, 6),
+            (r.east_m, 3),
+            (r.north_m, 3),
+            (r.lat_deg, 8),
+            (r.lon_deg, 8),
+            (r.gamma_deg(), 4),
+            (r.course_deg(), 4),
+        ];
+        for (x, decimals) in fixed {
+            push_fixed(&mut out, x, decimals);
+            out.push(',');
+        }
+        let _ = writeln!(out, "{:e},{:e}", r.psi[0], r.psi[1]);
     }
     out
 }

@@ -50,6 +50,43 @@ pub(crate) fn e7_text(e7: i32) -> String {
     format!("{sign}{}.{:07}0", abs / 10_000_000, abs % 10_000_000)
 }
 
+/// Appends `x` with `decimals` decimals (at most 8), the same text as `{:.decimals$}`, faster.
+///
+/// The standard library rounds the exact binary value, through Grisu with a bignum fallback
+/// that a control file's 20,000 numbers hit often. Here |x| · 10^decimals is formed in one
+/// rounding (error at most 2⁻⁵³ of it), and whenever that product lies further than twice the
+/// error from a rounding tie, its nearest integer is the correctly rounded decimal; the digits
+/// are then an integer's. Ties within the error, magnitudes past 2⁵³ and non-finite values go
+/// to the standard library.
+pub(crate) fn push_fixed(out: &mut String, x: f64, decimals: usize) {
+    use std::fmt::Write;
+    const TEN: [u64; 9] = [
+        1,
+        10,
+        100,
+        1_000,
+        10_000,
+        100_000,
+        1_000_000,
+        10_000_000,
+        100_000_000,
+    ];
+    let scaled = x.abs() * TEN[decimals] as f64;
+    let frac = scaled - scaled.floor();
+    if !(scaled < 9.0e15) || (frac - 0.5).abs() <= scaled * f64::EPSILON + f64::MIN_POSITIVE {
+        let _ = write!(out, "{x:.decimals$}");
+        return;
+    }
+    let m = scaled.round() as u64;
+    let sign = if x.is_sign_negative() { "-" } else { "" };
+    let (whole, part) = (m / TEN[decimals], m % TEN[decimals]);
+    let _ = if decimals == 0 {
+        write!(out, "{sign}{whole}")
+    } else {
+        write!(out, "{sign}{whole}.{part:0decimals$}")
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,5 +155,50 @@ mod tests {
         assert_eq!(e7_text(0), "0.00000000");
         assert_eq!(e7_text(-1_800_000_000), "-180.00000000");
         assert_eq!(e7_text(i32::MIN), "-214.74836480");
+    }
+
+    #[test]
+    fn push_fixed_writes_what_the_standard_library_writes() {
+        let mut state = 7u64;
+        let check = |x: f64, d: usize| {
+            let mut ours = String::new();
+            push_fixed(&mut ours, x, d);
+            assert_eq!(ours, format!("{x:.d$}"), "{x:e} with {d} decimals");
+        };
+        for d in 0..=8 {
+            for special in [
+                0.0,
+                -0.0,
+                0.5,
+                -0.5,
+                1.5,
+                2.5,
+                1e-9,
+                -1e-9,
+                9.0e15,
+                1e300,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::MIN_POSITIVE,
+                47.39414439,
+                8.54162052,
+            ] {
+                check(special, d);
+            }
+            for _ in 0..50_000 {
+                let r = next(&mut state);
+                // Any magnitude from 1e-12 to 1e12, either sign.
+                let mag = 10f64.powf((r >> 11) as f64 / (1u64 << 53) as f64 * 24.0 - 12.0);
+                let x = if r & 1 == 1 { -mag } else { mag };
+                check(x, d);
+                // Decimal ties and their neighbours: k + 1/2 units of the last place.
+                let k = (next(&mut state) % 10_000_000) as f64;
+                let tie = (k + 0.5) / 10f64.powi(d as i32);
+                check(tie, d);
+                check(f64::from_bits(tie.to_bits() + 1), d);
+                check(f64::from_bits(tie.to_bits() - 1), d);
+            }
+        }
     }
 }
