@@ -73,7 +73,8 @@ pub(crate) fn push_fixed(out: &mut String, x: f64, decimals: usize) {
     ];
     let scaled = x.abs() * TEN[decimals] as f64;
     let frac = scaled - scaled.floor();
-    if !(scaled < 9.0e15) || (frac - 0.5).abs() <= scaled * f64::EPSILON + f64::MIN_POSITIVE {
+    let clear = scaled < 9.0e15 && (frac - 0.5).abs() > scaled * f64::EPSILON + f64::MIN_POSITIVE;
+    if !clear {
         let _ = write!(out, "{x:.decimals$}");
         return;
     }
