@@ -293,18 +293,13 @@ fn plan_and_write(
     mission: &std::path::Path,
     out: &std::path::Path,
 ) -> Result<(mavplan::pipeline::Planned, Vec<PathBuf>), Failure> {
-    let t = std::time::Instant::now();
     let spec = mavplan::spec::load(mission).map_err(Failure::input)?;
-    eprintln!("load {:?}", t.elapsed());
     let planned = mavplan::pipeline::plan_mission(spec, &Bars::new()).map_err(pipeline_failure)?;
     for w in planned.warnings() {
         eprintln!("mavplan: warning: {w}");
     }
-    eprintln!("planned {:?}", t.elapsed());
     let files = mavplan::pipeline::render(&planned, out).map_err(pipeline_failure)?;
-    eprintln!("render {:?}", t.elapsed());
     mavplan::formats::write_files(&files, out).map_err(Failure::other)?;
-    eprintln!("write {:?}", t.elapsed());
     let paths: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
     Ok((planned, paths))
 }

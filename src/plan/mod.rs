@@ -319,11 +319,8 @@ pub fn plan(input: &PlanInput, progress: &dyn Progress) -> Result<Plan2d, PlanEr
             r.vbar_j_aux = e.risk_integral();
         }
     }
-    eprintln!("integrate calls plain/var {:?}", pmp::CALLS);
     let chosen = choose(&extremals, &sweep)?;
-    let t = std::time::Instant::now();
     let mut best = refine(work, chosen)?;
-    eprintln!("refine {:?}", t.elapsed());
     if approximated {
         exact_j_aux(&input.field, std::slice::from_mut(&mut best));
     }

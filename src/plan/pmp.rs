@@ -108,8 +108,6 @@ fn rhs(
 
 /// Integrates the canonical system from `z0` over `[s0, s1]` with `n` RK4 steps, optionally with
 /// the variational equations, pushing every state into `record` when given.
-pub static CALLS: [std::sync::atomic::AtomicUsize; 4] =
-    [const { std::sync::atomic::AtomicUsize::new(0) }; 4];
 pub fn integrate(
     field: &Field,
     vbar: f64,
@@ -120,8 +118,6 @@ pub fn integrate(
     mut record: Option<&mut Vec<State>>,
 ) -> Result<Segment, PmpError> {
     let h = (s1 - s0) / n as f64;
-    CALLS[variational as usize].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    CALLS[2 + variational as usize].fetch_add(n, std::sync::atomic::Ordering::Relaxed);
     let mut z = Vector4::from(z0);
     let mut phi = Mat4::identity();
     let mut j = 0.0;

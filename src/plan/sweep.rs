@@ -118,11 +118,8 @@ pub fn run(
     progress: &dyn Progress,
 ) -> Vec<Result<Extremal, PmpError>> {
     let sweep = Sweep::new(input, vbars);
-    let t = std::time::Instant::now();
     let mut best = sweep.seed_from_corridors();
-    eprintln!("seed {:?} {:?}", t.elapsed(), super::pmp::CALLS);
     sweep.continue_between_neighbours(&mut best);
-    eprintln!("cont {:?} {:?}", t.elapsed(), super::pmp::CALLS);
     sweep.polish(&best, progress)
 }
 
@@ -162,12 +159,7 @@ impl<'a> Sweep<'a> {
     fn seed_from_corridors(&self) -> Vec<Option<Coarse>> {
         let (input, vbars) = (self.input, self.vbars);
         let longest = vbars.iter().cloned().fold(self.chord, f64::max);
-        let t = std::time::Instant::now();
-        let t1 = std::time::Instant::now();
-        rayon::join(|| (), || ());
-        eprintln!("pool {:?}", t1.elapsed());
         let lat = Lattice::new(input.field, input.start, input.goal, longest, input.lattice);
-        eprintln!("lattice new {:?}", t.elapsed());
         let spacing = if vbars.len() > 1 {
             (vbars[vbars.len() - 1] - vbars[0]) / (vbars.len() - 1) as f64
         } else {
@@ -181,7 +173,6 @@ impl<'a> Sweep<'a> {
                 (p, s)
             })
             .collect();
-        eprintln!("lattice+family {:?} n={}", t.elapsed(), family.len());
         let lengths: Vec<f64> = family.iter().map(|f| f.0.length).collect();
         vbars
             .par_iter()
