@@ -188,6 +188,9 @@ pub struct Extremal {
     pub hamiltonian: f64,
     /// Newton iterations spent (multiple and single shooting together).
     pub iterations: usize,
+    /// The single-shooting Jacobian ∂(terminal residual)/∂ψ(0) last used to reach it, when
+    /// shooting found it: the first Newton step of a solve at another step count.
+    pub jacobian: Option<nalgebra::Matrix2<f64>>,
 }
 
 impl Extremal {
@@ -229,6 +232,7 @@ pub(crate) fn finish(
         hamiltonian: hs[0],
         iterations,
         states,
+        jacobian: None,
     })
 }
 

@@ -6,7 +6,7 @@
 //! sliver around one ψ(0) to the whole corridor. The answer is then polished by plain single
 //! shooting on ψ(0) at the fine step, so that one integration from A reaches B.
 
-use nalgebra::{DMatrix, DVector, Matrix2x4, Vector2};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x4, Vector2};
 
 use super::pmp::{finish, integrate, Extremal, Mat4, PmpError, Problem, State, Terminal};
 
@@ -37,7 +37,14 @@ fn terminal_rows(p: &Problem, phi: &Mat4) -> Matrix2x4<f64> {
 
 /// Unknowns: ψ(0) (2), then the full states of nodes 1..M (4 each).
 /// Residual, Jacobian (when asked for) and J_aux of the multiple-shooting system.
-type MsEval = (DVector<f64>, Option<DMatrix<f64>>, f64);
+struct MsEval {
+    residual: DVector<f64>,
+    jacobian: Option<DMatrix<f64>>,
+    /// With the Jacobian: the terminal residual's derivative with respect to ψ(0) through
+    /// every segment (Φ chained from A), the single-shooting Jacobian at this step.
+    condensed: Option<Matrix2<f64>>,
+    j_aux: f64,
+}
 
 fn ms_residual(
     p: &Problem,
@@ -54,6 +61,7 @@ fn ms_residual(
         None
     };
     let mut j_aux = 0.0;
+    let mut chain = Mat4::identity();
     for k in 0..m {
         let s0 = k as f64 / m as f64;
         let seg = integrate(
@@ -66,6 +74,9 @@ fn ms_residual(
             None,
         )?;
         j_aux += seg.j;
+        if jac {
+            chain = seg.phi * chain;
+        }
         // Column offset of node k's unknowns; node 0 only has ψ (columns 0..2 ↔ state rows 2..4).
         let (col, first) = if k == 0 { (0, 2) } else { (2 + 4 * (k - 1), 0) };
         if k + 1 < m {
@@ -90,7 +101,17 @@ fn ms_residual(
             }
         }
     }
-    Ok((r, jm, j_aux))
+    Ok(MsEval {
+        residual: r,
+        jacobian: jm,
+        condensed: jac.then(|| shooting_jacobian(p, &chain)),
+        j_aux,
+    })
+}
+
+/// The single-shooting Jacobian ∂(terminal residual)/∂ψ(0) from the sensitivity Φ over [0, 1].
+fn shooting_jacobian(p: &Problem, phi: &Mat4) -> Matrix2<f64> {
+    terminal_rows(p, phi).fixed_columns::<2>(2).into_owned()
 }
 
 fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
@@ -138,27 +159,35 @@ impl JacobianReuse {
 /// Newton on the multiple-shooting system, damped by a line search, with Levenberg–Marquardt
 /// steps where the Newton direction leads nowhere (a seed far from the extremal, a costate
 /// about to flip), the variational equations integrated as [`JacobianReuse`] asks; returns
-/// the converged nodes, the iterations spent and J_aux along them.
+/// the converged nodes with J_aux along them and the iterations spent.
 pub fn multiple_shooting(
     p: &Problem,
     guess: &Guess,
     steps_per_seg: usize,
     tol: f64,
     max_iter: usize,
-) -> Result<(Vec<State>, usize, f64), PmpError> {
+) -> Result<Coarse, PmpError> {
     let mut nodes = guess.nodes.clone();
     nodes[0][0] = p.start[0];
     nodes[0][1] = p.start[1];
-    let (mut r, jm, mut j_aux) = ms_residual(p, &nodes, steps_per_seg, true)?;
-    let mut jm = jm.expect("asked for the Jacobian");
+    let first = ms_residual(p, &nodes, steps_per_seg, true)?;
+    let (mut r, mut j_aux) = (first.residual, first.j_aux);
+    let mut jm = first.jacobian.expect("asked for the Jacobian");
+    let mut condensed = first.condensed;
     let mut norm = r.norm();
     let mut mu = 1e-3;
     let mut reuse = JacobianReuse { last_ratio: 1.0 };
     // Trials carry their Jacobian when integrated with it, so an accepted trial is not
     // integrated twice.
     let trial_eval = |trial: &[State], jac: bool| match ms_residual(p, trial, steps_per_seg, jac) {
-        Ok((tr, tj, ta)) if tr.norm().is_finite() => Some((tr, tj, ta)),
+        Ok(e) if e.residual.norm().is_finite() => Some(e),
         _ => None,
+    };
+    let done = |nodes: Vec<State>, iterations, j_aux, jacobian| Coarse {
+        nodes,
+        j_aux,
+        iterations,
+        jacobian,
     };
     // A solve whose residual stays flat (under 1 % progress in three iterations) or has not
     // fallen tenfold in STALL_WINDOW has found a valley of the residual, not a root: give up
@@ -166,7 +195,7 @@ pub fn multiple_shooting(
     let mut history = vec![norm];
     for it in 0..max_iter {
         if norm < tol {
-            return Ok((nodes, it, j_aux));
+            return Ok(done(nodes, it, j_aux, condensed));
         }
         let flat = it >= 3 && norm > 0.99 * history[it - 3];
         if flat || (it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW]) {
@@ -178,9 +207,9 @@ pub fn multiple_shooting(
             let mut alpha = 1.0;
             while alpha >= 0.25 {
                 let trial = apply(&nodes, &delta, alpha);
-                if let Some((tr, tj, ta)) = trial_eval(&trial, jac) {
-                    if tr.norm() < (1.0 - 0.25 * alpha) * norm {
-                        accepted = Some((trial, tr, tj, ta));
+                if let Some(e) = trial_eval(&trial, jac) {
+                    if e.residual.norm() < (1.0 - 0.25 * alpha) * norm {
+                        accepted = Some((trial, e));
                         break;
                     }
                 }
@@ -198,10 +227,10 @@ pub fn multiple_shooting(
                 }
                 if let Some(delta) = a.lu().solve(&jtr) {
                     let trial = apply(&nodes, &delta, 1.0);
-                    if let Some((tr, tj, ta)) = trial_eval(&trial, true) {
-                        if tr.norm() < norm {
+                    if let Some(e) = trial_eval(&trial, true) {
+                        if e.residual.norm() < norm {
                             mu = (mu / 3.0).max(1e-9);
-                            accepted = Some((trial, tr, tj, ta));
+                            accepted = Some((trial, e));
                             break;
                         }
                     }
@@ -209,45 +238,57 @@ pub fn multiple_shooting(
                 mu *= 4.0;
             }
         }
-        let Some((next, nr, nj, na)) = accepted else {
+        let Some((next, mut e)) = accepted else {
             return Err(PmpError::Stalled(norm));
         };
-        let next_norm = nr.norm();
+        let next_norm = e.residual.norm();
         reuse.accepted(norm, next_norm);
-        match nj {
-            Some(nj) => jm = nj,
-            None if next_norm >= tol => {
-                let (_, fresh, _) = ms_residual(p, &next, steps_per_seg, true)?;
-                jm = fresh.expect("asked for the Jacobian");
-            }
-            None => {}
+        if e.jacobian.is_none() && next_norm >= tol {
+            e = ms_residual(p, &next, steps_per_seg, true)?;
+        }
+        if let Some(fresh) = e.jacobian {
+            jm = fresh;
+            condensed = e.condensed;
         }
         nodes = next;
-        r = nr;
-        j_aux = na;
+        r = e.residual;
+        j_aux = e.j_aux;
         norm = next_norm;
         history.push(norm);
     }
     if norm < tol {
-        Ok((nodes, max_iter, j_aux))
+        Ok(done(nodes, max_iter, j_aux, condensed))
     } else {
         Err(PmpError::Stalled(norm))
     }
 }
 
+/// A single-shooting solution.
+#[derive(Debug, Clone)]
+pub struct Shot {
+    /// The iterations spent.
+    pub iterations: usize,
+    /// The states of the final integration, ψ(0) the first one's costate.
+    pub states: Vec<State>,
+    /// The Jacobian ∂(terminal residual)/∂ψ(0) last used.
+    pub jacobian: Matrix2<f64>,
+}
+
 /// Single shooting on ψ(0): Newton on x(1) = B (or the penalty condition) with the 2 × 2
-/// Jacobian from the variational equations; `steps` RK4 steps over [0, 1]. Returns ψ(0), the
-/// iterations and the states of the final integration. `converged_elsewhere` says that ψ(0)
-/// solves the problem at another step (the polish), so that Newton's first step is expected to
-/// be its last ([`JacobianReuse`]).
+/// Jacobian from the variational equations; `steps` RK4 steps over [0, 1].
+///
+/// `jacobian`, when given, is that Jacobian from a solution of the same problem at another
+/// step (the coarse one, or the sweep's): ψ(0) is then already nearly the root, and the first
+/// step is taken with it, every integration plain, as a chord step; only if that step leads
+/// nowhere are the variational equations integrated ([`JacobianReuse`]).
 pub fn single_shooting(
     p: &Problem,
     psi0: [f64; 2],
     steps: usize,
     tol: f64,
     max_iter: usize,
-    converged_elsewhere: bool,
-) -> Result<([f64; 2], usize, Vec<State>), PmpError> {
+    jacobian: Option<Matrix2<f64>>,
+) -> Result<Shot, PmpError> {
     let eval = |psi: [f64; 2], jac: bool| -> Result<([f64; 2], Mat4, Vec<State>), PmpError> {
         let mut states = Vec::with_capacity(steps + 1);
         let seg = integrate(
@@ -261,18 +302,23 @@ pub fn single_shooting(
         )?;
         Ok((terminal_residual(p, &seg.end), seg.phi, states))
     };
-    // The 2 × 2 Jacobian of the residual with respect to ψ(0).
-    let jacobian = |phi: &Mat4| terminal_rows(p, phi).fixed_columns::<2>(2).into_owned();
     let norm = |r: &[f64; 2]| r[0].hypot(r[1]);
-    let mut reuse = JacobianReuse {
-        last_ratio: if converged_elsewhere { 0.0 } else { 1.0 },
-    };
     let mut psi = psi0;
-    let (mut r, phi, mut states) = eval(psi, true)?;
-    let mut jac = jacobian(&phi);
-    for it in 0..=max_iter {
+    let (mut r, phi, mut states) = eval(psi, jacobian.is_none())?;
+    let mut jac = jacobian.unwrap_or_else(|| shooting_jacobian(p, &phi));
+    // Whether `jac` was integrated at `psi` (not borrowed from another step).
+    let mut fresh = jacobian.is_none();
+    let mut reuse = JacobianReuse {
+        last_ratio: if fresh { 1.0 } else { 0.0 },
+    };
+    let mut it = 0;
+    loop {
         if norm(&r) < tol {
-            return Ok((psi, it, states));
+            return Ok(Shot {
+                iterations: it,
+                states,
+                jacobian: jac,
+            });
         }
         if it == max_iter {
             break;
@@ -298,20 +344,34 @@ pub fn single_shooting(
             }
         };
         let Some((trial, tr, tphi, tstates)) = accepted else {
+            if !fresh {
+                // The borrowed Jacobian led nowhere: integrate this step's own and try again.
+                jac = shooting_jacobian(p, &eval(psi, true)?.1);
+                fresh = true;
+                reuse.last_ratio = 1.0;
+                continue;
+            }
             // Rounding sets a floor under the residual; a floor this low is convergence.
             return if norm(&r) < 1e3 * tol {
-                Ok((psi, it, states))
+                Ok(Shot {
+                    iterations: it,
+                    states,
+                    jacobian: jac,
+                })
             } else {
                 Err(PmpError::Stalled(norm(&r)))
             };
         };
         reuse.accepted(norm(&r), norm(&tr));
         if with_jacobian {
-            jac = jacobian(&tphi);
+            jac = shooting_jacobian(p, &tphi);
+            fresh = true;
         } else if norm(&tr) >= tol {
-            jac = jacobian(&eval(trial, true)?.1);
+            jac = shooting_jacobian(p, &eval(trial, true)?.1);
+            fresh = true;
         }
         (psi, r, states) = (trial, tr, tstates);
+        it += 1;
     }
     Err(PmpError::Stalled(norm(&r)))
 }
@@ -326,6 +386,9 @@ pub struct Coarse {
     pub j_aux: f64,
     /// Newton iterations spent.
     pub iterations: usize,
+    /// The single-shooting Jacobian ∂(terminal residual)/∂ψ(0) at this step, when known: the
+    /// polish's first Newton step ([`single_shooting`]).
+    pub jacobian: Option<Matrix2<f64>>,
 }
 
 /// RK4 steps per segment for the coarse stage, for `steps` fine steps over M segments.
@@ -336,12 +399,7 @@ pub fn coarse_steps(steps: usize, segments: usize) -> usize {
 /// Multiple shooting at the coarse step from a guess.
 pub fn solve_coarse(p: &Problem, guess: &Guess, steps: usize) -> Result<Coarse, PmpError> {
     let per = coarse_steps(steps, guess.nodes.len());
-    let (nodes, iterations, j_aux) = multiple_shooting(p, guess, per, 1e-9, 40)?;
-    Ok(Coarse {
-        nodes,
-        j_aux,
-        iterations,
-    })
+    multiple_shooting(p, guess, per, 1e-9, 40)
 }
 
 /// Polishes a coarse solution at `steps` RK4 steps: single shooting on ψ(0) (one integration
@@ -352,41 +410,44 @@ pub fn polish(p: &Problem, coarse: &Coarse, steps: usize) -> Result<Extremal, Pm
     let m = nodes.len();
     let fine_tol = 1e-11;
     let psi0 = [nodes[0][2], nodes[0][3]];
-    let (states, it) = match single_shooting(p, psi0, steps, fine_tol, 12, true) {
-        Ok((_, it, states)) => (states, it),
-        Err(_) => {
-            let per = steps.div_ceil(m);
-            let (nodes, it, _) = multiple_shooting(
-                p,
-                &Guess {
-                    nodes: nodes.clone(),
-                },
-                per,
-                fine_tol,
-                12,
-            )?;
-            let mut states = Vec::with_capacity(per * m + 1);
-            for (k, z) in nodes.iter().enumerate() {
-                let s0 = k as f64 / m as f64;
-                let mut seg = Vec::with_capacity(per + 1);
-                integrate(
-                    p.field,
-                    p.vbar,
-                    *z,
-                    (s0, s0 + 1.0 / m as f64),
+    let (states, it, jacobian) =
+        match single_shooting(p, psi0, steps, fine_tol, 12, coarse.jacobian) {
+            Ok(shot) => (shot.states, shot.iterations, Some(shot.jacobian)),
+            Err(_) => {
+                let per = steps.div_ceil(m);
+                let fine = multiple_shooting(
+                    p,
+                    &Guess {
+                        nodes: nodes.clone(),
+                    },
                     per,
-                    false,
-                    Some(&mut seg),
+                    fine_tol,
+                    12,
                 )?;
-                if k > 0 {
-                    seg.remove(0);
+                let mut states = Vec::with_capacity(per * m + 1);
+                for (k, z) in fine.nodes.iter().enumerate() {
+                    let s0 = k as f64 / m as f64;
+                    let mut seg = Vec::with_capacity(per + 1);
+                    integrate(
+                        p.field,
+                        p.vbar,
+                        *z,
+                        (s0, s0 + 1.0 / m as f64),
+                        per,
+                        false,
+                        Some(&mut seg),
+                    )?;
+                    if k > 0 {
+                        seg.remove(0);
+                    }
+                    states.extend(seg);
                 }
-                states.extend(seg);
+                (states, fine.iterations, fine.jacobian)
             }
-            (states, it)
-        }
-    };
-    finish(p, states, coarse.iterations + it)
+        };
+    let mut e = finish(p, states, coarse.iterations + it)?;
+    e.jacobian = jacobian;
+    Ok(e)
 }
 
 /// Re-solves an extremal at another step count, starting from its own states.
@@ -404,6 +465,7 @@ pub fn refine(
             nodes,
             j_aux: e.j_aux,
             iterations: e.iterations,
+            jacobian: e.jacobian,
         },
         steps,
     )
