@@ -298,9 +298,14 @@ fn plan_and_write(
     for w in planned.warnings() {
         eprintln!("mavplan: warning: {w}");
     }
-    let files = mavplan::pipeline::render(&planned, out).map_err(pipeline_failure)?;
-    mavplan::formats::write_files(&files, out).map_err(Failure::other)?;
-    let paths: Vec<PathBuf> = files.into_iter().map(|(p, _)| p).collect();
+    // Each file is written (to a temporary, flushed) as soon as it is drawn; all are renamed
+    // into place only when every one is written.
+    mavplan::formats::create_folder(out).map_err(Failure::other)?;
+    let staging = mavplan::formats::Staging::new();
+    let paths =
+        mavplan::pipeline::render_each(&planned, out, &|path, bytes| staging.put(&path, &bytes))
+            .map_err(pipeline_failure)?;
+    staging.commit(Some(&paths)).map_err(Failure::other)?;
     Ok((planned, paths))
 }
 

@@ -356,6 +356,31 @@ fn transit_clearance(
 
 /// The files of a planned mission, rendered: (path under `out`, bytes). Nothing is written.
 pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, PipelineError> {
+    let files = std::sync::Mutex::new(Vec::new());
+    let order = render_each(planned, out, &|path, bytes| {
+        files
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((path, bytes));
+        Ok(())
+    })?;
+    let mut files = files.into_inner().unwrap_or_else(|e| e.into_inner());
+    files.sort_by_key(|(path, _)| order.iter().position(|p| p == path));
+    Ok(files)
+}
+
+/// What receives each rendered file (its path under `out` and its bytes) as soon as it is drawn,
+/// from whichever thread drew it: [`formats::Staging::put`], for one.
+pub type FileSink<'a> = dyn Fn(PathBuf, Vec<u8>) -> Result<(), formats::FormatError> + Sync + 'a;
+
+/// Renders the files of a planned mission in parallel, handing each to `sink` as it is done, so
+/// that writing the first overlaps drawing the last; returns their paths in a fixed order. On an
+/// error the files already handed over stay with the sink (a staging discards them).
+pub fn render_each(
+    planned: &Planned,
+    out: &Path,
+    sink: &FileSink,
+) -> Result<Vec<PathBuf>, PipelineError> {
     use formats::FormatError;
     use rayon::prelude::*;
     let name = &planned.spec.name;
@@ -418,15 +443,17 @@ pub fn render(planned: &Planned, out: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, 
             Box::new(|_| Ok(formats::control::to_string(&control_rows(planned)).into_bytes())),
         ),
     ];
-    let files = jobs
+    let paths = jobs
         .par_iter()
         .with_max_len(1)
         .map(|(ext, job)| {
             let path = at(ext);
-            Ok((path.clone(), job(path)?))
+            let bytes = job(path.clone())?;
+            sink(path.clone(), bytes)?;
+            Ok(path)
         })
         .collect::<Result<Vec<_>, FormatError>>()?;
-    Ok(files)
+    Ok(paths)
 }
 
 /// The risk map (paper Figs. 1–2): the field, the chosen path, the other V̄ extremals faintly.
