@@ -550,4 +550,130 @@ mod tests {
         let path = lat.geodesic(-lat.f_min + 1e-9).unwrap();
         assert!(path.length >= 6.0f64.hypot(7.0));
     }
+
+    /// The least ∫ (f + λ) dℓ from A to B over the lattice by plain Dijkstra, written out here
+    /// apart from `geodesic`: no bound, every edge read from the stencil's own geometry.
+    fn plain_dijkstra(lat: &Lattice, lambda: f64) -> f64 {
+        let n = lat.nx * lat.ny;
+        let mut dist = vec![f64::INFINITY; n];
+        let mut heap = BinaryHeap::new();
+        for &(k, fi, len) in &lat.start_edges {
+            let c = fi + lambda * len;
+            if c < dist[k] {
+                dist[k] = c;
+                heap.push(Entry(c, k));
+            }
+        }
+        let mut best = f64::INFINITY;
+        while let Some(Entry(d, k)) = heap.pop() {
+            if d > dist[k] || d >= best {
+                continue;
+            }
+            for &(g, fi, len) in &lat.goal_edges {
+                if g == k {
+                    best = best.min(d + (fi + lambda * len));
+                }
+            }
+            let (i, j) = ((k % lat.nx) as i32, (k / lat.nx) as i32);
+            for (e, &(di, dj)) in STENCIL.iter().enumerate() {
+                let fi = lat.edge_f[k][e];
+                if fi.is_nan() {
+                    continue;
+                }
+                let t = (j + dj) as usize * lat.nx + (i + di) as usize;
+                let c = d + fi + lambda * lat.edge_len[e];
+                if c < dist[t] {
+                    dist[t] = c;
+                    heap.push(Entry(c, t));
+                }
+            }
+        }
+        best
+    }
+
+    /// ∫ (f + λ) dℓ of a lattice path, edge by edge from the lattice's own edge integrals.
+    fn cost_of(lat: &Lattice, path: &LatticePath) -> f64 {
+        let index = |p: [f64; 2]| {
+            let i = ((p[0] - lat.origin[0]) / lat.h).round() as usize;
+            let j = ((p[1] - lat.origin[1]) / lat.h).round() as usize;
+            j * lat.nx + i
+        };
+        let pts = &path.points;
+        let (first, last) = (index(pts[1]), index(pts[pts.len() - 2]));
+        let start = lat.start_edges.iter().find(|e| e.0 == first).unwrap();
+        let goal = lat.goal_edges.iter().find(|e| e.0 == last).unwrap();
+        let mut cost = start.1 + path.lambda * start.2 + goal.1 + path.lambda * goal.2;
+        for w in pts[1..pts.len() - 1].windows(2) {
+            let (k, t) = (index(w[0]), index(w[1]));
+            let (di, dj) = (
+                (t % lat.nx) as i32 - (k % lat.nx) as i32,
+                (t / lat.nx) as i32 - (k / lat.nx) as i32,
+            );
+            let e = STENCIL.iter().position(|&s| s == (di, dj)).unwrap();
+            cost += lat.edge_f[k][e] + path.lambda * lat.edge_len[e];
+        }
+        cost
+    }
+
+    #[test]
+    fn the_bounded_search_finds_what_plain_dijkstra_finds() {
+        // A*'s bound D(p) + (f_min + λ)·|p − B| must never overestimate, or `geodesic` would
+        // stop at a dearer path: its path costs what plain Dijkstra's least costs, for λ from
+        // just above −f_min to far above the field, on analytic sources and on a raster.
+        let paper = crate::risk::Field::new(vec![
+            crate::risk::Source::new(
+                [-1.3, -1.3],
+                4.0,
+                1.0,
+                1.0,
+                1.0,
+                0.0,
+                crate::risk::Shape::Rational,
+            ),
+            crate::risk::Source::new(
+                [1.9, 1.6],
+                2.0,
+                1.0,
+                1.0,
+                1.0,
+                0.0,
+                crate::risk::Shape::Rational,
+            ),
+            crate::risk::Source::new(
+                [0.4, 0.1],
+                1.0,
+                1.0,
+                1.0,
+                1.0,
+                0.0,
+                crate::risk::Shape::Rational,
+            ),
+            crate::risk::Source::new(
+                [0.6, 0.1],
+                1.0,
+                0.5,
+                1.0,
+                1.0,
+                0.0,
+                crate::risk::Shape::Rational,
+            ),
+        ]);
+        let fields = [
+            paper,
+            crate::plan::test_field(),
+            crate::plan::test_raster_field(),
+        ];
+        for (n, field) in fields.iter().enumerate() {
+            let lat = Lattice::new(field, [-3.0, -4.0], [3.0, 3.0], 14.56, 41);
+            for mu in [1e-6, 1e-3, 0.03, 0.1, 0.3, 1.0, 3.0, 30.0, 1e3] {
+                let lambda = mu - lat.f_min;
+                let path = lat.geodesic(lambda).unwrap();
+                let (ours, least) = (cost_of(&lat, &path), plain_dijkstra(&lat, lambda));
+                assert!(
+                    (ours - least).abs() <= 1e-12 * least.abs().max(1.0),
+                    "field {n}, λ = {lambda}: A* path costs {ours}, Dijkstra's least {least}"
+                );
+            }
+        }
+    }
 }

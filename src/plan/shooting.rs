@@ -504,4 +504,44 @@ mod tests {
             "a penalty solution misses B a little"
         );
     }
+
+    #[test]
+    fn a_borrowed_jacobian_serves_the_polish_and_a_wrong_one_is_replaced() {
+        let f = field();
+        let p = Problem {
+            field: &f,
+            start: [-3.0, -4.0],
+            goal: [3.0, 3.0],
+            vbar: 11.0,
+            terminal: Terminal::Exact,
+        };
+        let lat = crate::plan::seed::Lattice::new(&f, p.start, p.goal, 11.0, 81);
+        let lp = lat.geodesic(0.3).unwrap();
+        let g = crate::plan::seed::guess_from_path(&f, &lp.points, 0.3, 11.0, 8);
+        let c = solve_coarse(&p, &g, 256).unwrap();
+        let psi0 = [c.nodes[0][2], c.nodes[0][3]];
+        let own = single_shooting(&p, psi0, 256, 1e-11, 12, None).unwrap();
+        // The coarse solve's Φ chained over its segments is the single-shooting Jacobian at
+        // its step: it differs from the fine one by RK4's error.
+        let chained = c.jacobian.expect("the coarse solve hands on its Jacobian");
+        let scale = own.jacobian.norm();
+        assert!(
+            (chained - own.jacobian).norm() < 1e-4 * scale,
+            "chained {chained} vs integrated {}",
+            own.jacobian
+        );
+        let borrowed = single_shooting(&p, psi0, 256, 1e-11, 12, Some(chained)).unwrap();
+        // A Jacobian of the wrong sign points every step uphill: the line search fails and
+        // the step's own Jacobian is integrated instead.
+        let wrong = single_shooting(&p, psi0, 256, 1e-11, 12, Some(-chained)).unwrap();
+        for shot in [&borrowed, &wrong] {
+            let (a, b) = (shot.states[0], own.states[0]);
+            assert!(
+                (a[2] - b[2]).hypot(a[3] - b[3]) < 1e-10,
+                "ψ(0) {a:?} vs {b:?}"
+            );
+            let end = shot.states.last().unwrap();
+            assert!((end[0] - p.goal[0]).hypot(end[1] - p.goal[1]) < 1e-10);
+        }
+    }
 }
