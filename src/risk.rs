@@ -142,6 +142,15 @@ impl Source {
         self.profile(self.quad(p).0).0
     }
 
+    /// f and ∇f at p, equal to [`Source::jet`]'s: all the state equations need.
+    #[inline(always)]
+    pub fn gradient(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
+        let (q, gq) = self.quad(p);
+        let (g, g1, _) = self.profile(q);
+        let times = |g: f64, x: f64| if g == 0.0 { 0.0 } else { g * x };
+        (g, [times(g1, gq[0]), times(g1, gq[1])])
+    }
+
     /// f, ∇f and the Hessian at p.
     #[inline(always)]
     pub fn jet(&self, p: [f64; 2]) -> Jet {
@@ -269,6 +278,25 @@ impl Field {
             j += m.jet(p);
         }
         j
+    }
+
+    /// f and ∇f at p, equal to [`Field::jet`]'s, without the Hessian where that saves work (point
+    /// sources evaluated exactly): what the state equations need when their variational
+    /// equations are not integrated.
+    #[inline]
+    pub fn gradient(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
+        if self.far.is_some() || !self.maps.is_empty() {
+            let j = self.jet(p);
+            return (j.f, j.grad);
+        }
+        let (mut f, mut grad) = (0.0, [0.0; 2]);
+        for s in &self.sources {
+            let (fs, gs) = s.gradient(p);
+            f += fs;
+            grad[0] += gs[0];
+            grad[1] += gs[1];
+        }
+        (f, grad)
     }
 
     /// ∫ f dℓ along the segment p → q, by adaptive Simpson to a relative tolerance of about
@@ -426,5 +454,38 @@ mod tests {
         }
         let reference = s * len / (3.0 * n as f64);
         assert!((coarse - reference).abs() <= 1e-9 * reference);
+    }
+
+    #[test]
+    fn the_gradient_is_the_jets_to_the_last_bit() {
+        // The state equations integrate with `gradient` and the variational ones with `jet`:
+        // the two must trace the same flow, so they agree exactly, near the sources and far
+        // out where a narrow source's derivatives underflow.
+        let mut field = sample_field();
+        field.sources.push(Source::new(
+            [2.0, -1.0],
+            3.0,
+            1.0,
+            400.0,
+            900.0,
+            15.0,
+            Shape::Gaussian,
+        ));
+        for i in 0..2000 {
+            let t = i as f64 * 0.37;
+            let r = if i % 2 == 0 {
+                0.05 * i as f64
+            } else {
+                1e3 * i as f64
+            };
+            let p = [r * t.cos(), r * t.sin()];
+            let (f, g) = field.gradient(p);
+            let j = field.jet(p);
+            assert_eq!(
+                (f.to_bits(), g[0].to_bits(), g[1].to_bits()),
+                (j.f.to_bits(), j.grad[0].to_bits(), j.grad[1].to_bits()),
+                "at {p:?}"
+            );
+        }
     }
 }

@@ -79,13 +79,23 @@ fn rhs(
     z: &Vector4<f64>,
     phi: Option<&Mat4>,
 ) -> Result<(Vector4<f64>, Mat4, f64, f64), ()> {
-    let jet = field.jet([z[0], z[1]]);
+    // The Hessian only for the variational equations.
+    let (f, grad, hess) = match phi {
+        Some(_) => {
+            let jet = field.jet([z[0], z[1]]);
+            (jet.f, jet.grad, jet.hess)
+        }
+        None => {
+            let (f, grad) = field.gradient([z[0], z[1]]);
+            (f, grad, [0.0; 3])
+        }
+    };
     let n = (z[2] * z[2] + z[3] * z[3]).sqrt();
     if n < 1e-300 || !n.is_finite() {
         return Err(());
     }
     let (ux, uy) = (z[2] / n, z[3] / n);
-    let dz = Vector4::new(vbar * ux, vbar * uy, jet.grad[0], jet.grad[1]);
+    let dz = Vector4::new(vbar * ux, vbar * uy, grad[0], grad[1]);
     let mut dphi = Mat4::zeros();
     if let Some(phi) = phi {
         // ∂F/∂z = [[0, P], [Hess f, 0]] with P = ∂x'/∂ψ = V̄ (I − u uᵀ) / |ψ|, so Φ's top rows
@@ -97,13 +107,13 @@ fn rhs(
             -s * ux * uy,
             s * (1.0 - uy * uy),
         );
-        let hess = Matrix2::new(jet.hess[0], jet.hess[1], jet.hess[1], jet.hess[2]);
+        let hess = Matrix2::new(hess[0], hess[1], hess[1], hess[2]);
         dphi.fixed_rows_mut::<2>(0)
             .copy_from(&(p * phi.fixed_rows::<2>(2)));
         dphi.fixed_rows_mut::<2>(2)
             .copy_from(&(hess * phi.fixed_rows::<2>(0)));
     }
-    Ok((dz, dphi, jet.f, vbar * n - jet.f))
+    Ok((dz, dphi, f, vbar * n - f))
 }
 
 /// Integrates the canonical system from `z0` over `[s0, s1]` with `n` RK4 steps, optionally with
