@@ -300,8 +300,7 @@ fn plan_and_write(
     }
     // Each file is written (to a temporary, flushed) as soon as it is drawn; all are renamed
     // into place only when every one is written.
-    mavplan::formats::create_folder(out).map_err(Failure::other)?;
-    let staging = mavplan::formats::Staging::new();
+    let staging = mavplan::formats::Staging::in_folder(out).map_err(Failure::other)?;
     let paths =
         mavplan::pipeline::render_each(&planned, out, &|path, bytes| staging.put(&path, &bytes))
             .map_err(pipeline_failure)?;

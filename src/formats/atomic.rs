@@ -24,12 +24,25 @@ use super::FormatError;
 pub struct Staging {
     /// (target, temporary) of every file put, in the order they came.
     staged: Mutex<Vec<(PathBuf, PathBuf)>>,
+    /// The folder this staging made, removed again if it is dropped uncommitted.
+    made: Option<PathBuf>,
 }
 
 impl Staging {
     /// An empty staging.
     pub fn new() -> Self {
         Staging::default()
+    }
+
+    /// An empty staging for files in the folder `out`, made (with its parents) if it is not
+    /// there; a folder made here is removed again if the staging is dropped uncommitted.
+    pub fn in_folder(out: &Path) -> Result<Self, FormatError> {
+        let made = (!out.exists()).then(|| out.to_path_buf());
+        create_folder(out)?;
+        Ok(Staging {
+            staged: Mutex::default(),
+            made,
+        })
     }
 
     /// Writes `bytes` to a temporary beside `path` and flushes it; the target is replaced at
@@ -47,7 +60,8 @@ impl Staging {
     /// Renames within a folder practically never fail; if one does, the remaining temporaries
     /// are removed and the error ([`FormatError::PartlyReplaced`]) lists the targets already
     /// replaced.
-    pub fn commit(self, order: Option<&[PathBuf]>) -> Result<(), FormatError> {
+    pub fn commit(mut self, order: Option<&[PathBuf]>) -> Result<(), FormatError> {
+        self.made = None;
         let mut staged = std::mem::take(&mut *self.lock());
         if let Some(order) = order {
             staged.sort_by_key(|(path, _)| order.iter().position(|p| p == path));
@@ -88,10 +102,14 @@ impl Staging {
 }
 
 impl Drop for Staging {
-    /// Removes the temporaries of a staging that was not committed.
+    /// Removes the temporaries of a staging that was not committed, and the folder if it made
+    /// it (only when empty: nothing of anyone else's goes).
     fn drop(&mut self) {
         for (_, tmp) in self.lock().drain(..) {
             let _ = fs::remove_file(tmp);
+        }
+        if let Some(folder) = &self.made {
+            let _ = fs::remove_dir(folder);
         }
     }
 }
@@ -118,7 +136,7 @@ pub fn write_files(files: &[(PathBuf, Vec<u8>)], out: &Path) -> Result<(), Forma
 }
 
 /// Makes the folder `out` (and its parents) if it is not there.
-pub fn create_folder(out: &Path) -> Result<(), FormatError> {
+fn create_folder(out: &Path) -> Result<(), FormatError> {
     fs::create_dir_all(out).map_err(|source| FormatError::Io {
         path: out.to_path_buf(),
         source,
@@ -131,20 +149,23 @@ pub fn create_folder(out: &Path) -> Result<(), FormatError> {
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), FormatError> {
     let staging = Staging::new();
     // The temporaries are written and flushed side by side: each flush waits on the disk, and
-    // the file system commits concurrent flushes together.
-    let written: Vec<Result<(), FormatError>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = files
-            .iter()
-            .map(|(path, bytes)| {
-                let staging = &staging;
-                scope.spawn(move || staging.put(path, bytes))
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a writer thread does not panic"))
-            .collect()
-    });
+    // the file system commits concurrent flushes together. One file needs no thread.
+    let written: Vec<Result<(), FormatError>> = match files {
+        [(path, bytes)] => vec![staging.put(path, bytes)],
+        _ => std::thread::scope(|scope| {
+            let handles: Vec<_> = files
+                .iter()
+                .map(|(path, bytes)| {
+                    let staging = &staging;
+                    scope.spawn(move || staging.put(path, bytes))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a writer thread does not panic"))
+                .collect()
+        }),
+    };
     if let Some(e) = written.into_iter().find_map(Result::err) {
         return Err(e);
     }
@@ -243,6 +264,27 @@ mod tests {
         }
         assert_eq!(listing(dir.path()), ["a.txt"]);
         assert_eq!(fs::read_to_string(&a).unwrap(), "old a");
+    }
+
+    #[test]
+    fn a_folder_the_staging_made_goes_with_it_unless_committed() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("new").join("out");
+        {
+            let staging = Staging::in_folder(&out).unwrap();
+            staging.put(&out.join("a.txt"), b"a").unwrap();
+        }
+        assert!(
+            !out.exists(),
+            "an uncommitted staging leaves no folder it made"
+        );
+        let staging = Staging::in_folder(&out).unwrap();
+        staging.put(&out.join("a.txt"), b"a").unwrap();
+        staging.commit(None).unwrap();
+        assert_eq!(listing(&out), ["a.txt"]);
+        // A folder that was there stays, uncommitted or not.
+        drop(Staging::in_folder(&out).unwrap());
+        assert_eq!(listing(&out), ["a.txt"]);
     }
 
     #[test]

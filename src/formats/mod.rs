@@ -16,7 +16,7 @@ pub mod wpl;
 mod atomic;
 mod numbers;
 
-pub use atomic::{create_folder, write_all_atomic, write_atomic, write_files, Staging};
+pub use atomic::{write_all_atomic, write_atomic, write_files, Staging};
 
 use std::fs;
 use std::path::{Path, PathBuf};

@@ -620,44 +620,18 @@ mod tests {
         // A*'s bound D(p) + (f_min + λ)·|p − B| must never overestimate, or `geodesic` would
         // stop at a dearer path: its path costs what plain Dijkstra's least costs, for λ from
         // just above −f_min to far above the field, on analytic sources and on a raster.
-        let paper = crate::risk::Field::new(vec![
-            crate::risk::Source::new(
-                [-1.3, -1.3],
-                4.0,
-                1.0,
-                1.0,
-                1.0,
-                0.0,
-                crate::risk::Shape::Rational,
-            ),
-            crate::risk::Source::new(
-                [1.9, 1.6],
-                2.0,
-                1.0,
-                1.0,
-                1.0,
-                0.0,
-                crate::risk::Shape::Rational,
-            ),
-            crate::risk::Source::new(
-                [0.4, 0.1],
-                1.0,
-                1.0,
-                1.0,
-                1.0,
-                0.0,
-                crate::risk::Shape::Rational,
-            ),
-            crate::risk::Source::new(
-                [0.6, 0.1],
-                1.0,
-                0.5,
-                1.0,
-                1.0,
-                0.0,
-                crate::risk::Shape::Rational,
-            ),
-        ]);
+        use crate::risk::{Shape, Source};
+        // The paper's four rational sources (eq. 2.2): centre, a, b.
+        let paper = Field::new(
+            [
+                ([-1.3, -1.3], 4.0, 1.0),
+                ([1.9, 1.6], 2.0, 1.0),
+                ([0.4, 0.1], 1.0, 1.0),
+                ([0.6, 0.1], 1.0, 0.5),
+            ]
+            .map(|(c, a, b)| Source::new(c, a, b, 1.0, 1.0, 0.0, Shape::Rational))
+            .to_vec(),
+        );
         let fields = [
             paper,
             crate::plan::test_field(),
