@@ -6,7 +6,7 @@
 //! sliver around one ψ(0) to the whole corridor. The answer is then polished by plain single
 //! shooting on ψ(0) at the fine step, so that one integration from A reaches B.
 
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x4, Vector2};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x4, Matrix4x2, Vector2, Vector4};
 
 use super::pmp::{finish, integrate, Extremal, Mat4, PmpError, Problem, State, Terminal};
 
@@ -36,12 +36,14 @@ fn terminal_rows(p: &Problem, phi: &Mat4) -> Matrix2x4<f64> {
 }
 
 /// Unknowns: ψ(0) (2), then the full states of nodes 1..M (4 each).
-/// Residual, Jacobian (when asked for) and J_aux of the multiple-shooting system.
+/// Residual, the segments' sensitivities (when asked for) and J_aux of the multiple-shooting
+/// system.
 struct MsEval {
     residual: DVector<f64>,
-    jacobian: Option<DMatrix<f64>>,
-    /// With the Jacobian: the terminal residual's derivative with respect to ψ(0) through
-    /// every segment (Φ chained from A), the single-shooting Jacobian at this step.
+    /// Φ of each segment: the Jacobian's blocks ([`MsEval::newton_step`], [`MsEval::dense`]).
+    phis: Option<Vec<Mat4>>,
+    /// With the Φ: the terminal residual's derivative with respect to ψ(0) through every
+    /// segment (Φ chained from A), the single-shooting Jacobian at this step.
     condensed: Option<Matrix2<f64>>,
     j_aux: f64,
 }
@@ -53,13 +55,8 @@ fn ms_residual(
     jac: bool,
 ) -> Result<MsEval, PmpError> {
     let m = nodes.len();
-    let n = 2 + 4 * (m - 1);
-    let mut r = DVector::zeros(n);
-    let mut jm = if jac {
-        Some(DMatrix::zeros(n, n))
-    } else {
-        None
-    };
+    let mut r = DVector::zeros(2 + 4 * (m - 1));
+    let mut phis = Vec::with_capacity(if jac { m } else { 0 });
     let mut j_aux = 0.0;
     let mut chain = Mat4::identity();
     for k in 0..m {
@@ -76,37 +73,80 @@ fn ms_residual(
         j_aux += seg.j;
         if jac {
             chain = seg.phi * chain;
+            phis.push(seg.phi);
         }
-        // Column offset of node k's unknowns; node 0 only has ψ (columns 0..2 ↔ state rows 2..4).
-        let (col, first) = if k == 0 { (0, 2) } else { (2 + 4 * (k - 1), 0) };
         if k + 1 < m {
-            let row = 4 * k;
             for i in 0..4 {
-                r[row + i] = seg.end[i] - nodes[k + 1][i];
-            }
-            if let Some(j) = jm.as_mut() {
-                j.view_mut((row, col), (4, 4 - first))
-                    .copy_from(&seg.phi.columns(first, 4 - first));
-                j.view_mut((row, 2 + 4 * k), (4, 4)).fill_diagonal(-1.0);
+                r[4 * k + i] = seg.end[i] - nodes[k + 1][i];
             }
         } else {
-            let row = 4 * (m - 1);
             let t = terminal_residual(p, &seg.end);
-            r[row] = t[0];
-            r[row + 1] = t[1];
-            if let Some(j) = jm.as_mut() {
-                let rows = terminal_rows(p, &seg.phi);
-                j.view_mut((row, col), (2, 4 - first))
-                    .copy_from(&rows.columns(first, 4 - first));
-            }
+            r[4 * k] = t[0];
+            r[4 * k + 1] = t[1];
         }
     }
     Ok(MsEval {
         residual: r,
-        jacobian: jm,
         condensed: jac.then(|| shooting_jacobian(p, &chain)),
+        phis: jac.then_some(phis),
         j_aux,
     })
+}
+
+impl MsEval {
+    /// The Newton step δ of J δ = r by condensing (Bock): row block k says
+    /// Φ_k δz_k − δz_{k+1} = r_k, so every node's correction is affine in δψ(0),
+    /// δz_k = A_k δψ(0) + b_k, and the terminal rows fix δψ(0) through the 2 × 2 single-shooting
+    /// Jacobian. The same solution as a dense LU of the 30 × 30 system, in a tenth of the
+    /// work; `None` where that Jacobian is singular (and so is J).
+    fn newton_step(&self, p: &Problem) -> Option<DVector<f64>> {
+        let (phis, r) = (self.phis.as_ref()?, &self.residual);
+        let m = phis.len();
+        let block = |k: usize| Vector4::new(r[4 * k], r[4 * k + 1], r[4 * k + 2], r[4 * k + 3]);
+        // Node 0 moves only in ψ.
+        let mut affine = vec![(
+            Matrix4x2::new(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0),
+            Vector4::zeros(),
+        )];
+        for (k, phi) in phis.iter().enumerate().take(m - 1) {
+            let (a, b) = affine[k];
+            affine.push((phi * a, phi * b - block(k)));
+        }
+        let rows = terminal_rows(p, &phis[m - 1]);
+        let (a, b) = affine[m - 1];
+        let rhs = Vector2::new(r[4 * (m - 1)], r[4 * (m - 1) + 1]) - rows * b;
+        let dpsi = (rows * a).lu().solve(&rhs)?;
+        let mut delta = DVector::zeros(r.len());
+        delta[0] = dpsi[0];
+        delta[1] = dpsi[1];
+        for (k, (a, b)) in affine.iter().enumerate().skip(1) {
+            let dz = a * dpsi + b;
+            delta.rows_mut(2 + 4 * (k - 1), 4).copy_from(&dz);
+        }
+        delta.iter().all(|v| v.is_finite()).then_some(delta)
+    }
+
+    /// The whole Jacobian J of the system, for the Levenberg–Marquardt steps.
+    fn dense(&self, p: &Problem) -> DMatrix<f64> {
+        let phis = self.phis.as_ref().expect("asked for the sensitivities");
+        let m = phis.len();
+        let n = self.residual.len();
+        let mut j = DMatrix::zeros(n, n);
+        for (k, phi) in phis.iter().enumerate() {
+            // Column offset of node k's unknowns; node 0 only has ψ (columns 0..2 ↔ state rows 2..4).
+            let (col, first) = if k == 0 { (0, 2) } else { (2 + 4 * (k - 1), 0) };
+            if k + 1 < m {
+                j.view_mut((4 * k, col), (4, 4 - first))
+                    .copy_from(&phi.columns(first, 4 - first));
+                j.view_mut((4 * k, 2 + 4 * k), (4, 4)).fill_diagonal(-1.0);
+            } else {
+                let rows = terminal_rows(p, phi);
+                j.view_mut((4 * k, col), (2, 4 - first))
+                    .copy_from(&rows.columns(first, 4 - first));
+            }
+        }
+        j
+    }
 }
 
 /// The single-shooting Jacobian ∂(terminal residual)/∂ψ(0) from the sensitivity Φ over [0, 1].
@@ -170,11 +210,10 @@ pub fn multiple_shooting(
     let mut nodes = guess.nodes.clone();
     nodes[0][0] = p.start[0];
     nodes[0][1] = p.start[1];
-    let first = ms_residual(p, &nodes, steps_per_seg, true)?;
-    let (mut r, mut j_aux) = (first.residual, first.j_aux);
-    let mut jm = first.jacobian.expect("asked for the Jacobian");
-    let mut condensed = first.condensed;
-    let mut norm = r.norm();
+    // The system linearised at the current nodes (its residual always the current one).
+    let mut lin = ms_residual(p, &nodes, steps_per_seg, true)?;
+    let mut j_aux = lin.j_aux;
+    let mut norm = lin.residual.norm();
     let mut mu = 1e-3;
     let mut reuse = JacobianReuse { last_ratio: 1.0 };
     // Trials carry their Jacobian when integrated with it, so an accepted trial is not
@@ -195,7 +234,7 @@ pub fn multiple_shooting(
     let mut history = vec![norm];
     for it in 0..max_iter {
         if norm < tol {
-            return Ok(done(nodes, it, j_aux, condensed));
+            return Ok(done(nodes, it, j_aux, lin.condensed));
         }
         let flat = it >= 3 && norm > 0.99 * history[it - 3];
         if flat || (it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW]) {
@@ -203,7 +242,7 @@ pub fn multiple_shooting(
         }
         let jac = reuse.trial_needs_jacobian(norm, tol);
         let mut accepted = None;
-        if let Some(delta) = jm.clone().lu().solve(&r) {
+        if let Some(delta) = lin.newton_step(p) {
             let mut alpha = 1.0;
             while alpha >= 0.25 {
                 let trial = apply(&nodes, &delta, alpha);
@@ -218,8 +257,9 @@ pub fn multiple_shooting(
         }
         if accepted.is_none() {
             // Levenberg–Marquardt: (JᵀJ + μ diag JᵀJ) δ = Jᵀ r, μ raised until the step helps.
+            let jm = lin.dense(p);
             let jtj = jm.transpose() * &jm;
-            let jtr = jm.transpose() * &r;
+            let jtr = jm.transpose() * &lin.residual;
             for _ in 0..LM_TRIALS {
                 let mut a = jtj.clone();
                 for i in 0..a.nrows() {
@@ -243,21 +283,22 @@ pub fn multiple_shooting(
         };
         let next_norm = e.residual.norm();
         reuse.accepted(norm, next_norm);
-        if e.jacobian.is_none() && next_norm >= tol {
+        if e.phis.is_none() && next_norm >= tol {
             e = ms_residual(p, &next, steps_per_seg, true)?;
         }
-        if let Some(fresh) = e.jacobian {
-            jm = fresh;
-            condensed = e.condensed;
+        j_aux = e.j_aux;
+        if e.phis.is_some() {
+            lin = e;
+        } else {
+            // Converged: only the residual is read again.
+            lin.residual = e.residual;
         }
         nodes = next;
-        r = e.residual;
-        j_aux = e.j_aux;
         norm = next_norm;
         history.push(norm);
     }
     if norm < tol {
-        Ok(done(nodes, max_iter, j_aux, condensed))
+        Ok(done(nodes, max_iter, j_aux, lin.condensed))
     } else {
         Err(PmpError::Stalled(norm))
     }
@@ -542,6 +583,39 @@ mod tests {
             );
             let end = shot.states.last().unwrap();
             assert!((end[0] - p.goal[0]).hypot(end[1] - p.goal[1]) < 1e-10);
+        }
+    }
+
+    #[test]
+    fn the_condensed_newton_step_is_the_dense_systems_solution() {
+        // From a lattice seed (far from the extremal, so every block counts), for the exact and
+        // the penalised terminal condition: condensing solves the same 30 × 30 system.
+        let f = field();
+        let lat = crate::plan::seed::Lattice::new(&f, [-3.0, -4.0], [3.0, 3.0], 12.0, 81);
+        let lp = lat.geodesic(0.3).unwrap();
+        for terminal in [Terminal::Exact, Terminal::Penalty(50.0)] {
+            let p = Problem {
+                field: &f,
+                start: [-3.0, -4.0],
+                goal: [3.0, 3.0],
+                vbar: 12.0,
+                terminal,
+            };
+            let mut g = crate::plan::seed::guess_from_path(&f, &lp.points, 0.3, 12.0, 8);
+            g.nodes[0][0] = p.start[0];
+            g.nodes[0][1] = p.start[1];
+            let e = ms_residual(&p, &g.nodes, 16, true).unwrap();
+            let ours = e.newton_step(&p).unwrap();
+            let dense = e.dense(&p).lu().solve(&e.residual).unwrap();
+            let scale = dense.norm();
+            assert!(
+                (&ours - &dense).norm() < 1e-9 * scale,
+                "{terminal:?}: condensed {ours} vs dense {dense}"
+            );
+            assert!(
+                e.residual.norm() > 1e-3,
+                "the seed is not already a solution"
+            );
         }
     }
 }
