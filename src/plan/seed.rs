@@ -156,25 +156,25 @@ impl Lattice {
         }
         let edge_len = STENCIL.map(|(di, dj)| h * ((di * di + dj * dj) as f64).sqrt());
         // The far end of edge e from node (i, j), when both are nodes.
-        let target = |i: usize, j: usize, e: usize| {
+        let target = |k: usize, e: usize| {
             let (di, dj) = STENCIL[e];
-            let (ti, tj) = (i as i32 + di, j as i32 + dj);
+            let (ti, tj) = ((k % nx) as i32 + di, (k / nx) as i32 + dj);
             let inside = ti >= 0 && tj >= 0 && ti < nx as i32 && tj < ny as i32;
             let t = (tj.max(0) as usize) * nx + ti.max(0) as usize;
-            (inside && active[t]).then_some((ti as usize, tj as usize, t))
+            (inside && active[t]).then_some(t)
         };
         // f at the midpoint of each undirected edge, held by the end whose stencil entry is the
         // first of its ± pair.
-        let forward: Vec<bool> = (0..16).map(|e| e < reverse(e)).collect();
+        let reversed: [usize; 16] = std::array::from_fn(reverse);
+        let forward = |e: usize| e < reversed[e];
         let mid_f: Vec<[f64; 16]> = (0..nx * ny)
             .into_par_iter()
             .map(|k| {
                 let mut row = [f64::NAN; 16];
-                let (i, j) = (k % nx, k / nx);
                 if active[k] {
-                    for e in (0..16).filter(|&e| forward[e]) {
-                        if let Some((ti, tj, _)) = target(i, j, e) {
-                            let (p, q) = (pos(i, j), pos(ti, tj));
+                    for e in (0..16).filter(|&e| forward(e)) {
+                        if let Some(t) = target(k, e) {
+                            let (p, q) = (pos(k % nx, k / nx), pos(t % nx, t / nx));
                             row[e] = field.value([0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]);
                         }
                     }
@@ -184,17 +184,15 @@ impl Lattice {
             .collect();
         // Each edge's Simpson integral at the stencil's length, and the least mean f along an
         // edge of each node (the bound below must cover edges as well as nodes).
-        let reversed: [usize; 16] = std::array::from_fn(reverse);
         let (edge_f, edge_mins): (Vec<[f64; 16]>, Vec<f64>) = (0..nx * ny)
             .into_par_iter()
             .map(|k| {
                 let mut row = [f64::NAN; 16];
                 let mut least = f64::INFINITY;
-                let (i, j) = (k % nx, k / nx);
                 if active[k] {
                     for (e, slot) in row.iter_mut().enumerate() {
-                        if let Some((_, _, t)) = target(i, j, e) {
-                            let fm = if forward[e] {
+                        if let Some(t) = target(k, e) {
+                            let fm = if forward(e) {
                                 mid_f[k][e]
                             } else {
                                 mid_f[t][reversed[e]]

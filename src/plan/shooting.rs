@@ -40,11 +40,9 @@ fn terminal_rows(p: &Problem, phi: &Mat4) -> Matrix2x4<f64> {
 /// system.
 struct MsEval {
     residual: DVector<f64>,
-    /// Φ of each segment: the Jacobian's blocks ([`MsEval::newton_step`], [`MsEval::dense`]).
+    /// Φ of each segment: the Jacobian's blocks ([`MsEval::newton_step`], [`MsEval::dense`],
+    /// [`MsEval::condensed`]).
     phis: Option<Vec<Mat4>>,
-    /// With the Φ: the terminal residual's derivative with respect to ψ(0) through every
-    /// segment (Φ chained from A), the single-shooting Jacobian at this step.
-    condensed: Option<Matrix2<f64>>,
     j_aux: f64,
 }
 
@@ -58,7 +56,6 @@ fn ms_residual(
     let mut r = DVector::zeros(2 + 4 * (m - 1));
     let mut phis = Vec::with_capacity(if jac { m } else { 0 });
     let mut j_aux = 0.0;
-    let mut chain = Mat4::identity();
     for k in 0..m {
         let s0 = k as f64 / m as f64;
         let seg = integrate(
@@ -72,7 +69,6 @@ fn ms_residual(
         )?;
         j_aux += seg.j;
         if jac {
-            chain = seg.phi * chain;
             phis.push(seg.phi);
         }
         if k + 1 < m {
@@ -87,13 +83,23 @@ fn ms_residual(
     }
     Ok(MsEval {
         residual: r,
-        condensed: jac.then(|| shooting_jacobian(p, &chain)),
         phis: jac.then_some(phis),
         j_aux,
     })
 }
 
 impl MsEval {
+    /// The terminal residual's derivative with respect to ψ(0) through every segment (Φ
+    /// chained from A): the single-shooting Jacobian at this step.
+    fn condensed(&self, p: &Problem) -> Option<Matrix2<f64>> {
+        let chain = self
+            .phis
+            .as_ref()?
+            .iter()
+            .fold(Mat4::identity(), |c, phi| phi * c);
+        Some(shooting_jacobian(p, &chain))
+    }
+
     /// The Newton step δ of J δ = r by condensing (Bock): row block k says
     /// Φ_k δz_k − δz_{k+1} = r_k, so every node's correction is affine in δψ(0),
     /// δz_k = A_k δψ(0) + b_k, and the terminal rows fix δψ(0) through the 2 × 2 single-shooting
@@ -172,8 +178,8 @@ const STALL_WINDOW: usize = 6;
 /// Damping increases tried per Levenberg–Marquardt step (μ grows 4× each: 4⁸ ≈ 6.6e4).
 const LM_TRIALS: usize = 8;
 
-/// When a Newton trial is integrated with the variational equations. They double the cost of
-/// an integration and serve only the next step, so a trial that Newton's quadratic rate says
+/// When a Newton trial is integrated with the variational equations. They add the Hessian and
+/// Φ's products to every step and serve only the next Newton step, so a trial that Newton's quadratic rate says
 /// will land on the solution is integrated without them: the next residual is predicted as
 /// the current one times the last step's ratio (conservative in the quadratic regime, where the
 /// ratios shrink). A trial predicted so but accepted short of the tolerance has its Jacobian
@@ -234,7 +240,7 @@ pub fn multiple_shooting(
     let mut history = vec![norm];
     for it in 0..max_iter {
         if norm < tol {
-            return Ok(done(nodes, it, j_aux, lin.condensed));
+            return Ok(done(nodes, it, j_aux, lin.condensed(p)));
         }
         let flat = it >= 3 && norm > 0.99 * history[it - 3];
         if flat || (it >= STALL_WINDOW && norm > 0.1 * history[it - STALL_WINDOW]) {
@@ -298,7 +304,7 @@ pub fn multiple_shooting(
         history.push(norm);
     }
     if norm < tol {
-        Ok(done(nodes, max_iter, j_aux, lin.condensed))
+        Ok(done(nodes, max_iter, j_aux, lin.condensed(p)))
     } else {
         Err(PmpError::Stalled(norm))
     }
