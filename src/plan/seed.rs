@@ -156,9 +156,9 @@ impl Lattice {
         }
         let edge_len = STENCIL.map(|(di, dj)| h * ((di * di + dj * dj) as f64).sqrt());
         // The far end of edge e from node (i, j), when both are nodes.
-        let target = |k: usize, e: usize| {
+        let target = |i: usize, j: usize, e: usize| {
             let (di, dj) = STENCIL[e];
-            let (ti, tj) = ((k % nx) as i32 + di, (k / nx) as i32 + dj);
+            let (ti, tj) = (i as i32 + di, j as i32 + dj);
             let inside = ti >= 0 && tj >= 0 && ti < nx as i32 && tj < ny as i32;
             let t = (tj.max(0) as usize) * nx + ti.max(0) as usize;
             (inside && active[t]).then_some(t)
@@ -171,10 +171,13 @@ impl Lattice {
             .into_par_iter()
             .map(|k| {
                 let mut row = [f64::NAN; 16];
+                let (i, j) = (k % nx, k / nx);
                 if active[k] {
                     for e in (0..16).filter(|&e| forward(e)) {
-                        if let Some(t) = target(k, e) {
-                            let (p, q) = (pos(k % nx, k / nx), pos(t % nx, t / nx));
+                        if target(i, j, e).is_some() {
+                            let (di, dj) = STENCIL[e];
+                            let q = pos((i as i32 + di) as usize, (j as i32 + dj) as usize);
+                            let p = pos(i, j);
                             row[e] = field.value([0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]);
                         }
                     }
@@ -189,9 +192,10 @@ impl Lattice {
             .map(|k| {
                 let mut row = [f64::NAN; 16];
                 let mut least = f64::INFINITY;
+                let (i, j) = (k % nx, k / nx);
                 if active[k] {
                     for (e, slot) in row.iter_mut().enumerate() {
-                        if let Some(t) = target(k, e) {
+                        if let Some(t) = target(i, j, e) {
                             let fm = if forward(e) {
                                 mid_f[k][e]
                             } else {
