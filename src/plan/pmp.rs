@@ -72,23 +72,22 @@ pub struct Segment {
     pub h_range: [f64; 2],
 }
 
-#[inline]
-fn rhs(
+/// F(z) and, with `VAR`, (∂F/∂z) Φ; f and H = V̄|ψ| − f at z. Generic over `VAR` so that a
+/// plain integration carries no matrix work at all.
+#[inline(always)]
+fn rhs<const VAR: bool>(
     field: &Field,
     vbar: f64,
     z: &Vector4<f64>,
-    phi: Option<&Mat4>,
+    phi: &Mat4,
 ) -> Result<(Vector4<f64>, Mat4, f64, f64), ()> {
     // The Hessian only for the variational equations.
-    let (f, grad, hess) = match phi {
-        Some(_) => {
-            let jet = field.jet([z[0], z[1]]);
-            (jet.f, jet.grad, jet.hess)
-        }
-        None => {
-            let (f, grad) = field.gradient([z[0], z[1]]);
-            (f, grad, [0.0; 3])
-        }
+    let (f, grad, hess) = if VAR {
+        let jet = field.jet([z[0], z[1]]);
+        (jet.f, jet.grad, jet.hess)
+    } else {
+        let (f, grad) = field.gradient([z[0], z[1]]);
+        (f, grad, [0.0; 3])
     };
     let n = (z[2] * z[2] + z[3] * z[3]).sqrt();
     if n < 1e-300 || !n.is_finite() {
@@ -97,7 +96,7 @@ fn rhs(
     let (ux, uy) = (z[2] / n, z[3] / n);
     let dz = Vector4::new(vbar * ux, vbar * uy, grad[0], grad[1]);
     let mut dphi = Mat4::zeros();
-    if let Some(phi) = phi {
+    if VAR {
         // ∂F/∂z = [[0, P], [Hess f, 0]] with P = ∂x'/∂ψ = V̄ (I − u uᵀ) / |ψ|, so Φ's top rows
         // change with its bottom rows and vice versa (the zero blocks are not multiplied).
         let s = vbar / n;
@@ -122,9 +121,24 @@ pub fn integrate(
     field: &Field,
     vbar: f64,
     z0: State,
-    (s0, s1): (f64, f64),
+    span: (f64, f64),
     n: usize,
     variational: bool,
+    record: Option<&mut Vec<State>>,
+) -> Result<Segment, PmpError> {
+    if variational {
+        integrate_with::<true>(field, vbar, z0, span, n, record)
+    } else {
+        integrate_with::<false>(field, vbar, z0, span, n, record)
+    }
+}
+
+fn integrate_with<const VAR: bool>(
+    field: &Field,
+    vbar: f64,
+    z0: State,
+    (s0, s1): (f64, f64),
+    n: usize,
     mut record: Option<&mut Vec<State>>,
 ) -> Result<Segment, PmpError> {
     let h = (s1 - s0) / n as f64;
@@ -135,30 +149,31 @@ pub fn integrate(
     if let Some(r) = record.as_deref_mut() {
         r.push(z0);
     }
-    let var = |p: Mat4| variational.then_some(p);
+    // Φ's stages, formed only with the variational equations.
+    let stage = |phi: &Mat4, p: &Mat4, t: f64| if VAR { phi + p * t } else { *phi };
     for i in 0..n {
         let s = s0 + i as f64 * h;
         let fail = |_| PmpError::CostateVanished(s);
-        let (k1, p1, f1, h1) = rhs(field, vbar, &z, var(phi).as_ref()).map_err(fail)?;
-        let (k2, p2, f2, _) = rhs(
+        let (k1, p1, f1, h1) = rhs::<VAR>(field, vbar, &z, &phi).map_err(fail)?;
+        let (k2, p2, f2, _) = rhs::<VAR>(
             field,
             vbar,
             &(z + k1 * (h / 2.0)),
-            var(phi + p1 * (h / 2.0)).as_ref(),
+            &stage(&phi, &p1, h / 2.0),
         )
         .map_err(fail)?;
-        let (k3, p3, f3, _) = rhs(
+        let (k3, p3, f3, _) = rhs::<VAR>(
             field,
             vbar,
             &(z + k2 * (h / 2.0)),
-            var(phi + p2 * (h / 2.0)).as_ref(),
+            &stage(&phi, &p2, h / 2.0),
         )
         .map_err(fail)?;
         let (k4, p4, f4, _) =
-            rhs(field, vbar, &(z + k3 * h), var(phi + p3 * h).as_ref()).map_err(fail)?;
+            rhs::<VAR>(field, vbar, &(z + k3 * h), &stage(&phi, &p3, h)).map_err(fail)?;
         h_range = [h_range[0].min(h1), h_range[1].max(h1)];
         z += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-        if variational {
+        if VAR {
             phi += (p1 + p2 * 2.0 + p3 * 2.0 + p4) * (h / 6.0);
         }
         j += h / 6.0 * (f1 + 2.0 * f2 + 2.0 * f3 + f4);
@@ -169,7 +184,8 @@ pub fn integrate(
             r.push(z.into());
         }
     }
-    let (_, _, _, h_end) = rhs(field, vbar, &z, None).map_err(|_| PmpError::CostateVanished(s1))?;
+    let (_, _, _, h_end) =
+        rhs::<false>(field, vbar, &z, &phi).map_err(|_| PmpError::CostateVanished(s1))?;
     h_range = [h_range[0].min(h_end), h_range[1].max(h_end)];
     Ok(Segment {
         end: z.into(),
