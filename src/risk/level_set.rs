@@ -100,22 +100,40 @@ pub fn superlevel_rings(grid: &Grid, level: f64) -> Vec<Vec<[f64; 2]>> {
     let h = |i: usize, j: usize| 2 * (j * px + i);
     let v = |i: usize, j: usize| 2 * (j * px + i) + 1;
 
-    // Which padded nodes lie in {f ≥ level}, once, so the cell loop reads four flags.
-    let mut above = vec![false; px * py];
+    // Which padded nodes lie in {f ≥ level}, once, so the cell loop reads four flags; and the
+    // first and last such node of each padded row, so that only the cells between them are
+    // read (every other cell is wholly below the level: most of the map for the upper levels).
+    let mut above = vec![0u8; px * py];
+    let mut span = vec![(usize::MAX, 0); py];
     for j in 1..py - 1 {
         let row = &grid.v[(j - 1) * grid.nx..j * grid.nx];
-        for (a, &f) in above[j * px + 1..j * px + 1 + grid.nx].iter_mut().zip(row) {
-            *a = f >= level;
+        for (i, (a, &f)) in above[j * px + 1..j * px + 1 + grid.nx]
+            .iter_mut()
+            .zip(row)
+            .enumerate()
+        {
+            if f >= level {
+                *a = 1;
+                span[j] = (span[j].0.min(i + 1), i + 1);
+            }
         }
     }
     let mut segments: Vec<[usize; 2]> = Vec::new();
     for j in 0..py - 1 {
-        for i in 0..px - 1 {
-            let up = |a: usize, b: usize| above[b * px + a];
-            let case = usize::from(up(i, j))
-                | usize::from(up(i + 1, j)) << 1
-                | usize::from(up(i + 1, j + 1)) << 2
-                | usize::from(up(i, j + 1)) << 3;
+        let (first, last) = (span[j].0.min(span[j + 1].0), span[j].1.max(span[j + 1].1));
+        if first > last {
+            continue;
+        }
+        let (south, north) = (
+            &above[j * px..(j + 1) * px],
+            &above[(j + 1) * px..(j + 2) * px],
+        );
+        // A cell reads the nodes at i and i + 1; padding keeps first ≥ 1 and last ≤ px − 2.
+        for i in first - 1..=last {
+            let case = usize::from(south[i])
+                | usize::from(south[i + 1]) << 1
+                | usize::from(north[i + 1]) << 2
+                | usize::from(north[i]) << 3;
             if case == 0 || case == 15 {
                 continue;
             }
