@@ -43,10 +43,12 @@ pub struct Source {
     pub rotation: f64,
     /// Radial profile.
     pub shape: Shape,
-    // Derived: R = [[cos, sin], [-sin, cos]], M = Hess q = 2 Rᵀ K R (symmetric).
+    // Derived: R = [[cos, sin], [-sin, cos]], M = Hess q = 2 Rᵀ K R (symmetric); `aligned`
+    // when R is the identity (no rotation: the usual radar site), so `quad` skips it.
     cos: f64,
     sin: f64,
     m: [f64; 3],
+    aligned: bool,
 }
 
 /// Value, gradient and Hessian [∂xx, ∂xy, ∂yy] of a field at a point.
@@ -102,6 +104,7 @@ impl Source {
             cos,
             sin,
             m,
+            aligned: sin == 0.0 && cos == 1.0,
         }
     }
 
@@ -109,6 +112,11 @@ impl Source {
     #[inline]
     fn quad(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
         let (dx, dy) = (p[0] - self.center[0], p[1] - self.center[1]);
+        if self.aligned {
+            // R = I: the same values as the rotation below computes with cos = 1, sin = 0.
+            let (ku, kv) = (2.0 * self.c * dx, 2.0 * self.d * dy);
+            return (self.c * dx * dx + self.d * dy * dy, [ku, kv]);
+        }
         let u = self.cos * dx + self.sin * dy;
         let v = -self.sin * dx + self.cos * dy;
         let q = self.c * u * u + self.d * v * v;
@@ -414,6 +422,37 @@ mod tests {
             + 1.0 / (1.0 + 1.7f64.powi(2) + 1.4f64.powi(2))
             + 1.0 / (0.5 + 1.9f64.powi(2) + 1.4f64.powi(2));
         assert!((field.value([-1.3, -1.3]) - expect).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_unrotated_source_skips_the_rotation_and_gets_the_same_bits() {
+        // `quad` takes a short cut where R = I; through the rotation it must give the same
+        // value, gradient and Hessian to the last bit, near the centre and far from it.
+        for shape in [Shape::Rational, Shape::Gaussian] {
+            let aligned = Source::new([0.6, 0.1], 1.5, 0.5, 1.0, 2.5, 0.0, shape);
+            assert!(aligned.aligned);
+            let rotated = Source {
+                aligned: false,
+                ..aligned.clone()
+            };
+            let mut state = 11u64;
+            for k in 0..20_000 {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let scale = [1e-3, 1.0, 30.0][k % 3];
+                let x = ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale;
+                let y = ((state >> 32) as f64 / (1u64 << 32) as f64 - 0.5) * scale;
+                let p = [0.6 + x, 0.1 + y];
+                let (a, b) = (aligned.jet(p), rotated.jet(p));
+                let bits = |j: Jet| {
+                    [j.f, j.grad[0], j.grad[1], j.hess[0], j.hess[1], j.hess[2]].map(f64::to_bits)
+                };
+                assert_eq!(bits(a), bits(b), "{shape:?} at {p:?}");
+                assert_eq!(aligned.gradient(p), rotated.gradient(p));
+            }
+        }
+        assert!(!Source::new([0.0; 2], 1.0, 1.0, 1.0, 1.0, 30.0, Shape::Rational).aligned);
     }
 
     #[test]
