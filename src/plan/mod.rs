@@ -375,8 +375,9 @@ fn sweep_rows(input: &PlanInput, progress: &dyn Progress) -> (Vec<SweepRow>, Vec
         let vbars = vbar_grid(input.limits.path_length, input.solver.sweep);
         // The sweep compares V̄ at an eighth of the steps, twice that for a row whose RK4
         // error estimate is above 1e-8 of its J_aux (`sweep::J_AUX_TOL`); the chosen V̄ is
-        // solved again at the full step count. At least 256: twice the coarse stage's 128, so
-        // that the estimate, which compares the two, always has two step sizes to compare.
+        // solved again at the full step count. At least 256, so that the coarse stage (a
+        // quarter of the sweep's step, `shooting::coarse_steps`) keeps 8 steps per segment and
+        // the estimate, which compares the two, always has two step sizes to compare.
         let sweep_input = sweep::SweepInput {
             field: &input.field,
             start: input.start,

@@ -175,6 +175,9 @@ fn apply(nodes: &[State], delta: &DVector<f64>, alpha: f64) -> Vec<State> {
 /// Iterations over which a multiple-shooting solve must cut its residual tenfold (5 gave up on a
 /// nearly straight V̄ that converges slowly at first).
 const STALL_WINDOW: usize = 6;
+/// A borrowed single-shooting Jacobian is kept, updated by Broyden, while each step cuts the
+/// residual at least this much; a slower step integrates the variational equations instead.
+const BROYDEN_RATIO: f64 = 0.1;
 /// Damping increases tried per Levenberg–Marquardt step (μ grows 4× each: 4⁸ ≈ 6.6e4).
 const LM_TRIALS: usize = 8;
 
@@ -326,8 +329,10 @@ pub struct Shot {
 ///
 /// `jacobian`, when given, is that Jacobian from a solution of the same problem at another
 /// step (the coarse one, or the sweep's): ψ(0) is then already nearly the root, and the first
-/// step is taken with it, every integration plain, as a chord step; only if that step leads
-/// nowhere are the variational equations integrated ([`JacobianReuse`]).
+/// step is taken with it, every integration plain, as a chord step. While each step cuts the
+/// residual at least tenfold the Jacobian is kept, corrected by Broyden's rank-one update to
+/// the step just taken; a slower step integrates the variational equations, and a step that
+/// leads nowhere integrates them and starts again ([`JacobianReuse`]).
 pub fn single_shooting(
     p: &Problem,
     psi0: [f64; 2],
@@ -409,13 +414,23 @@ pub fn single_shooting(
                 Err(PmpError::Stalled(norm(&r)))
             };
         };
+        let ratio = norm(&tr) / norm(&r);
         reuse.accepted(norm(&r), norm(&tr));
         if with_jacobian {
             jac = shooting_jacobian(p, &tphi);
             fresh = true;
         } else if norm(&tr) >= tol {
-            jac = shooting_jacobian(p, &eval(trial, true)?.1);
-            fresh = true;
+            if !fresh && ratio < BROYDEN_RATIO {
+                // A borrowed Jacobian that is working: Broyden's rank-one update makes it
+                // agree with the step just taken, and the next step stays plain.
+                let ds = Vector2::new(trial[0] - psi[0], trial[1] - psi[1]);
+                let dr = Vector2::new(tr[0] - r[0], tr[1] - r[1]);
+                jac += (dr - jac * ds) * ds.transpose() / ds.norm_squared();
+                reuse.last_ratio = 0.0;
+            } else {
+                jac = shooting_jacobian(p, &eval(trial, true)?.1);
+                fresh = true;
+            }
         }
         (psi, r, states) = (trial, tr, tstates);
         it += 1;
@@ -438,9 +453,12 @@ pub struct Coarse {
     pub jacobian: Option<Matrix2<f64>>,
 }
 
-/// RK4 steps per segment for the coarse stage, for `steps` fine steps over M segments.
+/// RK4 steps per segment for the coarse stage, for `steps` fine steps over M segments: a
+/// quarter of them, at least 8 per segment. (16 per segment at least, as before, cost twice
+/// the coarse stage's integrations on the paper's case for the same Newton iterations; the
+/// polish's first steps then close the larger gap to the fine step, see [`single_shooting`].)
 pub fn coarse_steps(steps: usize, segments: usize) -> usize {
-    (steps / 4).max(16 * segments) / segments
+    (steps / 4).max(8 * segments) / segments
 }
 
 /// Multiple shooting at the coarse step from a guess.
