@@ -7,8 +7,9 @@
 //! by Dijkstra, where Newton alone only finds the corridor it starts in) and a costate to start
 //! the shooting from. Larger λ gives shorter paths; λ → −min f lets them wander.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+mod queue;
+
+use queue::Queue;
 
 use super::pmp::State;
 use super::shooting::Guess;
@@ -74,20 +75,6 @@ pub struct LatticePath {
     pub points: Vec<[f64; 2]>,
     /// Its length.
     pub length: f64,
-}
-
-#[derive(PartialEq)]
-struct Entry(f64, usize);
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Entry {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
 }
 
 fn simpson_edge(field: &Field, p: [f64; 2], q: [f64; 2]) -> (f64, f64) {
@@ -308,7 +295,7 @@ impl Lattice {
         let mut prev = vec![usize::MAX; n + 2];
         // Node index steps of the stencil's edges (an edge is only followed when it exists).
         let step = STENCIL.map(|(di, dj)| dj as isize * self.nx as isize + di as isize);
-        let mut heap = BinaryHeap::new();
+        let mut heap = Queue::new(n + 2);
         dist[src] = 0.0;
         // A straight A → B edge when the two are close enough to be joined directly.
         for &(k, fi, len) in &self.start_edges {
@@ -316,17 +303,13 @@ impl Lattice {
             if c < dist[k] {
                 dist[k] = c;
                 prev[k] = src;
-                heap.push(Entry(c + bound(k), k));
+                heap.push(c + bound(k), k);
             }
         }
-        while let Some(Entry(key, k)) = heap.pop() {
+        // The queue holds one entry per node, at its latest cost: none is stale.
+        while let Some((_, k)) = heap.pop() {
             if k == dst {
                 break;
-            }
-            // A stale entry: the node was reached more cheaply since (the same sum, computed
-            // the same way, when it was not).
-            if key > dist[k] + bound(k) {
-                continue;
             }
             let d = dist[k];
             if let Some(&(_, fi, len)) = self.goal_edges.get(self.goal_slot[k]) {
@@ -334,7 +317,7 @@ impl Lattice {
                 if c < dist[dst] {
                     dist[dst] = c;
                     prev[dst] = k;
-                    heap.push(Entry(c, dst));
+                    heap.push(c, dst);
                 }
             }
             for (e, &fi) in self.edge_f[k].iter().enumerate() {
@@ -346,7 +329,7 @@ impl Lattice {
                 if c < dist[t] {
                     dist[t] = c;
                     prev[t] = k;
-                    heap.push(Entry(c + bound(t), t));
+                    heap.push(c + bound(t), t);
                 }
             }
         }
@@ -395,18 +378,15 @@ fn excess_to_goal(
 ) -> Vec<f64> {
     let step = STENCIL.map(|(di, dj)| dj as isize * nx as isize + di as isize);
     let mut dist = vec![f64::INFINITY; edge_f.len()];
-    let mut heap = BinaryHeap::new();
+    let mut heap = Queue::new(edge_f.len());
     for &(k, fi, len) in goal_edges {
         let c = (fi - f_min * len).max(0.0);
         if c < dist[k] {
             dist[k] = c;
-            heap.push(Entry(c, k));
+            heap.push(c, k);
         }
     }
-    while let Some(Entry(d, t)) = heap.pop() {
-        if d > dist[t] {
-            continue;
-        }
+    while let Some((d, t)) = heap.pop() {
         // Every node k with an edge e into t: t = k + step[e].
         for (e, &s) in step.iter().enumerate() {
             let k = t as isize - s;
@@ -421,7 +401,7 @@ fn excess_to_goal(
             let c = d + (fi - f_min * edge_len[e]).max(0.0);
             if c < dist[k] {
                 dist[k] = c;
-                heap.push(Entry(c, k));
+                heap.push(c, k);
             }
         }
     }
@@ -509,6 +489,24 @@ pub fn guess_from_path(
 
 #[cfg(test)]
 mod tests {
+    use std::cmp::Ordering;
+    use std::collections::BinaryHeap;
+
+    /// The plain Dijkstra's entry, ordered as `Queue` orders (least cost, then lowest node).
+    #[derive(PartialEq)]
+    struct Entry(f64, usize);
+    impl Eq for Entry {}
+    impl PartialOrd for Entry {
+        fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+            Some(self.cmp(o))
+        }
+    }
+    impl Ord for Entry {
+        fn cmp(&self, o: &Self) -> Ordering {
+            o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+        }
+    }
+
     use super::*;
     use crate::risk::raster::{Cells, IndexMap};
     use crate::risk::{Outside, RiskMap};
