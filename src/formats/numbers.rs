@@ -79,13 +79,33 @@ pub(crate) fn push_fixed(out: &mut String, x: f64, decimals: usize) {
         return;
     }
     let m = scaled.round() as u64;
-    let sign = if x.is_sign_negative() { "-" } else { "" };
-    let (whole, part) = (m / TEN[decimals], m % TEN[decimals]);
-    let _ = if decimals == 0 {
-        write!(out, "{sign}{whole}")
-    } else {
-        write!(out, "{sign}{whole}.{part:0decimals$}")
-    };
+    if x.is_sign_negative() {
+        out.push('-');
+    }
+    // The integer's digits written from the right: `decimals` of them after the point and at
+    // least one before it, as `{:.N}` writes them (the formatter's padding machinery cost
+    // more than the number). At most 16 + 1 + 8 bytes, since m < 9e15.
+    let (mut whole, mut part) = (m / TEN[decimals], m % TEN[decimals]);
+    let mut buf = [0u8; 32];
+    let mut i = buf.len();
+    for _ in 0..decimals {
+        i -= 1;
+        buf[i] = b'0' + (part % 10) as u8;
+        part /= 10;
+    }
+    if decimals > 0 {
+        i -= 1;
+        buf[i] = b'.';
+    }
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (whole % 10) as u8;
+        whole /= 10;
+        if whole == 0 {
+            break;
+        }
+    }
+    out.push_str(std::str::from_utf8(&buf[i..]).expect("ASCII digits"));
 }
 
 #[cfg(test)]
