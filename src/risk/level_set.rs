@@ -36,18 +36,19 @@ impl Grid {
         nx: usize,
         ny: usize,
     ) -> Result<Grid, (f64, f64, f64)> {
+        use rayon::prelude::*;
         let dx = (x[1] - x[0]) / (nx - 1) as f64;
         let dy = (y[1] - y[0]) / (ny - 1) as f64;
-        let mut v = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
-                let p = [x[0] + i as f64 * dx, y[0] + j as f64 * dy];
-                let f = field.value(p);
-                if !f.is_finite() {
-                    return Err((p[0], p[1], f));
-                }
-                v.push(f);
-            }
+        let at = |k: usize| [x[0] + (k % nx) as f64 * dx, y[0] + (k / nx) as f64 * dy];
+        // Rows in parallel (the map's grid is its largest single cost after the contours).
+        let v: Vec<f64> = (0..nx * ny)
+            .into_par_iter()
+            .with_min_len(nx)
+            .map(|k| field.value(at(k)))
+            .collect();
+        if let Some(k) = v.iter().position(|f| !f.is_finite()) {
+            let p = at(k);
+            return Err((p[0], p[1], v[k]));
         }
         Ok(Grid {
             nx,
