@@ -324,6 +324,13 @@ pub struct Shot {
     pub jacobian: Matrix2<f64>,
 }
 
+/// Broyden's rank-one update of a Jacobian `jac` after a step `ds` that changed the residual by
+/// `dr`: the least change (in the Frobenius norm) that makes it agree with the secant,
+/// J′ ds = dr, leaving it as it was across ds.
+fn broyden(jac: &Matrix2<f64>, ds: &Vector2<f64>, dr: &Vector2<f64>) -> Matrix2<f64> {
+    jac + (dr - jac * ds) * ds.transpose() / ds.norm_squared()
+}
+
 /// Single shooting on ψ(0): Newton on x(1) = B (or the penalty condition) with the 2 × 2
 /// Jacobian from the variational equations; `steps` RK4 steps over [0, 1].
 ///
@@ -425,7 +432,7 @@ pub fn single_shooting(
                 // agree with the step just taken, and the next step stays plain.
                 let ds = Vector2::new(trial[0] - psi[0], trial[1] - psi[1]);
                 let dr = Vector2::new(tr[0] - r[0], tr[1] - r[1]);
-                jac += (dr - jac * ds) * ds.transpose() / ds.norm_squared();
+                jac = broyden(&jac, &ds, &dr);
                 reuse.last_ratio = 0.0;
             } else {
                 jac = shooting_jacobian(p, &eval(trial, true)?.1);
@@ -599,7 +606,12 @@ mod tests {
         // A Jacobian of the wrong sign points every step uphill: the line search fails and
         // the step's own Jacobian is integrated instead.
         let wrong = single_shooting(&p, psi0, 256, 1e-11, 12, Some(-chained)).unwrap();
-        for shot in [&borrowed, &wrong] {
+        // A Jacobian 5 % off makes each chord step cut the residual about twentyfold: kept,
+        // under Broyden's update. One 40 % off cuts it by less than BROYDEN_RATIO: its own
+        // Jacobian is integrated after the first step. Both land where Newton does.
+        let off = single_shooting(&p, psi0, 256, 1e-11, 12, Some(chained * 1.05)).unwrap();
+        let far_off = single_shooting(&p, psi0, 256, 1e-11, 12, Some(chained * 1.4)).unwrap();
+        for shot in [&borrowed, &wrong, &off, &far_off] {
             let (a, b) = (shot.states[0], own.states[0]);
             assert!(
                 (a[2] - b[2]).hypot(a[3] - b[3]) < 1e-10,
@@ -608,6 +620,20 @@ mod tests {
             let end = shot.states.last().unwrap();
             assert!((end[0] - p.goal[0]).hypot(end[1] - p.goal[1]) < 1e-10);
         }
+    }
+
+    #[test]
+    fn broydens_update_meets_the_secant_and_keeps_the_rest() {
+        let jac = Matrix2::new(2.0, -1.0, 0.5, 3.0);
+        let ds = Vector2::new(0.3, -0.7);
+        let dr = Vector2::new(1.1, 0.2);
+        let updated = broyden(&jac, &ds, &dr);
+        assert!((updated * ds - dr).norm() < 1e-14, "the secant J′ ds = dr");
+        // Across ds it is the matrix it was.
+        let across = Vector2::new(0.7, 0.3);
+        assert!((updated * across - jac * across).norm() < 1e-14);
+        // A step the Jacobian already predicts changes nothing.
+        assert!((broyden(&jac, &ds, &(jac * ds)) - jac).norm() < 1e-15);
     }
 
     #[test]
