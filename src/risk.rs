@@ -155,7 +155,6 @@ impl Source {
     pub fn gradient(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
         let (q, gq) = self.quad(p);
         let (g, g1, _) = self.profile(q);
-        let times = |g: f64, x: f64| if g == 0.0 { 0.0 } else { g * x };
         (g, [times(g1, gq[0]), times(g1, gq[1])])
     }
 
@@ -179,7 +178,6 @@ impl Source {
         }
         // Far from a narrow source g' and g'' underflow to 0 while ∇q (or q) overflows; the
         // products vanish there, where 0 · ∞ would make them NaN.
-        let times = |g: f64, x: f64| if g == 0.0 { 0.0 } else { g * x };
         Jet {
             f: g,
             grad: [times(g1, gq[0]), times(g1, gq[1])],
@@ -189,6 +187,17 @@ impl Source {
                 times(times(g2, gq[1]), gq[1]) + times(g1, self.m[2]),
             ],
         }
+    }
+}
+
+/// g · x, taken as 0 where the profile's derivative g has underflowed to 0 (x may then be
+/// infinite, and 0 · ∞ would be NaN).
+#[inline(always)]
+fn times(g: f64, x: f64) -> f64 {
+    if g == 0.0 {
+        0.0
+    } else {
+        g * x
     }
 }
 

@@ -182,11 +182,11 @@ const BROYDEN_RATIO: f64 = 0.1;
 const LM_TRIALS: usize = 8;
 
 /// When a Newton trial is integrated with the variational equations. They add the Hessian and
-/// Φ's products to every step and serve only the next Newton step, so a trial that Newton's quadratic rate says
-/// will land on the solution is integrated without them: the next residual is predicted as
-/// the current one times the last step's ratio (conservative in the quadratic regime, where the
-/// ratios shrink). A trial predicted so but accepted short of the tolerance has its Jacobian
-/// integrated afterwards. `last_ratio` starts at 1 (nothing known), or at 0 when the start is a
+/// Φ's products to every step and serve only the next Newton step, so a trial that Newton's
+/// quadratic rate says will land on the solution is integrated without them: the next residual
+/// is predicted as the current one times the last step's ratio (conservative in the quadratic
+/// regime, where the ratios shrink). A trial predicted so but accepted short of the tolerance
+/// has its Jacobian integrated afterwards. `last_ratio` starts at 1 (nothing known), or at 0 when the start is a
 /// converged solution at another step (the polish).
 #[derive(Debug, Clone, Copy)]
 struct JacobianReuse {
